@@ -1,0 +1,35 @@
+// midsize-bench: performance suites. Figures are medians over repeated runs,
+// never assertions: the machines are shared and noisy.
+
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "midsize/sim/match_loader.hpp"
+#include "suites.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"midsize-bench: measure midsize"};
+  std::string suite = "sim";
+  bool json = false;
+  midsize::bench::SimSuiteSettings sim;
+  sim.match_file = midsize::sim::default_config_dir() + "/matches/msl-5v5.yaml";
+  app.add_option("--suite", suite, "suite to run: sim")->check(CLI::IsMember({"sim"}));
+  app.add_flag("--json", json, "print the result as one JSON object (default: indented JSON)");
+  app.add_option("--match", sim.match_file, "sim: match file");
+  app.add_option("--sim-seconds", sim.sim_seconds, "sim: simulated seconds per run")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--runs", sim.runs, "sim: runs per script (median reported)")
+      ->check(CLI::Range(1, 100));
+  CLI11_PARSE(app, argc, argv);
+
+  nlohmann::json out;
+  try {
+    out = midsize::bench::run_sim_suite(sim);
+  } catch (const std::exception& e) {
+    std::cerr << "midsize-bench: " << e.what() << "\n";
+    return 2;
+  }
+  std::cout << (json ? out.dump() : out.dump(2)) << std::endl;
+  return 0;
+}

@@ -1,0 +1,93 @@
+// midsize-sim: runs a match file in-process with scripted players and says
+// what happened. The networked server, the referee and the bots come in
+// their own programs; this is the core on its own.
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "midsize/sim/match_loader.hpp"
+#include "midsize/sim/scripts.hpp"
+#include "midsize/sim/simulation.hpp"
+
+namespace ms = midsize::sim;
+
+int main(int argc, char** argv) {
+  CLI::App app{"midsize-sim: run a match in-process with scripted players"};
+  std::string match_path = std::string(ms::default_config_dir()) + "/matches/default.yaml";
+  std::string script = "chase";
+  double duration_s = 0.0;
+  app.add_option("--match", match_path, "match file (YAML)");
+  app.add_option("--script", script, "players: chase, spread or contested");
+  app.add_option("--duration", duration_s, "sim seconds to run (default: the match file's)");
+  CLI11_PARSE(app, argc, argv);
+
+  ms::ScriptKind kind;
+  if (!ms::parse_script_kind(script, kind)) {
+    std::cerr << "midsize-sim: unknown --script '" << script << "' (chase, spread, contested)\n";
+    return 2;
+  }
+  const ms::LoadResult loaded = ms::load_match_file(match_path);
+  if (!loaded) {
+    std::cerr << "midsize-sim: " << loaded.error->message() << "\n";
+    return 2;
+  }
+  const ms::MatchModel& model = *loaded.model;
+  if (duration_s <= 0.0) duration_s = model.duration_s;
+
+  ms::Simulation sim(model);
+  ms::ScriptedPlayers players(model, kind);
+  const auto cycles = static_cast<std::uint64_t>(std::llround(duration_s / model.rates.control_cycle_s));
+  const ms::FieldDef& f = model.field;
+  int goals_in[2] = {0, 0};  // ball entered the goal that team k defends
+  std::uint64_t ball_seen = 0, percepts = 0;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::uint64_t c = 0; c < cycles; ++c) {
+    players.command_all(sim);
+    sim.advance_cycle();
+    for (const ms::RobotDef& r : model.robots) {
+      ++percepts;
+      ball_seen += sim.percept(r.id).ball_seen ? 1 : 0;
+    }
+    // no referee yet: a ball wholly inside a goal is counted and put back on the centre spot
+    const ms::BallState& b = sim.state().ball;
+    if (std::abs(b.position.x) - model.ball.radius_m > f.half_length() &&
+        std::abs(b.position.y) < 0.5 * f.goal_width_m) {
+      ++goals_in[b.position.x < 0 ? 0 : 1];
+      sim.place_ball({0.0, 0.0});
+    }
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const ms::WorldState& s = sim.state();
+  std::printf("midsize-sim: %s on %s (%.1f m x %.1f m), %zu robots, script %s, seed %llu\n",
+              model.name.c_str(), f.preset.c_str(), f.length_m, f.width_m, model.robots.size(),
+              script.c_str(), static_cast<unsigned long long>(model.seed));
+  std::printf("  simulated %.1f s in %llu steps of %.0f ms (%.3f s wall, %.0fx real time)\n", s.time_s,
+              static_cast<unsigned long long>(s.step), model.rates.physics_step_s * 1000.0, wall_s,
+              s.time_s / wall_s);
+  std::printf("  ball into goals: %s scored %d, %s scored %d (no referee yet: counted, ball re-placed)\n",
+              model.teams[0].name.c_str(), goals_in[1], model.teams[1].name.c_str(), goals_in[0]);
+  std::printf("  kicks %llu, ball touches %llu, steps with a contact %.1f%%, commands clamped %llu\n",
+              static_cast<unsigned long long>(s.counters.kicks),
+              static_cast<unsigned long long>(s.counters.ball_touches),
+              100.0 * static_cast<double>(s.counters.steps_with_contact) / static_cast<double>(s.step),
+              static_cast<unsigned long long>(s.counters.commands_clamped));
+  std::printf("  ball in view in %.1f%% of percepts\n",
+              100.0 * static_cast<double>(ball_seen) / static_cast<double>(percepts));
+  for (std::uint8_t t = 0; t < 2; ++t) {
+    const ms::RadioStats& r = sim.radio_stats(ms::TeamId{t});
+    std::printf("  radio %s: %llu messages, %.0f B/s sent, %llu deliveries, %llu lost\n",
+                model.teams[t].name.c_str(), static_cast<unsigned long long>(r.messages_sent),
+                static_cast<double>(r.bytes_sent) / s.time_s,
+                static_cast<unsigned long long>(r.deliveries),
+                static_cast<unsigned long long>(r.lost_in_outage + r.lost_independent));
+  }
+  std::printf("  world hash %016llx\n", static_cast<unsigned long long>(sim.hash()));
+  return 0;
+}

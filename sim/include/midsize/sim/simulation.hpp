@@ -1,0 +1,80 @@
+#pragma once
+/// The simulation core: one match, stepped in-process with a fixed physics
+/// step, no network and no wall clock.
+///
+/// A control cycle: read each robot's percept(), submit() its command, then
+/// advance_cycle(). Commands take effect at the next physics step; percepts
+/// are made at every cycle boundary.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "midsize/sim/command.hpp"
+#include "midsize/sim/match_model.hpp"
+#include "midsize/sim/percept.hpp"
+#include "midsize/sim/radio.hpp"
+#include "midsize/sim/world_state.hpp"
+
+namespace midsize::sim {
+
+/// Velocity set on one body before a physics step: the whole input the
+/// core gives Box2D. Recorded to replay the bare physics (physics_replay.hpp).
+struct BodyInput {
+  float vx = 0.0f;     // m/s, field frame
+  float vy = 0.0f;
+  float omega = 0.0f;  // rad/s
+};
+
+/// Receives the inputs of every step: body 0 is the ball, body 1 + i robot i.
+class BodyInputSink {
+ public:
+  virtual ~BodyInputSink() = default;
+  virtual void on_step_inputs(std::uint64_t step, const std::vector<BodyInput>& inputs) = 0;
+};
+
+class Simulation {
+ public:
+  /// The model must outlive the simulation.
+  explicit Simulation(const MatchModel& model);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  const MatchModel& model() const { return model_; }
+  const WorldState& state() const { return state_; }
+
+  /// Validates and stores a robot's command for the coming cycle. Non-finite
+  /// values are rejected (the previous command stays); out-of-range values
+  /// are clamped to the type's limits. Both are counted.
+  CommandResult submit(RobotId robot, const Command& command);
+
+  /// One physics step of RatesDef::physics_step_s.
+  void step();
+  /// Steps to the next control-cycle boundary and makes the percepts.
+  void advance_cycle();
+
+  /// The robot's percept from the latest cycle boundary.
+  const Percept& percept(RobotId robot) const;
+  const RadioStats& radio_stats(TeamId team) const;
+
+  /// Puts the ball at a position with a velocity (tests, experiments, restarts).
+  void place_ball(Vec2 position_m, Vec2 velocity_mps = {});
+  /// Puts a robot at a pose, at rest.
+  void place_robot(RobotId robot, Pose2 pose);
+
+  /// Records every step's body inputs into the sink (nullptr: stop recording).
+  void set_body_input_sink(BodyInputSink* sink);
+
+  /// 64-bit FNV-1a hash over the exact bits of the world state, the latest
+  /// percepts and the radio counters: equal hashes mean identical runs.
+  std::uint64_t hash() const;
+
+ private:
+  struct Impl;
+  const MatchModel& model_;
+  WorldState state_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace midsize::sim

@@ -1,0 +1,114 @@
+#include "detail/radio_channel.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace midsize::sim::detail {
+
+RadioChannel::RadioChannel(const RadioDef& def, std::vector<RobotId> members, Rng rng)
+    : def_(def), members_(std::move(members)), rng_(rng) {
+  for (RobotId m : members_) {
+    Inbox in;
+    in.owner = m;
+    in.pending.reserve(static_cast<std::size_t>(def_.inbox_capacity));
+    inboxes_.push_back(std::move(in));
+  }
+  next_sequence_.assign(members_.size(), 0);
+  slots_.resize(std::max<std::size_t>(1, members_.size()) *
+                (static_cast<std::size_t>(def_.inbox_capacity) + 2));
+  const double loss = 1.0 - def_.quality;
+  const double outage_share = def_.burstiness * loss;
+  const double up_share = 1.0 - outage_share;
+  always_up_ = outage_share <= 0.0;
+  always_down_ = up_share <= 0.0;
+  drop_p_ = up_share > 0.0 ? std::clamp(1.0 - def_.quality / up_share, 0.0, 1.0) : 1.0;
+  if (!always_up_ && !always_down_) {
+    up_mean_s_ = def_.mean_outage_s * up_share / outage_share;
+    // start in the stationary regime: up with probability up_share
+    up_ = rng_.uniform() < up_share;
+    next_toggle_s_ = rng_.exponential(up_ ? up_mean_s_ : def_.mean_outage_s);
+  }
+  up_ = always_down_ ? false : (always_up_ ? true : up_);
+}
+
+void RadioChannel::advance_link(double t) {
+  if (always_up_ || always_down_) return;
+  while (next_toggle_s_ <= t) {
+    up_ = !up_;
+    next_toggle_s_ += rng_.exponential(up_ ? up_mean_s_ : def_.mean_outage_s);
+  }
+}
+
+bool RadioChannel::link_up(double t) {
+  advance_link(t);
+  return up_;
+}
+
+void RadioChannel::send(RobotId sender, int sender_number, std::span<const std::byte> payload,
+                        double t) {
+  const auto member = std::find(members_.begin(), members_.end(), sender) - members_.begin();
+  ++stats_.messages_sent;
+  stats_.bytes_sent += payload.size();
+  const bool up = link_up(t);
+  const std::uint64_t ticket = next_ticket_++;
+  Slot& slot = slots_[ticket % slots_.size()];
+  slot.ticket = ticket;
+  slot.header.sender = sender;
+  slot.header.sender_number = sender_number;
+  slot.header.sequence = next_sequence_[static_cast<std::size_t>(member)]++;
+  slot.header.send_time_s = t;
+  slot.size = static_cast<std::uint16_t>(payload.size());
+  std::memcpy(slot.bytes.data(), payload.data(), payload.size());
+  for (Inbox& in : inboxes_) {  // member order = RobotId order
+    if (in.owner == sender) continue;
+    // draw for every receiver whatever the link does, so link state and
+    // drops stay independent streams of the same draws
+    const bool dropped = rng_.uniform() < drop_p_;
+    const double jitter = def_.latency_jitter_s > 0.0 ? rng_.uniform() * def_.latency_jitter_s : 0.0;
+    if (!up) {
+      ++stats_.lost_in_outage;
+      continue;
+    }
+    if (dropped) {
+      ++stats_.lost_independent;
+      continue;
+    }
+    const Pending p{t + def_.latency_s + jitter, ticket};
+    if (in.pending.size() == in.pending.capacity()) {
+      in.pending.erase(in.pending.begin());  // the oldest goes: bounded memory
+      ++stats_.dropped_inbox_full;
+    }
+    // keep delivery-time order (ties: send order) under jitter
+    auto pos = std::upper_bound(
+        in.pending.begin(), in.pending.end(), p.delivery_time_s,
+        [](double when, const Pending& q) { return when < q.delivery_time_s; });
+    in.pending.insert(pos, p);
+  }
+}
+
+void RadioChannel::deliver(RobotId receiver, double t, std::vector<RadioMessage>& out) {
+  out.clear();
+  for (Inbox& in : inboxes_) {
+    if (in.owner != receiver) continue;
+    std::size_t due = 0;
+    while (due < in.pending.size() && in.pending[due].delivery_time_s <= t + 1e-12) ++due;
+    for (std::size_t k = 0; k < due; ++k) {
+      const Pending& p = in.pending[k];
+      const Slot& slot = slots_[p.ticket % slots_.size()];
+      if (slot.ticket != p.ticket) {  // waited so long its slot was reused
+        ++stats_.dropped_inbox_full;
+        continue;
+      }
+      RadioMessage m = slot.header;
+      m.delivery_time_s = p.delivery_time_s;
+      m.payload = std::span<const std::byte>(slot.bytes.data(), slot.size);
+      out.push_back(m);
+      ++stats_.deliveries;
+      stats_.bytes_delivered += slot.size;
+    }
+    in.pending.erase(in.pending.begin(), in.pending.begin() + static_cast<long>(due));
+    return;
+  }
+}
+
+}  // namespace midsize::sim::detail

@@ -1,0 +1,649 @@
+#include "midsize/sim/match_loader.hpp"
+
+#include "midsize/sim/percept.hpp"
+#include "midsize/sim/radio.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <string_view>
+#include <vector>
+
+#ifndef MIDSIZE_CONFIG_DIR
+#define MIDSIZE_CONFIG_DIR "config"
+#endif
+
+namespace midsize::sim {
+namespace {
+
+// Internal failure carrier: thrown inside the loader, turned into a
+// LoadResult at the public boundary, never seen by callers.
+struct LoadFailure {
+  LoadError error;
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+/// The file a node came from, for error messages.
+struct Source {
+  std::string file;
+  [[noreturn]] void fail(const YAML::Mark& mark, std::string reason) const {
+    LoadError e;
+    e.file = file;
+    if (mark.line >= 0) {
+      e.line = mark.line + 1;
+      e.column = mark.column + 1;
+    }
+    e.reason = std::move(reason);
+    throw LoadFailure{std::move(e)};
+  }
+  [[noreturn]] void fail(const YAML::Node& node, std::string reason) const {
+    fail(node.Mark(), std::move(reason));
+  }
+};
+
+/// A YAML mapping whose keys are checked against a fixed set.
+class Section {
+ public:
+  Section(const Source& src, YAML::Node node, std::string path)
+      : src_(src), node_(std::move(node)), path_(std::move(path)) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) {
+      src_.fail(node_, "'" + path_ + "' must be a mapping of keys to values");
+    }
+  }
+
+  bool present() const { return node_ && node_.IsMap(); }
+  const YAML::Node& node() const { return node_; }
+  const std::string& path() const { return path_; }
+  const Source& source() const { return src_; }
+
+  /// Refuses any key not in `allowed`, naming it and its line.
+  void allow_only(std::initializer_list<std::string_view> allowed) const {
+    if (!present()) return;
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      const std::string key = it->first.as<std::string>();
+      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+        std::string list;
+        for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        src_.fail(it->first, "unknown key '" + key + "' in '" + path_ + "' (allowed: " + list + ")");
+      }
+    }
+  }
+
+  /// The value under `key`; an undefined node (false) when absent.
+  YAML::Node get(const std::string& key) const {
+    if (!present()) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node& map = node_;  // const lookup never inserts
+    return map[key];
+  }
+
+  Section child(const std::string& key) const { return Section(src_, get(key), path_ + "." + key); }
+
+  /// Reads a finite number in [lo, hi] (open at an end when `*_open`).
+  bool number(const std::string& key, double& out, double lo, double hi, bool lo_open = false,
+              bool hi_open = false) const {
+    const YAML::Node n = get(key);
+    if (!n) return false;
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      src_.fail(n, "'" + path_ + "." + key + "' must be a number");
+    }
+    if (!std::isfinite(v)) src_.fail(n, "'" + path_ + "." + key + "' must be finite");
+    const bool below = lo_open ? v <= lo : v < lo;
+    const bool above = hi_open ? v >= hi : v > hi;
+    if (below || above) {
+      std::ostringstream os;
+      os << "'" << path_ << "." << key << "' is " << v << ", must be " << (lo_open ? "> " : ">= ")
+         << lo;
+      if (hi != kInf) os << " and " << (hi_open ? "< " : "<= ") << hi;
+      src_.fail(n, os.str());
+    }
+    out = v;
+    return true;
+  }
+  /// Positive number (> 0).
+  bool positive(const std::string& key, double& out) const {
+    return number(key, out, 0.0, kInf, true);
+  }
+  bool non_negative(const std::string& key, double& out) const {
+    return number(key, out, 0.0, kInf);
+  }
+  bool integer(const std::string& key, int& out, int lo, int hi) const {
+    const YAML::Node n = get(key);
+    if (!n) return false;
+    long long v = 0;
+    try {
+      v = n.as<long long>();
+    } catch (const YAML::Exception&) {
+      src_.fail(n, "'" + path_ + "." + key + "' must be an integer");
+    }
+    if (v < lo || v > hi) {
+      src_.fail(n, "'" + path_ + "." + key + "' is " + std::to_string(v) + ", must be in [" +
+                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    out = static_cast<int>(v);
+    return true;
+  }
+  bool text(const std::string& key, std::string& out) const {
+    const YAML::Node n = get(key);
+    if (!n) return false;
+    if (!n.IsScalar()) src_.fail(n, "'" + path_ + "." + key + "' must be a string");
+    out = n.as<std::string>();
+    return true;
+  }
+
+ private:
+  const Source& src_;
+  YAML::Node node_;
+  std::string path_;
+};
+
+/// Preset and type names become file names: letters, digits, '-' and '_' only.
+bool is_plain_name(const std::string& name) {
+  if (name.empty() || name.size() > 64) return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
+           c == '_';
+  });
+}
+
+bool file_exists(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec);
+}
+
+YAML::Node parse_yaml_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw LoadFailure{LoadError{path, 0, 0, "cannot open file"}};
+  std::stringstream buf;
+  buf << in.rdbuf();
+  try {
+    return YAML::Load(buf.str());
+  } catch (const YAML::ParserException& e) {
+    throw LoadFailure{LoadError{path, e.mark.line + 1, e.mark.column + 1, "YAML syntax: " + e.msg}};
+  }
+}
+
+void read_field(const Section& s, FieldDef& f, bool allow_preset) {
+  if (allow_preset) {
+    s.allow_only({"preset", "length_m", "width_m", "line_width_m", "centre_circle_radius_m",
+                  "goal_width_m", "goal_depth_m", "goal_height_m", "post_size_m",
+                  "goal_area_depth_m", "goal_area_width_m", "penalty_area_depth_m",
+                  "penalty_area_width_m", "penalty_mark_distance_m", "corner_arc_radius_m",
+                  "boundary_m"});
+  } else {
+    s.allow_only({"name", "description", "length_m", "width_m", "line_width_m",
+                  "centre_circle_radius_m", "goal_width_m", "goal_depth_m", "goal_height_m",
+                  "post_size_m", "goal_area_depth_m", "goal_area_width_m", "penalty_area_depth_m",
+                  "penalty_area_width_m", "penalty_mark_distance_m", "corner_arc_radius_m",
+                  "boundary_m"});
+  }
+  s.positive("length_m", f.length_m);
+  s.positive("width_m", f.width_m);
+  s.positive("line_width_m", f.line_width_m);
+  s.positive("centre_circle_radius_m", f.centre_circle_radius_m);
+  s.positive("goal_width_m", f.goal_width_m);
+  s.positive("goal_depth_m", f.goal_depth_m);
+  s.positive("goal_height_m", f.goal_height_m);
+  s.positive("post_size_m", f.post_size_m);
+  s.positive("goal_area_depth_m", f.goal_area_depth_m);
+  s.positive("goal_area_width_m", f.goal_area_width_m);
+  s.positive("penalty_area_depth_m", f.penalty_area_depth_m);
+  s.positive("penalty_area_width_m", f.penalty_area_width_m);
+  s.positive("penalty_mark_distance_m", f.penalty_mark_distance_m);
+  s.positive("corner_arc_radius_m", f.corner_arc_radius_m);
+  s.positive("boundary_m", f.boundary_m);
+}
+
+void validate_field(const Source& src, const YAML::Node& where, const FieldDef& f) {
+  auto need = [&](bool ok, const std::string& why) {
+    if (!ok) src.fail(where, "field: " + why);
+  };
+  need(f.goal_width_m + 2.0 * f.post_size_m < f.width_m,
+       "the field is narrower than its goal (goal_width_m + 2 post_size_m >= width_m)");
+  need(f.goal_area_width_m <= f.penalty_area_width_m,
+       "the goal area is wider than the penalty area");
+  need(f.goal_area_depth_m <= f.penalty_area_depth_m,
+       "the goal area is deeper than the penalty area");
+  need(f.goal_width_m <= f.goal_area_width_m, "the goal is wider than the goal area");
+  need(f.penalty_area_width_m <= f.width_m, "the penalty area is wider than the field");
+  need(2.0 * f.penalty_area_depth_m < f.length_m,
+       "the two penalty areas overlap (2 penalty_area_depth_m >= length_m)");
+  need(f.penalty_mark_distance_m < f.half_length(), "the penalty mark lies beyond the half-way line");
+  need(f.centre_circle_radius_m < f.half_width(), "the centre circle does not fit the field width");
+  need(f.goal_depth_m < f.boundary_m, "the goal nets reach beyond the safety barrier (goal_depth_m >= boundary_m)");
+  need(f.line_width_m < f.goal_area_depth_m, "lines are wider than the goal area is deep");
+}
+
+void read_perception(const Section& s, PerceptionDef& p) {
+  s.allow_only({"fov_deg", "range_m", "own_position_sigma_m", "own_heading_sigma_rad",
+                "teammate_sigma_m", "opponent_sigma_m", "ball_sigma_m", "correlation_time_s",
+                "false_negative_rate", "delay_s", "odometry_sigma_rel"});
+  s.number("fov_deg", p.fov_deg, 0.0, 360.0);
+  s.non_negative("range_m", p.range_m);
+  s.non_negative("own_position_sigma_m", p.own_position_sigma_m);
+  s.non_negative("own_heading_sigma_rad", p.own_heading_sigma_rad);
+  s.non_negative("teammate_sigma_m", p.teammate_sigma_m);
+  s.non_negative("opponent_sigma_m", p.opponent_sigma_m);
+  s.non_negative("ball_sigma_m", p.ball_sigma_m);
+  s.non_negative("correlation_time_s", p.correlation_time_s);
+  s.number("false_negative_rate", p.false_negative_rate, 0.0, 1.0);
+  s.number("delay_s", p.delay_s, 0.0, 2.0);
+  s.non_negative("odometry_sigma_rel", p.odometry_sigma_rel);
+}
+
+/// Reads a robot type's sections onto `t` (which may already hold a base type).
+void read_robot_type(const Section& s, RobotTypeDef& t) {
+  s.allow_only({"name", "description", "base", "body", "handler", "drive", "kicker", "camera",
+                "perception", "range_sensors"});
+  s.text("name", t.name);
+
+  const Section body = s.child("body");
+  body.allow_only({"length_m", "width_m", "chamfer_m", "height_m", "mass_kg"});
+  body.number("length_m", t.length_m, 0.1, 1.0);
+  body.number("width_m", t.width_m, 0.1, 1.0);
+  body.non_negative("chamfer_m", t.chamfer_m);
+  body.number("height_m", t.height_m, 0.1, 1.5);
+  body.positive("mass_kg", t.mass_kg);
+
+  const Section handler = s.child("handler");
+  handler.allow_only({"kind", "depth_m", "mouth_m", "throat_m"});
+  std::string kind;
+  if (handler.text("kind", kind)) {
+    if (kind == "guide_rail") {
+      t.handler = BallHandler::kGuideRail;
+    } else if (kind == "front_pocket") {
+      t.handler = BallHandler::kFrontPocket;
+    } else {
+      s.source().fail(handler.get("kind"),
+                      "'" + handler.path() + ".kind' is '" + kind +
+                          "', must be guide_rail or front_pocket");
+    }
+  }
+  handler.number("depth_m", t.handler_depth_m, 0.0, 0.3);
+  handler.positive("mouth_m", t.handler_mouth_m);
+  handler.positive("throat_m", t.handler_throat_m);
+
+  const Section drive = s.child("drive");
+  drive.allow_only({"max_speed_mps", "max_reverse_speed_mps", "max_accel_mps2", "max_decel_mps2",
+                    "max_omega_radps", "max_alpha_radps2", "response_lag_s", "lateral_grip_mps2",
+                    "command_noise_rel"});
+  drive.positive("max_speed_mps", t.max_speed_mps);
+  drive.non_negative("max_reverse_speed_mps", t.max_reverse_speed_mps);
+  drive.positive("max_accel_mps2", t.max_accel_mps2);
+  drive.positive("max_decel_mps2", t.max_decel_mps2);
+  drive.positive("max_omega_radps", t.max_omega_radps);
+  drive.positive("max_alpha_radps2", t.max_alpha_radps2);
+  drive.non_negative("response_lag_s", t.response_lag_s);
+  drive.positive("lateral_grip_mps2", t.lateral_grip_mps2);
+  drive.number("command_noise_rel", t.command_noise_rel, 0.0, 1.0);
+
+  const Section kicker = s.child("kicker");
+  kicker.allow_only({"max_speed_mps", "reload_s", "reach_m"});
+  kicker.non_negative("max_speed_mps", t.kick_max_speed_mps);
+  kicker.non_negative("reload_s", t.kick_reload_s);
+  kicker.number("reach_m", t.kick_reach_m, 0.0, 0.3);
+
+  const Section camera = s.child("camera");
+  camera.allow_only({"fov_deg", "range_m", "pan_limit_deg", "pan_speed_dps"});
+  camera.number("fov_deg", t.perception.fov_deg, 0.0, 360.0);
+  camera.non_negative("range_m", t.perception.range_m);
+  double pan_limit_deg = t.pan_limit_rad / kDeg;
+  if (camera.number("pan_limit_deg", pan_limit_deg, 0.0, 180.0)) t.pan_limit_rad = pan_limit_deg * kDeg;
+  double pan_speed_dps = t.pan_speed_radps / kDeg;
+  if (camera.non_negative("pan_speed_dps", pan_speed_dps)) t.pan_speed_radps = pan_speed_dps * kDeg;
+
+  const Section perception = s.child("perception");
+  if (perception.get("fov_deg") || perception.get("range_m")) {
+    s.source().fail(perception.node(), "'" + perception.path() +
+                                           "': a type sets fov_deg and range_m under camera");
+  }
+  read_perception(perception, t.perception);
+
+  const Section rs = s.child("range_sensors");
+  rs.allow_only({"ray_count", "range_m", "spread_deg", "sigma_m"});
+  rs.integer("ray_count", t.range_sensors.ray_count, 0, kMaxRangeRays);
+  rs.positive("range_m", t.range_sensors.range_m);
+  rs.number("spread_deg", t.range_sensors.spread_deg, 0.0, 360.0);
+  rs.non_negative("sigma_m", t.range_sensors.sigma_m);
+}
+
+void validate_robot_type(const Source& src, const YAML::Node& where, const RobotTypeDef& t) {
+  auto need = [&](bool ok, const std::string& why) {
+    if (!ok) src.fail(where, "robot type '" + t.name + "': " + why);
+  };
+  need(2.0 * t.chamfer_m < std::min(t.length_m, t.width_m), "chamfer_m is too large for the body");
+  need(t.handler_mouth_m <= t.width_m, "the handler mouth is wider than the body");
+  need(t.handler_throat_m <= t.handler_mouth_m, "the handler throat is wider than its mouth");
+  need(t.handler_throat_m < t.width_m - 2.0 * t.chamfer_m,
+       "the handler throat is wider than the body's flat front");
+  need(t.max_reverse_speed_mps <= t.max_speed_mps, "max_reverse_speed_mps exceeds max_speed_mps");
+  need(t.pan_limit_rad == 0.0 || t.pan_speed_radps > 0.0,
+       "a camera that pans (pan_limit_deg > 0) needs pan_speed_dps > 0");
+}
+
+/// Finds robot types by name: the match file's own robot_types first, then
+/// the type files shipped in <config>/robots/.
+class TypeResolver {
+ public:
+  TypeResolver(const Source& match_src, YAML::Node inline_types, std::string config_dir)
+      : match_src_(match_src), inline_(std::move(inline_types)), dir_(std::move(config_dir)) {
+    if (inline_ && !inline_.IsNull() && !inline_.IsMap()) {
+      match_src_.fail(inline_, "'robot_types' must map type names to definitions");
+    }
+  }
+
+  int resolve(const std::string& name, const YAML::Node& where, std::vector<RobotTypeDef>& out) {
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      if (out[i].name == name) return static_cast<int>(i);
+    }
+    if (!resolving_.insert(name).second) {
+      match_src_.fail(where, "robot type '" + name + "' is defined in terms of itself");
+    }
+    RobotTypeDef t = load(name, where, out);
+    resolving_.erase(name);
+    out.push_back(std::move(t));
+    return static_cast<int>(out.size() - 1);
+  }
+
+ private:
+  RobotTypeDef load(const std::string& name, const YAML::Node& where,
+                    std::vector<RobotTypeDef>& out) {
+    const YAML::Node& defined = inline_;  // const lookup never inserts
+    if (defined && defined.IsMap() && defined[name]) {
+      const Section s(match_src_, defined[name], "robot_types." + name);
+      RobotTypeDef t;
+      std::string base;
+      if (s.text("base", base)) t = out[static_cast<std::size_t>(resolve(base, s.get("base"), out))];
+      read_robot_type(s, t);
+      t.name = name;
+      validate_robot_type(match_src_, s.node(), t);
+      return t;
+    }
+    const std::string path = dir_ + "/robots/" + name + ".yaml";
+    if (!is_plain_name(name) || !file_exists(path)) {
+      match_src_.fail(where, "unknown robot type '" + name + "' (not in robot_types, no " + path + ")");
+    }
+    files_.push_back(std::make_unique<Source>(Source{path}));
+    const Source& src = *files_.back();
+    const YAML::Node root = parse_yaml_file(path);
+    const Section s(src, root, name);
+    RobotTypeDef t;
+    std::string base;
+    if (s.text("base", base)) t = out[static_cast<std::size_t>(resolve(base, s.get("base"), out))];
+    read_robot_type(s, t);
+    t.name = name;
+    validate_robot_type(src, root, t);
+    return t;
+  }
+
+  const Source& match_src_;
+  YAML::Node inline_;
+  std::string dir_;
+  std::set<std::string> resolving_;
+  std::vector<std::unique_ptr<Source>> files_;
+};
+
+/// Default start poses: a goalie on its goal line, the others spread over the own half.
+Pose2 default_start(const FieldDef& f, TeamId team, int slot, int team_size) {
+  const double sign = team.value == 0 ? -1.0 : 1.0;  // team 0 defends the -x goal
+  const double heading = team.value == 0 ? 0.0 : std::numbers::pi;
+  if (slot == 0) return {sign * (f.half_length() - 0.5), 0.0, normalize_angle(heading)};
+  const int field_players = team_size - 1;
+  const double depth = 0.25 + 0.45 * static_cast<double>(slot % 2);  // alternate rows
+  const double y =
+      f.half_width() * (2.0 * static_cast<double>(slot) / (field_players + 1) - 1.0) * 0.8;
+  return {sign * f.half_length() * depth, y, normalize_angle(heading)};
+}
+
+MatchModel build(const Source& src, const YAML::Node& root, const std::string& config_dir) {
+  if (!root || !root.IsMap()) src.fail(root, "a match file must be a YAML mapping");
+  const Section top(src, root, "<match file>");
+  top.allow_only({"match", "field", "ball", "physics", "control", "radio", "perception",
+                  "robot_types", "teams"});
+  MatchModel m;
+  m.source_file = src.file;
+
+  const Section match = top.child("match");
+  match.allow_only({"name", "seed", "mode", "duration_s"});
+  match.text("name", m.name);
+  if (const YAML::Node n = match.get("seed")) {
+    try {
+      m.seed = n.as<std::uint64_t>();
+    } catch (const YAML::Exception&) {
+      src.fail(n, "'match.seed' must be a non-negative integer below 2^64");
+    }
+  }
+  std::string mode;
+  if (match.text("mode", mode)) {
+    if (mode == "sync") {
+      m.mode = MatchMode::kSync;
+    } else if (mode == "realtime") {
+      m.mode = MatchMode::kRealtime;
+    } else {
+      src.fail(match.get("mode"), "'match.mode' is '" + mode + "', must be sync or realtime");
+    }
+  }
+  match.positive("duration_s", m.duration_s);
+
+  // field: a preset file, then the match's overrides
+  const Section field = top.child("field");
+  std::string preset = "seed-lab";
+  field.text("preset", preset);
+  {
+    const std::string path = config_dir + "/fields/" + preset + ".yaml";
+    if (!is_plain_name(preset) || !file_exists(path)) {
+      src.fail(field.present() ? field.get("preset") : root,
+               "unknown field preset '" + preset + "' (no " + path + ")");
+    }
+    const Source psrc{path};
+    read_field(Section(psrc, parse_yaml_file(path), "field preset " + preset), m.field, false);
+    m.field.preset = preset;
+  }
+  read_field(field, m.field, true);
+  validate_field(src, field.present() ? field.node() : root, m.field);
+
+  const Section ball = top.child("ball");
+  ball.allow_only({"radius_m", "mass_kg", "restitution", "friction", "rolling_resistance",
+                   "spin_damping_per_s"});
+  ball.number("radius_m", m.ball.radius_m, 0.05, 0.3);
+  ball.positive("mass_kg", m.ball.mass_kg);
+  ball.number("restitution", m.ball.restitution, 0.0, 1.0);
+  ball.non_negative("friction", m.ball.friction);
+  ball.number("rolling_resistance", m.ball.rolling_resistance, 0.0, 1.0, true);
+  ball.non_negative("spin_damping_per_s", m.ball.spin_damping_per_s);
+
+  const Section physics = top.child("physics");
+  physics.allow_only({"step_s", "velocity_iterations", "position_iterations"});
+  physics.number("step_s", m.rates.physics_step_s, 0.0005, 0.01, true);
+  physics.integer("velocity_iterations", m.rates.velocity_iterations, 1, 100);
+  physics.integer("position_iterations", m.rates.position_iterations, 1, 100);
+
+  const Section control = top.child("control");
+  control.allow_only({"cycle_s"});
+  control.number("cycle_s", m.rates.control_cycle_s, 0.001, 1.0);
+  {
+    const double ratio = m.rates.control_cycle_s / m.rates.physics_step_s;
+    if (std::abs(ratio - std::round(ratio)) > 1e-6 || std::round(ratio) < 1.0) {
+      src.fail(control.present() ? control.get("cycle_s") : root,
+               "'control.cycle_s' must be a whole multiple of 'physics.step_s'");
+    }
+  }
+
+  const Section radio = top.child("radio");
+  radio.allow_only({"latency_s", "latency_jitter_s", "quality", "burstiness", "mean_outage_s",
+                    "max_payload_bytes", "min_interval_s", "inbox_capacity"});
+  radio.number("latency_s", m.radio.latency_s, 0.0, 5.0);
+  radio.number("latency_jitter_s", m.radio.latency_jitter_s, 0.0, 5.0);
+  radio.number("quality", m.radio.quality, 0.0, 1.0);
+  radio.number("burstiness", m.radio.burstiness, 0.0, 1.0);
+  radio.positive("mean_outage_s", m.radio.mean_outage_s);
+  radio.integer("max_payload_bytes", m.radio.max_payload_bytes, 1,
+                static_cast<int>(kMaxRadioPayloadBytes));
+  radio.non_negative("min_interval_s", m.radio.min_interval_s);
+  radio.integer("inbox_capacity", m.radio.inbox_capacity, 1, 4096);
+
+  // robots and teams
+  const YAML::Node teams = root["teams"];
+  if (!teams) src.fail(root, "the match file has no 'teams' (two are needed)");
+  if (!teams.IsSequence() || teams.size() != 2) {
+    src.fail(teams, "'teams' must be a list of exactly two teams");
+  }
+  TypeResolver types(src, root["robot_types"], config_dir);
+  const Section all_perception = top.child("perception");
+  {
+    PerceptionDef checked;  // refuse a bad 'perception' even in a match without robots
+    read_perception(all_perception, checked);
+  }
+  for (std::uint8_t ti = 0; ti < 2; ++ti) {
+    const Section team(src, teams[ti], "teams[" + std::to_string(ti) + "]");
+    team.allow_only({"name", "color", "robots"});
+    TeamDef& td = m.teams[ti];
+    td.name = ti == 0 ? "cyan" : "magenta";
+    td.color = ti == 0 ? TeamColor::kCyan : TeamColor::kMagenta;
+    team.text("name", td.name);
+    std::string color;
+    if (team.text("color", color)) {
+      if (color == "cyan") {
+        td.color = TeamColor::kCyan;
+      } else if (color == "magenta") {
+        td.color = TeamColor::kMagenta;
+      } else {
+        src.fail(team.get("color"), "'" + team.path() + ".color' is '" + color +
+                                        "', must be cyan or magenta");
+      }
+    }
+    if (ti == 1 && td.color == m.teams[0].color) {
+      src.fail(team.get("color") ? team.get("color") : team.node(),
+               "both teams have the colour " + color);
+    }
+    const YAML::Node robots = team.get("robots");
+    if (!robots || !robots.IsSequence()) {
+      src.fail(team.node(), "'" + team.path() + ".robots' must be a list");
+    }
+    if (robots.size() > 11) src.fail(robots, "'" + team.path() + ".robots' lists more than 11 robots");
+    std::map<int, YAML::Node> numbers;
+    std::vector<RobotDef> team_robots;
+    for (std::size_t ri = 0; ri < robots.size(); ++ri) {
+      const Section r(src, robots[ri], team.path() + ".robots[" + std::to_string(ri) + "]");
+      r.allow_only({"number", "type", "start", "perception"});
+      RobotDef rd;
+      rd.team = TeamId{ti};
+      if (!r.integer("number", rd.number, 1, 99)) src.fail(r.node(), "'" + r.path() + "' has no number");
+      if (auto [it, fresh] = numbers.emplace(rd.number, r.get("number")); !fresh) {
+        src.fail(r.get("number"), "two robots of team '" + td.name + "' have number " +
+                                      std::to_string(rd.number) + " (first at line " +
+                                      std::to_string(it->second.Mark().line + 1) + ")");
+      }
+      std::string type;
+      if (!r.text("type", type)) src.fail(r.node(), "'" + r.path() + "' has no type");
+      rd.type_index = types.resolve(type, r.get("type"), m.robot_types);
+      rd.perception = m.robot_types[static_cast<std::size_t>(rd.type_index)].perception;
+      read_perception(all_perception, rd.perception);
+      read_perception(r.child("perception"), rd.perception);
+      if (const YAML::Node start = r.get("start")) {
+        if (!start.IsSequence() || start.size() != 3) {
+          src.fail(start, "'" + r.path() + ".start' must be [x_m, y_m, heading_deg]");
+        }
+        double v[3];
+        for (std::size_t k = 0; k < 3; ++k) {
+          try {
+            v[k] = start[k].as<double>();
+          } catch (const YAML::Exception&) {
+            src.fail(start[k], "'" + r.path() + ".start' must hold numbers");
+          }
+          if (!std::isfinite(v[k])) src.fail(start[k], "'" + r.path() + ".start' must be finite");
+        }
+        if (std::abs(v[0]) > m.field.half_length() + m.field.boundary_m - 0.3 ||
+            std::abs(v[1]) > m.field.half_width() + m.field.boundary_m - 0.3) {
+          src.fail(start, "'" + r.path() + ".start' lies outside the safety barrier");
+        }
+        rd.start = {v[0], v[1], normalize_angle(v[2] * kDeg)};
+      } else {
+        rd.start.theta = 1e9;  // marks "use the default formation"
+      }
+      team_robots.push_back(std::move(rd));
+    }
+    std::sort(team_robots.begin(), team_robots.end(),
+              [](const RobotDef& a, const RobotDef& b) { return a.number < b.number; });
+    for (std::size_t k = 0; k < team_robots.size(); ++k) {
+      RobotDef& rd = team_robots[k];
+      if (rd.start.theta > 100.0) {
+        rd.start = default_start(m.field, rd.team, static_cast<int>(k),
+                                 static_cast<int>(team_robots.size()));
+      }
+      rd.id = RobotId{static_cast<std::uint8_t>(m.robots.size())};
+      td.robots.push_back(rd.id);
+      m.robots.push_back(std::move(rd));
+    }
+  }
+  return m;
+}
+
+LoadResult run_loader(const std::string& file, const std::function<YAML::Node()>& parse,
+                      const LoadOptions& options) {
+  LoadResult result;
+  try {
+    const Source src{file};
+    const std::string dir = options.config_dir.empty() ? default_config_dir() : options.config_dir;
+    result.model = build(src, parse(), dir);
+  } catch (const LoadFailure& f) {
+    result.error = f.error;
+  } catch (const YAML::Exception& e) {
+    // yaml-cpp reports structural problems (e.g. a scalar used as a map) this way.
+    result.error = LoadError{file, e.mark.line + 1, e.mark.column + 1, e.msg};
+  }
+  return result;
+}
+
+}  // namespace
+
+int RatesDef::steps_per_cycle() const {
+  return static_cast<int>(std::lround(control_cycle_s / physics_step_s));
+}
+
+std::string LoadError::message() const {
+  std::string out = file;
+  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
+  return out + ": " + reason;
+}
+
+std::string default_config_dir() {
+  if (const char* env = std::getenv("MIDSIZE_CONFIG_DIR"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  return MIDSIZE_CONFIG_DIR;
+}
+
+LoadResult load_match_file(const std::string& path, const LoadOptions& options) {
+  return run_loader(path, [&] { return parse_yaml_file(path); }, options);
+}
+
+LoadResult load_match_string(const std::string& yaml_text, const LoadOptions& options) {
+  return run_loader(
+      "<string>",
+      [&] {
+        try {
+          return YAML::Load(yaml_text);
+        } catch (const YAML::ParserException& e) {
+          throw LoadFailure{
+              LoadError{"<string>", e.mark.line + 1, e.mark.column + 1, "YAML syntax: " + e.msg}};
+        }
+      },
+      options);
+}
+
+}  // namespace midsize::sim

@@ -1,0 +1,451 @@
+#include "midsize/sim/simulation.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+
+#include "detail/perception.hpp"
+#include "detail/physics_world.hpp"
+#include "detail/radio_channel.hpp"
+#include "detail/random.hpp"
+
+namespace midsize::sim {
+namespace {
+
+using detail::kBallTag;
+using detail::kRobotTagBase;
+
+/// Counts touching contacts and whether any touched during the current step.
+class ContactCounter : public b2ContactListener {
+ public:
+  explicit ContactCounter(WorldState& state) : state_(state) {}
+  void BeginContact(b2Contact* c) override {
+    ++touching_;
+    touched_this_step_ = true;
+    const auto a = c->GetFixtureA()->GetBody()->GetUserData().pointer;
+    const auto b = c->GetFixtureB()->GetBody()->GetUserData().pointer;
+    const std::uintptr_t other = a == kBallTag ? b : (b == kBallTag ? a : 0);
+    if (other >= kRobotTagBase) {
+      state_.ball.last_touch_robot = static_cast<int>(other - kRobotTagBase);
+      state_.ball.last_touch_time_s = state_.time_s;
+      ++state_.counters.ball_touches;
+    }
+  }
+  void EndContact(b2Contact*) override { --touching_; }
+  /// True when a contact touched at any time during the step just taken.
+  bool finish_step() {
+    const bool any = touched_this_step_ || touching_ > 0;
+    touched_this_step_ = false;
+    return any;
+  }
+
+ private:
+  WorldState& state_;
+  long touching_ = 0;
+  bool touched_this_step_ = false;
+};
+
+double clamp_counted(double v, double lo, double hi, bool& clamped) {
+  if (v < lo) {
+    clamped = true;
+    return lo;
+  }
+  if (v > hi) {
+    clamped = true;
+    return hi;
+  }
+  return v;
+}
+
+/// Moves `current` towards `target` by at most `limit`.
+double approach(double current, double target, double limit) {
+  return current + std::clamp(target - current, -limit, limit);
+}
+
+}  // namespace
+
+struct Simulation::Impl {
+  explicit Impl(const MatchModel& m, WorldState& s)
+      : model(m),
+        state(s),
+        physics(detail::build_physics_world(m)),
+        contacts(s),
+        perception(m) {
+    physics.world->SetContactListener(&contacts);
+    const std::size_t n = m.robots.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      command_rng.emplace_back(m.seed, detail::kCommandNoiseStream + i);
+      perception_rng.emplace_back(m.seed, detail::kPerceptionStream + i);
+      noise.push_back(perception.make_noise());
+      const RobotTypeDef& t = m.type_of(RobotId{static_cast<std::uint8_t>(i)});
+      lag_alpha.push_back(t.response_lag_s > 0.0
+                              ? 1.0 - std::exp(-m.rates.physics_step_s / t.response_lag_s)
+                              : 1.0);
+      Percept p;
+      p.teammates.reserve(n);
+      p.opponents.reserve(n);
+      p.radio.reserve(static_cast<std::size_t>(m.radio.inbox_capacity));
+      percepts.push_back(std::move(p));
+      noisy_v.push_back(0.0);
+      noisy_omega.push_back(0.0);
+      kick_armed.push_back(false);
+      last_radio_s.push_back(-1e9);
+    }
+    for (std::uint8_t team = 0; team < 2; ++team) {
+      radio.emplace_back(m.radio, m.teams[team].robots,
+                         detail::Rng(m.seed, detail::kRadioStream + team));
+    }
+    int max_delay_steps = 0;
+    for (const RobotDef& r : m.robots) {
+      max_delay_steps = std::max(
+          max_delay_steps,
+          static_cast<int>(std::lround(r.perception.delay_s / m.rates.physics_step_s)));
+    }
+    history.resize(static_cast<std::size_t>(max_delay_steps + 1));
+    heading.resize(n);
+    inputs.resize(n + 1);
+  }
+
+  void read_back() {
+    const b2Vec2 bp = physics.ball->GetPosition();
+    const b2Vec2 bv = physics.ball->GetLinearVelocity();
+    state.ball.position = {bp.x, bp.y};
+    state.ball.velocity = {bv.x, bv.y};
+    state.ball.spin_radps = physics.ball->GetAngularVelocity();
+    for (std::size_t i = 0; i < physics.robots.size(); ++i) {
+      const b2Body* b = physics.robots[i];
+      RobotState& r = state.robots[i];
+      const b2Vec2 p = b->GetPosition();
+      const b2Vec2 v = b->GetLinearVelocity();
+      r.pose = {p.x, p.y, normalize_angle(b->GetAngle())};
+      const b2Rot& q = b->GetTransform().q;
+      heading[i] = {q.c, q.s};  // Box2D's own cos/sin of the angle: no trigonometry here
+      r.velocity = {v.x, v.y};
+      r.omega_radps = b->GetAngularVelocity();
+    }
+  }
+
+  void record_snapshot() {
+    detail::Snapshot& s = history[static_cast<std::size_t>(state.step % history.size())];
+    s.time_s = state.time_s;
+    s.ball = state.ball.position;
+    for (std::size_t i = 0; i < state.robots.size(); ++i) s.robots[i] = state.robots[i].pose;
+  }
+
+  const detail::Snapshot& snapshot_delayed(double delay_s) const {
+    const auto back = static_cast<std::uint64_t>(std::lround(delay_s / model.rates.physics_step_s));
+    const std::uint64_t step = state.step >= back ? state.step - back : 0;
+    return history[static_cast<std::size_t>(step % history.size())];
+  }
+
+  void make_percepts() {
+    for (std::size_t i = 0; i < percepts.size(); ++i) {
+      const RobotId id{static_cast<std::uint8_t>(i)};
+      const detail::Snapshot& seen = snapshot_delayed(model.robots[i].perception.delay_s);
+      perception.make(id, seen, state, state.time_s, perception_rng[i], noise[i], percepts[i]);
+      radio[model.robots[i].team.value].deliver(id, state.time_s, percepts[i].radio);
+    }
+  }
+
+  void drive_robot(std::size_t i, float dt) {
+    const RobotTypeDef& t = model.type_of(RobotId{static_cast<std::uint8_t>(i)});
+    RobotState& r = state.robots[i];
+    // the motor set-points follow the command with a first-order lag
+    r.v_setpoint_mps += (noisy_v[i] - r.v_setpoint_mps) * lag_alpha[i];
+    r.omega_setpoint_radps += (noisy_omega[i] - r.omega_setpoint_radps) * lag_alpha[i];
+    // the wheels change the actual velocity within the acceleration limits
+    const Vec2 h = heading[i];
+    const Vec2 left{-h.y, h.x};
+    const double v_fwd = r.velocity.dot(h);
+    const double v_lat = r.velocity.dot(left);
+    const bool speeding_up = std::abs(r.v_setpoint_mps) > std::abs(v_fwd) &&
+                             (r.v_setpoint_mps >= 0.0) == (v_fwd >= 0.0);
+    const double lim = (speeding_up ? t.max_accel_mps2 : t.max_decel_mps2) * dt;
+    const double v_new = approach(v_fwd, r.v_setpoint_mps, lim);
+    const double w_new = approach(r.omega_radps, r.omega_setpoint_radps, t.max_alpha_radps2 * dt);
+    // wheels resist sliding sideways up to their grip
+    const double lat_new = approach(v_lat, 0.0, t.lateral_grip_mps2 * dt);
+    const Vec2 vel = v_new * h + lat_new * left;
+    BodyInput& in = inputs[i + 1];
+    in.vx = static_cast<float>(vel.x);
+    in.vy = static_cast<float>(vel.y);
+    in.omega = static_cast<float>(w_new);
+    // pan unit
+    if (t.pan_limit_rad > 0.0) {
+      r.pan_rad = approach(r.pan_rad, r.command.pan_rad, t.pan_speed_radps * dt);
+    }
+  }
+
+  /// Fires an armed kicker when the ball lies in front of the kicker plate.
+  void try_kick(std::size_t i) {
+    if (!kick_armed[i] || state.time_s < state.robots[i].kick_ready_time_s) return;
+    const RobotTypeDef& t = model.type_of(RobotId{static_cast<std::uint8_t>(i)});
+    const RobotState& r = state.robots[i];
+    const Vec2 h = heading_vector(r.pose.theta);
+    const Vec2 rel = state.ball.position - r.pose.position();
+    const double ahead = rel.dot(h) - 0.5 * t.length_m;  // ball centre beyond the plate
+    const double side = rel.cross(h);
+    if (ahead < 0.0 || ahead > model.ball.radius_m + t.kick_reach_m ||
+        std::abs(side) > 0.5 * t.handler_mouth_m) {
+      return;
+    }
+    const Vec2 v = r.velocity + r.command.kick_speed_mps * h;
+    BodyInput& in = inputs[0];
+    in.vx = static_cast<float>(v.x);
+    in.vy = static_cast<float>(v.y);
+    kick_armed[i] = false;
+    state.robots[i].kick_ready_time_s = state.time_s + t.kick_reload_s;
+    ++state.counters.kicks;
+  }
+
+  void step() {
+    const float dt = static_cast<float>(model.rates.physics_step_s);
+    // ball: keeps its velocity unless kicked, then loses speed to rolling resistance
+    BodyInput& ball = inputs[0];
+    ball.vx = static_cast<float>(state.ball.velocity.x);
+    ball.vy = static_cast<float>(state.ball.velocity.y);
+    ball.omega = static_cast<float>(state.ball.spin_radps);
+    for (std::size_t i = 0; i < state.robots.size(); ++i) {
+      drive_robot(i, dt);
+      try_kick(i);
+    }
+    {
+      // a rolling ball decelerates at c_rr * g and stops for good: Box2D's
+      // linear damping alone would never reach zero
+      const double speed = std::hypot(static_cast<double>(ball.vx), static_cast<double>(ball.vy));
+      const double decel = model.ball.rolling_resistance * detail::kGravity * dt;
+      const double scale = speed > decel ? (speed - decel) / speed : 0.0;
+      ball.vx = static_cast<float>(ball.vx * scale);
+      ball.vy = static_cast<float>(ball.vy * scale);
+    }
+    physics.ball->SetLinearVelocity({ball.vx, ball.vy});
+    physics.ball->SetAngularVelocity(ball.omega);
+    for (std::size_t i = 0; i < physics.robots.size(); ++i) {
+      physics.robots[i]->SetLinearVelocity({inputs[i + 1].vx, inputs[i + 1].vy});
+      physics.robots[i]->SetAngularVelocity(inputs[i + 1].omega);
+    }
+    if (sink != nullptr) sink->on_step_inputs(state.step, inputs);
+
+    physics.world->Step(dt, model.rates.velocity_iterations, model.rates.position_iterations);
+    ++state.step;
+    state.time_s = static_cast<double>(state.step) * model.rates.physics_step_s;
+    if (contacts.finish_step()) ++state.counters.steps_with_contact;
+    read_back();
+    record_snapshot();
+  }
+
+  const MatchModel& model;
+  WorldState& state;
+  detail::PhysicsWorld physics;
+  ContactCounter contacts;
+  detail::Perception perception;
+  std::vector<detail::Rng> command_rng;
+  std::vector<detail::Rng> perception_rng;
+  std::vector<detail::PerceptionNoise> noise;
+  std::vector<double> lag_alpha;      // per robot, per step
+  std::vector<Vec2> heading;          // unit heading of each robot after the last step
+  std::vector<double> noisy_v;        // command with this cycle's noise, m/s
+  std::vector<double> noisy_omega;    // rad/s
+  std::vector<bool> kick_armed;
+  std::vector<double> last_radio_s;   // sim time of each robot's last message
+  std::vector<detail::RadioChannel> radio;  // by team
+  std::vector<Percept> percepts;
+  std::vector<detail::Snapshot> history;  // ring, indexed by step
+  std::vector<BodyInput> inputs;          // ball, then robots
+  BodyInputSink* sink = nullptr;
+};
+
+Simulation::Simulation(const MatchModel& model) : model_(model) {
+  assert(model.robots.size() <= static_cast<std::size_t>(detail::kMaxRobots));
+  state_.robots.resize(model.robots.size());
+  impl_ = std::make_unique<Impl>(model, state_);
+  impl_->read_back();
+  // fill the whole history with the start, so a delay at t < delay sees the start
+  for (std::size_t k = 0; k < impl_->history.size(); ++k) {
+    detail::Snapshot& s = impl_->history[k];
+    s.time_s = 0.0;
+    s.ball = state_.ball.position;
+    for (std::size_t i = 0; i < state_.robots.size(); ++i) s.robots[i] = state_.robots[i].pose;
+  }
+  impl_->make_percepts();
+}
+
+Simulation::~Simulation() = default;
+
+CommandResult Simulation::submit(RobotId robot, const Command& c) {
+  assert(robot.value < model_.robots.size());
+  CommandResult result;
+  const std::size_t i = robot.value;
+  const RobotTypeDef& t = model_.type_of(robot);
+  if (!std::isfinite(c.v_mps) || !std::isfinite(c.omega_radps) ||
+      !std::isfinite(c.kick_speed_mps) || !std::isfinite(c.pan_rad)) {
+    result.accepted = false;
+    result.reason = !std::isfinite(c.v_mps)         ? "v_mps is not a finite number"
+                    : !std::isfinite(c.omega_radps) ? "omega_radps is not a finite number"
+                    : !std::isfinite(c.kick_speed_mps)
+                        ? "kick_speed_mps is not a finite number"
+                        : "pan_rad is not a finite number";
+    ++state_.counters.commands_rejected;
+    return result;
+  }
+  bool clamped = false;
+  Command applied;
+  applied.v_mps = clamp_counted(c.v_mps, -t.max_reverse_speed_mps, t.max_speed_mps, clamped);
+  applied.omega_radps = clamp_counted(c.omega_radps, -t.max_omega_radps, t.max_omega_radps, clamped);
+  applied.kick_speed_mps = clamp_counted(c.kick_speed_mps, 0.0, t.kick_max_speed_mps, clamped);
+  applied.pan_rad = clamp_counted(c.pan_rad, -t.pan_limit_rad, t.pan_limit_rad, clamped);
+  if (clamped) {
+    result.clamped = true;
+    result.reason = "command outside the robot type's limits: clamped";
+    ++state_.counters.commands_clamped;
+  }
+  RobotState& r = state_.robots[i];
+  r.command = applied;
+  // motor noise: a fresh relative error on each commanded value, per cycle
+  detail::Rng& rng = impl_->command_rng[i];
+  const double nv = rng.normal();
+  const double nw = rng.normal();
+  impl_->noisy_v[i] = std::clamp(applied.v_mps * (1.0 + t.command_noise_rel * nv),
+                                 -t.max_reverse_speed_mps, t.max_speed_mps);
+  impl_->noisy_omega[i] = std::clamp(applied.omega_radps * (1.0 + t.command_noise_rel * nw),
+                                     -t.max_omega_radps, t.max_omega_radps);
+  impl_->kick_armed[i] = applied.kick_speed_mps > 0.0;
+
+  if (!c.radio_payload.empty()) {
+    const double now = state_.time_s;
+    detail::RadioChannel& channel = impl_->radio[model_.robots[i].team.value];
+    if (c.radio_payload.size() > static_cast<std::size_t>(model_.radio.max_payload_bytes)) {
+      result.radio = RadioSendStatus::kTooLarge;
+      result.reason = "radio payload larger than radio.max_payload_bytes: not sent";
+      channel.count_rejected(RadioSendStatus::kTooLarge);
+    } else if (now - impl_->last_radio_s[i] < model_.radio.min_interval_s - 1e-9 ||
+               impl_->last_radio_s[i] == now) {  // and at most one per cycle
+      result.radio = RadioSendStatus::kTooSoon;
+      result.reason =
+          "radio message within radio.min_interval_s of the last one (or twice in a cycle): not sent";
+      channel.count_rejected(RadioSendStatus::kTooSoon);
+    } else {
+      channel.send(robot, model_.robots[i].number, c.radio_payload, now);
+      impl_->last_radio_s[i] = now;
+      result.radio = RadioSendStatus::kQueued;
+    }
+  }
+  return result;
+}
+
+void Simulation::step() { impl_->step(); }
+
+void Simulation::advance_cycle() {
+  const int n = model_.rates.steps_per_cycle();
+  for (int k = 0; k < n; ++k) impl_->step();
+  ++state_.cycle;
+  impl_->make_percepts();
+}
+
+const Percept& Simulation::percept(RobotId robot) const { return impl_->percepts[robot.value]; }
+
+const RadioStats& Simulation::radio_stats(TeamId team) const {
+  return impl_->radio[team.value].stats();
+}
+
+void Simulation::place_ball(Vec2 position_m, Vec2 velocity_mps) {
+  impl_->physics.ball->SetTransform(detail::to_b2(position_m.x, position_m.y), 0.0f);
+  impl_->physics.ball->SetLinearVelocity(detail::to_b2(velocity_mps.x, velocity_mps.y));
+  impl_->physics.ball->SetAngularVelocity(0.0f);
+  impl_->physics.ball->SetAwake(true);
+  impl_->read_back();
+}
+
+void Simulation::place_robot(RobotId robot, Pose2 pose) {
+  b2Body* b = impl_->physics.robots[robot.value];
+  b->SetTransform(detail::to_b2(pose.x, pose.y), static_cast<float>(pose.theta));
+  b->SetLinearVelocity({0.0f, 0.0f});
+  b->SetAngularVelocity(0.0f);
+  b->SetAwake(true);
+  RobotState& r = state_.robots[robot.value];
+  r.v_setpoint_mps = 0.0;
+  r.omega_setpoint_radps = 0.0;
+  impl_->read_back();
+}
+
+void Simulation::set_body_input_sink(BodyInputSink* sink) { impl_->sink = sink; }
+
+namespace {
+struct Fnv {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  void bytes(const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < n; ++k) {
+      h ^= c[k];
+      h *= 0x100000001b3ULL;
+    }
+  }
+  template <typename T>
+  void value(const T& v) {
+    bytes(&v, sizeof v);
+  }
+  void vec(Vec2 v) {
+    value(v.x);
+    value(v.y);
+  }
+  void pose(Pose2 p) {
+    value(p.x);
+    value(p.y);
+    value(p.theta);
+  }
+};
+}  // namespace
+
+std::uint64_t Simulation::hash() const {
+  Fnv f;
+  f.value(state_.time_s);
+  f.value(state_.step);
+  f.value(state_.cycle);
+  f.vec(state_.ball.position);
+  f.vec(state_.ball.velocity);
+  f.value(state_.ball.spin_radps);
+  f.value(state_.ball.last_touch_robot);
+  for (const RobotState& r : state_.robots) {
+    f.pose(r.pose);
+    f.vec(r.velocity);
+    f.value(r.omega_radps);
+    f.value(r.pan_rad);
+    f.value(r.v_setpoint_mps);
+    f.value(r.omega_setpoint_radps);
+    f.value(r.kick_ready_time_s);
+  }
+  f.value(state_.counters.steps_with_contact);
+  f.value(state_.counters.commands_clamped);
+  f.value(state_.counters.commands_rejected);
+  f.value(state_.counters.kicks);
+  f.value(state_.counters.ball_touches);
+  for (const Percept& p : impl_->percepts) {
+    f.pose(p.own_pose);
+    f.value(p.odometry_v_mps);
+    f.value(p.odometry_omega_radps);
+    f.value(p.ball_seen);
+    if (p.ball_seen) f.vec(p.ball_position);
+    for (const SeenRobot& s : p.teammates) {
+      f.vec(s.position);
+      f.value(s.number);
+    }
+    for (const SeenRobot& s : p.opponents) f.vec(s.position);
+    for (int k = 0; k < p.range_count; ++k) f.value(p.ranges_m[static_cast<std::size_t>(k)]);
+    for (const RadioMessage& m : p.radio) {
+      f.value(m.sequence);
+      f.value(m.sender.value);
+      f.bytes(m.payload.data(), m.payload.size());
+    }
+  }
+  for (const auto& ch : impl_->radio) {
+    const RadioStats& s = ch.stats();
+    f.value(s.messages_sent);
+    f.value(s.deliveries);
+    f.value(s.lost_in_outage);
+    f.value(s.lost_independent);
+  }
+  return f.h;
+}
+
+}  // namespace midsize::sim

@@ -1,0 +1,187 @@
+#include "midsize/sim/match_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "match_fixtures.hpp"
+
+namespace ms = midsize::sim;
+using midsize::test::match_yaml;
+
+namespace {
+
+ms::LoadError expect_refused(const std::string& yaml) {
+  const ms::LoadResult r = ms::load_match_string(yaml);
+  EXPECT_FALSE(r.model.has_value());
+  if (!r.error) {
+    ADD_FAILURE() << "expected an error";
+    return {};
+  }
+  return *r.error;
+}
+
+}  // namespace
+
+TEST(MatchLoader, LoadsTheShippedDefaultMatchOnTheSeedLabField) {
+  const ms::LoadResult r = ms::load_match_file(ms::default_config_dir() + "/matches/default.yaml");
+  ASSERT_TRUE(r) << r.error->message();
+  const ms::MatchModel& m = *r.model;
+  EXPECT_EQ(m.field.preset, "seed-lab");
+  EXPECT_DOUBLE_EQ(m.field.length_m, 10.4);
+  EXPECT_DOUBLE_EQ(m.field.width_m, 6.4);
+  ASSERT_EQ(m.robots.size(), 8u);
+  EXPECT_EQ(m.teams[0].robots.size(), 4u);
+  EXPECT_EQ(m.teams[1].robots.size(), 4u);
+  EXPECT_EQ(m.rates.steps_per_cycle(), 5);
+  // both shipped types are used and really differ
+  ASSERT_EQ(m.robot_types.size(), 2u);
+  EXPECT_NE(m.robot_types[0].max_speed_mps, m.robot_types[1].max_speed_mps);
+  EXPECT_NE(m.robot_types[0].perception.fov_deg, m.robot_types[1].perception.fov_deg);
+}
+
+TEST(MatchLoader, MslPresetHasTheRulebookField) {
+  const ms::MatchModel m = midsize::test::load_or_fail(match_yaml("[]", "[]"));
+  EXPECT_DOUBLE_EQ(m.field.length_m, 18.0);
+  EXPECT_DOUBLE_EQ(m.field.width_m, 12.0);
+  EXPECT_DOUBLE_EQ(m.field.penalty_area_depth_m, 2.25);
+  EXPECT_DOUBLE_EQ(m.field.goal_area_depth_m, 0.75);
+}
+
+TEST(MatchLoader, AnyFieldDimensionCanBeOverridden) {
+  const ms::MatchModel m = midsize::test::load_or_fail(
+      "field: {preset: msl, length_m: 14.0, width_m: 9.0}\nteams: [{robots: []}, {robots: []}]\n");
+  EXPECT_DOUBLE_EQ(m.field.length_m, 14.0);
+  EXPECT_DOUBLE_EQ(m.field.width_m, 9.0);
+  EXPECT_DOUBLE_EQ(m.field.goal_width_m, 2.0);
+}
+
+TEST(MatchLoader, PerceptionOverridesApplyPerMatchAndPerRobot) {
+  const ms::MatchModel m = midsize::test::load_or_fail(match_yaml(
+      "[{number: 1, type: agilo}, {number: 2, type: agilo, perception: {fov_deg: 360}}]", "[]",
+      "perception: {ball_sigma_m: 0.1}\n"));
+  ASSERT_EQ(m.robots.size(), 2u);
+  EXPECT_DOUBLE_EQ(m.robots[0].perception.fov_deg, 90.0);
+  EXPECT_DOUBLE_EQ(m.robots[1].perception.fov_deg, 360.0);
+  EXPECT_DOUBLE_EQ(m.robots[0].perception.ball_sigma_m, 0.1);
+  EXPECT_DOUBLE_EQ(m.robot_types[0].perception.ball_sigma_m, 0.22);  // the type is untouched
+}
+
+TEST(MatchLoader, InlineTypeDerivesFromAShippedType) {
+  const ms::MatchModel m = midsize::test::load_or_fail(
+      "robot_types:\n  quick: {base: agilo, drive: {max_speed_mps: 1.9}}\n" +
+      match_yaml("[{number: 3, type: quick}]", "[{number: 1, type: sparrow}]"));
+  ASSERT_EQ(m.robots.size(), 2u);
+  EXPECT_EQ(m.type_of(m.robots[0].id).name, "quick");
+  EXPECT_DOUBLE_EQ(m.type_of(m.robots[0].id).max_speed_mps, 1.9);
+  EXPECT_DOUBLE_EQ(m.type_of(m.robots[0].id).perception.fov_deg, 90.0);
+}
+
+TEST(MatchLoader, RobotsAreIndexedTeamZeroFirstInNumberOrder) {
+  const ms::MatchModel m = midsize::test::load_or_fail(
+      match_yaml("[{number: 5, type: agilo}, {number: 2, type: agilo}]", "[{number: 1, type: sparrow}]"));
+  ASSERT_EQ(m.robots.size(), 3u);
+  EXPECT_EQ(m.robots[0].number, 2);
+  EXPECT_EQ(m.robots[1].number, 5);
+  EXPECT_EQ(m.robots[2].team.value, 1);
+  EXPECT_EQ(m.robots[2].id.value, 2);
+}
+
+TEST(MatchLoader, UnknownKeyIsRefusedWithItsLine) {
+  const ms::LoadError e = expect_refused("match: {seed: 1}\nfield:\n  preset: msl\n  lenght_m: 3\n");
+  EXPECT_EQ(e.file, "<string>");
+  EXPECT_EQ(e.line, 4);
+  EXPECT_NE(e.reason.find("unknown key 'lenght_m'"), std::string::npos) << e.reason;
+  EXPECT_NE(e.message().find("<string>:4:"), std::string::npos) << e.message();
+}
+
+TEST(MatchLoader, NegativeMassIsRefused) {
+  const ms::LoadError e = expect_refused(
+      "robot_types:\n  heavy:\n    base: agilo\n    body: {mass_kg: -3}\n" +
+      match_yaml("[{number: 1, type: heavy}]", "[]"));
+  EXPECT_EQ(e.line, 4);
+  EXPECT_NE(e.reason.find("mass_kg' is -3, must be > 0"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, FieldSmallerThanItsGoalIsRefused) {
+  const ms::LoadError e = expect_refused("field: {preset: msl, width_m: 2.1}\nteams: [{robots: []}, {robots: []}]\n");
+  EXPECT_EQ(e.line, 1);
+  EXPECT_NE(e.reason.find("narrower than its goal"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, FieldOfViewOver360IsRefused) {
+  const ms::LoadError e = expect_refused(match_yaml("[{number: 1, type: agilo}]", "[]",
+                                                    "perception:\n  fov_deg: 361\n"));
+  EXPECT_EQ(e.line, 4);
+  EXPECT_NE(e.reason.find("fov_deg' is 361"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, TwoRobotsWithOneNumberAreRefused) {
+  const ms::LoadError e = expect_refused(
+      "teams:\n  - name: a\n    robots:\n      - {number: 2, type: agilo}\n      - {number: 2, "
+      "type: sparrow}\n  - {name: b, robots: []}\n");
+  EXPECT_EQ(e.line, 5);
+  EXPECT_NE(e.reason.find("have number 2 (first at line 4)"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, YamlSyntaxErrorNamesFileAndLine) {
+  const ms::LoadError e = expect_refused("match:\n  seed: [1, 2\nfield: {}\n");
+  EXPECT_GT(e.line, 0);
+  EXPECT_NE(e.reason.find("YAML syntax"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, UnknownRobotTypeIsRefused) {
+  const ms::LoadError e = expect_refused(match_yaml("[{number: 1, type: hovercraft}]", "[]"));
+  EXPECT_NE(e.reason.find("unknown robot type 'hovercraft'"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, ControlCycleMustBeAMultipleOfThePhysicsStep) {
+  const ms::LoadError e = expect_refused(
+      match_yaml("[]", "[]", "physics: {step_s: 0.01}\ncontrol: {cycle_s: 0.055}\n"));
+  EXPECT_NE(e.reason.find("whole multiple"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, PhysicsStepAbove10msIsRefused) {
+  const ms::LoadError e = expect_refused(match_yaml("[]", "[]", "physics: {step_s: 0.02}\n"));
+  EXPECT_NE(e.reason.find("step_s' is 0.02"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, TypeFileErrorsNameTheTypeFile) {
+  const auto dir = std::filesystem::temp_directory_path() / "midsize_loader_test";
+  std::filesystem::create_directories(dir / "robots");
+  std::filesystem::create_directories(dir / "fields");
+  std::filesystem::copy_file(ms::default_config_dir() + "/fields/msl.yaml", dir / "fields/msl.yaml",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::ofstream(dir / "robots/broken.yaml") << "name: broken\nbody:\n  mass_kg: 0\n";
+  ms::LoadOptions opt;
+  opt.config_dir = dir.string();
+  const ms::LoadResult r = ms::load_match_string(match_yaml("[{number: 1, type: broken}]", "[]"), opt);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error->file, (dir / "robots/broken.yaml").string());
+  EXPECT_EQ(r.error->line, 3);
+}
+
+TEST(MatchLoader, MissingFileIsRefused) {
+  const ms::LoadResult r = ms::load_match_file("/nonexistent/match.yaml");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error->reason, "cannot open file");
+}
+
+TEST(MatchLoader, NonFiniteNumberIsRefused) {
+  const ms::LoadError e = expect_refused(match_yaml("[]", "[]", "radio: {latency_s: .nan}\n"));
+  EXPECT_NE(e.reason.find("must be finite"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, ExactlyTwoTeamsAreNeeded) {
+  const ms::LoadError e = expect_refused("teams: [{robots: []}]\n");
+  EXPECT_NE(e.reason.find("exactly two teams"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, PresetAndTypeNamesCannotReachOutsideTheConfigFolder) {
+  const ms::LoadError e1 = expect_refused("field: {preset: ../../etc/passwd}\nteams: [{robots: []}, {robots: []}]\n");
+  EXPECT_NE(e1.reason.find("unknown field preset"), std::string::npos) << e1.reason;
+  // a name far beyond any file-name limit (found by the fuzzer: it used to throw)
+  const ms::LoadError e2 = expect_refused(match_yaml("[{number: 1, type: " + std::string(5000, 'x') + "}]", "[]"));
+  EXPECT_NE(e2.reason.find("unknown robot type"), std::string::npos);
+}
