@@ -80,6 +80,12 @@ struct ScriptedPlayers::Impl {
         std::max(1, static_cast<int>(std::lround(0.1 / m.rates.control_cycle_s)));
   }
 
+  /// Chase: the one field player of a team that goes for the ball anywhere.
+  int striker(TeamId team) const {
+    const auto& robots = model.teams[team.value].robots;
+    return robots.size() > 1 ? model.robots[robots[1].value].number : -1;
+  }
+
   Vec2 random_in_zone(std::size_t i) {
     return {zone_lo[i].x + rng.uniform() * (zone_hi[i].x - zone_lo[i].x),
             zone_lo[i].y + rng.uniform() * (zone_hi[i].y - zone_lo[i].y)};
@@ -130,6 +136,14 @@ struct ScriptedPlayers::Impl {
       }
     } else if (!knows_ball) {
       c.omega_radps = 0.6 * t.max_omega_radps;  // look around
+    } else if ((ball - rd.start.position()).norm() > 3.0 && rd.number != striker(rd.team)) {
+      // the ball is outside this player's area: go home and face it
+      c = steer_to(t, pose, rd.start.position(), 0.7);
+      if ((rd.start.position() - pose.position()).norm() < 0.3) {
+        const Vec2 d = ball - pose.position();
+        c.v_mps = 0.0;
+        c.omega_radps = 2.0 * normalize_angle(std::atan2(d.y, d.x) - pose.theta);
+      }
     } else {
       // come from behind the ball, as seen from the goal, then push it
       const Vec2 to_goal = goal - ball;
@@ -139,7 +153,7 @@ struct ScriptedPlayers::Impl {
       const double align = std::cos(std::atan2(dir.y, dir.x) - pose.theta);
       const Vec2 target = (d_ball < 0.6 && align > 0.8) ? ball : behind;
       c = steer_to(t, pose, target, 1.0);
-      if (d_ball < 0.45 && align > 0.9 && to_goal.norm() < 5.0) c.kick_speed_mps = t.kick_max_speed_mps;
+      if (d_ball < 0.5 && align > 0.85) c.kick_speed_mps = t.kick_max_speed_mps;
     }
     if (t.pan_limit_rad > 0.0 && knows_ball) {
       const Vec2 d = ball - pose.position();

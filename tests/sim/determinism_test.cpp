@@ -15,7 +15,7 @@ namespace ms = midsize::sim;
 
 namespace {
 
-constexpr std::uint64_t kGoldenHash = 0xea46a1c04aff312bULL;
+constexpr std::uint64_t kGoldenHash = 0x575a3464af798789ULL;
 
 ms::MatchModel default_match(std::uint64_t seed) {
   ms::LoadResult r = ms::load_match_file(ms::default_config_dir() + "/matches/default.yaml");
