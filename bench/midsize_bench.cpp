@@ -2,7 +2,6 @@
 // never assertions: the machines are shared and noisy.
 
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
 #include "midsize/sim/match_loader.hpp"

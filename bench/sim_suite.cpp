@@ -162,20 +162,19 @@ nlohmann::json run_sim_suite(const SimSuiteSettings& s) {
   const ms::LoadResult loaded = ms::load_match_file(s.match_file);
   if (!loaded) throw std::runtime_error(loaded.error->message());
   const ms::MatchModel& m = *loaded.model;
-  nlohmann::json settings = {
-      {"match_file", s.match_file},
-      {"field", m.field.preset},
-      {"field_size_m", {m.field.length_m, m.field.width_m}},
-      {"robots", m.robots.size()},
-      {"physics_step_s", m.rates.physics_step_s},
-      {"velocity_iterations", m.rates.velocity_iterations},
-      {"position_iterations", m.rates.position_iterations},
-      {"control_cycle_s", m.rates.control_cycle_s},
-      {"radio_hz_per_robot", 10},
-      {"perception", "all robots, every cycle"},
-      {"sim_seconds", s.sim_seconds},
-      {"runs", s.runs},
-      {"statistic", "median"}};
+  nlohmann::json settings = {{"match_file", s.match_file},
+                             {"field", m.field.preset},
+                             {"field_size_m", {m.field.length_m, m.field.width_m}},
+                             {"robots", m.robots.size()},
+                             {"physics_step_s", m.rates.physics_step_s},
+                             {"velocity_iterations", m.rates.velocity_iterations},
+                             {"position_iterations", m.rates.position_iterations},
+                             {"control_cycle_s", m.rates.control_cycle_s},
+                             {"radio_hz_per_robot", 10},
+                             {"perception", "all robots, every cycle"},
+                             {"sim_seconds", s.sim_seconds},
+                             {"runs", s.runs},
+                             {"statistic", "median"}};
   nlohmann::json out;
   out["suite"] = "sim";
   out["settings"] = settings;

@@ -3,13 +3,12 @@
 // echoes its settings and reports medians.
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 
 namespace midsize::bench {
 
 struct SimSuiteSettings {
-  std::string match_file;   // match to run (field, robots, rates come from it)
+  std::string match_file;  // match to run (field, robots, rates come from it)
   double sim_seconds = 300.0;
   int runs = 5;
 };

@@ -3,7 +3,6 @@
 // their own programs; this is the core on its own.
 
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -41,7 +40,8 @@ int main(int argc, char** argv) {
 
   ms::Simulation sim(model);
   ms::ScriptedPlayers players(model, kind);
-  const auto cycles = static_cast<std::uint64_t>(std::llround(duration_s / model.rates.control_cycle_s));
+  const auto cycles =
+      static_cast<std::uint64_t>(std::llround(duration_s / model.rates.control_cycle_s));
   const ms::FieldDef& f = model.field;
   int goals_in[2] = {0, 0};  // ball entered the goal that team k defends
   std::uint64_t ball_seen = 0, percepts = 0;
@@ -62,22 +62,25 @@ int main(int argc, char** argv) {
       sim.place_ball({0.0, 0.0});
     }
   }
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const ms::WorldState& s = sim.state();
   std::printf("midsize-sim: %s on %s (%.1f m x %.1f m), %zu robots, script %s, seed %llu\n",
               model.name.c_str(), f.preset.c_str(), f.length_m, f.width_m, model.robots.size(),
               script.c_str(), static_cast<unsigned long long>(model.seed));
-  std::printf("  simulated %.1f s in %llu steps of %.0f ms (%.3f s wall, %.0fx real time)\n", s.time_s,
-              static_cast<unsigned long long>(s.step), model.rates.physics_step_s * 1000.0, wall_s,
-              s.time_s / wall_s);
-  std::printf("  ball into goals: %s scored %d, %s scored %d (no referee yet: counted, ball re-placed)\n",
-              model.teams[0].name.c_str(), goals_in[1], model.teams[1].name.c_str(), goals_in[0]);
-  std::printf("  kicks %llu, ball touches %llu, steps with a contact %.1f%%, commands clamped %llu\n",
-              static_cast<unsigned long long>(s.counters.kicks),
-              static_cast<unsigned long long>(s.counters.ball_touches),
-              100.0 * static_cast<double>(s.counters.steps_with_contact) / static_cast<double>(s.step),
-              static_cast<unsigned long long>(s.counters.commands_clamped));
+  std::printf("  simulated %.1f s in %llu steps of %.0f ms (%.3f s wall, %.0fx real time)\n",
+              s.time_s, static_cast<unsigned long long>(s.step),
+              model.rates.physics_step_s * 1000.0, wall_s, s.time_s / wall_s);
+  std::printf(
+      "  ball into goals: %s scored %d, %s scored %d (no referee yet: counted, ball re-placed)\n",
+      model.teams[0].name.c_str(), goals_in[1], model.teams[1].name.c_str(), goals_in[0]);
+  std::printf(
+      "  kicks %llu, ball touches %llu, steps with a contact %.1f%%, commands clamped %llu\n",
+      static_cast<unsigned long long>(s.counters.kicks),
+      static_cast<unsigned long long>(s.counters.ball_touches),
+      100.0 * static_cast<double>(s.counters.steps_with_contact) / static_cast<double>(s.step),
+      static_cast<unsigned long long>(s.counters.commands_clamped));
   std::printf("  ball in view in %.1f%% of percepts\n",
               100.0 * static_cast<double>(ball_seen) / static_cast<double>(percepts));
   for (std::uint8_t t = 0; t < 2; ++t) {

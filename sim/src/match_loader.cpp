@@ -1,16 +1,13 @@
 #include "midsize/sim/match_loader.hpp"
 
-#include "midsize/sim/percept.hpp"
-#include "midsize/sim/radio.hpp"
-
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -18,6 +15,9 @@
 #include <sstream>
 #include <string_view>
 #include <vector>
+
+#include "midsize/sim/percept.hpp"
+#include "midsize/sim/radio.hpp"
 
 #ifndef MIDSIZE_CONFIG_DIR
 #define MIDSIZE_CONFIG_DIR "config"
@@ -76,7 +76,8 @@ class Section {
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
         std::string list;
         for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        src_.fail(it->first, "unknown key '" + key + "' in '" + path_ + "' (allowed: " + list + ")");
+        src_.fail(it->first,
+                  "unknown key '" + key + "' in '" + path_ + "' (allowed: " + list + ")");
       }
     }
   }
@@ -222,9 +223,11 @@ void validate_field(const Source& src, const YAML::Node& where, const FieldDef& 
   need(f.penalty_area_width_m <= f.width_m, "the penalty area is wider than the field");
   need(2.0 * f.penalty_area_depth_m < f.length_m,
        "the two penalty areas overlap (2 penalty_area_depth_m >= length_m)");
-  need(f.penalty_mark_distance_m < f.half_length(), "the penalty mark lies beyond the half-way line");
+  need(f.penalty_mark_distance_m < f.half_length(),
+       "the penalty mark lies beyond the half-way line");
   need(f.centre_circle_radius_m < f.half_width(), "the centre circle does not fit the field width");
-  need(f.goal_depth_m < f.boundary_m, "the goal nets reach beyond the safety barrier (goal_depth_m >= boundary_m)");
+  need(f.goal_depth_m < f.boundary_m,
+       "the goal nets reach beyond the safety barrier (goal_depth_m >= boundary_m)");
   need(f.line_width_m < f.goal_area_depth_m, "lines are wider than the goal area is deep");
 }
 
@@ -268,9 +271,8 @@ void read_robot_type(const Section& s, RobotTypeDef& t) {
     } else if (kind == "front_pocket") {
       t.handler = BallHandler::kFrontPocket;
     } else {
-      s.source().fail(handler.get("kind"),
-                      "'" + handler.path() + ".kind' is '" + kind +
-                          "', must be guide_rail or front_pocket");
+      s.source().fail(handler.get("kind"), "'" + handler.path() + ".kind' is '" + kind +
+                                               "', must be guide_rail or front_pocket");
     }
   }
   handler.number("depth_m", t.handler_depth_m, 0.0, 0.3);
@@ -302,14 +304,15 @@ void read_robot_type(const Section& s, RobotTypeDef& t) {
   camera.number("fov_deg", t.perception.fov_deg, 0.0, 360.0);
   camera.non_negative("range_m", t.perception.range_m);
   double pan_limit_deg = t.pan_limit_rad / kDeg;
-  if (camera.number("pan_limit_deg", pan_limit_deg, 0.0, 180.0)) t.pan_limit_rad = pan_limit_deg * kDeg;
+  if (camera.number("pan_limit_deg", pan_limit_deg, 0.0, 180.0))
+    t.pan_limit_rad = pan_limit_deg * kDeg;
   double pan_speed_dps = t.pan_speed_radps / kDeg;
   if (camera.non_negative("pan_speed_dps", pan_speed_dps)) t.pan_speed_radps = pan_speed_dps * kDeg;
 
   const Section perception = s.child("perception");
   if (perception.get("fov_deg") || perception.get("range_m")) {
-    s.source().fail(perception.node(), "'" + perception.path() +
-                                           "': a type sets fov_deg and range_m under camera");
+    s.source().fail(perception.node(),
+                    "'" + perception.path() + "': a type sets fov_deg and range_m under camera");
   }
   read_perception(perception, t.perception);
 
@@ -367,7 +370,8 @@ class TypeResolver {
       const Section s(match_src_, defined[name], "robot_types." + name);
       RobotTypeDef t;
       std::string base;
-      if (s.text("base", base)) t = out[static_cast<std::size_t>(resolve(base, s.get("base"), out))];
+      if (s.text("base", base))
+        t = out[static_cast<std::size_t>(resolve(base, s.get("base"), out))];
       read_robot_type(s, t);
       t.name = name;
       validate_robot_type(match_src_, s.node(), t);
@@ -375,7 +379,8 @@ class TypeResolver {
     }
     const std::string path = dir_ + "/robots/" + name + ".yaml";
     if (!is_plain_name(name) || !file_exists(path)) {
-      match_src_.fail(where, "unknown robot type '" + name + "' (not in robot_types, no " + path + ")");
+      match_src_.fail(where,
+                      "unknown robot type '" + name + "' (not in robot_types, no " + path + ")");
     }
     files_.push_back(std::make_unique<Source>(Source{path}));
     const Source& src = *files_.back();
@@ -522,8 +527,8 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
       } else if (color == "magenta") {
         td.color = TeamColor::kMagenta;
       } else {
-        src.fail(team.get("color"), "'" + team.path() + ".color' is '" + color +
-                                        "', must be cyan or magenta");
+        src.fail(team.get("color"),
+                 "'" + team.path() + ".color' is '" + color + "', must be cyan or magenta");
       }
     }
     if (ti == 1 && td.color == m.teams[0].color) {
@@ -534,7 +539,8 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
     if (!robots || !robots.IsSequence()) {
       src.fail(team.node(), "'" + team.path() + ".robots' must be a list");
     }
-    if (robots.size() > 11) src.fail(robots, "'" + team.path() + ".robots' lists more than 11 robots");
+    if (robots.size() > 11)
+      src.fail(robots, "'" + team.path() + ".robots' lists more than 11 robots");
     std::map<int, YAML::Node> numbers;
     std::vector<RobotDef> team_robots;
     for (std::size_t ri = 0; ri < robots.size(); ++ri) {
@@ -542,7 +548,8 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
       r.allow_only({"number", "type", "start", "perception"});
       RobotDef rd;
       rd.team = TeamId{ti};
-      if (!r.integer("number", rd.number, 1, 99)) src.fail(r.node(), "'" + r.path() + "' has no number");
+      if (!r.integer("number", rd.number, 1, 99))
+        src.fail(r.node(), "'" + r.path() + "' has no number");
       if (auto [it, fresh] = numbers.emplace(rd.number, r.get("number")); !fresh) {
         src.fail(r.get("number"), "two robots of team '" + td.name + "' have number " +
                                       std::to_string(rd.number) + " (first at line " +
@@ -590,6 +597,23 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
       m.robots.push_back(std::move(rd));
     }
   }
+  // bodies that start inside each other would be thrown apart by the first step
+  auto core_radius = [&](const RobotDef& r) {
+    const RobotTypeDef& t = m.robot_types[static_cast<std::size_t>(r.type_index)];
+    return 0.5 * std::min(t.length_m, t.width_m);
+  };
+  for (std::size_t a = 0; a < m.robots.size(); ++a) {
+    const RobotDef& ra = m.robots[a];
+    const auto name = [&](const RobotDef& r) {
+      return m.teams[r.team.value].name + " " + std::to_string(r.number);
+    };
+    for (std::size_t b = a + 1; b < m.robots.size(); ++b) {
+      const RobotDef& rb = m.robots[b];
+      if ((ra.start.position() - rb.start.position()).norm() < core_radius(ra) + core_radius(rb)) {
+        src.fail(teams, "robots " + name(ra) + " and " + name(rb) + " start inside each other");
+      }
+    }
+  }
   return m;
 }
 
@@ -629,7 +653,8 @@ std::string default_config_dir() {
 }
 
 LoadResult load_match_file(const std::string& path, const LoadOptions& options) {
-  return run_loader(path, [&] { return parse_yaml_file(path); }, options);
+  return run_loader(
+      path, [&] { return parse_yaml_file(path); }, options);
 }
 
 LoadResult load_match_string(const std::string& yaml_text, const LoadOptions& options) {

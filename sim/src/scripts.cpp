@@ -53,7 +53,7 @@ struct ScriptedPlayers::Impl {
   detail::Rng rng;
   std::vector<Vec2> zone_lo, zone_hi;  // spread: each robot's zone
   std::vector<Vec2> waypoint;
-  std::vector<Vec2> ball_memory;       // chase: last ball position each robot saw
+  std::vector<Vec2> ball_memory;  // chase: last ball position each robot saw
   std::vector<double> ball_memory_s;
   std::vector<std::byte> payload;
   int radio_every_cycles = 1;
@@ -76,8 +76,7 @@ struct ScriptedPlayers::Impl {
     for (std::size_t i = 0; i < n; ++i) waypoint[i] = random_in_zone(i);
     ball_memory.assign(n, Vec2{});
     ball_memory_s.assign(n, -1e9);
-    radio_every_cycles =
-        std::max(1, static_cast<int>(std::lround(0.1 / m.rates.control_cycle_s)));
+    radio_every_cycles = std::max(1, static_cast<int>(std::lround(0.1 / m.rates.control_cycle_s)));
   }
 
   /// Chase: the one field player of a team that goes for the ball anywhere.

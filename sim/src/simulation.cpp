@@ -67,11 +67,7 @@ double approach(double current, double target, double limit) {
 
 struct Simulation::Impl {
   explicit Impl(const MatchModel& m, WorldState& s)
-      : model(m),
-        state(s),
-        physics(detail::build_physics_world(m)),
-        contacts(s),
-        perception(m) {
+      : model(m), state(s), physics(detail::build_physics_world(m)), contacts(s), perception(m) {
     physics.world->SetContactListener(&contacts);
     const std::size_t n = m.robots.size();
     for (std::size_t i = 0; i < n; ++i) {
@@ -98,9 +94,9 @@ struct Simulation::Impl {
     }
     int max_delay_steps = 0;
     for (const RobotDef& r : m.robots) {
-      max_delay_steps = std::max(
-          max_delay_steps,
-          static_cast<int>(std::lround(r.perception.delay_s / m.rates.physics_step_s)));
+      max_delay_steps =
+          std::max(max_delay_steps,
+                   static_cast<int>(std::lround(r.perception.delay_s / m.rates.physics_step_s)));
     }
     history.resize(static_cast<std::size_t>(max_delay_steps + 1));
     heading.resize(n);
@@ -159,8 +155,8 @@ struct Simulation::Impl {
     const Vec2 left{-h.y, h.x};
     const double v_fwd = r.velocity.dot(h);
     const double v_lat = r.velocity.dot(left);
-    const bool speeding_up = std::abs(r.v_setpoint_mps) > std::abs(v_fwd) &&
-                             (r.v_setpoint_mps >= 0.0) == (v_fwd >= 0.0);
+    const bool speeding_up =
+        std::abs(r.v_setpoint_mps) > std::abs(v_fwd) && (r.v_setpoint_mps >= 0.0) == (v_fwd >= 0.0);
     const double lim = (speeding_up ? t.max_accel_mps2 : t.max_decel_mps2) * dt;
     const double v_new = approach(v_fwd, r.v_setpoint_mps, lim);
     const double w_new = approach(r.omega_radps, r.omega_setpoint_radps, t.max_alpha_radps2 * dt);
@@ -243,12 +239,12 @@ struct Simulation::Impl {
   std::vector<detail::Rng> command_rng;
   std::vector<detail::Rng> perception_rng;
   std::vector<detail::PerceptionNoise> noise;
-  std::vector<double> lag_alpha;      // per robot, per step
-  std::vector<Vec2> heading;          // unit heading of each robot after the last step
-  std::vector<double> noisy_v;        // command with this cycle's noise, m/s
-  std::vector<double> noisy_omega;    // rad/s
+  std::vector<double> lag_alpha;    // per robot, per step
+  std::vector<Vec2> heading;        // unit heading of each robot after the last step
+  std::vector<double> noisy_v;      // command with this cycle's noise, m/s
+  std::vector<double> noisy_omega;  // rad/s
   std::vector<bool> kick_armed;
-  std::vector<double> last_radio_s;   // sim time of each robot's last message
+  std::vector<double> last_radio_s;         // sim time of each robot's last message
   std::vector<detail::RadioChannel> radio;  // by team
   std::vector<Percept> percepts;
   std::vector<detail::Snapshot> history;  // ring, indexed by step
@@ -281,18 +277,18 @@ CommandResult Simulation::submit(RobotId robot, const Command& c) {
   if (!std::isfinite(c.v_mps) || !std::isfinite(c.omega_radps) ||
       !std::isfinite(c.kick_speed_mps) || !std::isfinite(c.pan_rad)) {
     result.accepted = false;
-    result.reason = !std::isfinite(c.v_mps)         ? "v_mps is not a finite number"
-                    : !std::isfinite(c.omega_radps) ? "omega_radps is not a finite number"
-                    : !std::isfinite(c.kick_speed_mps)
-                        ? "kick_speed_mps is not a finite number"
-                        : "pan_rad is not a finite number";
+    result.reason = !std::isfinite(c.v_mps)            ? "v_mps is not a finite number"
+                    : !std::isfinite(c.omega_radps)    ? "omega_radps is not a finite number"
+                    : !std::isfinite(c.kick_speed_mps) ? "kick_speed_mps is not a finite number"
+                                                       : "pan_rad is not a finite number";
     ++state_.counters.commands_rejected;
     return result;
   }
   bool clamped = false;
   Command applied;
   applied.v_mps = clamp_counted(c.v_mps, -t.max_reverse_speed_mps, t.max_speed_mps, clamped);
-  applied.omega_radps = clamp_counted(c.omega_radps, -t.max_omega_radps, t.max_omega_radps, clamped);
+  applied.omega_radps =
+      clamp_counted(c.omega_radps, -t.max_omega_radps, t.max_omega_radps, clamped);
   applied.kick_speed_mps = clamp_counted(c.kick_speed_mps, 0.0, t.kick_max_speed_mps, clamped);
   applied.pan_rad = clamp_counted(c.pan_rad, -t.pan_limit_rad, t.pan_limit_rad, clamped);
   if (clamped) {
@@ -323,7 +319,8 @@ CommandResult Simulation::submit(RobotId robot, const Command& c) {
                impl_->last_radio_s[i] == now) {  // and at most one per cycle
       result.radio = RadioSendStatus::kTooSoon;
       result.reason =
-          "radio message within radio.min_interval_s of the last one (or twice in a cycle): not sent";
+          "radio message within radio.min_interval_s of the last one (or twice in a cycle): not "
+          "sent";
       channel.count_rejected(RadioSendStatus::kTooSoon);
     } else {
       channel.send(robot, model_.robots[i].number, c.radio_payload, now);

@@ -58,9 +58,9 @@ TEST(MatchLoader, AnyFieldDimensionCanBeOverridden) {
 }
 
 TEST(MatchLoader, PerceptionOverridesApplyPerMatchAndPerRobot) {
-  const ms::MatchModel m = midsize::test::load_or_fail(match_yaml(
-      "[{number: 1, type: agilo}, {number: 2, type: agilo, perception: {fov_deg: 360}}]", "[]",
-      "perception: {ball_sigma_m: 0.1}\n"));
+  const ms::MatchModel m = midsize::test::load_or_fail(
+      match_yaml("[{number: 1, type: agilo}, {number: 2, type: agilo, perception: {fov_deg: 360}}]",
+                 "[]", "perception: {ball_sigma_m: 0.1}\n"));
   ASSERT_EQ(m.robots.size(), 2u);
   EXPECT_DOUBLE_EQ(m.robots[0].perception.fov_deg, 90.0);
   EXPECT_DOUBLE_EQ(m.robots[1].perception.fov_deg, 360.0);
@@ -79,8 +79,8 @@ TEST(MatchLoader, InlineTypeDerivesFromAShippedType) {
 }
 
 TEST(MatchLoader, RobotsAreIndexedTeamZeroFirstInNumberOrder) {
-  const ms::MatchModel m = midsize::test::load_or_fail(
-      match_yaml("[{number: 5, type: agilo}, {number: 2, type: agilo}]", "[{number: 1, type: sparrow}]"));
+  const ms::MatchModel m = midsize::test::load_or_fail(match_yaml(
+      "[{number: 5, type: agilo}, {number: 2, type: agilo}]", "[{number: 1, type: sparrow}]"));
   ASSERT_EQ(m.robots.size(), 3u);
   EXPECT_EQ(m.robots[0].number, 2);
   EXPECT_EQ(m.robots[1].number, 5);
@@ -89,7 +89,8 @@ TEST(MatchLoader, RobotsAreIndexedTeamZeroFirstInNumberOrder) {
 }
 
 TEST(MatchLoader, UnknownKeyIsRefusedWithItsLine) {
-  const ms::LoadError e = expect_refused("match: {seed: 1}\nfield:\n  preset: msl\n  lenght_m: 3\n");
+  const ms::LoadError e =
+      expect_refused("match: {seed: 1}\nfield:\n  preset: msl\n  lenght_m: 3\n");
   EXPECT_EQ(e.file, "<string>");
   EXPECT_EQ(e.line, 4);
   EXPECT_NE(e.reason.find("unknown key 'lenght_m'"), std::string::npos) << e.reason;
@@ -97,22 +98,23 @@ TEST(MatchLoader, UnknownKeyIsRefusedWithItsLine) {
 }
 
 TEST(MatchLoader, NegativeMassIsRefused) {
-  const ms::LoadError e = expect_refused(
-      "robot_types:\n  heavy:\n    base: agilo\n    body: {mass_kg: -3}\n" +
-      match_yaml("[{number: 1, type: heavy}]", "[]"));
+  const ms::LoadError e =
+      expect_refused("robot_types:\n  heavy:\n    base: agilo\n    body: {mass_kg: -3}\n" +
+                     match_yaml("[{number: 1, type: heavy}]", "[]"));
   EXPECT_EQ(e.line, 4);
   EXPECT_NE(e.reason.find("mass_kg' is -3, must be > 0"), std::string::npos) << e.reason;
 }
 
 TEST(MatchLoader, FieldSmallerThanItsGoalIsRefused) {
-  const ms::LoadError e = expect_refused("field: {preset: msl, width_m: 2.1}\nteams: [{robots: []}, {robots: []}]\n");
+  const ms::LoadError e =
+      expect_refused("field: {preset: msl, width_m: 2.1}\nteams: [{robots: []}, {robots: []}]\n");
   EXPECT_EQ(e.line, 1);
   EXPECT_NE(e.reason.find("narrower than its goal"), std::string::npos) << e.reason;
 }
 
 TEST(MatchLoader, FieldOfViewOver360IsRefused) {
-  const ms::LoadError e = expect_refused(match_yaml("[{number: 1, type: agilo}]", "[]",
-                                                    "perception:\n  fov_deg: 361\n"));
+  const ms::LoadError e = expect_refused(
+      match_yaml("[{number: 1, type: agilo}]", "[]", "perception:\n  fov_deg: 361\n"));
   EXPECT_EQ(e.line, 4);
   EXPECT_NE(e.reason.find("fov_deg' is 361"), std::string::npos) << e.reason;
 }
@@ -156,7 +158,8 @@ TEST(MatchLoader, TypeFileErrorsNameTheTypeFile) {
   std::ofstream(dir / "robots/broken.yaml") << "name: broken\nbody:\n  mass_kg: 0\n";
   ms::LoadOptions opt;
   opt.config_dir = dir.string();
-  const ms::LoadResult r = ms::load_match_string(match_yaml("[{number: 1, type: broken}]", "[]"), opt);
+  const ms::LoadResult r =
+      ms::load_match_string(match_yaml("[{number: 1, type: broken}]", "[]"), opt);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error->file, (dir / "robots/broken.yaml").string());
   EXPECT_EQ(r.error->line, 3);
@@ -179,9 +182,19 @@ TEST(MatchLoader, ExactlyTwoTeamsAreNeeded) {
 }
 
 TEST(MatchLoader, PresetAndTypeNamesCannotReachOutsideTheConfigFolder) {
-  const ms::LoadError e1 = expect_refused("field: {preset: ../../etc/passwd}\nteams: [{robots: []}, {robots: []}]\n");
+  const ms::LoadError e1 =
+      expect_refused("field: {preset: ../../etc/passwd}\nteams: [{robots: []}, {robots: []}]\n");
   EXPECT_NE(e1.reason.find("unknown field preset"), std::string::npos) << e1.reason;
   // a name far beyond any file-name limit (found by the fuzzer: it used to throw)
-  const ms::LoadError e2 = expect_refused(match_yaml("[{number: 1, type: " + std::string(5000, 'x') + "}]", "[]"));
+  const ms::LoadError e2 =
+      expect_refused(match_yaml("[{number: 1, type: " + std::string(5000, 'x') + "}]", "[]"));
   EXPECT_NE(e2.reason.find("unknown robot type"), std::string::npos);
+}
+
+TEST(MatchLoader, RobotsStartingInsideEachOtherAreRefused) {
+  const ms::LoadError e =
+      expect_refused(match_yaml("[{number: 1, type: agilo, start: [1, 1, 0]}]",
+                                "[{number: 4, type: sparrow, start: [1.2, 1, 0]}]"));
+  EXPECT_NE(e.reason.find("robots a 1 and b 4 start inside each other"), std::string::npos)
+      << e.reason;
 }

@@ -1,5 +1,3 @@
-#include "midsize/sim/percept.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +5,7 @@
 #include <vector>
 
 #include "match_fixtures.hpp"
+#include "midsize/sim/percept.hpp"
 #include "midsize/sim/simulation.hpp"
 
 namespace ms = midsize::sim;
@@ -22,8 +21,8 @@ ms::MatchModel observer_match(const std::string& team0_more = "", const std::str
                               const std::string& perception = "") {
   std::string p = midsize::test::kExactPerception;
   if (!perception.empty()) p = "perception: {" + perception + "}\n";
-  return load_or_fail(match_yaml("[{number: 1, type: agilo, start: [0, 0, 0]}" + team0_more + "]",
-                                 team1, p));
+  return load_or_fail(
+      match_yaml("[{number: 1, type: agilo, start: [0, 0, 0]}" + team0_more + "]", team1, p));
 }
 
 bool sees_ball_at(ms::Simulation& s, ms::Vec2 ball) {
@@ -93,9 +92,8 @@ TEST(Perception, BlindAndOmnidirectionalCamerasAreTheLimits) {
 }
 
 TEST(Perception, ARobotHidesTheBallAndOtherRobotsBehindIt) {
-  const ms::MatchModel m =
-      observer_match(", {number: 2, type: agilo, start: [4, 0, 0]}",
-                     "[{number: 1, type: sparrow, start: [2, 0, 180]}]");
+  const ms::MatchModel m = observer_match(", {number: 2, type: agilo, start: [4, 0, 0]}",
+                                          "[{number: 1, type: sparrow, start: [2, 0, 180]}]");
   ms::Simulation s(m);
   EXPECT_FALSE(sees_ball_at(s, {3.0, 0.0}));  // behind the opponent at x = 2
   EXPECT_TRUE(sees_ball_at(s, {3.0, 1.0}));   // beside it
@@ -118,18 +116,19 @@ TEST(Perception, TeammatesAreReportedWithTheirNumbers) {
 
 TEST(Perception, BallErrorHasTheConfiguredSigmaAndCorrelationTime) {
   // 1500 s of percepts at 20 Hz: about 750 correlation times
-  const std::vector<double> err =
-      ball_error_x("fov_deg: 360, false_negative_rate: 0, ball_sigma_m: 0.22, correlation_time_s: 1.0", 30000);
+  const std::vector<double> err = ball_error_x(
+      "fov_deg: 360, false_negative_rate: 0, ball_sigma_m: 0.22, correlation_time_s: 1.0", 30000);
   ASSERT_EQ(err.size(), 30000u);
   EXPECT_NEAR(stddev(err), 0.22, 0.022);
   EXPECT_NEAR(mean(err), 0.0, 0.03);
-  EXPECT_NEAR(autocorrelation(err, 20), std::exp(-1.0), 0.07);   // lag 1 s
-  EXPECT_NEAR(autocorrelation(err, 1), std::exp(-0.05), 0.02);   // lag one cycle
-  EXPECT_NEAR(autocorrelation(err, 60), std::exp(-3.0), 0.07);   // lag 3 s
+  EXPECT_NEAR(autocorrelation(err, 20), std::exp(-1.0), 0.07);  // lag 1 s
+  EXPECT_NEAR(autocorrelation(err, 1), std::exp(-0.05), 0.02);  // lag one cycle
+  EXPECT_NEAR(autocorrelation(err, 60), std::exp(-3.0), 0.07);  // lag 3 s
 }
 
 TEST(Perception, OwnPositionErrorHasTheConfiguredSigma) {
-  const ms::MatchModel m = observer_match("", "[]", "own_position_sigma_m: 0.09, correlation_time_s: 0.5");
+  const ms::MatchModel m =
+      observer_match("", "[]", "own_position_sigma_m: 0.09, correlation_time_s: 0.5");
   ms::Simulation s(m);
   s.place_ball({-3.0, -3.0});
   std::vector<double> ex, ey;
@@ -149,7 +148,8 @@ TEST(Perception, FalseNegativesMissTheConfiguredShare) {
 }
 
 TEST(Perception, SensingDelayIsHonoured) {
-  const ms::MatchModel m = observer_match("", "[]", "own_position_sigma_m: 0, own_heading_sigma_rad: 0, delay_s: 0.2");
+  const ms::MatchModel m =
+      observer_match("", "[]", "own_position_sigma_m: 0, own_heading_sigma_rad: 0, delay_s: 0.2");
   ms::Simulation s(m);
   s.place_ball({-3.0, -3.0});
   std::vector<ms::Pose2> truth;  // true pose at each cycle boundary
@@ -172,8 +172,8 @@ TEST(Perception, SensingDelayIsHonoured) {
 
 TEST(Perception, SparrowRangeSensorsSeeANearbyRobot) {
   const ms::MatchModel m = load_or_fail(match_yaml(
-      "[{number: 1, type: sparrow, start: [-3, 2, 0]}]", "[{number: 1, type: agilo, start: [-2.45, 2, 0]}]",
-      midsize::test::kExactPerception));
+      "[{number: 1, type: sparrow, start: [-3, 2, 0]}]",
+      "[{number: 1, type: agilo, start: [-2.45, 2, 0]}]", midsize::test::kExactPerception));
   ms::Simulation s(m);
   s.advance_cycle();
   const ms::Percept& p = s.percept(kObserver);
@@ -185,8 +185,8 @@ TEST(Perception, SparrowRangeSensorsSeeANearbyRobot) {
 }
 
 TEST(Perception, SparrowPanUnitTurnsTheViewAtItsPanSpeed) {
-  const ms::MatchModel m = load_or_fail(match_yaml("[{number: 1, type: sparrow, start: [0, -2, 0]}]",
-                                                   "[]", midsize::test::kExactPerception));
+  const ms::MatchModel m = load_or_fail(match_yaml(
+      "[{number: 1, type: sparrow, start: [0, -2, 0]}]", "[]", midsize::test::kExactPerception));
   ms::Simulation s(m);
   s.place_ball({0.0, 0.0});  // 2 m to the left  // 90 deg to the left: outside the 60 deg lens
   s.advance_cycle();

@@ -1,11 +1,10 @@
-#include "midsize/sim/simulation.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include "match_fixtures.hpp"
+#include "midsize/sim/simulation.hpp"
 
 namespace ms = midsize::sim;
 using midsize::test::drive_for;
@@ -218,9 +217,9 @@ TEST_P(BallHandling, HandlerLosesTheBallWhenTurningHard) {
 INSTANTIATE_TEST_SUITE_P(BothTypes, BallHandling, ::testing::Values("agilo", "sparrow"));
 
 TEST(Physics, RobotsCollideWithEachOther) {
-  const ms::MatchModel m = load_or_fail(
-      match_yaml("[{number: 1, type: agilo, start: [-1, 0, 0]}]",
-                 "[{number: 1, type: sparrow, start: [1, 0, 180]}]", midsize::test::kExactPerception));
+  const ms::MatchModel m = load_or_fail(match_yaml(
+      "[{number: 1, type: agilo, start: [-1, 0, 0]}]",
+      "[{number: 1, type: sparrow, start: [1, 0, 180]}]", midsize::test::kExactPerception));
   ms::Simulation s(m);
   ms::Command c;
   c.v_mps = 1.0;

@@ -16,9 +16,9 @@ namespace {
 
 /// Team 0: robots 1-3; team 1: one robot. Radio settings from `radio`.
 ms::MatchModel radio_match(const std::string& radio) {
-  return load_or_fail(match_yaml(
-      "[{number: 1, type: agilo}, {number: 2, type: agilo}, {number: 3, type: sparrow}]",
-      "[{number: 1, type: sparrow}]", "radio: {" + radio + "}\n"));
+  return load_or_fail(
+      match_yaml("[{number: 1, type: agilo}, {number: 2, type: agilo}, {number: 3, type: sparrow}]",
+                 "[{number: 1, type: sparrow}]", "radio: {" + radio + "}\n"));
 }
 
 struct Tally {

@@ -24,8 +24,8 @@ inline sim::MatchModel load_or_fail(const std::string& yaml) {
 /// and extra top-level YAML.
 inline std::string match_yaml(const std::string& team0, const std::string& team1,
                               const std::string& extra = "") {
-  return "match: {seed: 7}\nfield: {preset: msl}\n" + extra + "teams:\n  - {name: a, robots: " +
-         team0 + "}\n  - {name: b, robots: " + team1 + "}\n";
+  return "match: {seed: 7}\nfield: {preset: msl}\n" + extra +
+         "teams:\n  - {name: a, robots: " + team0 + "}\n  - {name: b, robots: " + team1 + "}\n";
 }
 
 /// Perception with no errors and no misses, for tests that check geometry.

@@ -139,9 +139,10 @@ void Perception::make(RobotId self, const Snapshot& seen, const WorldState& now,
     (mate ? out.teammates : out.opponents).push_back(sr);
   }
   // opponents nearest first, so an identity is not leaked through list order
-  std::sort(out.opponents.begin(), out.opponents.end(), [&](const SeenRobot& a, const SeenRobot& b) {
-    return (a.position - eye).squared_norm() < (b.position - eye).squared_norm();
-  });
+  std::sort(out.opponents.begin(), out.opponents.end(),
+            [&](const SeenRobot& a, const SeenRobot& b) {
+              return (a.position - eye).squared_norm() < (b.position - eye).squared_norm();
+            });
 
   range_rays(self, now, heading_now, rng, out);
 }

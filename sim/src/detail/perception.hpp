@@ -45,12 +45,11 @@ class Perception {
 
  private:
   bool line_of_sight(RobotId self, int target, Vec2 from, Vec2 to, const Snapshot& s) const;
-  void range_rays(RobotId self, const WorldState& now, Vec2 heading, Rng& rng,
-                  Percept& out) const;
+  void range_rays(RobotId self, const WorldState& now, Vec2 heading, Rng& rng, Percept& out) const;
 
   const MatchModel& model_;
-  std::vector<double> occlusion_radius_m_;  // by RobotId
-  std::vector<double> cos_half_fov_;        // by RobotId
+  std::vector<double> occlusion_radius_m_;      // by RobotId
+  std::vector<double> cos_half_fov_;            // by RobotId
   std::vector<std::vector<Vec2>> ray_offsets_;  // by RobotId: (cos, sin) of each ray's angle
 };
 

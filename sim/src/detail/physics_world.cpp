@@ -58,8 +58,8 @@ b2PolygonShape footprint(const RobotTypeDef& t) {
     shape.SetAsBox(static_cast<float>(l), static_cast<float>(w));
     return shape;
   }
-  const b2Vec2 v[8] = {to_b2(l, -w + c),  to_b2(l, w - c),   to_b2(l - c, w),   to_b2(-l + c, w),
-                       to_b2(-l, w - c),  to_b2(-l, -w + c), to_b2(-l + c, -w), to_b2(l - c, -w)};
+  const b2Vec2 v[8] = {to_b2(l, -w + c), to_b2(l, w - c),   to_b2(l - c, w),   to_b2(-l + c, w),
+                       to_b2(-l, w - c), to_b2(-l, -w + c), to_b2(-l + c, -w), to_b2(l - c, -w)};
   shape.Set(v, 8);
   return shape;
 }

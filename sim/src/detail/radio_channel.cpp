@@ -64,7 +64,8 @@ void RadioChannel::send(RobotId sender, int sender_number, std::span<const std::
     // draw for every receiver whatever the link does, so link state and
     // drops stay independent streams of the same draws
     const bool dropped = rng_.uniform() < drop_p_;
-    const double jitter = def_.latency_jitter_s > 0.0 ? rng_.uniform() * def_.latency_jitter_s : 0.0;
+    const double jitter =
+        def_.latency_jitter_s > 0.0 ? rng_.uniform() * def_.latency_jitter_s : 0.0;
     if (!up) {
       ++stats_.lost_in_outage;
       continue;
@@ -79,9 +80,9 @@ void RadioChannel::send(RobotId sender, int sender_number, std::span<const std::
       ++stats_.dropped_inbox_full;
     }
     // keep delivery-time order (ties: send order) under jitter
-    auto pos = std::upper_bound(
-        in.pending.begin(), in.pending.end(), p.delivery_time_s,
-        [](double when, const Pending& q) { return when < q.delivery_time_s; });
+    auto pos =
+        std::upper_bound(in.pending.begin(), in.pending.end(), p.delivery_time_s,
+                         [](double when, const Pending& q) { return when < q.delivery_time_s; });
     in.pending.insert(pos, p);
   }
 }

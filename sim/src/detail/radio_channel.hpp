@@ -61,8 +61,8 @@ class RadioChannel {
   std::uint64_t next_ticket_ = 0;
   std::vector<std::uint32_t> next_sequence_;  // per member
   Rng rng_;
-  double up_mean_s_ = 0.0;      // mean up time, s; infinite when there are no outages
-  double drop_p_ = 0.0;         // independent per-receiver drop probability
+  double up_mean_s_ = 0.0;  // mean up time, s; infinite when there are no outages
+  double drop_p_ = 0.0;     // independent per-receiver drop probability
   bool always_up_ = true;
   bool always_down_ = false;
   bool up_ = true;

@@ -57,8 +57,8 @@ class Rng {
 /// Ziggurat tables for the half-normal density exp(-x^2/2), 128 layers.
 struct ZigguratTables {
   static constexpr int kLayers = 128;
-  static constexpr double kR = 3.442619855899;         // start of the tail
-  static constexpr double kV = 9.91256303526217e-3;    // area of each layer
+  static constexpr double kR = 3.442619855899;       // start of the tail
+  static constexpr double kV = 9.91256303526217e-3;  // area of each layer
   double x[kLayers + 1];  // layer edges, x[0] the base strip's pseudo-width, x[1] = kR, x[128] = 0
   double f[kLayers + 1];  // density at each edge
   ZigguratTables() {

@@ -18,10 +18,10 @@ struct Command {
 
 /// What the core did with a radio payload that came with a command.
 enum class RadioSendStatus : unsigned char {
-  kNone,             // no payload
-  kQueued,           // stamped and handed to the channel
-  kTooLarge,         // payload over RadioDef::max_payload_bytes: not sent
-  kTooSoon,          // less than RadioDef::min_interval_s since the robot's last message: not sent
+  kNone,      // no payload
+  kQueued,    // stamped and handed to the channel
+  kTooLarge,  // payload over RadioDef::max_payload_bytes: not sent
+  kTooSoon,   // less than RadioDef::min_interval_s since the robot's last message: not sent
 };
 
 /// The outcome of Simulation::submit. A rejected command leaves the robot's

@@ -14,22 +14,22 @@ namespace midsize::sim {
 
 /// Field geometry. Lengths in m, measured between the outer edges of lines.
 struct FieldDef {
-  std::string preset;                   // preset the values came from ("seed-lab", "msl", or "")
-  double length_m = 18.0;               // touch-line length, goal line to goal line
-  double width_m = 12.0;                // goal-line length
-  double line_width_m = 0.125;          // painted line width
-  double centre_circle_radius_m = 2.0;  // centre circle radius
-  double goal_width_m = 2.0;            // inner distance between the posts
-  double goal_depth_m = 0.5;            // net depth behind the goal line
-  double goal_height_m = 1.0;           // crossbar height (for rendering)
-  double post_size_m = 0.125;           // side of the square posts
-  double goal_area_depth_m = 0.75;      // goal area, from the goal line
-  double goal_area_width_m = 3.5;       // goal area, along the goal line
-  double penalty_area_depth_m = 2.25;   // penalty area, from the goal line
-  double penalty_area_width_m = 6.5;    // penalty area, along the goal line
-  double penalty_mark_distance_m = 3.0; // penalty mark, from the goal line
-  double corner_arc_radius_m = 0.75;    // corner arc radius
-  double boundary_m = 1.5;              // run-off between the outer lines and the safety barrier
+  std::string preset;                    // preset the values came from ("seed-lab", "msl", or "")
+  double length_m = 18.0;                // touch-line length, goal line to goal line
+  double width_m = 12.0;                 // goal-line length
+  double line_width_m = 0.125;           // painted line width
+  double centre_circle_radius_m = 2.0;   // centre circle radius
+  double goal_width_m = 2.0;             // inner distance between the posts
+  double goal_depth_m = 0.5;             // net depth behind the goal line
+  double goal_height_m = 1.0;            // crossbar height (for rendering)
+  double post_size_m = 0.125;            // side of the square posts
+  double goal_area_depth_m = 0.75;       // goal area, from the goal line
+  double goal_area_width_m = 3.5;        // goal area, along the goal line
+  double penalty_area_depth_m = 2.25;    // penalty area, from the goal line
+  double penalty_area_width_m = 6.5;     // penalty area, along the goal line
+  double penalty_mark_distance_m = 3.0;  // penalty mark, from the goal line
+  double corner_arc_radius_m = 0.75;     // corner arc radius
+  double boundary_m = 1.5;               // run-off between the outer lines and the safety barrier
 
   double half_length() const { return 0.5 * length_m; }
   double half_width() const { return 0.5 * width_m; }
@@ -39,10 +39,10 @@ struct FieldDef {
 struct BallDef {
   double radius_m = 0.11;
   double mass_kg = 0.43;
-  double restitution = 0.6;                // coefficient against robots, posts and barrier
-  double friction = 0.2;                   // Coulomb friction against other bodies
-  double rolling_resistance = 0.035;       // c_rr: deceleration = c_rr * g while rolling
-  double spin_damping_per_s = 2.0;         // decay of spin about the vertical axis, 1/s
+  double restitution = 0.6;           // coefficient against robots, posts and barrier
+  double friction = 0.2;              // Coulomb friction against other bodies
+  double rolling_resistance = 0.035;  // c_rr: deceleration = c_rr * g while rolling
+  double spin_damping_per_s = 2.0;    // decay of spin about the vertical axis, 1/s
 };
 
 /// How a robot type's front keeps the ball.
@@ -54,35 +54,35 @@ enum class BallHandler : std::uint8_t {
 /// What a robot senses and how badly: the seed's simulator simulates the
 /// inaccuracy of state estimation, not the estimation itself.
 struct PerceptionDef {
-  double fov_deg = 90.0;                 // camera opening angle, 0 (blind) .. 360 (omni)
-  double range_m = 8.0;                  // farthest object the camera reports
-  double own_position_sigma_m = 0.09;    // stationary sigma of the own-position error, per axis
-  double own_heading_sigma_rad = 0.05;   // stationary sigma of the own-heading error
-  double teammate_sigma_m = 0.25;        // stationary sigma, per axis
-  double opponent_sigma_m = 0.25;        // stationary sigma, per axis
-  double ball_sigma_m = 0.22;            // stationary sigma, per axis
-  double correlation_time_s = 1.0;       // Gauss-Markov correlation time of every error
-  double false_negative_rate = 0.02;     // chance that a visible object is not reported
-  double delay_s = 0.0;                  // percepts describe the world this long ago
-  double odometry_sigma_rel = 0.05;      // white relative noise on odometry v and omega
+  double fov_deg = 90.0;                // camera opening angle, 0 (blind) .. 360 (omni)
+  double range_m = 8.0;                 // farthest object the camera reports
+  double own_position_sigma_m = 0.09;   // stationary sigma of the own-position error, per axis
+  double own_heading_sigma_rad = 0.05;  // stationary sigma of the own-heading error
+  double teammate_sigma_m = 0.25;       // stationary sigma, per axis
+  double opponent_sigma_m = 0.25;       // stationary sigma, per axis
+  double ball_sigma_m = 0.22;           // stationary sigma, per axis
+  double correlation_time_s = 1.0;      // Gauss-Markov correlation time of every error
+  double false_negative_rate = 0.02;    // chance that a visible object is not reported
+  double delay_s = 0.0;                 // percepts describe the world this long ago
+  double odometry_sigma_rel = 0.05;     // white relative noise on odometry v and omega
 };
 
 /// Infrared near-range sensors, modelled as distance rays in the robot frame.
 struct RangeSensorDef {
-  int ray_count = 0;             // 0: the type has no range sensors
-  double range_m = 0.8;          // longest distance a ray reports
-  double spread_deg = 180.0;     // rays are spread evenly over this arc, centred forward
-  double sigma_m = 0.01;         // white noise on each reading
+  int ray_count = 0;          // 0: the type has no range sensors
+  double range_m = 0.8;       // longest distance a ray reports
+  double spread_deg = 180.0;  // rays are spread evenly over this arc, centred forward
+  double sigma_m = 0.01;      // white noise on each reading
 };
 
 /// A robot type: the shared, documented parameters of one kind of robot.
 struct RobotTypeDef {
   std::string name;
   // body
-  double length_m = 0.45;          // footprint along the heading, without the ball handler
-  double width_m = 0.40;           // footprint across the heading
-  double chamfer_m = 0.0;          // corner chamfer of the footprint
-  double height_m = 0.6;           // top-marker height above the carpet
+  double length_m = 0.45;  // footprint along the heading, without the ball handler
+  double width_m = 0.40;   // footprint across the heading
+  double chamfer_m = 0.0;  // corner chamfer of the footprint
+  double height_m = 0.6;   // top-marker height above the carpet
   double mass_kg = 15.0;
   // ball handler at the front
   BallHandler handler = BallHandler::kGuideRail;
@@ -90,22 +90,22 @@ struct RobotTypeDef {
   double handler_mouth_m = 0.30;   // opening between the handler tips
   double handler_throat_m = 0.12;  // width of the flat front between the handler arms
   // drive: differential drive commanded with [v, omega]
-  double max_speed_mps = 2.0;         // forward
-  double max_reverse_speed_mps = 1.0; // backward
-  double max_accel_mps2 = 2.0;        // speeding up
-  double max_decel_mps2 = 3.0;        // braking
+  double max_speed_mps = 2.0;          // forward
+  double max_reverse_speed_mps = 1.0;  // backward
+  double max_accel_mps2 = 2.0;         // speeding up
+  double max_decel_mps2 = 3.0;         // braking
   double max_omega_radps = 4.0;
   double max_alpha_radps2 = 10.0;
-  double response_lag_s = 0.1;        // first-order time constant from command to motor set-point
-  double lateral_grip_mps2 = 8.0;     // largest sideways deceleration the wheels provide
-  double command_noise_rel = 0.03;    // relative sigma of v and omega, drawn once per cycle
+  double response_lag_s = 0.1;      // first-order time constant from command to motor set-point
+  double lateral_grip_mps2 = 8.0;   // largest sideways deceleration the wheels provide
+  double command_noise_rel = 0.03;  // relative sigma of v and omega, drawn once per cycle
   // kicker
-  double kick_max_speed_mps = 4.0;    // ball speed relative to the robot at full power
-  double kick_reload_s = 0.5;         // time before the kicker can fire again
-  double kick_reach_m = 0.06;         // ball centre beyond the kicker plate still in reach
+  double kick_max_speed_mps = 4.0;  // ball speed relative to the robot at full power
+  double kick_reload_s = 0.5;       // time before the kicker can fire again
+  double kick_reach_m = 0.06;       // ball centre beyond the kicker plate still in reach
   // camera
-  double pan_limit_rad = 0.0;         // the camera turns within +-pan_limit; 0: fixed
-  double pan_speed_radps = 0.0;       // fastest pan
+  double pan_limit_rad = 0.0;    // the camera turns within +-pan_limit; 0: fixed
+  double pan_speed_radps = 0.0;  // fastest pan
   PerceptionDef perception;
   RangeSensorDef range_sensors;
 };
@@ -115,12 +115,12 @@ enum class TeamColor : std::uint8_t { kCyan, kMagenta };
 
 /// One robot of the match.
 struct RobotDef {
-  RobotId id;                 // dense index in MatchModel::robots
+  RobotId id;  // dense index in MatchModel::robots
   TeamId team;
-  int number = 1;             // shirt number within the team, 1..99
-  int type_index = 0;         // into MatchModel::robot_types
-  Pose2 start;                // start pose in the field frame
-  PerceptionDef perception;   // the type's perception with the match's overrides
+  int number = 1;            // shirt number within the team, 1..99
+  int type_index = 0;        // into MatchModel::robot_types
+  Pose2 start;               // start pose in the field frame
+  PerceptionDef perception;  // the type's perception with the match's overrides
 };
 
 struct TeamDef {
@@ -139,24 +139,24 @@ struct RatesDef {
 
 /// The team radio: unreliable, delayed, teammates only.
 struct RadioDef {
-  double latency_s = 0.02;           // fixed part of the delivery delay
-  double latency_jitter_s = 0.0;     // uniform extra delay in [0, jitter]
-  double quality = 1.0;              // share of messages that arrive, 0..1
-  double burstiness = 0.5;           // share of the loss caused by outages (rest: independent drops)
-  double mean_outage_s = 2.0;        // mean length of an outage
+  double latency_s = 0.02;        // fixed part of the delivery delay
+  double latency_jitter_s = 0.0;  // uniform extra delay in [0, jitter]
+  double quality = 1.0;           // share of messages that arrive, 0..1
+  double burstiness = 0.5;        // share of the loss caused by outages (rest: independent drops)
+  double mean_outage_s = 2.0;     // mean length of an outage
   int max_payload_bytes = 1024;
-  double min_interval_s = 0.1;       // a robot may send one message per interval
-  int inbox_capacity = 64;           // undelivered messages kept per robot; oldest dropped
+  double min_interval_s = 0.1;  // a robot may send one message per interval
+  int inbox_capacity = 64;      // undelivered messages kept per robot; oldest dropped
 };
 
 enum class MatchMode : std::uint8_t { kSync, kRealtime };
 
 struct MatchModel {
   std::string name;
-  std::string source_file;       // where it was loaded from ("" for strings)
-  std::uint64_t seed = 1;        // the master seed of every random stream
+  std::string source_file;  // where it was loaded from ("" for strings)
+  std::uint64_t seed = 1;   // the master seed of every random stream
   MatchMode mode = MatchMode::kSync;
-  double duration_s = 60.0;      // sim time an in-process run lasts
+  double duration_s = 60.0;  // sim time an in-process run lasts
   FieldDef field;
   BallDef ball;
   RatesDef rates;

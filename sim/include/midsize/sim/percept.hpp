@@ -28,14 +28,14 @@ struct Percept {
   Pose2 own_pose;                // own pose estimate, field frame, with error
   double odometry_v_mps = 0.0;   // forward speed from odometry, with noise
   double odometry_omega_radps = 0.0;
-  double camera_pan_rad = 0.0;   // pan angle relative to the heading (exact: the unit's encoder)
+  double camera_pan_rad = 0.0;  // pan angle relative to the heading (exact: the unit's encoder)
   bool ball_seen = false;
-  Vec2 ball_position;            // field frame, m, with error; valid when ball_seen
-  std::vector<SeenRobot> teammates;   // seen teammates, by number
-  std::vector<SeenRobot> opponents;   // seen opponents, nearest first
-  int range_count = 0;                // range sensor rays of the type
+  Vec2 ball_position;                            // field frame, m, with error; valid when ball_seen
+  std::vector<SeenRobot> teammates;              // seen teammates, by number
+  std::vector<SeenRobot> opponents;              // seen opponents, nearest first
+  int range_count = 0;                           // range sensor rays of the type
   std::array<double, kMaxRangeRays> ranges_m{};  // free distance from the body edge along each ray
-  std::vector<RadioMessage> radio;    // team messages delivered since the previous percept
+  std::vector<RadioMessage> radio;  // team messages delivered since the previous percept
 };
 
 }  // namespace midsize::sim

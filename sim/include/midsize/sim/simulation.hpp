@@ -21,7 +21,7 @@ namespace midsize::sim {
 /// Velocity set on one body before a physics step: the whole input the
 /// core gives Box2D. Recorded to replay the bare physics (physics_replay.hpp).
 struct BodyInput {
-  float vx = 0.0f;     // m/s, field frame
+  float vx = 0.0f;  // m/s, field frame
   float vy = 0.0f;
   float omega = 0.0f;  // rad/s
 };
