@@ -367,15 +367,7 @@ class TypeResolver {
                     std::vector<RobotTypeDef>& out) {
     const YAML::Node& defined = inline_;  // const lookup never inserts
     if (defined && defined.IsMap() && defined[name]) {
-      const Section s(match_src_, defined[name], "robot_types." + name);
-      RobotTypeDef t;
-      std::string base;
-      if (s.text("base", base))
-        t = out[static_cast<std::size_t>(resolve(base, s.get("base"), out))];
-      read_robot_type(s, t);
-      t.name = name;
-      validate_robot_type(match_src_, s.node(), t);
-      return t;
+      return from_section(Section(match_src_, defined[name], "robot_types." + name), name, out);
     }
     const std::string path = dir_ + "/robots/" + name + ".yaml";
     if (!is_plain_name(name) || !file_exists(path)) {
@@ -383,15 +375,18 @@ class TypeResolver {
                       "unknown robot type '" + name + "' (not in robot_types, no " + path + ")");
     }
     files_.push_back(std::make_unique<Source>(Source{path}));
-    const Source& src = *files_.back();
-    const YAML::Node root = parse_yaml_file(path);
-    const Section s(src, root, name);
+    return from_section(Section(*files_.back(), parse_yaml_file(path), name), name, out);
+  }
+
+  /// A type from its definition, on top of its `base` type when it names one.
+  RobotTypeDef from_section(const Section& s, const std::string& name,
+                            std::vector<RobotTypeDef>& out) {
     RobotTypeDef t;
     std::string base;
     if (s.text("base", base)) t = out[static_cast<std::size_t>(resolve(base, s.get("base"), out))];
     read_robot_type(s, t);
     t.name = name;
-    validate_robot_type(src, root, t);
+    validate_robot_type(s.source(), s.node(), t);
     return t;
   }
 
