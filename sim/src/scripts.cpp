@@ -134,7 +134,12 @@ struct ScriptedPlayers::Impl {
         c.omega_radps = 2.0 * normalize_angle((attack > 0 ? 0.0 : kPi) - pose.theta);
       }
     } else if (!knows_ball) {
-      c.omega_radps = 0.6 * t.max_omega_radps;  // look around
+      // back to the own area, then look around on the spot
+      if ((rd.start.position() - pose.position()).norm() > 0.5) {
+        c = steer_to(t, pose, rd.start.position(), 0.5);
+      } else {
+        c.omega_radps = 0.6 * t.max_omega_radps;
+      }
     } else if ((ball - rd.start.position()).norm() > 3.0 && rd.number != striker(rd.team)) {
       // the ball is outside this player's area: go home and face it
       c = steer_to(t, pose, rd.start.position(), 0.7);

@@ -15,7 +15,7 @@ namespace ms = midsize::sim;
 
 namespace {
 
-constexpr std::uint64_t kGoldenHash = 0x575a3464af798789ULL;
+constexpr std::uint64_t kGoldenHash = 0x3de372ad64fe4c86ULL;
 
 ms::MatchModel default_match(std::uint64_t seed) {
   ms::LoadResult r = ms::load_match_file(ms::default_config_dir() + "/matches/default.yaml");
