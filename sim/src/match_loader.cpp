@@ -70,6 +70,9 @@ class Section {
 
   /// Refuses any key not in `allowed`, naming it and its line.
   void allow_only(std::initializer_list<std::string_view> allowed) const {
+    allow_only(std::vector<std::string_view>(allowed));
+  }
+  void allow_only(const std::vector<std::string_view>& allowed) const {
     if (!present()) return;
     for (auto it = node_.begin(); it != node_.end(); ++it) {
       const std::string key = it->first.as<std::string>();
@@ -178,20 +181,32 @@ YAML::Node parse_yaml_file(const std::string& path) {
   }
 }
 
-void read_field(const Section& s, FieldDef& f, bool allow_preset) {
-  if (allow_preset) {
-    s.allow_only({"preset", "length_m", "width_m", "line_width_m", "centre_circle_radius_m",
-                  "goal_width_m", "goal_depth_m", "goal_height_m", "post_size_m",
-                  "goal_area_depth_m", "goal_area_width_m", "penalty_area_depth_m",
-                  "penalty_area_width_m", "penalty_mark_distance_m", "corner_arc_radius_m",
-                  "boundary_m"});
+/// Reads field keys; a match file's `field:` may also name a preset, a
+/// preset file its own name and description.
+void read_field(const Section& s, FieldDef& f, bool in_match_file) {
+  const std::initializer_list<std::string_view> dims = {"length_m",
+                                                        "width_m",
+                                                        "line_width_m",
+                                                        "centre_circle_radius_m",
+                                                        "goal_width_m",
+                                                        "goal_depth_m",
+                                                        "goal_height_m",
+                                                        "post_size_m",
+                                                        "goal_area_depth_m",
+                                                        "goal_area_width_m",
+                                                        "penalty_area_depth_m",
+                                                        "penalty_area_width_m",
+                                                        "penalty_mark_distance_m",
+                                                        "corner_arc_radius_m",
+                                                        "boundary_m"};
+  std::vector<std::string_view> allowed(dims);
+  if (in_match_file) {
+    allowed.push_back("preset");
   } else {
-    s.allow_only({"name", "description", "length_m", "width_m", "line_width_m",
-                  "centre_circle_radius_m", "goal_width_m", "goal_depth_m", "goal_height_m",
-                  "post_size_m", "goal_area_depth_m", "goal_area_width_m", "penalty_area_depth_m",
-                  "penalty_area_width_m", "penalty_mark_distance_m", "corner_arc_radius_m",
-                  "boundary_m"});
+    allowed.push_back("name");
+    allowed.push_back("description");
   }
+  s.allow_only(allowed);
   s.positive("length_m", f.length_m);
   s.positive("width_m", f.width_m);
   s.positive("line_width_m", f.line_width_m);

@@ -91,14 +91,14 @@ struct ScriptedPlayers::Impl {
   }
 
   Command spread(std::size_t i, const WorldState& s) {
-    const RobotTypeDef& t = model.robot_types[static_cast<std::size_t>(model.robots[i].type_index)];
+    const RobotTypeDef& t = model.type_of(RobotId{static_cast<std::uint8_t>(i)});
     const Pose2 pose = s.robots[i].pose;
     if ((waypoint[i] - pose.position()).norm() < 0.3) waypoint[i] = random_in_zone(i);
     return steer_to(t, pose, waypoint[i], 0.9);
   }
 
   Command contested(std::size_t i, const WorldState& s) {
-    const RobotTypeDef& t = model.robot_types[static_cast<std::size_t>(model.robots[i].type_index)];
+    const RobotTypeDef& t = model.type_of(RobotId{static_cast<std::uint8_t>(i)});
     const Pose2 pose = s.robots[i].pose;
     Command c = steer_to(t, pose, s.ball.position, 0.8);
     c.kick_speed_mps = ((s.cycle + i) % 40 == 0) ? 0.5 * t.kick_max_speed_mps : 0.0;
@@ -111,7 +111,7 @@ struct ScriptedPlayers::Impl {
 
   Command chase(std::size_t i, const Percept& p) {
     const RobotDef& rd = model.robots[i];
-    const RobotTypeDef& t = model.robot_types[static_cast<std::size_t>(rd.type_index)];
+    const RobotTypeDef& t = model.type_of(rd.id);
     const Pose2 pose = p.own_pose;
     const double attack = rd.team.value == 0 ? 1.0 : -1.0;  // +x for team 0
     const Vec2 goal{attack * model.field.half_length(), 0.0};

@@ -83,10 +83,6 @@ struct Simulation::Impl {
       p.opponents.reserve(n);
       p.radio.reserve(static_cast<std::size_t>(m.radio.inbox_capacity));
       percepts.push_back(std::move(p));
-      noisy_v.push_back(0.0);
-      noisy_omega.push_back(0.0);
-      kick_armed.push_back(false);
-      last_radio_s.push_back(-1e9);
     }
     for (std::uint8_t team = 0; team < 2; ++team) {
       radio.emplace_back(m.radio, m.teams[team].robots,
@@ -99,6 +95,7 @@ struct Simulation::Impl {
                    static_cast<int>(std::lround(r.perception.delay_s / m.rates.physics_step_s)));
     }
     history.resize(static_cast<std::size_t>(max_delay_steps + 1));
+    control.resize(n);
     heading.resize(n);
     inputs.resize(n + 1);
   }
@@ -122,11 +119,13 @@ struct Simulation::Impl {
     }
   }
 
-  void record_snapshot() {
-    detail::Snapshot& s = history[static_cast<std::size_t>(state.step % history.size())];
+  void write_snapshot(detail::Snapshot& s) const {
     s.time_s = state.time_s;
     s.ball = state.ball.position;
     for (std::size_t i = 0; i < state.robots.size(); ++i) s.robots[i] = state.robots[i].pose;
+  }
+  void record_snapshot() {
+    write_snapshot(history[static_cast<std::size_t>(state.step % history.size())]);
   }
 
   const detail::Snapshot& snapshot_delayed(double delay_s) const {
@@ -148,8 +147,9 @@ struct Simulation::Impl {
     const RobotTypeDef& t = model.type_of(RobotId{static_cast<std::uint8_t>(i)});
     RobotState& r = state.robots[i];
     // the motor set-points follow the command with a first-order lag
-    r.v_setpoint_mps += (noisy_v[i] - r.v_setpoint_mps) * lag_alpha[i];
-    r.omega_setpoint_radps += (noisy_omega[i] - r.omega_setpoint_radps) * lag_alpha[i];
+    r.v_setpoint_mps += (control[i].noisy_v_mps - r.v_setpoint_mps) * lag_alpha[i];
+    r.omega_setpoint_radps +=
+        (control[i].noisy_omega_radps - r.omega_setpoint_radps) * lag_alpha[i];
     // the wheels change the actual velocity within the acceleration limits
     const Vec2 h = heading[i];
     const Vec2 left{-h.y, h.x};
@@ -175,7 +175,7 @@ struct Simulation::Impl {
 
   /// Fires an armed kicker when the ball lies in front of the kicker plate.
   void try_kick(std::size_t i) {
-    if (!kick_armed[i] || state.time_s < state.robots[i].kick_ready_time_s) return;
+    if (!control[i].kick_armed || state.time_s < state.robots[i].kick_ready_time_s) return;
     const RobotTypeDef& t = model.type_of(RobotId{static_cast<std::uint8_t>(i)});
     const RobotState& r = state.robots[i];
     const Vec2 h = heading_vector(r.pose.theta);
@@ -190,7 +190,7 @@ struct Simulation::Impl {
     BodyInput& in = inputs[0];
     in.vx = static_cast<float>(v.x);
     in.vy = static_cast<float>(v.y);
-    kick_armed[i] = false;
+    control[i].kick_armed = false;
     state.robots[i].kick_ready_time_s = state.time_s + t.kick_reload_s;
     ++state.counters.kicks;
   }
@@ -239,12 +239,16 @@ struct Simulation::Impl {
   std::vector<detail::Rng> command_rng;
   std::vector<detail::Rng> perception_rng;
   std::vector<detail::PerceptionNoise> noise;
-  std::vector<double> lag_alpha;    // per robot, per step
-  std::vector<Vec2> heading;        // unit heading of each robot after the last step
-  std::vector<double> noisy_v;      // command with this cycle's noise, m/s
-  std::vector<double> noisy_omega;  // rad/s
-  std::vector<bool> kick_armed;
-  std::vector<double> last_radio_s;         // sim time of each robot's last message
+  std::vector<double> lag_alpha;  // per robot, per step
+  std::vector<Vec2> heading;      // unit heading of each robot after the last step
+  /// What the core keeps of each robot's latest command besides RobotState::command.
+  struct Control {
+    double noisy_v_mps = 0.0;  // command with this cycle's motor noise
+    double noisy_omega_radps = 0.0;
+    bool kick_armed = false;     // fires at the first step the ball is in reach
+    double last_radio_s = -1e9;  // sim time of the robot's last message
+  };
+  std::vector<Control> control;
   std::vector<detail::RadioChannel> radio;  // by team
   std::vector<Percept> percepts;
   std::vector<detail::Snapshot> history;  // ring, indexed by step
@@ -258,12 +262,7 @@ Simulation::Simulation(const MatchModel& model) : model_(model) {
   impl_ = std::make_unique<Impl>(model, state_);
   impl_->read_back();
   // fill the whole history with the start, so a delay at t < delay sees the start
-  for (std::size_t k = 0; k < impl_->history.size(); ++k) {
-    detail::Snapshot& s = impl_->history[k];
-    s.time_s = 0.0;
-    s.ball = state_.ball.position;
-    for (std::size_t i = 0; i < state_.robots.size(); ++i) s.robots[i] = state_.robots[i].pose;
-  }
+  for (detail::Snapshot& s : impl_->history) impl_->write_snapshot(s);
   impl_->make_percepts();
 }
 
@@ -300,13 +299,14 @@ CommandResult Simulation::submit(RobotId robot, const Command& c) {
   r.command = applied;
   // motor noise: a fresh relative error on each commanded value, per cycle
   detail::Rng& rng = impl_->command_rng[i];
+  Impl::Control& ctl = impl_->control[i];
   const double nv = rng.normal();
   const double nw = rng.normal();
-  impl_->noisy_v[i] = std::clamp(applied.v_mps * (1.0 + t.command_noise_rel * nv),
-                                 -t.max_reverse_speed_mps, t.max_speed_mps);
-  impl_->noisy_omega[i] = std::clamp(applied.omega_radps * (1.0 + t.command_noise_rel * nw),
+  ctl.noisy_v_mps = std::clamp(applied.v_mps * (1.0 + t.command_noise_rel * nv),
+                               -t.max_reverse_speed_mps, t.max_speed_mps);
+  ctl.noisy_omega_radps = std::clamp(applied.omega_radps * (1.0 + t.command_noise_rel * nw),
                                      -t.max_omega_radps, t.max_omega_radps);
-  impl_->kick_armed[i] = applied.kick_speed_mps > 0.0;
+  ctl.kick_armed = applied.kick_speed_mps > 0.0;
 
   if (!c.radio_payload.empty()) {
     const double now = state_.time_s;
@@ -315,8 +315,8 @@ CommandResult Simulation::submit(RobotId robot, const Command& c) {
       result.radio = RadioSendStatus::kTooLarge;
       result.reason = "radio payload larger than radio.max_payload_bytes: not sent";
       channel.count_rejected(RadioSendStatus::kTooLarge);
-    } else if (now - impl_->last_radio_s[i] < model_.radio.min_interval_s - 1e-9 ||
-               impl_->last_radio_s[i] == now) {  // and at most one per cycle
+    } else if (now - ctl.last_radio_s < model_.radio.min_interval_s - 1e-9 ||
+               ctl.last_radio_s == now) {  // and at most one per cycle
       result.radio = RadioSendStatus::kTooSoon;
       result.reason =
           "radio message within radio.min_interval_s of the last one (or twice in a cycle): not "
@@ -324,7 +324,7 @@ CommandResult Simulation::submit(RobotId robot, const Command& c) {
       channel.count_rejected(RadioSendStatus::kTooSoon);
     } else {
       channel.send(robot, model_.robots[i].number, c.radio_payload, now);
-      impl_->last_radio_s[i] = now;
+      ctl.last_radio_s = now;
       result.radio = RadioSendStatus::kQueued;
     }
   }
