@@ -25,6 +25,9 @@ find_package(spdlog REQUIRED)
 set(MIDSIZE_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config")
 
 add_subdirectory(sim)
+add_subdirectory(proto)
+add_subdirectory(server)
+add_subdirectory(client)
 
 if(MIDSIZE_BUILD_BENCH AND NOT MIDSIZE_FUZZ)
   find_package(benchmark REQUIRED)

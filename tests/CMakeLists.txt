@@ -19,6 +19,14 @@ if(NOT MIDSIZE_FUZZ)
     GTest::gtest_main)
   gtest_discover_tests(midsize_sim_tests DISCOVERY_TIMEOUT 60)
 
+  add_executable(midsize_server_tests server/scenario_test.cpp server/frame_test.cpp)
+  target_link_libraries(midsize_server_tests PRIVATE midsize::client midsize::proto
+    midsize_test_support GTest::gtest_main)
+  target_compile_definitions(midsize_server_tests PRIVATE
+    MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  add_dependencies(midsize_server_tests midsize-server)
+  gtest_discover_tests(midsize_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
   # the fuzz target's body, run over its seed corpus with a plain driver
   add_executable(midsize_fuzz_corpus_match_loader fuzz/match_loader_fuzz.cpp fuzz/corpus_driver.cpp)
   target_link_libraries(midsize_fuzz_corpus_match_loader PRIVATE midsize::sim)

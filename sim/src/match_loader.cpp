@@ -428,7 +428,7 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
   if (!root || !root.IsMap()) src.fail(root, "a match file must be a YAML mapping");
   const Section top(src, root, "<match file>");
   top.allow_only({"match", "field", "ball", "physics", "control", "radio", "perception",
-                  "robot_types", "teams"});
+                  "robot_types", "teams", "server"});
   MatchModel m;
   m.source_file = src.file;
 
@@ -470,6 +470,10 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
   }
   read_field(field, m.field, true);
   validate_field(src, field.present() ? field.node() : root, m.field);
+
+  const Section server = top.child("server");
+  server.allow_only({"control_token"});
+  server.text("control_token", m.control_token);
 
   const Section ball = top.child("ball");
   ball.allow_only({"radius_m", "mass_kg", "restitution", "friction", "rolling_resistance",
@@ -525,11 +529,12 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
   }
   for (std::uint8_t ti = 0; ti < 2; ++ti) {
     const Section team(src, teams[ti], "teams[" + std::to_string(ti) + "]");
-    team.allow_only({"name", "color", "robots"});
+    team.allow_only({"name", "color", "token", "robots"});
     TeamDef& td = m.teams[ti];
     td.name = ti == 0 ? "cyan" : "magenta";
     td.color = ti == 0 ? TeamColor::kCyan : TeamColor::kMagenta;
     team.text("name", td.name);
+    team.text("token", td.token);
     std::string color;
     if (team.text("color", color)) {
       if (color == "cyan") {
@@ -544,6 +549,10 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
     if (ti == 1 && td.color == m.teams[0].color) {
       src.fail(team.get("color") ? team.get("color") : team.node(),
                "both teams have the colour " + color);
+    }
+    if (ti == 1 && td.name == m.teams[0].name) {
+      src.fail(team.get("name") ? team.get("name") : team.node(),
+               "both teams are named '" + td.name + "' (agents join by team name)");
     }
     const YAML::Node robots = team.get("robots");
     if (!robots || !robots.IsSequence()) {

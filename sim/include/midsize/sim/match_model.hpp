@@ -126,6 +126,7 @@ struct RobotDef {
 struct TeamDef {
   std::string name;
   TeamColor color = TeamColor::kCyan;
+  std::string token;            // claims this team's robots; "": the server generates one
   std::vector<RobotId> robots;  // in number order
 };
 
@@ -163,6 +164,7 @@ struct MatchModel {
   RadioDef radio;
   std::vector<RobotTypeDef> robot_types;
   TeamDef teams[2];
+  std::string control_token;     // the server's control role; "": the server generates one
   std::vector<RobotDef> robots;  // RobotId order
 
   const RobotTypeDef& type_of(RobotId id) const {

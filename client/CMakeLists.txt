@@ -1,0 +1,6 @@
+# midsize::client — the client side of the wire: connections and agent sessions.
+find_package(Boost 1.74 REQUIRED)
+add_library(midsize_client src/connection.cpp)
+add_library(midsize::client ALIAS midsize_client)
+target_include_directories(midsize_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(midsize_client PUBLIC midsize::proto PRIVATE Boost::headers)

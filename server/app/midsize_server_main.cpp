@@ -1,0 +1,87 @@
+// midsize-server: serves one match over TCP. When ready it prints one line
+// naming the address it listens on and the tokens; tests wait for that line.
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <boost/asio.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "midsize/server/match_server.hpp"
+#include "midsize/sim/match_loader.hpp"
+
+namespace ms = midsize::sim;
+
+int main(int argc, char** argv) {
+  CLI::App app{"midsize-server: a RoboCup mid-size match over TCP"};
+  app.set_version_flag("--version", "midsize-server 0.1.0 (protocol midsize.v1)");
+  std::string config = ms::default_config_dir() + "/matches/default.yaml";
+  midsize::server::ServerOptions opt;
+  std::string mode;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> duration;
+  std::string log_level = "info";
+  app.add_option("--config", config, "match file (YAML); default: the default match");
+  app.add_option("--port", opt.port, "TCP port; 0 picks a free one")->capture_default_str();
+  app.add_option("--bind", opt.bind_address, "address to listen on")->capture_default_str();
+  app.add_option("--mode", mode, "sync or realtime (default: the match file's)")
+      ->check(CLI::IsMember({"sync", "realtime"}));
+  app.add_option("--speed", opt.speed, "realtime speed factor")->check(CLI::Range(0.1, 100.0));
+  app.add_option("--seed", seed, "master seed (default: the match file's)");
+  app.add_option("--duration", duration, "sim seconds the match lasts")->check(CLI::PositiveNumber);
+  app.add_option("--join-timeout", opt.join_timeout_s,
+                 "wall seconds to wait for every robot to be claimed (default: for ever)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--cycle-timeout", opt.cycle_timeout_s,
+                 "sync: wall seconds to wait for a command (default: for ever)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-missed", opt.max_missed_cycles, "missed cycles before a robot is inactive")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-connections", opt.max_connections)->check(CLI::PositiveNumber);
+  app.add_option("--max-frames-per-cycle", opt.max_frames_per_cycle)->check(CLI::PositiveNumber);
+  app.add_option("--token0", opt.team_tokens[0],
+                 "team 0's token (default: match file, else generated)");
+  app.add_option("--token1", opt.team_tokens[1], "team 1's token");
+  app.add_option("--control-token", opt.control_token, "control role's token");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  CLI11_PARSE(app, argc, argv);
+
+  spdlog::set_default_logger(spdlog::stderr_color_mt("midsize-server"));
+  spdlog::set_level(spdlog::level::from_str(log_level));
+
+  ms::LoadResult loaded = ms::load_match_file(config);
+  if (!loaded) {
+    std::cerr << "midsize-server: " << loaded.error->message() << "\n";
+    return 2;
+  }
+  ms::MatchModel model = std::move(*loaded.model);
+  if (seed) model.seed = *seed;
+  if (duration) model.duration_s = *duration;
+  opt.mode = model.mode;
+  if (mode == "sync") opt.mode = ms::MatchMode::kSync;
+  if (mode == "realtime") opt.mode = ms::MatchMode::kRealtime;
+
+  boost::asio::io_context io;
+  midsize::server::MatchServer server(io, model, opt);
+  if (auto err = server.listen()) {
+    std::cerr << "midsize-server: " << *err << "\n";
+    return 2;
+  }
+  boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code& ec, int) {
+    if (!ec) server.stop();
+  });
+  const auto& o = server.options();
+  std::printf(
+      "midsize-server ready: listen=%s:%u mode=%s match=%s token0=%s token1=%s control_token=%s\n",
+      o.bind_address.c_str(), static_cast<unsigned>(server.port()),
+      o.mode == ms::MatchMode::kSync ? "sync" : "realtime", model.name.c_str(),
+      o.team_tokens[0].c_str(), o.team_tokens[1].c_str(), o.control_token.c_str());
+  std::fflush(stdout);
+  io.run();
+  std::printf("%s\n", server.summary().c_str());
+  return 0;
+}

@@ -1,0 +1,71 @@
+#pragma once
+/// The networked match server: runs one match of the simulation core and
+/// serves agents (one robot each), observers and a control role over TCP,
+/// framed Protobuf (proto/midsize/v1/midsize.proto, docs/protocol.md).
+///
+/// Concurrency: everything runs on the one thread that runs the
+/// io_context, which owns the world state; socket handlers only queue
+/// inputs, and each session has one bounded outgoing queue.
+
+#include <boost/asio/io_context.hpp>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "midsize/sim/match_model.hpp"
+
+namespace midsize::server {
+
+struct ServerOptions {
+  std::string bind_address = "127.0.0.1";  // loopback unless asked otherwise
+  std::uint16_t port = 28700;              // 0: the system picks a free one
+  sim::MatchMode mode = sim::MatchMode::kSync;
+  double speed = 1.0;                     // realtime speed factor, 0.1 .. 100
+  std::optional<double> join_timeout_s;   // wall seconds; unset: wait for every robot
+  std::optional<double> cycle_timeout_s;  // sync: wall seconds; unset: wait for ever
+  int max_missed_cycles = 20;             // then the robot is marked inactive and stops
+  int max_connections = 64;
+  int max_frames_per_cycle = 8;            // per connection; extras are dropped and counted
+  std::size_t max_queue_bytes = 4u << 20;  // outgoing bytes a session may have queued
+  std::string team_tokens[2];              // "": generated at start
+  std::string control_token;               // "": generated at start
+  bool stop_at_end = true;                 // stop the io_context when the match ends
+};
+
+/// What the server did, for the end-of-match summary and tests.
+struct ServerStats {
+  std::uint64_t cycles = 0;
+  std::uint64_t connections = 0;
+  std::uint64_t frames_in = 0;
+  std::uint64_t frames_dropped_rate = 0;
+  std::uint64_t client_errors = 0;
+  std::uint64_t cycle_timeouts = 0;
+  bool reproducible = true;
+};
+
+class MatchServer {
+ public:
+  /// The model must outlive the server.
+  MatchServer(boost::asio::io_context& io, const sim::MatchModel& model, ServerOptions options);
+  ~MatchServer();
+  MatchServer(const MatchServer&) = delete;
+  MatchServer& operator=(const MatchServer&) = delete;
+
+  /// Binds and listens; returns an error message on failure.
+  std::optional<std::string> listen();
+  std::uint16_t port() const;
+  const ServerOptions& options() const;  // with generated tokens filled in
+  /// Ends the match cleanly: final events go out, sessions close.
+  void stop();
+  const ServerStats& stats() const;
+  /// Score line and counters for the end-of-match summary.
+  std::string summary() const;
+
+ private:
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace midsize::server

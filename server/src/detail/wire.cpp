@@ -1,0 +1,126 @@
+#include "detail/wire.hpp"
+
+namespace midsize::server::detail {
+namespace {
+
+void set(v1::Vec2* out, sim::Vec2 v) {
+  out->set_x(v.x);
+  out->set_y(v.y);
+}
+
+void set(v1::Pose2* out, sim::Pose2 p) {
+  out->set_x(p.x);
+  out->set_y(p.y);
+  out->set_theta(p.theta);
+}
+
+}  // namespace
+
+v1::MatchInfo match_info(const sim::MatchModel& m, sim::MatchMode mode) {
+  v1::MatchInfo info;
+  info.set_name(m.name);
+  info.set_mode(mode == sim::MatchMode::kSync ? v1::MATCH_MODE_SYNC : v1::MATCH_MODE_REALTIME);
+  info.set_cycle_s(m.rates.control_cycle_s);
+  info.set_physics_step_s(m.rates.physics_step_s);
+  info.set_ball_radius_m(m.ball.radius_m);
+  const sim::FieldDef& f = m.field;
+  v1::FieldGeometry* g = info.mutable_field();
+  g->set_preset(f.preset);
+  g->set_length_m(f.length_m);
+  g->set_width_m(f.width_m);
+  g->set_line_width_m(f.line_width_m);
+  g->set_centre_circle_radius_m(f.centre_circle_radius_m);
+  g->set_goal_width_m(f.goal_width_m);
+  g->set_goal_depth_m(f.goal_depth_m);
+  g->set_post_size_m(f.post_size_m);
+  g->set_goal_area_depth_m(f.goal_area_depth_m);
+  g->set_goal_area_width_m(f.goal_area_width_m);
+  g->set_penalty_area_depth_m(f.penalty_area_depth_m);
+  g->set_penalty_area_width_m(f.penalty_area_width_m);
+  g->set_penalty_mark_distance_m(f.penalty_mark_distance_m);
+  g->set_corner_arc_radius_m(f.corner_arc_radius_m);
+  g->set_boundary_m(f.boundary_m);
+  for (const sim::TeamDef& t : m.teams) {
+    v1::TeamInfo* ti = info.add_teams();
+    ti->set_name(t.name);
+    ti->set_color(t.color == sim::TeamColor::kCyan ? v1::TEAM_COLOR_CYAN : v1::TEAM_COLOR_MAGENTA);
+  }
+  for (const sim::RobotDef& r : m.robots) {
+    v1::RobotInfo* ri = info.add_robots();
+    ri->set_team(r.team.value);
+    ri->set_number(static_cast<std::uint32_t>(r.number));
+    ri->set_type(m.type_of(r.id).name);
+    set(ri->mutable_start(), r.start);
+  }
+  for (const sim::RobotTypeDef& t : m.robot_types) {
+    v1::RobotTypeParams* p = info.add_robot_types();
+    p->set_name(t.name);
+    p->set_length_m(t.length_m);
+    p->set_width_m(t.width_m);
+    p->set_mass_kg(t.mass_kg);
+    p->set_handler(t.handler == sim::BallHandler::kGuideRail ? v1::BALL_HANDLER_GUIDE_RAIL
+                                                             : v1::BALL_HANDLER_FRONT_POCKET);
+    p->set_max_speed_mps(t.max_speed_mps);
+    p->set_max_reverse_speed_mps(t.max_reverse_speed_mps);
+    p->set_max_accel_mps2(t.max_accel_mps2);
+    p->set_max_decel_mps2(t.max_decel_mps2);
+    p->set_max_omega_radps(t.max_omega_radps);
+    p->set_max_alpha_radps2(t.max_alpha_radps2);
+    p->set_response_lag_s(t.response_lag_s);
+    p->set_kick_max_speed_mps(t.kick_max_speed_mps);
+    p->set_fov_deg(t.perception.fov_deg);
+    p->set_range_m(t.perception.range_m);
+    p->set_pan_limit_rad(t.pan_limit_rad);
+    p->set_pan_speed_radps(t.pan_speed_radps);
+    p->set_range_ray_count(static_cast<std::uint32_t>(t.range_sensors.ray_count));
+  }
+  return info;
+}
+
+void to_wire(const sim::Percept& p, v1::GameState state, v1::Percept& out) {
+  out.set_sim_time_s(p.time_s);
+  out.set_cycle(p.cycle);
+  out.set_observed_time_s(p.observed_time_s);
+  set(out.mutable_own_pose(), p.own_pose);
+  out.set_odometry_v_mps(p.odometry_v_mps);
+  out.set_odometry_omega_radps(p.odometry_omega_radps);
+  out.set_camera_pan_rad(p.camera_pan_rad);
+  out.set_ball_seen(p.ball_seen);
+  if (p.ball_seen) set(out.mutable_ball_position(), p.ball_position);
+  for (const sim::SeenRobot& r : p.teammates) {
+    v1::SeenRobot* s = out.add_teammates();
+    set(s->mutable_position(), r.position);
+    s->set_number(static_cast<std::uint32_t>(r.number));
+  }
+  for (const sim::SeenRobot& r : p.opponents)
+    set(out.add_opponents()->mutable_position(), r.position);
+  for (int k = 0; k < p.range_count; ++k) out.add_ranges_m(p.ranges_m[static_cast<std::size_t>(k)]);
+  for (const sim::RadioMessage& m : p.radio) {
+    v1::RadioMessage* r = out.add_radio();
+    r->set_sender_number(static_cast<std::uint32_t>(m.sender_number));
+    r->set_sequence(m.sequence);
+    r->set_send_time_s(m.send_time_s);
+    r->set_delivery_time_s(m.delivery_time_s);
+    r->set_payload(reinterpret_cast<const char*>(m.payload.data()), m.payload.size());
+  }
+  out.mutable_referee()->set_state(state);
+}
+
+void to_wire(const sim::MatchModel& m, const sim::WorldState& w, v1::GameState state,
+             v1::WorldFrame& out) {
+  out.set_sim_time_s(w.time_s);
+  out.set_cycle(w.cycle);
+  out.set_state(state);
+  set(out.mutable_ball()->mutable_position(), w.ball.position);
+  set(out.mutable_ball()->mutable_velocity(), w.ball.velocity);
+  for (std::size_t i = 0; i < w.robots.size(); ++i) {
+    v1::RobotStateMsg* r = out.add_robots();
+    r->set_team(m.robots[i].team.value);
+    r->set_number(static_cast<std::uint32_t>(m.robots[i].number));
+    set(r->mutable_pose(), w.robots[i].pose);
+    set(r->mutable_velocity(), w.robots[i].velocity);
+    r->set_omega_radps(w.robots[i].omega_radps);
+  }
+}
+
+}  // namespace midsize::server::detail

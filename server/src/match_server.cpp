@@ -1,0 +1,759 @@
+#include "midsize/server/match_server.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <boost/asio.hpp>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "detail/wire.hpp"
+#include "midsize/proto/frame.hpp"
+#include "midsize/sim/simulation.hpp"
+
+namespace midsize::server {
+namespace {
+
+namespace asio = boost::asio;
+using tcp = asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+
+std::string random_token() {
+  std::random_device rd;  // tokens guard access: not from the match seed
+  std::ostringstream os;
+  for (int k = 0; k < 4; ++k) os << std::hex << ((rd() & 0xffffu) | 0x10000u);
+  return os.str();
+}
+
+v1::Envelope error_envelope(v1::ErrorCode code, const std::string& message) {
+  v1::Envelope e;
+  e.mutable_error()->set_code(code);
+  e.mutable_error()->set_message(message);
+  return e;
+}
+
+}  // namespace
+
+struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
+  class Session;
+
+  Impl(asio::io_context& io_, const sim::MatchModel& m, ServerOptions o)
+      : io(io_),
+        model(m),
+        opt(std::move(o)),
+        acceptor(io_),
+        world(m),
+        cycle_timer(io_),
+        timeout_timer(io_),
+        join_timer(io_),
+        end_timer(io_) {
+    for (int t = 0; t < 2; ++t) {
+      if (opt.team_tokens[t].empty()) opt.team_tokens[t] = m.teams[t].token;
+      if (opt.team_tokens[t].empty()) opt.team_tokens[t] = random_token();
+    }
+    if (opt.control_token.empty()) opt.control_token = m.control_token;
+    if (opt.control_token.empty()) opt.control_token = random_token();
+    const std::size_t n = m.robots.size();
+    owner.resize(n);
+    inactive.assign(n, false);
+    missed.assign(n, 0);
+    answered.assign(n, ~0ULL);
+    total_cycles = static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s));
+    match_info = detail::match_info(m, opt.mode);
+  }
+
+  // --- sessions -------------------------------------------------------------
+
+  class Session : public std::enable_shared_from_this<Session> {
+   public:
+    Session(tcp::socket s, std::shared_ptr<Impl> srv)
+        : socket_(std::move(s)), server_(std::move(srv)) {
+      boost::system::error_code ec;
+      const auto ep = socket_.remote_endpoint(ec);
+      peer = ec ? std::string("?") : ep.address().to_string() + ":" + std::to_string(ep.port());
+      socket_.set_option(tcp::no_delay(true), ec);
+    }
+
+    void start() { do_read(); }
+
+    void send(const v1::Envelope& e) {
+      if (closed_) return;
+      std::string frame;
+      proto::append_frame(e, frame);
+      if (queued_bytes_ + frame.size() > server_->opt.max_queue_bytes) {
+        spdlog::warn("{}: outgoing queue over {} bytes: slow reader dropped", peer,
+                     server_->opt.max_queue_bytes);
+        ++server_->stats.client_errors;
+        close_now();
+        return;
+      }
+      queued_bytes_ += frame.size();
+      queue_.push_back(std::move(frame));
+      if (!writing_) do_write();
+    }
+
+    /// Sends an Error naming the problem; with `close`, ends the session once it is written.
+    void fail(v1::ErrorCode code, const std::string& message, bool close) {
+      spdlog::warn("{}: {} ({})", peer, message, v1::ErrorCode_Name(code));
+      ++server_->stats.client_errors;
+      send(error_envelope(code, message));
+      if (close) {
+        closing_ = true;
+        if (!writing_) close_now();
+      }
+    }
+
+    void close_after_flush() {
+      closing_ = true;
+      if (!writing_) close_now();
+    }
+
+    void close_now() {
+      if (closed_) return;
+      closed_ = true;
+      boost::system::error_code ec;
+      socket_.shutdown(tcp::socket::shutdown_both, ec);
+      socket_.close(ec);
+      server_->on_closed(shared_from_this());
+    }
+
+    std::string peer;
+    v1::Role role = v1::ROLE_UNSPECIFIED;
+    int robot = -1;  // agent: RobotId value
+    bool welcomed = false;
+    std::uint64_t rate_cycle = ~0ULL;  // cycle the frame count belongs to
+    int frames_in_cycle = 0;
+    bool rate_error_sent = false;
+
+   private:
+    void do_read() {
+      auto self = shared_from_this();
+      socket_.async_read_some(asio::buffer(read_buf_), [self](boost::system::error_code ec,
+                                                              std::size_t n) {
+        if (self->closed_) return;
+        if (ec) {
+          self->close_now();
+          return;
+        }
+        self->decoder_.feed(self->read_buf_.data(), n);
+        for (;;) {
+          if (self->closing_ || self->closed_) return;
+          const auto status = self->decoder_.next();
+          if (status == proto::FrameDecoder::Status::kNeedMore) break;
+          if (status == proto::FrameDecoder::Status::kTooLarge) {
+            self->fail(v1::ERROR_CODE_FRAME_TOO_LARGE,
+                       "frame of " + std::to_string(self->decoder_.announced_length()) +
+                           " bytes announced, limit " + std::to_string(proto::kMaxFrameBytes),
+                       true);
+            return;
+          }
+          if (status == proto::FrameDecoder::Status::kBadPrefix) {
+            self->fail(v1::ERROR_CODE_MALFORMED_FRAME, "length prefix is not a valid varint", true);
+            return;
+          }
+          v1::Envelope e;
+          if (!proto::parse_envelope(self->decoder_.body(), e)) {
+            self->fail(v1::ERROR_CODE_MALFORMED_FRAME, "frame body is not a midsize.v1.Envelope",
+                       true);
+            return;
+          }
+          self->server_->on_frame(self, e);
+        }
+        self->do_read();
+      });
+    }
+
+    void do_write() {
+      writing_ = true;
+      auto self = shared_from_this();
+      asio::async_write(socket_, asio::buffer(queue_.front()),
+                        [self](boost::system::error_code ec, std::size_t) {
+                          self->writing_ = false;
+                          if (self->closed_) return;
+                          if (ec) {
+                            self->close_now();
+                            return;
+                          }
+                          self->queued_bytes_ -= self->queue_.front().size();
+                          self->queue_.pop_front();
+                          if (!self->queue_.empty()) {
+                            self->do_write();
+                          } else if (self->closing_) {
+                            self->close_now();
+                          }
+                        });
+    }
+
+    tcp::socket socket_;
+    std::shared_ptr<Impl> server_;
+    std::array<char, 16 * 1024> read_buf_{};
+    proto::FrameDecoder decoder_;
+    std::deque<std::string> queue_;
+    std::size_t queued_bytes_ = 0;
+    bool writing_ = false;
+    bool closing_ = false;
+    bool closed_ = false;
+  };
+  using SessionPtr = std::shared_ptr<Session>;
+
+  // --- accepting --------------------------------------------------------------
+
+  std::optional<std::string> listen() {
+    boost::system::error_code ec;
+    const auto address = asio::ip::make_address(opt.bind_address, ec);
+    if (ec) return "bad bind address '" + opt.bind_address + "': " + ec.message();
+    const tcp::endpoint ep(address, opt.port);
+    acceptor.open(ep.protocol(), ec);
+    if (!ec) acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
+    if (!ec) acceptor.bind(ep, ec);
+    if (!ec) acceptor.listen(asio::socket_base::max_listen_connections, ec);
+    if (ec)
+      return "cannot listen on " + opt.bind_address + ":" + std::to_string(opt.port) + ": " +
+             ec.message();
+    do_accept();
+    if (opt.join_timeout_s) {
+      join_timer.expires_after(std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(*opt.join_timeout_s)));
+      join_timer.async_wait([self = shared_from_this()](boost::system::error_code e) {
+        if (!e && self->state == v1::GAME_STATE_PRE_GAME) {
+          self->start_match("join timeout: unclaimed robots stand still");
+        }
+      });
+    }
+    if (model.robots.empty())
+      asio::post(io, [self = shared_from_this()] { self->start_match("no robots"); });
+    return std::nullopt;
+  }
+
+  void do_accept() {
+    acceptor.async_accept([self = shared_from_this()](boost::system::error_code ec, tcp::socket s) {
+      if (ec) return;  // acceptor closed
+      ++self->stats.connections;
+      auto session = std::make_shared<Session>(std::move(s), self);
+      if (static_cast<int>(self->sessions.size()) >= self->opt.max_connections) {
+        session->fail(v1::ERROR_CODE_SERVER_FULL,
+                      "server full: " + std::to_string(self->opt.max_connections) + " connections",
+                      true);
+      } else {
+        self->sessions.insert(session);
+        spdlog::info("{}: connected", session->peer);
+        session->start();
+      }
+      self->do_accept();
+    });
+  }
+
+  void on_closed(const SessionPtr& s) {
+    if (!sessions.erase(s)) return;
+    spdlog::info("{}: disconnected", s->peer);
+    if (s->robot >= 0 && owner[static_cast<std::size_t>(s->robot)].lock() == s) {
+      owner[static_cast<std::size_t>(s->robot)].reset();
+      release_robot(s->robot, "session of " + s->peer + " closed");
+    }
+  }
+
+  // --- dispatch ---------------------------------------------------------------
+
+  void on_frame(const SessionPtr& s, const v1::Envelope& e) {
+    ++stats.frames_in;
+    const std::uint64_t cycle = world.state().cycle;
+    if (s->rate_cycle != cycle) {
+      s->rate_cycle = cycle;
+      s->frames_in_cycle = 0;
+      s->rate_error_sent = false;
+    }
+    if (++s->frames_in_cycle > opt.max_frames_per_cycle) {
+      ++stats.frames_dropped_rate;
+      if (!s->rate_error_sent) {
+        s->rate_error_sent = true;
+        s->fail(v1::ERROR_CODE_RATE_LIMITED,
+                "more than " + std::to_string(opt.max_frames_per_cycle) + " frames in cycle " +
+                    std::to_string(cycle) + ": extra frames dropped",
+                false);
+      }
+      return;
+    }
+    if (!s->welcomed) {
+      if (!e.has_hello()) {
+        s->fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE, "the first message must be a Hello", true);
+        return;
+      }
+      on_hello(s, e.hello());
+      return;
+    }
+    switch (e.body_case()) {
+      case v1::Envelope::kCommand:
+        on_command(s, e.command());
+        break;
+      case v1::Envelope::kControl:
+        on_control(s, e.control());
+        break;
+      default:
+        s->fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE,
+                "unexpected message (field " + std::to_string(e.body_case()) + ") after Hello",
+                false);
+    }
+  }
+
+  void on_hello(const SessionPtr& s, const v1::Hello& h) {
+    if (h.protocol_version() != proto::kProtocolVersion) {
+      s->fail(v1::ERROR_CODE_PROTOCOL_VERSION,
+              "protocol version " + std::to_string(h.protocol_version()) +
+                  " not supported (server speaks " + std::to_string(proto::kProtocolVersion) + ")",
+              true);
+      return;
+    }
+    v1::Envelope w;
+    v1::Welcome* welcome = w.mutable_welcome();
+    welcome->set_protocol_version(proto::kProtocolVersion);
+    switch (h.role()) {
+      case v1::ROLE_AGENT: {
+        int team = -1;
+        for (int t = 0; t < 2; ++t) {
+          if (model.teams[t].name == h.team()) team = t;
+        }
+        if (team < 0) {
+          s->fail(v1::ERROR_CODE_UNKNOWN_ROBOT,
+                  "no team named '" + h.team() + "' (teams: '" + model.teams[0].name + "', '" +
+                      model.teams[1].name + "')",
+                  true);
+          return;
+        }
+        if (h.token() != opt.team_tokens[team]) {
+          s->fail(v1::ERROR_CODE_BAD_TOKEN, "wrong token for team '" + h.team() + "'", true);
+          return;
+        }
+        int robot = -1;
+        for (sim::RobotId id : model.teams[team].robots) {
+          if (model.robots[id.value].number == static_cast<int>(h.player_number()))
+            robot = id.value;
+        }
+        if (robot < 0) {
+          s->fail(v1::ERROR_CODE_UNKNOWN_ROBOT,
+                  "team '" + h.team() + "' has no player " + std::to_string(h.player_number()),
+                  true);
+          return;
+        }
+        const std::string& type =
+            model.type_of(sim::RobotId{static_cast<std::uint8_t>(robot)}).name;
+        if (!h.robot_type().empty() && h.robot_type() != type) {
+          s->fail(v1::ERROR_CODE_TYPE_MISMATCH,
+                  "player " + std::to_string(h.player_number()) + " of '" + h.team() + "' is a '" +
+                      type + "' in the match file, not a '" + h.robot_type() + "'",
+                  true);
+          return;
+        }
+        if (owner[static_cast<std::size_t>(robot)].lock()) {
+          s->fail(v1::ERROR_CODE_ROBOT_CLAIMED,
+                  "player " + std::to_string(h.player_number()) + " of '" + h.team() +
+                      "' is controlled by a live session",
+                  true);
+          return;
+        }
+        s->role = v1::ROLE_AGENT;
+        s->robot = robot;
+        s->welcomed = true;
+        owner[static_cast<std::size_t>(robot)] = s;
+        inactive[static_cast<std::size_t>(robot)] = false;
+        missed[static_cast<std::size_t>(robot)] = 0;
+        welcome->set_team(static_cast<std::uint32_t>(team));
+        welcome->set_number(h.player_number());
+        *welcome->mutable_match() = match_info;
+        welcome->mutable_match()->set_sim_time_s(world.state().time_s);
+        s->send(w);
+        emit(v1::EVENT_KIND_ROBOT_CLAIMED, robot,
+             "claimed by " + (h.client_name().empty() ? s->peer : h.client_name()));
+        if (state == v1::GAME_STATE_PRE_GAME) {
+          bool all = true;
+          for (const auto& o : owner) all = all && o.lock() != nullptr;
+          if (all) start_match("every robot is claimed");
+        } else if (state == v1::GAME_STATE_RUNNING || state == v1::GAME_STATE_PAUSED) {
+          send_percept(static_cast<std::size_t>(robot));  // it can answer the current cycle
+        }
+        return;
+      }
+      case v1::ROLE_CONTROL:
+        if (h.token() != opt.control_token) {
+          s->fail(v1::ERROR_CODE_BAD_TOKEN, "wrong control token", true);
+          return;
+        }
+        [[fallthrough]];
+      case v1::ROLE_OBSERVER:
+        s->role = h.role();
+        s->welcomed = true;
+        *welcome->mutable_match() = match_info;
+        welcome->mutable_match()->set_sim_time_s(world.state().time_s);
+        s->send(w);
+        s->send(world_frame());
+        return;
+      default:
+        s->fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE, "Hello.role must be agent, observer or control",
+                true);
+    }
+  }
+
+  void on_command(const SessionPtr& s, const v1::Command& c) {
+    if (s->role != v1::ROLE_AGENT) {
+      s->fail(v1::ERROR_CODE_NOT_YOUR_ROBOT, "this session controls no robot", false);
+      return;
+    }
+    const sim::RobotDef& mine = model.robots[static_cast<std::size_t>(s->robot)];
+    if (c.number() != 0 &&
+        (c.team() != mine.team.value || static_cast<int>(c.number()) != mine.number)) {
+      s->fail(v1::ERROR_CODE_NOT_YOUR_ROBOT,
+              "command for team " + std::to_string(c.team()) + " player " +
+                  std::to_string(c.number()) + ": this session controls team " +
+                  std::to_string(mine.team.value) + " player " + std::to_string(mine.number),
+              false);
+      return;
+    }
+    if (state != v1::GAME_STATE_RUNNING && state != v1::GAME_STATE_PAUSED) return;  // robots wait
+    const auto r = static_cast<std::size_t>(s->robot);
+    sim::Command cmd;
+    cmd.v_mps = c.v_mps();
+    cmd.omega_radps = c.omega_radps();
+    cmd.kick_speed_mps = c.kick_speed_mps();
+    cmd.pan_rad = c.pan_rad();
+    cmd.radio_payload = std::span<const std::byte>(
+        reinterpret_cast<const std::byte*>(c.radio_payload().data()), c.radio_payload().size());
+    const sim::CommandResult result = world.submit(mine.id, cmd);
+    if (!result.accepted || result.radio == sim::RadioSendStatus::kTooLarge ||
+        result.radio == sim::RadioSendStatus::kTooSoon) {
+      s->fail(v1::ERROR_CODE_BAD_COMMAND, std::string(result.reason), false);
+    }
+    inactive[r] = false;
+    missed[r] = 0;
+    if (c.cycle() == world.state().cycle) {
+      answered[r] = c.cycle();
+      maybe_advance_sync();
+    }
+  }
+
+  void on_control(const SessionPtr& s, const v1::ControlRequest& req) {
+    v1::Envelope reply;
+    auto answer = [&](bool ok, const std::string& msg) {
+      reply.mutable_control_reply()->set_ok(ok);
+      reply.mutable_control_reply()->set_message(msg);
+      if (!ok) {
+        s->fail(v1::ERROR_CODE_BAD_REQUEST, msg, false);
+      } else {
+        s->send(reply);
+      }
+    };
+    if (s->role != v1::ROLE_CONTROL) {
+      s->fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE, "control requests need the control role", false);
+      return;
+    }
+    auto finite = [](double v) { return std::isfinite(v); };
+    switch (req.request_case()) {
+      case v1::ControlRequest::kPause:
+        if (state != v1::GAME_STATE_RUNNING)
+          return answer(false, "pause: the match is not running");
+        state = v1::GAME_STATE_PAUSED;
+        cycle_timer.cancel();
+        timeout_timer.cancel();
+        emit(v1::EVENT_KIND_PAUSED, -1, "paused by control");
+        return answer(true, "paused");
+      case v1::ControlRequest::kResume:
+        if (state != v1::GAME_STATE_PAUSED) return answer(false, "resume: the match is not paused");
+        state = v1::GAME_STATE_RUNNING;
+        emit(v1::EVENT_KIND_RESUMED, -1, "resumed by control");
+        run_loop_from_now();
+        return answer(true, "resumed");
+      case v1::ControlRequest::kStepCycles: {
+        if (state != v1::GAME_STATE_PAUSED) return answer(false, "step: pause the match first");
+        if (req.step_cycles() == 0 || req.step_cycles() > 100000) {
+          return answer(false, "step: 1 to 100000 cycles");
+        }
+        for (std::uint32_t k = 0; k < req.step_cycles() && state == v1::GAME_STATE_PAUSED; ++k) {
+          advance();
+        }
+        return answer(true, "stepped to cycle " + std::to_string(world.state().cycle));
+      }
+      case v1::ControlRequest::kSpeed:
+        if (!finite(req.speed()) || req.speed() < 0.1 || req.speed() > 100.0) {
+          return answer(false, "speed must be within 0.1 .. 100");
+        }
+        opt.speed = req.speed();
+        if (state == v1::GAME_STATE_RUNNING) run_loop_from_now();
+        return answer(true, "speed " + std::to_string(opt.speed));
+      case v1::ControlRequest::kPlaceBall: {
+        const auto& b = req.place_ball();
+        const double x = b.position().x(), y = b.position().y();
+        const double vx = b.velocity().x(), vy = b.velocity().y();
+        if (!finite(x) || !finite(y) || !finite(vx) || !finite(vy) || !inside_barrier(x, y)) {
+          return answer(false, "place_ball: position must be finite and inside the barrier");
+        }
+        world.place_ball({x, y}, {vx, vy});
+        emit(v1::EVENT_KIND_PLACED, -1, "ball placed by control");
+        return answer(true, "ball placed");
+      }
+      case v1::ControlRequest::kPlaceRobot: {
+        const auto& r = req.place_robot();
+        int robot = -1;
+        if (r.team() < 2) {
+          for (sim::RobotId id : model.teams[r.team()].robots) {
+            if (model.robots[id.value].number == static_cast<int>(r.number())) robot = id.value;
+          }
+        }
+        if (robot < 0) return answer(false, "place_robot: no such team and player");
+        const auto& p = r.pose();
+        if (!finite(p.x()) || !finite(p.y()) || !finite(p.theta()) ||
+            !inside_barrier(p.x(), p.y())) {
+          return answer(false, "place_robot: pose must be finite and inside the barrier");
+        }
+        world.place_robot(sim::RobotId{static_cast<std::uint8_t>(robot)},
+                          {p.x(), p.y(), sim::normalize_angle(p.theta())});
+        emit(v1::EVENT_KIND_PLACED, robot, "robot placed by control");
+        return answer(true, "robot placed");
+      }
+      default:
+        return answer(false, "empty control request");
+    }
+  }
+
+  bool inside_barrier(double x, double y) const {
+    return std::abs(x) < model.field.half_length() + model.field.boundary_m - 0.2 &&
+           std::abs(y) < model.field.half_width() + model.field.boundary_m - 0.2;
+  }
+
+  // --- the match loop -----------------------------------------------------------
+
+  void start_match(const std::string& why) {
+    if (state != v1::GAME_STATE_PRE_GAME) return;
+    join_timer.cancel();
+    state = v1::GAME_STATE_RUNNING;
+    for (std::size_t r = 0; r < owner.size(); ++r) {
+      if (!owner[r].lock()) inactive[r] = true;  // unclaimed: stands still
+    }
+    emit(v1::EVENT_KIND_MATCH_STARTED, -1, why);
+    send_cycle_outputs();
+    run_loop_from_now();
+  }
+
+  bool active(std::size_t r) const { return !inactive[r] && owner[r].lock() != nullptr; }
+
+  void run_loop_from_now() {
+    if (opt.mode == sim::MatchMode::kRealtime) {
+      rt_t0 = Clock::now();
+      rt_k0 = world.state().cycle;
+      schedule_realtime();
+    } else {
+      arm_cycle_timeout();
+      maybe_advance_sync();
+    }
+  }
+
+  void schedule_realtime() {
+    const double period_s = model.rates.control_cycle_s / opt.speed;
+    const auto k = static_cast<double>(world.state().cycle - rt_k0 + 1);
+    cycle_timer.expires_at(rt_t0 + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(k * period_s)));
+    cycle_timer.async_wait([self = shared_from_this()](boost::system::error_code ec) {
+      if (ec || self->state != v1::GAME_STATE_RUNNING) return;
+      self->advance();
+      if (self->state == v1::GAME_STATE_RUNNING) self->schedule_realtime();
+    });
+  }
+
+  void arm_cycle_timeout() {
+    if (!opt.cycle_timeout_s || opt.mode != sim::MatchMode::kSync) return;
+    timeout_timer.expires_after(std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(*opt.cycle_timeout_s)));
+    const std::uint64_t cycle = world.state().cycle;
+    timeout_timer.async_wait([self = shared_from_this(), cycle](boost::system::error_code ec) {
+      if (ec || self->state != v1::GAME_STATE_RUNNING || self->world.state().cycle != cycle) return;
+      self->on_cycle_timeout();
+    });
+  }
+
+  void on_cycle_timeout() {
+    for (std::size_t r = 0; r < owner.size(); ++r) {
+      if (!active(r) || answered[r] == world.state().cycle) continue;
+      ++stats.cycle_timeouts;
+      emit(v1::EVENT_KIND_CYCLE_TIMEOUT, static_cast<int>(r),
+           "no command within " + std::to_string(*opt.cycle_timeout_s) + " s: last command kept");
+      if (stats.reproducible) {
+        stats.reproducible = false;
+        emit(v1::EVENT_KIND_NOT_REPRODUCIBLE, -1,
+             "a cycle timed out: this match is not reproducible");
+      }
+      if (++missed[r] >= opt.max_missed_cycles) {
+        inactive[r] = true;
+        world.submit(model.robots[r].id, sim::Command{});  // it stops
+        emit(v1::EVENT_KIND_ROBOT_INACTIVE, static_cast<int>(r),
+             std::to_string(missed[r]) + " cycles missed: robot stopped");
+      }
+    }
+    advance();
+    if (state == v1::GAME_STATE_RUNNING) {
+      arm_cycle_timeout();
+      maybe_advance_sync();
+    }
+  }
+
+  /// Sync: once every active robot has answered this cycle, advance (posted,
+  /// so a handler never recurses into the loop).
+  void maybe_advance_sync() {
+    if (opt.mode != sim::MatchMode::kSync || state != v1::GAME_STATE_RUNNING || advance_posted) {
+      return;
+    }
+    const std::uint64_t cycle = world.state().cycle;
+    for (std::size_t r = 0; r < owner.size(); ++r) {
+      if (active(r) && answered[r] != cycle) return;
+    }
+    advance_posted = true;
+    asio::post(io, [self = shared_from_this()] {
+      self->advance_posted = false;
+      if (self->state != v1::GAME_STATE_RUNNING) return;
+      self->advance();
+      if (self->state == v1::GAME_STATE_RUNNING) {
+        self->arm_cycle_timeout();
+        self->maybe_advance_sync();
+      }
+    });
+  }
+
+  void advance() {
+    world.advance_cycle();
+    ++stats.cycles;
+    if (world.state().cycle >= total_cycles) {
+      end_match();
+      return;
+    }
+    send_cycle_outputs();
+  }
+
+  void send_cycle_outputs() {
+    for (std::size_t r = 0; r < owner.size(); ++r) {
+      if (owner[r].lock()) send_percept(r);
+    }
+    const v1::Envelope frame = world_frame();
+    for (const SessionPtr& s : sessions) {
+      if (s->role == v1::ROLE_OBSERVER || s->role == v1::ROLE_CONTROL) s->send(frame);
+    }
+  }
+
+  void send_percept(std::size_t r) {
+    SessionPtr s = owner[r].lock();
+    if (!s) return;
+    v1::Envelope e;
+    detail::to_wire(world.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), state,
+                    *e.mutable_percept());
+    s->send(e);
+  }
+
+  v1::Envelope world_frame() const {
+    v1::Envelope e;
+    detail::to_wire(model, world.state(), state, *e.mutable_world());
+    for (int k = 0; k < e.world().robots_size(); ++k) {
+      e.mutable_world()->mutable_robots(k)->set_active(active(static_cast<std::size_t>(k)));
+    }
+    return e;
+  }
+
+  void release_robot(int robot, const std::string& why) {
+    const auto r = static_cast<std::size_t>(robot);
+    world.submit(model.robots[r].id, sim::Command{});  // it stops
+    emit(v1::EVENT_KIND_ROBOT_RELEASED, robot, why + ": robot stopped");
+    maybe_advance_sync();  // no longer waited for
+  }
+
+  void emit(v1::EventKind kind, int robot, const std::string& text) {
+    v1::Envelope e;
+    v1::MatchEvent* ev = e.mutable_event();
+    ev->set_sim_time_s(world.state().time_s);
+    ev->set_cycle(world.state().cycle);
+    ev->set_kind(kind);
+    if (robot >= 0) {
+      ev->set_team(model.robots[static_cast<std::size_t>(robot)].team.value);
+      ev->set_number(
+          static_cast<std::uint32_t>(model.robots[static_cast<std::size_t>(robot)].number));
+    }
+    ev->set_text(text);
+    spdlog::info("event t={:.2f} {} {}{}", ev->sim_time_s(), v1::EventKind_Name(kind),
+                 robot >= 0 ? "robot " + std::to_string(robot) + ": " : "", text);
+    for (const SessionPtr& s : sessions) {
+      if (s->role == v1::ROLE_OBSERVER || s->role == v1::ROLE_CONTROL) s->send(e);
+    }
+  }
+
+  void end_match() {
+    if (state == v1::GAME_STATE_ENDED) return;
+    state = v1::GAME_STATE_ENDED;
+    cycle_timer.cancel();
+    timeout_timer.cancel();
+    join_timer.cancel();
+    emit(v1::EVENT_KIND_MATCH_ENDED, -1,
+         "match over after " + std::to_string(world.state().time_s) + " s");
+    const v1::Envelope frame = world_frame();
+    for (const SessionPtr& s : sessions) {
+      if (s->role == v1::ROLE_OBSERVER || s->role == v1::ROLE_CONTROL) s->send(frame);
+    }
+    boost::system::error_code ec;
+    acceptor.close(ec);
+    const std::vector<SessionPtr> all(sessions.begin(), sessions.end());
+    for (const SessionPtr& s : all) s->close_after_flush();
+    if (opt.stop_at_end) {
+      // give the last frames a moment to leave, then let run() return
+      end_timer.expires_after(std::chrono::milliseconds(300));
+      end_timer.async_wait(
+          [self = shared_from_this()](boost::system::error_code) { self->io.stop(); });
+    }
+  }
+
+  asio::io_context& io;
+  const sim::MatchModel& model;
+  ServerOptions opt;
+  tcp::acceptor acceptor;
+  sim::Simulation world;
+  asio::steady_timer cycle_timer, timeout_timer, join_timer, end_timer;
+  v1::GameState state = v1::GAME_STATE_PRE_GAME;
+  std::vector<std::weak_ptr<Session>> owner;  // by RobotId
+  std::vector<bool> inactive;           // claimed robots that stopped answering, unclaimed ones
+  std::vector<int> missed;              // consecutive cycle timeouts
+  std::vector<std::uint64_t> answered;  // last cycle each robot answered
+  std::set<SessionPtr> sessions;
+  std::uint64_t total_cycles = 0;
+  bool advance_posted = false;
+  Clock::time_point rt_t0;
+  std::uint64_t rt_k0 = 0;
+  v1::MatchInfo match_info;
+  ServerStats stats;
+};
+
+MatchServer::MatchServer(boost::asio::io_context& io, const sim::MatchModel& model,
+                         ServerOptions options)
+    : impl_(std::make_shared<Impl>(io, model, std::move(options))) {}
+
+MatchServer::~MatchServer() {
+  // break the session -> server reference cycle
+  const std::vector<Impl::SessionPtr> all(impl_->sessions.begin(), impl_->sessions.end());
+  for (const auto& s : all) s->close_now();
+}
+
+std::optional<std::string> MatchServer::listen() { return impl_->listen(); }
+std::uint16_t MatchServer::port() const { return impl_->acceptor.local_endpoint().port(); }
+const ServerOptions& MatchServer::options() const { return impl_->opt; }
+const ServerStats& MatchServer::stats() const { return impl_->stats; }
+
+void MatchServer::stop() {
+  if (impl_->state != v1::GAME_STATE_ENDED) impl_->end_match();
+}
+
+std::string MatchServer::summary() const {
+  const sim::WorldState& w = impl_->world.state();
+  std::ostringstream os;
+  os << "midsize-server: match '" << impl_->model.name << "' ended at " << w.time_s
+     << " s sim time, " << impl_->stats.cycles << " cycles, " << impl_->stats.connections
+     << " connections, " << impl_->stats.client_errors << " client errors, "
+     << impl_->stats.cycle_timeouts << " cycle timeouts, "
+     << (impl_->stats.reproducible ? "reproducible" : "NOT reproducible") << ", world hash "
+     << std::hex << impl_->world.hash();
+  return os.str();
+}
+
+}  // namespace midsize::server
