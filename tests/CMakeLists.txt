@@ -27,21 +27,25 @@ if(NOT MIDSIZE_FUZZ)
   add_dependencies(midsize_server_tests midsize-server)
   gtest_discover_tests(midsize_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
-  # the fuzz target's body, run over its seed corpus with a plain driver
-  add_executable(midsize_fuzz_corpus_match_loader fuzz/match_loader_fuzz.cpp fuzz/corpus_driver.cpp)
-  target_link_libraries(midsize_fuzz_corpus_match_loader PRIVATE midsize::sim)
-  add_test(NAME fuzz_corpus.match_loader
-    COMMAND midsize_fuzz_corpus_match_loader ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/match_loader)
+  # each fuzz target's body, run over its seed corpus with a plain driver
+  foreach(target match_loader frame_decoder server_dispatch)
+    add_executable(midsize_fuzz_corpus_${target} fuzz/${target}_fuzz.cpp fuzz/corpus_driver.cpp)
+    target_link_libraries(midsize_fuzz_corpus_${target} PRIVATE midsize::sim midsize::server)
+    add_test(NAME fuzz_corpus.${target}
+      COMMAND midsize_fuzz_corpus_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target})
+  endforeach()
 endif()
 
 if(MIDSIZE_FUZZ)
   set(MIDSIZE_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs in the test suite")
-  add_executable(midsize_fuzz_match_loader fuzz/match_loader_fuzz.cpp)
-  target_compile_options(midsize_fuzz_match_loader PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(midsize_fuzz_match_loader PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(midsize_fuzz_match_loader PRIVATE midsize::sim)
-  # new inputs go to a scratch corpus in the build tree; the seeds stay untouched
-  add_test(NAME fuzz.match_loader
-    COMMAND sh -c "mkdir -p corpus_match_loader && exec $<TARGET_FILE:midsize_fuzz_match_loader> -max_total_time=${MIDSIZE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=4096 corpus_match_loader ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/match_loader"
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  foreach(target match_loader frame_decoder server_dispatch)
+    add_executable(midsize_fuzz_${target} fuzz/${target}_fuzz.cpp)
+    target_compile_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(midsize_fuzz_${target} PRIVATE midsize::sim midsize::server)
+    # new inputs go to a scratch corpus in the build tree; the seeds stay untouched
+    add_test(NAME fuzz.${target}
+      COMMAND sh -c "mkdir -p corpus_${target} && exec $<TARGET_FILE:midsize_fuzz_${target}> -max_total_time=${MIDSIZE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=4096 corpus_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}"
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  endforeach()
 endif()
