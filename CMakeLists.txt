@@ -19,6 +19,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(Protobuf 3.21 REQUIRED)
 
 # Where the shipped config (fields, robot types, matches) lives; the loader
 # falls back to it when a match file names a preset.

@@ -1,6 +1,8 @@
 // midsize-bench: performance suites. Figures are medians over repeated runs,
 // never assertions: the machines are shared and noisy.
 
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <iostream>
 
@@ -13,7 +15,14 @@ int main(int argc, char** argv) {
   bool json = false;
   midsize::bench::SimSuiteSettings sim;
   sim.match_file = midsize::sim::default_config_dir() + "/matches/msl-5v5.yaml";
-  app.add_option("--suite", suite, "suite to run: sim")->check(CLI::IsMember({"sim"}));
+  midsize::bench::NetSuiteSettings net;
+  net.match_file = sim.match_file;
+  app.add_option("--suite", suite, "suite to run: sim or net")
+      ->check(CLI::IsMember({"sim", "net"}));
+  app.add_option("--realtime-cycles", net.realtime_cycles, "net: cycles per realtime run (0: skip)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--realtime-runs", net.realtime_runs, "net: realtime runs")
+      ->check(CLI::Range(1, 100));
   app.add_flag("--json", json, "print the result as one JSON object (default: indented JSON)");
   app.add_option("--match", sim.match_file, "sim: match file");
   app.add_option("--sim-seconds", sim.sim_seconds, "sim: simulated seconds per run")
@@ -21,10 +30,14 @@ int main(int argc, char** argv) {
   app.add_option("--runs", sim.runs, "sim: runs per script (median reported)")
       ->check(CLI::Range(1, 100));
   CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::warn);  // the server's per-event log is not the output
 
+  net.match_file = sim.match_file;
+  net.sim_seconds = sim.sim_seconds;
+  net.runs = sim.runs;
   nlohmann::json out;
   try {
-    out = midsize::bench::run_sim_suite(sim);
+    out = suite == "net" ? midsize::bench::run_net_suite(net) : midsize::bench::run_sim_suite(sim);
   } catch (const std::exception& e) {
     std::cerr << "midsize-bench: " << e.what() << "\n";
     return 2;

@@ -15,4 +15,14 @@ struct SimSuiteSettings {
 
 nlohmann::json run_sim_suite(const SimSuiteSettings& settings);
 
+struct NetSuiteSettings {
+  std::string match_file;
+  double sim_seconds = 300.0;  // per sync run
+  int runs = 5;                // sync runs
+  int realtime_cycles = 3000;  // per realtime run at 1x (0: skip)
+  int realtime_runs = 5;
+};
+
+nlohmann::json run_net_suite(const NetSuiteSettings& settings);
+
 }  // namespace midsize::bench

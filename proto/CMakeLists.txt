@@ -1,5 +1,4 @@
 # midsize::proto — the wire schemas (generated C++) and the TCP framing.
-find_package(Protobuf 3.21 REQUIRED)
 add_library(midsize_proto
   midsize/v1/midsize.proto
   src/frame.cpp)

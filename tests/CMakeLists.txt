@@ -27,6 +27,21 @@ if(NOT MIDSIZE_FUZZ)
   add_dependencies(midsize_server_tests midsize-server)
   gtest_discover_tests(midsize_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+  # the Python client, written from the protocol document, against a real server
+  find_program(MIDSIZE_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(MIDSIZE_SYSTEM_PYTHON)
+    set(py_out ${CMAKE_CURRENT_BINARY_DIR}/python)
+    add_custom_command(OUTPUT ${py_out}/midsize/v1/midsize_pb2.py
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${py_out}
+      COMMAND ${Protobuf_PROTOC_EXECUTABLE} --python_out=${py_out} -I ${PROJECT_SOURCE_DIR}/proto
+              ${PROJECT_SOURCE_DIR}/proto/midsize/v1/midsize.proto
+      DEPENDS ${PROJECT_SOURCE_DIR}/proto/midsize/v1/midsize.proto)
+    add_custom_target(midsize_python_proto ALL DEPENDS ${py_out}/midsize/v1/midsize_pb2.py)
+    add_test(NAME python_client.agent
+      COMMAND ${MIDSIZE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/agent_test.py
+              $<TARGET_FILE:midsize-server> ${py_out})
+  endif()
+
   # each fuzz target's body, run over its seed corpus with a plain driver
   foreach(target match_loader frame_decoder server_dispatch)
     add_executable(midsize_fuzz_corpus_${target} fuzz/${target}_fuzz.cpp fuzz/corpus_driver.cpp)

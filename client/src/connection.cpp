@@ -1,8 +1,10 @@
 #include "midsize/client/connection.hpp"
 
 #include <poll.h>
+#include <sys/socket.h>
 
 #include <boost/asio.hpp>
+#include <cerrno>
 
 #include "midsize/proto/frame.hpp"
 
@@ -59,17 +61,23 @@ Received Connection::receive(v1::Envelope& out, std::chrono::milliseconds timeou
         break;
     }
     if (!impl_->socket.is_open()) return Received::kClosed;
+    char buf[16 * 1024];
+    // data already waiting is read without a poll first
+    const ssize_t got = ::recv(impl_->socket.native_handle(), buf, sizeof buf, MSG_DONTWAIT);
+    if (got > 0) {
+      impl_->decoder.feed(buf, static_cast<std::size_t>(got));
+      continue;
+    }
+    if (got == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
+      return Received::kClosed;
+    }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
         deadline - std::chrono::steady_clock::now());
     pollfd pfd{impl_->socket.native_handle(), POLLIN, 0};
     const int ready = ::poll(&pfd, 1, static_cast<int>(std::max<long>(0, left.count())));
     if (ready == 0) return Received::kTimeout;
-    if (ready < 0) return Received::kClosed;
-    char buf[16 * 1024];
-    boost::system::error_code ec;
-    const std::size_t n = impl_->socket.read_some(asio::buffer(buf), ec);
-    if (ec) return Received::kClosed;
-    impl_->decoder.feed(buf, n);
+    if (ready < 0 && errno != EINTR) return Received::kClosed;
+    // readable (or interrupted): the next turn of the loop reads
   }
 }
 

@@ -61,6 +61,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     inactive.assign(n, false);
     missed.assign(n, 0);
     answered.assign(n, ~0ULL);
+    percept_sent_at.resize(n);
     total_cycles = static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s));
     match_info = detail::match_info(m, opt.mode);
   }
@@ -427,6 +428,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     inactive[r] = false;
     missed[r] = 0;
     if (c.cycle() == world.state().cycle) {
+      if (answered[r] != c.cycle() &&
+          stats.percept_to_command_us.size() < ServerStats::kMaxSamples) {
+        stats.percept_to_command_us.push_back(
+            std::chrono::duration<double, std::micro>(Clock::now() - percept_sent_at[r]).count());
+      }
       answered[r] = c.cycle();
       maybe_advance_sync();
     }
@@ -529,6 +535,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     for (std::size_t r = 0; r < owner.size(); ++r) {
       if (!owner[r].lock()) inactive[r] = true;  // unclaimed: stands still
     }
+    started_at = Clock::now();
     emit(v1::EVENT_KIND_MATCH_STARTED, -1, why);
     send_cycle_outputs();
     run_loop_from_now();
@@ -547,15 +554,36 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
   }
 
-  void schedule_realtime() {
+  /// Realtime: cycle k's percepts are due at t0 + k * cycle / speed. The
+  /// world is advanced kRealtimeLead before that, with the commands that
+  /// arrived by then (later ones apply from the next cycle), and the
+  /// percepts are written at the due time, so the cost of stepping does not
+  /// show as jitter.
+  static constexpr auto kRealtimeLead = std::chrono::microseconds(1500);
+
+  Clock::time_point realtime_due() const {
     const double period_s = model.rates.control_cycle_s / opt.speed;
     const auto k = static_cast<double>(world.state().cycle - rt_k0 + 1);
-    cycle_timer.expires_at(rt_t0 + std::chrono::duration_cast<Clock::duration>(
-                                       std::chrono::duration<double>(k * period_s)));
-    cycle_timer.async_wait([self = shared_from_this()](boost::system::error_code ec) {
+    return rt_t0 +
+           std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(k * period_s));
+  }
+
+  void schedule_realtime() {
+    const Clock::time_point due = realtime_due();
+    cycle_timer.expires_at(due - kRealtimeLead);
+    cycle_timer.async_wait([self = shared_from_this(), due](boost::system::error_code ec) {
       if (ec || self->state != v1::GAME_STATE_RUNNING) return;
-      self->advance();
-      if (self->state == v1::GAME_STATE_RUNNING) self->schedule_realtime();
+      self->advance(/*send=*/false);
+      if (self->state != v1::GAME_STATE_RUNNING) return;
+      // the last stretch is waited out on the CPU: timer wake-ups are coarser than the goal
+      while (Clock::now() < due) {
+      }
+      self->send_cycle_outputs();
+      if (self->stats.realtime_lateness_ms.size() < ServerStats::kMaxSamples) {
+        self->stats.realtime_lateness_ms.push_back(
+            std::abs(std::chrono::duration<double, std::milli>(Clock::now() - due).count()));
+      }
+      self->schedule_realtime();
     });
   }
 
@@ -617,23 +645,30 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     });
   }
 
-  void advance() {
+  void advance(bool send = true) {
     world.advance_cycle();
     ++stats.cycles;
     if (world.state().cycle >= total_cycles) {
       end_match();
       return;
     }
-    send_cycle_outputs();
+    if (send) send_cycle_outputs();
   }
 
   void send_cycle_outputs() {
     for (std::size_t r = 0; r < owner.size(); ++r) {
       if (owner[r].lock()) send_percept(r);
     }
-    const v1::Envelope frame = world_frame();
+    broadcast_world_frame();
+  }
+
+  /// The true world to every observer; built only when someone watches.
+  void broadcast_world_frame() {
+    std::optional<v1::Envelope> frame;
     for (const SessionPtr& s : sessions) {
-      if (s->role == v1::ROLE_OBSERVER || s->role == v1::ROLE_CONTROL) s->send(frame);
+      if (s->role != v1::ROLE_OBSERVER && s->role != v1::ROLE_CONTROL) continue;
+      if (!frame) frame = world_frame();
+      s->send(*frame);
     }
   }
 
@@ -644,6 +679,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     detail::to_wire(world.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), state,
                     *e.mutable_percept());
     s->send(e);
+    percept_sent_at[r] = Clock::now();
   }
 
   v1::Envelope world_frame() const {
@@ -684,6 +720,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   void end_match() {
     if (state == v1::GAME_STATE_ENDED) return;
     state = v1::GAME_STATE_ENDED;
+    stats.running_wall_s = std::chrono::duration<double>(Clock::now() - started_at).count();
     cycle_timer.cancel();
     timeout_timer.cancel();
     join_timer.cancel();
@@ -716,9 +753,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   std::vector<bool> inactive;           // claimed robots that stopped answering, unclaimed ones
   std::vector<int> missed;              // consecutive cycle timeouts
   std::vector<std::uint64_t> answered;  // last cycle each robot answered
+  std::vector<Clock::time_point> percept_sent_at;  // when each robot's percept was written
   std::set<SessionPtr> sessions;
   std::uint64_t total_cycles = 0;
   bool advance_posted = false;
+  Clock::time_point started_at;
   Clock::time_point rt_t0;
   std::uint64_t rt_k0 = 0;
   v1::MatchInfo match_info;

@@ -2,12 +2,11 @@
 // MatchServer on loopback (same thread, one io_context); whatever it holds,
 // the server must answer or close that connection and keep serving: a second,
 // well-behaved client must still be welcomed afterwards.
-#include <utility>  // before Boost 1.74 Asio, which uses std::exchange without it
-
 #include <boost/asio.hpp>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <utility>  // before Boost 1.74 Asio, which uses std::exchange without it
 
 #include "midsize/proto/frame.hpp"
 #include "midsize/server/match_server.hpp"
@@ -19,12 +18,14 @@ using tcp = asio::ip::tcp;
 namespace {
 
 const midsize::sim::MatchModel& model() {
-  static const midsize::sim::MatchModel m = *midsize::sim::load_match_string(
-      "match: {duration_s: 1000}\nfield: {preset: msl}\n"
-      "teams:\n  - {name: blue, token: b, robots: [{number: 1, type: agilo, start: [-2, 0, 0]}]}\n"
-      "  - {name: red, token: r, robots: [{number: 1, type: sparrow, start: [2, 0, 0]}]}\n"
-      "server: {control_token: c}\n")
-                                                   .model;
+  static const midsize::sim::MatchModel m =
+      *midsize::sim::load_match_string(
+           "match: {duration_s: 1000}\nfield: {preset: msl}\n"
+           "teams:\n  - {name: blue, token: b, robots: [{number: 1, type: agilo, start: [-2, 0, "
+           "0]}]}\n"
+           "  - {name: red, token: r, robots: [{number: 1, type: sparrow, start: [2, 0, 0]}]}\n"
+           "server: {control_token: c}\n")
+           .model;
   return m;
 }
 

@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "midsize/sim/match_model.hpp"
 
@@ -43,6 +44,11 @@ struct ServerStats {
   std::uint64_t client_errors = 0;
   std::uint64_t cycle_timeouts = 0;
   bool reproducible = true;
+  double running_wall_s = 0.0;  // wall time from the match's start to its end
+  // timing samples for the benchmark (the first kMaxSamples of each)
+  static constexpr std::size_t kMaxSamples = 1u << 20;
+  std::vector<double> percept_to_command_us;  // percept handed to the socket -> its command read
+  std::vector<double> realtime_lateness_ms;   // |last percept of cycle k written - (t0 + k cycle)|
 };
 
 class MatchServer {
