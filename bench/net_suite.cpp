@@ -1,17 +1,19 @@
 // The net suite: a real MatchServer (in this process) and one benchmark
 // client process per robot on loopback.
 
+#include <utility>  // before Boost 1.74 Asio, which uses std::exchange without it
+
+#include <boost/asio.hpp>
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <boost/asio.hpp>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
-#include <utility>  // before Boost 1.74 Asio, which uses std::exchange without it
 #include <vector>
 
 #include "midsize/server/match_server.hpp"

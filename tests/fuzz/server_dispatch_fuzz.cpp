@@ -2,11 +2,13 @@
 // MatchServer on loopback (same thread, one io_context); whatever it holds,
 // the server must answer or close that connection and keep serving: a second,
 // well-behaved client must still be welcomed afterwards.
+#include <utility>  // before Boost 1.74 Asio, which uses std::exchange without it
+
 #include <boost/asio.hpp>
+
 #include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <utility>  // before Boost 1.74 Asio, which uses std::exchange without it
 
 #include "midsize/proto/frame.hpp"
 #include "midsize/server/match_server.hpp"
