@@ -19,9 +19,10 @@ if(NOT MIDSIZE_FUZZ)
     GTest::gtest_main)
   gtest_discover_tests(midsize_sim_tests DISCOVERY_TIMEOUT 60)
 
-  add_executable(midsize_server_tests server/scenario_test.cpp server/frame_test.cpp)
-  target_link_libraries(midsize_server_tests PRIVATE midsize::client midsize::proto
-    midsize_test_support GTest::gtest_main)
+  add_executable(midsize_server_tests server/scenario_test.cpp server/frame_test.cpp
+    server/in_process_test.cpp)
+  target_link_libraries(midsize_server_tests PRIVATE midsize::server midsize::client
+    midsize::proto midsize_test_support GTest::gtest_main)
   target_compile_definitions(midsize_server_tests PRIVATE
     MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(midsize_server_tests midsize-server)

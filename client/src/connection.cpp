@@ -93,6 +93,8 @@ std::optional<std::string> AgentSession::join(const std::string& host, std::uint
                                               const AgentIdentity& who,
                                               std::chrono::milliseconds timeout) {
   if (conn_.is_open()) conn_.close();
+  host_ = host;
+  port_ = port;
   if (auto err = conn_.connect(host, port)) return err;
   v1::Envelope hello;
   v1::Hello* h = hello.mutable_hello();

@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--max-connections", opt.max_connections)->check(CLI::PositiveNumber);
   app.add_option("--max-frames-per-cycle", opt.max_frames_per_cycle)->check(CLI::PositiveNumber);
+  app.add_option("--max-queue-bytes", opt.max_queue_bytes,
+                 "outgoing bytes a session may have queued before it is dropped")
+      ->check(CLI::Range(1024, 1 << 30));
   app.add_option("--token0", opt.team_tokens[0],
                  "team 0's token (default: match file, else generated)");
   app.add_option("--token1", opt.team_tokens[1], "team 1's token");

@@ -76,6 +76,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       const auto ep = socket_.remote_endpoint(ec);
       peer = ec ? std::string("?") : ep.address().to_string() + ":" + std::to_string(ep.port());
       socket_.set_option(tcp::no_delay(true), ec);
+      // a bounded kernel buffer too, so a reader that stops reading is noticed
+      socket_.set_option(asio::socket_base::send_buffer_size(server_->opt.socket_send_buffer_bytes),
+                         ec);
     }
 
     void start() { do_read(); }
@@ -118,7 +121,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       boost::system::error_code ec;
       socket_.shutdown(tcp::socket::shutdown_both, ec);
       socket_.close(ec);
-      server_->on_closed(shared_from_this());
+      // posted: a session can close while the server iterates over its sessions
+      asio::post(server_->io, [self = shared_from_this()] { self->server_->on_closed(self); });
     }
 
     std::string peer;
@@ -769,9 +773,17 @@ MatchServer::MatchServer(boost::asio::io_context& io, const sim::MatchModel& mod
     : impl_(std::make_shared<Impl>(io, model, std::move(options))) {}
 
 MatchServer::~MatchServer() {
-  // break the session -> server reference cycle
+  // break the server <-> session reference cycle; handlers still queued in
+  // the io_context hold the rest and go with it
   const std::vector<Impl::SessionPtr> all(impl_->sessions.begin(), impl_->sessions.end());
   for (const auto& s : all) s->close_now();
+  impl_->sessions.clear();
+  boost::system::error_code ec;
+  impl_->acceptor.close(ec);
+  impl_->cycle_timer.cancel();
+  impl_->timeout_timer.cancel();
+  impl_->join_timer.cancel();
+  impl_->end_timer.cancel();
 }
 
 std::optional<std::string> MatchServer::listen() { return impl_->listen(); }

@@ -483,3 +483,19 @@ TEST(ServerScenario, SigtermEndsTheMatchCleanly) {
   EXPECT_EQ(srv.terminate(), 0);
   EXPECT_TRUE(next_event(obs, v1::EVENT_KIND_MATCH_ENDED, 2s)) << "final events flushed";
 }
+
+TEST(ServerScenario, ASlowReaderIsDroppedAndTheMatchGoesOn) {
+  ServerProcess srv(kMatch, {"--max-queue-bytes", "65536"});
+  ASSERT_TRUE(srv.ready());
+  Connection lazy;  // an observer that never reads
+  ASSERT_TRUE(join_observer(lazy, srv, v1::ROLE_OBSERVER));
+  Trio trio;
+  ASSERT_TRUE(trio.join(srv));
+  bool dropped = false;
+  for (int k = 0; k < 400 && !dropped; ++k) {
+    ASSERT_TRUE(trio.play(100)) << "the agents lost a cycle while the observer lagged";
+    dropped = srv.log().find("slow reader dropped") != std::string::npos;
+  }
+  EXPECT_TRUE(dropped) << "the observer's queue never overflowed";
+  EXPECT_TRUE(trio.play(20));
+}

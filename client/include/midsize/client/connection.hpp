@@ -50,22 +50,46 @@ struct AgentIdentity {
   std::string robot_type;  // optional; the server refuses a mismatch
 };
 
-/// An agent session: join (or re-join with the token), then a percept,
-/// a command, a percept, ...
-class AgentSession {
+/// One robot's link to a match, whatever carries it: TCP to midsize-server
+/// (AgentSession) or a call into the simulation core in the same process
+/// (server::InProcessMatch). Bots are written against this.
+class Transport {
  public:
-  /// Joins; on refusal returns the server's Error text.
+  virtual ~Transport() = default;
+  /// Claims the robot (or claims it again after a disconnect); the refusal's text on failure.
+  virtual std::optional<std::string> join(const AgentIdentity& who) = 0;
+  virtual const v1::Welcome& welcome() const = 0;
+  /// The next percept; kTimeout when none is ready within the timeout.
+  virtual Received next_percept(v1::Percept& out, std::chrono::milliseconds timeout) = 0;
+  virtual bool send(const v1::Command& command) = 0;
+  /// The latest Error the match sent this robot (refused command, rate limit, ...).
+  virtual const std::optional<v1::Error>& last_error() const = 0;
+};
+
+/// An agent session over TCP: join (or re-join with the token), then a
+/// percept, a command, a percept, ...
+class AgentSession : public Transport {
+ public:
+  AgentSession() = default;
+  AgentSession(std::string host, std::uint16_t port) : host_(std::move(host)), port_(port) {}
+  /// Joins the server given here; on refusal returns the server's Error text.
   std::optional<std::string> join(const std::string& host, std::uint16_t port,
                                   const AgentIdentity& who,
                                   std::chrono::milliseconds timeout = std::chrono::seconds(5));
-  const v1::Welcome& welcome() const { return welcome_; }
-  /// Waits for the next percept; events and errors that come first are kept in last_error().
-  Received next_percept(v1::Percept& out, std::chrono::milliseconds timeout);
-  bool send(const v1::Command& command);
-  const std::optional<v1::Error>& last_error() const { return last_error_; }
+  /// Joins the server given at construction (or to the last join).
+  std::optional<std::string> join(const AgentIdentity& who) override {
+    return join(host_, port_, who);
+  }
+  const v1::Welcome& welcome() const override { return welcome_; }
+  /// Waits for the next percept; errors that come first are kept in last_error().
+  Received next_percept(v1::Percept& out, std::chrono::milliseconds timeout) override;
+  bool send(const v1::Command& command) override;
+  const std::optional<v1::Error>& last_error() const override { return last_error_; }
   Connection& connection() { return conn_; }
 
  private:
+  std::string host_ = "127.0.0.1";
+  std::uint16_t port_ = 0;
   Connection conn_;
   v1::Welcome welcome_;
   std::optional<v1::Error> last_error_;

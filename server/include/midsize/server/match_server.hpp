@@ -30,6 +30,7 @@ struct ServerOptions {
   int max_connections = 64;
   int max_frames_per_cycle = 8;            // per connection; extras are dropped and counted
   std::size_t max_queue_bytes = 4u << 20;  // outgoing bytes a session may have queued
+  int socket_send_buffer_bytes = 256 * 1024;  // kernel send buffer per session, bounded too
   std::string team_tokens[2];              // "": generated at start
   std::string control_token;               // "": generated at start
   bool stop_at_end = true;                 // stop the io_context when the match ends

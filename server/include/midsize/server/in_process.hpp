@@ -1,0 +1,37 @@
+#pragma once
+/// A match without the network: the simulation core in this process, with
+/// one client::Transport per robot, in sync mode. Bots written against
+/// client::Transport run unchanged here and over TCP; experiments that need
+/// thousands of episodes use this one.
+///
+/// Single-threaded: a transport's next_percept() returns kTimeout at once
+/// while the cycle still waits for another robot's command.
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "midsize/client/connection.hpp"
+#include "midsize/sim/match_model.hpp"
+#include "midsize/sim/world_state.hpp"
+
+namespace midsize::server {
+
+class InProcessMatch {
+ public:
+  /// The model must outlive the match. Tokens as in the match file ("" accepts any).
+  explicit InProcessMatch(const sim::MatchModel& model);
+  ~InProcessMatch();
+  InProcessMatch(const InProcessMatch&) = delete;
+  InProcessMatch& operator=(const InProcessMatch&) = delete;
+
+  /// A new, unjoined transport; join() claims a robot as a Hello would.
+  std::unique_ptr<client::Transport> transport();
+  const sim::WorldState& state() const;
+
+ private:
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace midsize::server

@@ -1,0 +1,162 @@
+#include "midsize/server/in_process.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include "detail/wire.hpp"
+#include "midsize/proto/frame.hpp"
+#include "midsize/sim/simulation.hpp"
+
+namespace midsize::server {
+
+struct InProcessMatch::Impl {
+  explicit Impl(const sim::MatchModel& m)
+      : model(m),
+        world(m),
+        info(detail::match_info(m, sim::MatchMode::kSync)),
+        owner(m.robots.size(), nullptr),
+        answered(m.robots.size(), ~0ULL),
+        total_cycles(
+            static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s))) {}
+
+  class Link;
+
+  /// Sync: the cycle advances once every claimed robot has answered it.
+  void maybe_advance() {
+    if (!started || ended()) return;
+    for (std::size_t r = 0; r < owner.size(); ++r) {
+      if (owner[r] != nullptr && answered[r] != world.state().cycle) return;
+    }
+    world.advance_cycle();
+  }
+  bool ended() const { return world.state().cycle >= total_cycles; }
+
+  const sim::MatchModel& model;
+  sim::Simulation world;
+  v1::MatchInfo info;
+  std::vector<Link*> owner;             // by RobotId; nullptr: unclaimed
+  std::vector<std::uint64_t> answered;  // last cycle each robot answered
+  std::uint64_t total_cycles;
+  bool started = false;
+};
+
+class InProcessMatch::Impl::Link : public client::Transport {
+ public:
+  explicit Link(std::shared_ptr<Impl> m) : m_(std::move(m)) {}
+  ~Link() override { release(); }
+
+  std::optional<std::string> join(const client::AgentIdentity& who) override {
+    release();
+    const sim::MatchModel& model = m_->model;
+    int team = -1;
+    for (int t = 0; t < 2; ++t) {
+      if (model.teams[t].name == who.team) team = t;
+    }
+    if (team < 0) return refuse(v1::ERROR_CODE_UNKNOWN_ROBOT, "no team named '" + who.team + "'");
+    if (!model.teams[team].token.empty() && who.token != model.teams[team].token) {
+      return refuse(v1::ERROR_CODE_BAD_TOKEN, "wrong token for team '" + who.team + "'");
+    }
+    int robot = -1;
+    for (sim::RobotId id : model.teams[team].robots) {
+      if (model.robots[id.value].number == static_cast<int>(who.number)) robot = id.value;
+    }
+    if (robot < 0) {
+      return refuse(v1::ERROR_CODE_UNKNOWN_ROBOT,
+                    "team '" + who.team + "' has no player " + std::to_string(who.number));
+    }
+    const std::string& type = model.type_of(sim::RobotId{static_cast<std::uint8_t>(robot)}).name;
+    if (!who.robot_type.empty() && who.robot_type != type) {
+      return refuse(v1::ERROR_CODE_TYPE_MISMATCH, "the match file has a '" + type + "' there");
+    }
+    if (m_->owner[static_cast<std::size_t>(robot)] != nullptr) {
+      return refuse(v1::ERROR_CODE_ROBOT_CLAIMED, "player " + std::to_string(who.number) + " of '" +
+                                                      who.team +
+                                                      "' is controlled by another transport");
+    }
+    robot_ = robot;
+    m_->owner[static_cast<std::size_t>(robot)] = this;
+    welcome_.Clear();
+    welcome_.set_protocol_version(proto::kProtocolVersion);
+    welcome_.set_team(static_cast<std::uint32_t>(team));
+    welcome_.set_number(who.number);
+    *welcome_.mutable_match() = m_->info;
+    welcome_.mutable_match()->set_sim_time_s(m_->world.state().time_s);
+    bool all = true;
+    for (const Link* o : m_->owner) all = all && o != nullptr;
+    if (all) m_->started = true;
+    return std::nullopt;
+  }
+
+  const v1::Welcome& welcome() const override { return welcome_; }
+
+  client::Received next_percept(v1::Percept& out, std::chrono::milliseconds) override {
+    if (robot_ < 0 || m_->ended()) return client::Received::kClosed;
+    const std::uint64_t cycle = m_->world.state().cycle;
+    if (!m_->started || delivered_ == cycle) return client::Received::kTimeout;
+    out.Clear();
+    detail::to_wire(m_->world.percept(sim::RobotId{static_cast<std::uint8_t>(robot_)}),
+                    v1::GAME_STATE_RUNNING, out);
+    delivered_ = cycle;
+    return client::Received::kEnvelope;
+  }
+
+  bool send(const v1::Command& c) override {
+    if (robot_ < 0 || !m_->started || m_->ended()) return false;
+    sim::Command cmd;
+    cmd.v_mps = c.v_mps();
+    cmd.omega_radps = c.omega_radps();
+    cmd.kick_speed_mps = c.kick_speed_mps();
+    cmd.pan_rad = c.pan_rad();
+    cmd.radio_payload = std::span<const std::byte>(
+        reinterpret_cast<const std::byte*>(c.radio_payload().data()), c.radio_payload().size());
+    const sim::CommandResult r =
+        m_->world.submit(sim::RobotId{static_cast<std::uint8_t>(robot_)}, cmd);
+    if (!r.accepted || r.radio == sim::RadioSendStatus::kTooLarge ||
+        r.radio == sim::RadioSendStatus::kTooSoon) {
+      refuse(v1::ERROR_CODE_BAD_COMMAND, std::string(r.reason));
+    }
+    if (c.cycle() == m_->world.state().cycle) {
+      m_->answered[static_cast<std::size_t>(robot_)] = c.cycle();
+      m_->maybe_advance();
+    }
+    return true;
+  }
+
+  const std::optional<v1::Error>& last_error() const override { return last_error_; }
+
+ private:
+  std::optional<std::string> refuse(v1::ErrorCode code, const std::string& message) {
+    v1::Error e;
+    e.set_code(code);
+    e.set_message(message);
+    last_error_ = e;
+    return message;
+  }
+
+  void release() {
+    if (robot_ < 0) return;
+    const auto r = static_cast<std::size_t>(robot_);
+    m_->owner[r] = nullptr;
+    m_->world.submit(m_->model.robots[r].id, sim::Command{});  // it stops
+    robot_ = -1;
+    m_->maybe_advance();  // no longer waited for
+  }
+
+  std::shared_ptr<Impl> m_;
+  int robot_ = -1;
+  std::uint64_t delivered_ = ~0ULL;  // cycle whose percept this transport has handed out
+  v1::Welcome welcome_;
+  std::optional<v1::Error> last_error_;
+};
+
+InProcessMatch::InProcessMatch(const sim::MatchModel& model)
+    : impl_(std::make_shared<Impl>(model)) {}
+InProcessMatch::~InProcessMatch() = default;
+
+std::unique_ptr<client::Transport> InProcessMatch::transport() {
+  return std::make_unique<Impl::Link>(impl_);
+}
+
+const sim::WorldState& InProcessMatch::state() const { return impl_->world.state(); }
+
+}  // namespace midsize::server
