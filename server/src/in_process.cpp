@@ -48,26 +48,12 @@ class InProcessMatch::Impl::Link : public client::Transport {
   std::optional<std::string> join(const client::AgentIdentity& who) override {
     release();
     const sim::MatchModel& model = m_->model;
-    int team = -1;
-    for (int t = 0; t < 2; ++t) {
-      if (model.teams[t].name == who.team) team = t;
-    }
-    if (team < 0) return refuse(v1::ERROR_CODE_UNKNOWN_ROBOT, "no team named '" + who.team + "'");
-    if (!model.teams[team].token.empty() && who.token != model.teams[team].token) {
-      return refuse(v1::ERROR_CODE_BAD_TOKEN, "wrong token for team '" + who.team + "'");
-    }
-    int robot = -1;
-    for (sim::RobotId id : model.teams[team].robots) {
-      if (model.robots[id.value].number == static_cast<int>(who.number)) robot = id.value;
-    }
-    if (robot < 0) {
-      return refuse(v1::ERROR_CODE_UNKNOWN_ROBOT,
-                    "team '" + who.team + "' has no player " + std::to_string(who.number));
-    }
-    const std::string& type = model.type_of(sim::RobotId{static_cast<std::uint8_t>(robot)}).name;
-    if (!who.robot_type.empty() && who.robot_type != type) {
-      return refuse(v1::ERROR_CODE_TYPE_MISMATCH, "the match file has a '" + type + "' there");
-    }
+    const std::string tokens[2] = {model.teams[0].token, model.teams[1].token};
+    const detail::AgentClaim claim =
+        detail::resolve_agent(model, tokens, who.team, who.number, who.token, who.robot_type);
+    if (claim.robot < 0) return refuse(claim.refusal, claim.message);
+    const int team = claim.team;
+    const int robot = claim.robot;
     if (m_->owner[static_cast<std::size_t>(robot)] != nullptr) {
       return refuse(v1::ERROR_CODE_ROBOT_CLAIMED, "player " + std::to_string(who.number) + " of '" +
                                                       who.team +
@@ -102,19 +88,9 @@ class InProcessMatch::Impl::Link : public client::Transport {
 
   bool send(const v1::Command& c) override {
     if (robot_ < 0 || !m_->started || m_->ended()) return false;
-    sim::Command cmd;
-    cmd.v_mps = c.v_mps();
-    cmd.omega_radps = c.omega_radps();
-    cmd.kick_speed_mps = c.kick_speed_mps();
-    cmd.pan_rad = c.pan_rad();
-    cmd.radio_payload = std::span<const std::byte>(
-        reinterpret_cast<const std::byte*>(c.radio_payload().data()), c.radio_payload().size());
     const sim::CommandResult r =
-        m_->world.submit(sim::RobotId{static_cast<std::uint8_t>(robot_)}, cmd);
-    if (!r.accepted || r.radio == sim::RadioSendStatus::kTooLarge ||
-        r.radio == sim::RadioSendStatus::kTooSoon) {
-      refuse(v1::ERROR_CODE_BAD_COMMAND, std::string(r.reason));
-    }
+        m_->world.submit(sim::RobotId{static_cast<std::uint8_t>(robot_)}, detail::from_wire(c));
+    if (auto refusal = detail::command_refusal(r)) refuse(v1::ERROR_CODE_BAD_COMMAND, *refusal);
     if (c.cycle() == m_->world.state().cycle) {
       m_->answered[static_cast<std::size_t>(robot_)] = c.cycle();
       m_->maybe_advance();

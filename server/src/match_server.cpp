@@ -316,41 +316,14 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     welcome->set_protocol_version(proto::kProtocolVersion);
     switch (h.role()) {
       case v1::ROLE_AGENT: {
-        int team = -1;
-        for (int t = 0; t < 2; ++t) {
-          if (model.teams[t].name == h.team()) team = t;
-        }
-        if (team < 0) {
-          s->fail(v1::ERROR_CODE_UNKNOWN_ROBOT,
-                  "no team named '" + h.team() + "' (teams: '" + model.teams[0].name + "', '" +
-                      model.teams[1].name + "')",
-                  true);
+        const detail::AgentClaim claim = detail::resolve_agent(
+            model, opt.team_tokens, h.team(), h.player_number(), h.token(), h.robot_type());
+        if (claim.robot < 0) {
+          s->fail(claim.refusal, claim.message, true);
           return;
         }
-        if (h.token() != opt.team_tokens[team]) {
-          s->fail(v1::ERROR_CODE_BAD_TOKEN, "wrong token for team '" + h.team() + "'", true);
-          return;
-        }
-        int robot = -1;
-        for (sim::RobotId id : model.teams[team].robots) {
-          if (model.robots[id.value].number == static_cast<int>(h.player_number()))
-            robot = id.value;
-        }
-        if (robot < 0) {
-          s->fail(v1::ERROR_CODE_UNKNOWN_ROBOT,
-                  "team '" + h.team() + "' has no player " + std::to_string(h.player_number()),
-                  true);
-          return;
-        }
-        const std::string& type =
-            model.type_of(sim::RobotId{static_cast<std::uint8_t>(robot)}).name;
-        if (!h.robot_type().empty() && h.robot_type() != type) {
-          s->fail(v1::ERROR_CODE_TYPE_MISMATCH,
-                  "player " + std::to_string(h.player_number()) + " of '" + h.team() + "' is a '" +
-                      type + "' in the match file, not a '" + h.robot_type() + "'",
-                  true);
-          return;
-        }
+        const int team = claim.team;
+        const int robot = claim.robot;
         if (owner[static_cast<std::size_t>(robot)].lock()) {
           s->fail(v1::ERROR_CODE_ROBOT_CLAIMED,
                   "player " + std::to_string(h.player_number()) + " of '" + h.team() +
@@ -417,17 +390,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
     if (state != v1::GAME_STATE_RUNNING && state != v1::GAME_STATE_PAUSED) return;  // robots wait
     const auto r = static_cast<std::size_t>(s->robot);
-    sim::Command cmd;
-    cmd.v_mps = c.v_mps();
-    cmd.omega_radps = c.omega_radps();
-    cmd.kick_speed_mps = c.kick_speed_mps();
-    cmd.pan_rad = c.pan_rad();
-    cmd.radio_payload = std::span<const std::byte>(
-        reinterpret_cast<const std::byte*>(c.radio_payload().data()), c.radio_payload().size());
-    const sim::CommandResult result = world.submit(mine.id, cmd);
-    if (!result.accepted || result.radio == sim::RadioSendStatus::kTooLarge ||
-        result.radio == sim::RadioSendStatus::kTooSoon) {
-      s->fail(v1::ERROR_CODE_BAD_COMMAND, std::string(result.reason), false);
+    if (auto refusal = command_refusal_for(mine.id, c)) {
+      s->fail(v1::ERROR_CODE_BAD_COMMAND, *refusal, false);
     }
     inactive[r] = false;
     missed[r] = 0;
@@ -440,6 +404,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       answered[r] = c.cycle();
       maybe_advance_sync();
     }
+  }
+
+  /// Submits the command to the core; the refusal's words, if any part was refused.
+  std::optional<std::string> command_refusal_for(sim::RobotId robot, const v1::Command& c) {
+    return detail::command_refusal(world.submit(robot, detail::from_wire(c)));
   }
 
   void on_control(const SessionPtr& s, const v1::ControlRequest& req) {
@@ -503,12 +472,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       }
       case v1::ControlRequest::kPlaceRobot: {
         const auto& r = req.place_robot();
-        int robot = -1;
-        if (r.team() < 2) {
-          for (sim::RobotId id : model.teams[r.team()].robots) {
-            if (model.robots[id.value].number == static_cast<int>(r.number())) robot = id.value;
-          }
-        }
+        const int robot = detail::find_robot(model, static_cast<int>(r.team()), r.number());
         if (robot < 0) return answer(false, "place_robot: no such team and player");
         const auto& p = r.pose();
         if (!finite(p.x()) || !finite(p.y()) || !finite(p.theta()) ||

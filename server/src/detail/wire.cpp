@@ -77,6 +77,67 @@ v1::MatchInfo match_info(const sim::MatchModel& m, sim::MatchMode mode) {
   return info;
 }
 
+int find_robot(const sim::MatchModel& model, int team, std::uint32_t number) {
+  if (team < 0 || team > 1) return -1;
+  for (sim::RobotId id : model.teams[team].robots) {
+    if (model.robots[id.value].number == static_cast<int>(number)) return id.value;
+  }
+  return -1;
+}
+
+AgentClaim resolve_agent(const sim::MatchModel& model, const std::string (&team_tokens)[2],
+                         const std::string& team, std::uint32_t number, const std::string& token,
+                         const std::string& robot_type) {
+  AgentClaim c;
+  for (int t = 0; t < 2; ++t) {
+    if (model.teams[t].name == team) c.team = t;
+  }
+  if (c.team < 0) {
+    c.refusal = v1::ERROR_CODE_UNKNOWN_ROBOT;
+    c.message = "no team named '" + team + "' (teams: '" + model.teams[0].name + "', '" +
+                model.teams[1].name + "')";
+    return c;
+  }
+  if (!team_tokens[c.team].empty() && token != team_tokens[c.team]) {
+    c.refusal = v1::ERROR_CODE_BAD_TOKEN;
+    c.message = "wrong token for team '" + team + "'";
+    return c;
+  }
+  c.robot = find_robot(model, c.team, number);
+  if (c.robot < 0) {
+    c.refusal = v1::ERROR_CODE_UNKNOWN_ROBOT;
+    c.message = "team '" + team + "' has no player " + std::to_string(number);
+    return c;
+  }
+  const std::string& type = model.type_of(sim::RobotId{static_cast<std::uint8_t>(c.robot)}).name;
+  if (!robot_type.empty() && robot_type != type) {
+    c.refusal = v1::ERROR_CODE_TYPE_MISMATCH;
+    c.message = "player " + std::to_string(number) + " of '" + team + "' is a '" + type +
+                "' in the match file, not a '" + robot_type + "'";
+    c.robot = -1;
+  }
+  return c;
+}
+
+sim::Command from_wire(const v1::Command& c) {
+  sim::Command cmd;
+  cmd.v_mps = c.v_mps();
+  cmd.omega_radps = c.omega_radps();
+  cmd.kick_speed_mps = c.kick_speed_mps();
+  cmd.pan_rad = c.pan_rad();
+  cmd.radio_payload = std::span<const std::byte>(
+      reinterpret_cast<const std::byte*>(c.radio_payload().data()), c.radio_payload().size());
+  return cmd;
+}
+
+std::optional<std::string> command_refusal(const sim::CommandResult& r) {
+  if (!r.accepted || r.radio == sim::RadioSendStatus::kTooLarge ||
+      r.radio == sim::RadioSendStatus::kTooSoon) {
+    return std::string(r.reason);
+  }
+  return std::nullopt;
+}
+
 void to_wire(const sim::Percept& p, v1::GameState state, v1::Percept& out) {
   out.set_sim_time_s(p.time_s);
   out.set_cycle(p.cycle);

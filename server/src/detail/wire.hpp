@@ -1,6 +1,10 @@
 #pragma once
 // Conversions between the simulation core's types and the wire messages.
 
+#include <optional>
+#include <string>
+
+#include "midsize/sim/command.hpp"
 #include "midsize/sim/match_model.hpp"
 #include "midsize/sim/percept.hpp"
 #include "midsize/sim/world_state.hpp"
@@ -9,6 +13,26 @@
 namespace midsize::server::detail {
 
 v1::MatchInfo match_info(const sim::MatchModel& model, sim::MatchMode mode);
+
+/// RobotId value of a team's player, or -1.
+int find_robot(const sim::MatchModel& model, int team, std::uint32_t number);
+
+/// The robot an agent's Hello asks for, or the refusal (code and words).
+/// An empty expected token accepts any.
+struct AgentClaim {
+  int team = -1;
+  int robot = -1;
+  v1::ErrorCode refusal = v1::ERROR_CODE_UNSPECIFIED;
+  std::string message;
+};
+AgentClaim resolve_agent(const sim::MatchModel& model, const std::string (&team_tokens)[2],
+                         const std::string& team, std::uint32_t number, const std::string& token,
+                         const std::string& robot_type);
+
+/// The core's command from the wire's; the payload span points into `c`.
+sim::Command from_wire(const v1::Command& c);
+/// The words to refuse a submitted command with, when the core refused any part of it.
+std::optional<std::string> command_refusal(const sim::CommandResult& r);
 void to_wire(const sim::Percept& p, v1::GameState state, v1::Percept& out);
 void to_wire(const sim::MatchModel& model, const sim::WorldState& w, v1::GameState state,
              v1::WorldFrame& out);
