@@ -5,15 +5,22 @@
 
 #include <boost/asio.hpp>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <signal.h>
+#include <sys/epoll.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "midsize/server/match_server.hpp"
@@ -93,6 +100,97 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed) 
   return run;
 }
 
+/// The floor under any lockstep server on this machine: one process writes a
+/// percept-sized message to each of `clients` forked processes over loopback
+/// TCP and waits for every command-sized answer, with nothing else to do.
+/// Returns cycles per second.
+double lockstep_floor(int clients, int cycles, std::size_t percept_bytes,
+                      std::size_t command_bytes) {
+  const int listener = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof addr;
+  if (listener < 0 || ::bind(listener, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
+      ::listen(listener, clients) != 0 ||
+      ::getsockname(listener, reinterpret_cast<sockaddr*>(&addr), &len) != 0) {
+    throw std::runtime_error("lockstep floor: cannot listen on loopback");
+  }
+  const int one = 1;
+  std::vector<pid_t> children;
+  for (int k = 0; k < clients; ++k) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+      if (::connect(s, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) std::_Exit(1);
+      ::setsockopt(s, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+      std::vector<char> in(percept_bytes), out(command_bytes, 'c');
+      while (::recv(s, in.data(), in.size(), MSG_WAITALL) == static_cast<ssize_t>(in.size())) {
+        if (::send(s, out.data(), out.size(), 0) != static_cast<ssize_t>(out.size())) break;
+      }
+      std::_Exit(0);
+    }
+    children.push_back(pid);
+  }
+  std::vector<int> peers;
+  const int ep = ::epoll_create1(0);
+  for (int k = 0; k < clients; ++k) {
+    const int c = ::accept(listener, nullptr, nullptr);
+    ::setsockopt(c, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    epoll_event ev{};
+    ev.events = EPOLLIN;
+    ev.data.fd = c;
+    ::epoll_ctl(ep, EPOLL_CTL_ADD, c, &ev);
+    peers.push_back(c);
+  }
+  const std::vector<char> percept(percept_bytes, 'p');
+  std::vector<char> buf(64 * 1024);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int cycle = 0; cycle < cycles; ++cycle) {
+    for (int c : peers) {
+      if (::send(c, percept.data(), percept.size(), 0) < 0) throw std::runtime_error("floor send");
+    }
+    std::size_t answered = 0;
+    while (answered < peers.size() * command_bytes) {
+      epoll_event ready[64];
+      const int n = ::epoll_wait(ep, ready, 64, -1);
+      for (int i = 0; i < n; ++i) {
+        const ssize_t got = ::recv(ready[i].data.fd, buf.data(), buf.size(), 0);
+        if (got <= 0) throw std::runtime_error("lockstep floor: a client went away");
+        answered += static_cast<std::size_t>(got);
+      }
+    }
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (int c : peers) ::close(c);
+  ::close(ep);
+  ::close(listener);
+  for (pid_t pid : children) ::waitpid(pid, nullptr, 0);
+  return cycles / wall_s;
+}
+
+/// The floor under realtime jitter on this machine: one thread that does
+/// nothing but sleep until `lead` before each deadline and spin to it, the way
+/// the server waits for a cycle. Returns |woken - deadline| per cycle, ms.
+std::vector<double> deadline_floor(int cycles, double period_s, double lead_s) {
+  using Clock = std::chrono::steady_clock;
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
+  const auto lead =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(lead_s));
+  std::vector<double> late_ms;
+  const Clock::time_point t0 = Clock::now();
+  for (int k = 1; k <= cycles; ++k) {
+    const Clock::time_point due = t0 + k * period;
+    std::this_thread::sleep_until(due - lead);
+    while (Clock::now() < due) {
+    }
+    late_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - due).count());
+  }
+  return late_ms;
+}
+
 }  // namespace
 
 nlohmann::json run_net_suite(const NetSuiteSettings& s) {
@@ -114,17 +212,26 @@ nlohmann::json run_net_suite(const NetSuiteSettings& s) {
                      {"realtime_cycles", s.realtime_cycles},
                      {"runs", s.runs},
                      {"statistic", "median over runs"}};
-  std::vector<double> rtf, rtt;
+  std::vector<double> rtf, rtt, floor, share;
   model.duration_s = s.sim_seconds;
+  const int cycles = static_cast<int>(std::llround(s.sim_seconds / model.rates.control_cycle_s));
+  // floor and match alternate, so a machine that gets slower or faster during
+  // the suite moves both alike
   for (int k = 0; k < s.runs; ++k) {
+    // 100-byte percepts and 14-byte commands: the sizes the benchmark match sends
+    floor.push_back(lockstep_floor(static_cast<int>(model.robots.size()), cycles, 100, 14));
     const NetRun r = run_match(model, ms::MatchMode::kSync, 1.0);
     rtf.push_back(r.sim_s / r.stats.running_wall_s);
     rtt.push_back(median(r.stats.percept_to_command_us));
+    share.push_back(rtf.back() / model.rates.control_cycle_s / floor.back());
   }
   out["sync_loopback_rtf"] = median(rtf);
   out["sync_cycles_per_s"] = median(rtf) / model.rates.control_cycle_s;
   out["percept_to_command_rtt_us"] = median(rtt);
   out["sync_rtf_runs"] = rtf;
+  out["lockstep_floor_cycles_per_s"] = median(floor);
+  out["lockstep_floor_us_per_cycle"] = 1e6 / median(floor);
+  out["sync_share_of_floor"] = median(share);
   if (s.realtime_cycles > 0) {
     std::vector<double> p99, p50;
     model.duration_s = static_cast<double>(s.realtime_cycles + 1) * model.rates.control_cycle_s;
@@ -136,6 +243,11 @@ nlohmann::json run_net_suite(const NetSuiteSettings& s) {
     out["realtime_jitter_p99_ms"] = median(p99);
     out["realtime_jitter_p50_ms"] = median(p50);
     out["realtime_runs"] = s.realtime_runs;
+    // one run as long as a realtime run, with the server's 3 ms lead
+    const std::vector<double> idle =
+        deadline_floor(s.realtime_cycles, model.rates.control_cycle_s, 0.003);
+    out["deadline_floor_p99_ms"] = percentile(idle, 0.99);
+    out["deadline_floor_p50_ms"] = percentile(idle, 0.5);
   }
   return out;
 }

@@ -1,7 +1,7 @@
 #include "midsize/client/connection.hpp"
 
-#include <poll.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 
 #include <boost/asio.hpp>
 #include <cerrno>
@@ -18,6 +18,8 @@ struct Connection::Impl {
   tcp::socket socket{io};
   proto::FrameDecoder decoder;
   std::string out;
+  // the SO_RCVTIMEO last set; the kernel timer is re-armed only when it changes
+  std::chrono::milliseconds receive_timeout{-1};
 };
 
 Connection::Connection() : impl_(std::make_unique<Impl>()) {}
@@ -32,6 +34,7 @@ std::optional<std::string> Connection::connect(const std::string& host, std::uin
   if (ec) return "cannot connect to " + host + ":" + std::to_string(port) + ": " + ec.message();
   impl_->socket.set_option(tcp::no_delay(true), ec);
   impl_->decoder = proto::FrameDecoder();
+  impl_->receive_timeout = std::chrono::milliseconds(-1);
   return std::nullopt;
 }
 
@@ -61,9 +64,20 @@ Received Connection::receive(v1::Envelope& out, std::chrono::milliseconds timeou
         break;
     }
     if (!impl_->socket.is_open()) return Received::kClosed;
+    // whole milliseconds, rounded up: the kernel timer is re-armed only when they change
+    const auto left =
+        std::chrono::ceil<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return Received::kTimeout;
+    // one blocking read with the kernel's time limit: a bot waiting for its
+    // percept costs one system call per frame, not a poll and two reads
+    if (left != impl_->receive_timeout) {
+      const timeval tv{static_cast<time_t>(left.count() / 1000),
+                       static_cast<suseconds_t>(left.count() % 1000 * 1000)};
+      ::setsockopt(impl_->socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+      impl_->receive_timeout = left;
+    }
     char buf[16 * 1024];
-    // data already waiting is read without a poll first
-    const ssize_t got = ::recv(impl_->socket.native_handle(), buf, sizeof buf, MSG_DONTWAIT);
+    const ssize_t got = ::recv(impl_->socket.native_handle(), buf, sizeof buf, 0);
     if (got > 0) {
       impl_->decoder.feed(buf, static_cast<std::size_t>(got));
       continue;
@@ -71,13 +85,7 @@ Received Connection::receive(v1::Envelope& out, std::chrono::milliseconds timeou
     if (got == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
       return Received::kClosed;
     }
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now());
-    pollfd pfd{impl_->socket.native_handle(), POLLIN, 0};
-    const int ready = ::poll(&pfd, 1, static_cast<int>(std::max<long>(0, left.count())));
-    if (ready == 0) return Received::kTimeout;
-    if (ready < 0 && errno != EINTR) return Received::kClosed;
-    // readable (or interrupted): the next turn of the loop reads
+    // timed out or interrupted: the deadline check above decides
   }
 }
 

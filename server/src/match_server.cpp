@@ -81,11 +81,16 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
                          ec);
     }
 
-    void start() { do_read(); }
+    void start() {
+      boost::system::error_code ec;
+      socket_.non_blocking(true, ec);  // reads and writes below never block the match
+      wait_readable();
+    }
 
     void send(const v1::Envelope& e) {
       if (closed_) return;
-      std::string frame;
+      std::string& frame = frame_scratch_;  // reused: no allocation per frame
+      frame.clear();
       proto::append_frame(e, frame);
       if (queued_bytes_ + frame.size() > server_->opt.max_queue_bytes) {
         spdlog::warn("{}: outgoing queue over {} bytes: slow reader dropped", peer,
@@ -94,8 +99,21 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         close_now();
         return;
       }
+      if (!writing_ && queue_.empty()) {
+        // the usual case: the kernel takes the whole frame at once, no handler needed
+        boost::system::error_code ec;
+        const std::size_t n = socket_.write_some(asio::buffer(frame), ec);
+        if (ec == asio::error::would_block) {
+          ec = {};
+        } else if (ec) {
+          close_now();
+          return;
+        }
+        if (n == frame.size()) return;
+        frame.erase(0, n);
+      }
       queued_bytes_ += frame.size();
-      queue_.push_back(std::move(frame));
+      queue_.push_back(frame);
       if (!writing_) do_write();
     }
 
@@ -134,41 +152,62 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     bool rate_error_sent = false;
 
    private:
-    void do_read() {
-      auto self = shared_from_this();
-      socket_.async_read_some(asio::buffer(read_buf_), [self](boost::system::error_code ec,
-                                                              std::size_t n) {
-        if (self->closed_) return;
-        if (ec) {
-          self->close_now();
+    // Readiness first, then a non-blocking read: an Asio read would try the
+    // socket once more after every frame and nearly always find it empty, one
+    // wasted system call per robot and cycle.
+    void wait_readable() {
+      socket_.async_wait(tcp::socket::wait_read,
+                         [self = shared_from_this()](boost::system::error_code ec) {
+                           if (self->closed_) return;
+                           if (ec) {
+                             self->close_now();
+                             return;
+                           }
+                           self->read_available();
+                         });
+    }
+
+    void read_available() {
+      for (;;) {
+        boost::system::error_code ec;
+        const std::size_t n = socket_.read_some(asio::buffer(read_buf_), ec);
+        if (ec == asio::error::would_block) break;
+        if (ec) {  // end of stream or a reset
+          close_now();
           return;
         }
-        self->decoder_.feed(self->read_buf_.data(), n);
-        for (;;) {
-          if (self->closing_ || self->closed_) return;
-          const auto status = self->decoder_.next();
-          if (status == proto::FrameDecoder::Status::kNeedMore) break;
-          if (status == proto::FrameDecoder::Status::kTooLarge) {
-            self->fail(v1::ERROR_CODE_FRAME_TOO_LARGE,
-                       "frame of " + std::to_string(self->decoder_.announced_length()) +
-                           " bytes announced, limit " + std::to_string(proto::kMaxFrameBytes),
-                       true);
-            return;
-          }
-          if (status == proto::FrameDecoder::Status::kBadPrefix) {
-            self->fail(v1::ERROR_CODE_MALFORMED_FRAME, "length prefix is not a valid varint", true);
-            return;
-          }
-          v1::Envelope e;
-          if (!proto::parse_envelope(self->decoder_.body(), e)) {
-            self->fail(v1::ERROR_CODE_MALFORMED_FRAME, "frame body is not a midsize.v1.Envelope",
-                       true);
-            return;
-          }
-          self->server_->on_frame(self, e);
+        decoder_.feed(read_buf_.data(), n);
+        if (!dispatch_frames()) return;
+        // less than a full buffer: the socket was drained, and new bytes raise a new edge
+        if (n < read_buf_.size()) break;
+      }
+      wait_readable();
+    }
+
+    /// Hands every whole frame to the server; false once the session is closing.
+    bool dispatch_frames() {
+      for (;;) {
+        if (closing_ || closed_) return false;
+        const auto status = decoder_.next();
+        if (status == proto::FrameDecoder::Status::kNeedMore) return true;
+        if (status == proto::FrameDecoder::Status::kTooLarge) {
+          fail(v1::ERROR_CODE_FRAME_TOO_LARGE,
+               "frame of " + std::to_string(decoder_.announced_length()) +
+                   " bytes announced, limit " + std::to_string(proto::kMaxFrameBytes),
+               true);
+          return false;
         }
-        self->do_read();
-      });
+        if (status == proto::FrameDecoder::Status::kBadPrefix) {
+          fail(v1::ERROR_CODE_MALFORMED_FRAME, "length prefix is not a valid varint", true);
+          return false;
+        }
+        v1::Envelope& e = parsed_;  // reused: parsing keeps its allocations
+        if (!proto::parse_envelope(decoder_.body(), e)) {
+          fail(v1::ERROR_CODE_MALFORMED_FRAME, "frame body is not a midsize.v1.Envelope", true);
+          return false;
+        }
+        server_->on_frame(shared_from_this(), e);
+      }
     }
 
     void do_write() {
@@ -197,6 +236,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     std::array<char, 16 * 1024> read_buf_{};
     proto::FrameDecoder decoder_;
     std::deque<std::string> queue_;
+    std::string frame_scratch_;
+    v1::Envelope parsed_;
     std::size_t queued_bytes_ = 0;
     bool writing_ = false;
     bool closing_ = false;
@@ -402,7 +443,15 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
             std::chrono::duration<double, std::micro>(Clock::now() - percept_sent_at[r]).count());
       }
       answered[r] = c.cycle();
-      maybe_advance_sync();
+      // the last answer of a cycle starts the next one at once (the hot path of
+      // a sync match); everywhere else the advance is posted
+      if (all_answered()) {
+        advance();
+        if (state == v1::GAME_STATE_RUNNING) {
+          arm_cycle_timeout();
+          maybe_advance_sync();
+        }
+      }
     }
   }
 
@@ -523,11 +572,17 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   }
 
   /// Realtime: cycle k's percepts are due at t0 + k * cycle / speed. The
-  /// world is advanced kRealtimeLead before that, with the commands that
+  /// world is advanced realtime_lead() before that, with the commands that
   /// arrived by then (later ones apply from the next cycle), and the
   /// percepts are written at the due time, so the cost of stepping does not
-  /// show as jitter.
-  static constexpr auto kRealtimeLead = std::chrono::microseconds(1500);
+  /// show as jitter. The lead also absorbs a late timer wake-up (seen up to
+  /// about 3 ms on a loaded 2-core machine); it is at most a tenth of the
+  /// cycle, so a fast speed factor keeps most of the cycle for the clients.
+  Clock::duration realtime_lead() const {
+    const auto tenth = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(0.1 * model.rates.control_cycle_s / opt.speed));
+    return std::min<Clock::duration>(std::chrono::milliseconds(3), tenth);
+  }
 
   Clock::time_point realtime_due() const {
     const double period_s = model.rates.control_cycle_s / opt.speed;
@@ -538,7 +593,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   void schedule_realtime() {
     const Clock::time_point due = realtime_due();
-    cycle_timer.expires_at(due - kRealtimeLead);
+    cycle_timer.expires_at(due - realtime_lead());
     cycle_timer.async_wait([self = shared_from_this(), due](boost::system::error_code ec) {
       if (ec || self->state != v1::GAME_STATE_RUNNING) return;
       self->advance(/*send=*/false);
@@ -594,23 +649,27 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   /// Sync: once every active robot has answered this cycle, advance (posted,
   /// so a handler never recurses into the loop).
   void maybe_advance_sync() {
-    if (opt.mode != sim::MatchMode::kSync || state != v1::GAME_STATE_RUNNING || advance_posted) {
-      return;
-    }
-    const std::uint64_t cycle = world.state().cycle;
-    for (std::size_t r = 0; r < owner.size(); ++r) {
-      if (active(r) && answered[r] != cycle) return;
-    }
+    if (advance_posted || !all_answered()) return;
     advance_posted = true;
     asio::post(io, [self = shared_from_this()] {
       self->advance_posted = false;
-      if (self->state != v1::GAME_STATE_RUNNING) return;
+      if (!self->all_answered()) return;  // a command may have advanced it meanwhile
       self->advance();
       if (self->state == v1::GAME_STATE_RUNNING) {
         self->arm_cycle_timeout();
         self->maybe_advance_sync();
       }
     });
+  }
+
+  /// Sync: every active robot has answered the current cycle.
+  bool all_answered() const {
+    if (opt.mode != sim::MatchMode::kSync || state != v1::GAME_STATE_RUNNING) return false;
+    const std::uint64_t cycle = world.state().cycle;
+    for (std::size_t r = 0; r < owner.size(); ++r) {
+      if (active(r) && answered[r] != cycle) return false;
+    }
+    return true;
   }
 
   void advance(bool send = true) {
@@ -643,7 +702,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   void send_percept(std::size_t r) {
     SessionPtr s = owner[r].lock();
     if (!s) return;
-    v1::Envelope e;
+    v1::Envelope& e = percept_scratch;  // reused: Clear keeps the sub-messages
+    e.Clear();
     detail::to_wire(world.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), state,
                     *e.mutable_percept());
     s->send(e);
@@ -729,6 +789,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   Clock::time_point rt_t0;
   std::uint64_t rt_k0 = 0;
   v1::MatchInfo match_info;
+  v1::Envelope percept_scratch;
   ServerStats stats;
 };
 
