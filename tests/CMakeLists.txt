@@ -19,6 +19,11 @@ if(NOT MIDSIZE_FUZZ)
     GTest::gtest_main)
   gtest_discover_tests(midsize_sim_tests DISCOVERY_TIMEOUT 60)
 
+  add_executable(midsize_referee_tests referee/referee_test.cpp)
+  target_link_libraries(midsize_referee_tests PRIVATE midsize::referee midsize_test_support
+    GTest::gtest_main)
+  gtest_discover_tests(midsize_referee_tests DISCOVERY_TIMEOUT 60)
+
   add_executable(midsize_server_tests server/scenario_test.cpp server/frame_test.cpp
     server/in_process_test.cpp)
   target_link_libraries(midsize_server_tests PRIVATE midsize::server midsize::client

@@ -428,7 +428,7 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
   if (!root || !root.IsMap()) src.fail(root, "a match file must be a YAML mapping");
   const Section top(src, root, "<match file>");
   top.allow_only({"match", "field", "ball", "physics", "control", "radio", "perception",
-                  "robot_types", "teams", "server"});
+                  "robot_types", "teams", "server", "referee"});
   MatchModel m;
   m.source_file = src.file;
 
@@ -472,8 +472,77 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
   validate_field(src, field.present() ? field.node() : root, m.field);
 
   const Section server = top.child("server");
-  server.allow_only({"control_token"});
+  server.allow_only({"control_token", "referee_token"});
   server.text("control_token", m.control_token);
+  server.text("referee_token", m.referee_token);
+
+  const Section referee = top.child("referee");
+  referee.allow_only({"mode", "half_duration_s", "half_time_break_s", "restart_delay_s",
+                      "prepare_timeout_s", "kick_timeout_s", "opponent_distance_m",
+                      "teammate_distance_m", "dropped_ball_distance_m", "dropped_ball_inset_m",
+                      "min_kick_travel_m", "stuck_time_s", "stuck_radius_m", "holding_radius_m",
+                      "possession_gap_s", "refbox_ports", "refbox_team_ids"});
+  {
+    RefereeDef& r = m.referee;
+    std::string rmode;
+    if (referee.text("mode", rmode)) {
+      if (rmode == "active") {
+        r.mode = RefereeMode::kActive;
+      } else if (rmode == "passive") {
+        r.mode = RefereeMode::kPassive;
+      } else if (rmode == "off") {
+        r.mode = RefereeMode::kOff;
+      } else {
+        src.fail(referee.get("mode"),
+                 "'referee.mode' is '" + rmode + "', must be active, passive or off");
+      }
+    }
+    referee.positive("half_duration_s", r.half_duration_s);
+    referee.non_negative("half_time_break_s", r.half_time_break_s);
+    referee.non_negative("restart_delay_s", r.restart_delay_s);
+    referee.positive("prepare_timeout_s", r.prepare_timeout_s);
+    referee.positive("kick_timeout_s", r.kick_timeout_s);
+    referee.non_negative("opponent_distance_m", r.opponent_distance_m);
+    referee.non_negative("teammate_distance_m", r.teammate_distance_m);
+    referee.non_negative("dropped_ball_distance_m", r.dropped_ball_distance_m);
+    referee.non_negative("dropped_ball_inset_m", r.dropped_ball_inset_m);
+    referee.non_negative("min_kick_travel_m", r.min_kick_travel_m);
+    referee.positive("stuck_time_s", r.stuck_time_s);
+    referee.positive("stuck_radius_m", r.stuck_radius_m);
+    referee.positive("holding_radius_m", r.holding_radius_m);
+    referee.non_negative("possession_gap_s", r.possession_gap_s);
+    for (const char* key : {"refbox_ports", "refbox_team_ids"}) {
+      const YAML::Node n = referee.get(key);
+      if (n && (!n.IsSequence() || n.size() != 2)) {
+        src.fail(n, std::string("'referee.") + key + "' must be a list of two, one per team");
+      }
+    }
+    if (const YAML::Node n = referee.get("refbox_ports")) {
+      for (int t = 0; t < 2; ++t) {
+        try {
+          r.refbox_port[t] = n[t].as<int>();
+        } catch (const YAML::Exception&) {
+          r.refbox_port[t] = -1;
+        }
+        if (r.refbox_port[t] < 0 || r.refbox_port[t] > 65535) {
+          src.fail(n[t], "'referee.refbox_ports' must hold ports 0..65535 (0: any free port)");
+        }
+      }
+      if (r.refbox_port[0] == r.refbox_port[1] && r.refbox_port[0] != 0) {
+        src.fail(n, "'referee.refbox_ports': each team needs its own port");
+      }
+    }
+    if (const YAML::Node n = referee.get("refbox_team_ids")) {
+      for (int t = 0; t < 2; ++t) {
+        if (!n[t].IsScalar()) src.fail(n[t], "'referee.refbox_team_ids' must hold strings");
+        r.refbox_team_id[t] = n[t].as<std::string>();
+      }
+    }
+    // with a referee the match lasts two halves and the break, unless the file says otherwise
+    if (r.mode != RefereeMode::kOff && !match.get("duration_s")) {
+      m.duration_s = 2.0 * r.half_duration_s + r.half_time_break_s + 1.0;
+    }
+  }
 
   const Section ball = top.child("ball");
   ball.allow_only({"radius_m", "mass_kg", "restitution", "friction", "rolling_resistance",

@@ -1,6 +1,7 @@
 #include "midsize/sim/simulation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <cstring>
@@ -27,21 +28,38 @@ class ContactCounter : public b2ContactListener {
     const auto b = c->GetFixtureB()->GetBody()->GetUserData().pointer;
     const std::uintptr_t other = a == kBallTag ? b : (b == kBallTag ? a : 0);
     if (other >= kRobotTagBase) {
-      state_.ball.last_touch_robot = static_cast<int>(other - kRobotTagBase);
+      const auto robot = static_cast<std::size_t>(other - kRobotTagBase);
+      state_.ball.last_touch_robot = static_cast<int>(robot);
       state_.ball.last_touch_time_s = state_.time_s;
       ++state_.counters.ball_touches;
+      ++ball_contacts_[robot];
+      ball_touched_in_step_ |= 1u << robot;
     }
   }
-  void EndContact(b2Contact*) override { --touching_; }
+  void EndContact(b2Contact* c) override {
+    --touching_;
+    const auto a = c->GetFixtureA()->GetBody()->GetUserData().pointer;
+    const auto b = c->GetFixtureB()->GetBody()->GetUserData().pointer;
+    const std::uintptr_t other = a == kBallTag ? b : (b == kBallTag ? a : 0);
+    if (other >= kRobotTagBase) --ball_contacts_[static_cast<std::size_t>(other - kRobotTagBase)];
+  }
   /// True when a contact touched at any time during the step just taken.
   bool finish_step() {
     const bool any = touched_this_step_ || touching_ > 0;
     touched_this_step_ = false;
+    std::uint32_t mask = ball_touched_in_step_;
+    for (std::size_t r = 0; r < ball_contacts_.size(); ++r) {
+      if (ball_contacts_[r] > 0) mask |= 1u << r;
+    }
+    state_.ball.touching_robots = mask;
+    ball_touched_in_step_ = 0;
     return any;
   }
 
  private:
   WorldState& state_;
+  std::array<int, 32> ball_contacts_{};  // ball contacts in force, by RobotId
+  std::uint32_t ball_touched_in_step_ = 0;
   long touching_ = 0;
   bool touched_this_step_ = false;
 };
@@ -254,6 +272,7 @@ struct Simulation::Impl {
   std::vector<detail::Snapshot> history;  // ring, indexed by step
   std::vector<BodyInput> inputs;          // ball, then robots
   BodyInputSink* sink = nullptr;
+  StepObserver* observer = nullptr;
 };
 
 Simulation::Simulation(const MatchModel& model) : model_(model) {
@@ -331,11 +350,14 @@ CommandResult Simulation::submit(RobotId robot, const Command& c) {
   return result;
 }
 
-void Simulation::step() { impl_->step(); }
+void Simulation::step() {
+  impl_->step();
+  if (impl_->observer != nullptr) impl_->observer->after_step(*this);
+}
 
 void Simulation::advance_cycle() {
   const int n = model_.rates.steps_per_cycle();
-  for (int k = 0; k < n; ++k) impl_->step();
+  for (int k = 0; k < n; ++k) step();
   ++state_.cycle;
   impl_->make_percepts();
 }
@@ -367,6 +389,8 @@ void Simulation::place_robot(RobotId robot, Pose2 pose) {
 }
 
 void Simulation::set_body_input_sink(BodyInputSink* sink) { impl_->sink = sink; }
+
+void Simulation::set_step_observer(StepObserver* observer) { impl_->observer = observer; }
 
 namespace {
 struct Fnv {

@@ -152,6 +152,32 @@ struct RadioDef {
 
 enum class MatchMode : std::uint8_t { kSync, kRealtime };
 
+/// How the automatic referee takes part: it decides, it only proposes (logs
+/// what it would have done while an operator decides), or it is not there.
+enum class RefereeMode : std::uint8_t { kActive, kPassive, kOff };
+
+/// The referee's rules and timings (docs/referee.md). [msl] marks values
+/// from the MSL rules, [assumed] our choices for an automatic referee.
+struct RefereeDef {
+  RefereeMode mode = RefereeMode::kActive;
+  double half_duration_s = 60.0;     // sim time per half, stoppages included [assumed: demo]
+  double half_time_break_s = 5.0;    // sim time between the halves [assumed: demo]
+  double restart_delay_s = 1.0;      // STOP to the set-piece command [assumed]
+  double prepare_timeout_s = 5.0;    // set-piece command to START, distances kept or not [assumed]
+  double kick_timeout_s = 7.0;       // START to play on when the attackers do not kick [msl]
+  double opponent_distance_m = 3.0;  // opponents from the ball at a set piece [msl]
+  double teammate_distance_m = 2.0;  // the kicker's teammates from the ball [msl]
+  double dropped_ball_distance_m = 1.0;  // every robot from a dropped ball [msl]
+  double dropped_ball_inset_m = 1.0;     // a dropped ball after an exit, inside the line [assumed]
+  double min_kick_travel_m = 0.5;        // ball travel before the kicker may touch it again [msl]
+  double stuck_time_s = 8.0;      // no progress of the ball this long: dropped ball [assumed]
+  double stuck_radius_m = 0.3;    // "no progress": the ball stays within this radius [assumed]
+  double holding_radius_m = 3.0;  // dribbling limit around where the ball was taken [msl]
+  double possession_gap_s = 0.3;  // a contact gap shorter than this keeps possession [assumed]
+  int refbox_port[2] = {28097, 28098};  // RefBox 2020 endpoint, one loopback port per team
+  std::string refbox_team_id[2];        // the targetTeam string per team; "": the team name
+};
+
 struct MatchModel {
   std::string name;
   std::string source_file;  // where it was loaded from ("" for strings)
@@ -164,7 +190,9 @@ struct MatchModel {
   RadioDef radio;
   std::vector<RobotTypeDef> robot_types;
   TeamDef teams[2];
-  std::string control_token;     // the server's control role; "": the server generates one
+  std::string control_token;  // the server's control role; "": the server generates one
+  std::string referee_token;  // the manual referee role; "": the server generates one
+  RefereeDef referee;
   std::vector<RobotDef> robots;  // RobotId order
 
   const RobotTypeDef& type_of(RobotId id) const {

@@ -33,6 +33,16 @@ class BodyInputSink {
   virtual void on_step_inputs(std::uint64_t step, const std::vector<BodyInput>& inputs) = 0;
 };
 
+class Simulation;
+
+/// Called after every physics step (the referee watches the ball this way);
+/// it may place the ball or robots.
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  virtual void after_step(Simulation& sim) = 0;
+};
+
 class Simulation {
  public:
   /// The model must outlive the simulation.
@@ -65,6 +75,8 @@ class Simulation {
 
   /// Records every step's body inputs into the sink (nullptr: stop recording).
   void set_body_input_sink(BodyInputSink* sink);
+  /// Calls the observer after every step (nullptr: none).
+  void set_step_observer(StepObserver* observer);
 
   /// 64-bit FNV-1a hash over the exact bits of the world state, the latest
   /// percepts and the radio counters: equal hashes mean identical runs.

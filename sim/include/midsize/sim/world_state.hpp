@@ -16,6 +16,9 @@ struct BallState {
   double spin_radps = 0.0;          // about the vertical axis
   int last_touch_robot = -1;        // RobotId value of the last robot that touched it; -1: none yet
   double last_touch_time_s = -1.0;  // sim time of that touch
+  // bit r set: robot r touched the ball during the last step (derived from the
+  // contacts, so not part of the hash)
+  std::uint32_t touching_robots = 0;
 };
 
 struct RobotState {
