@@ -63,6 +63,7 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed) 
   opt.speed = speed;
   opt.team_tokens[0] = "bench-token-0";
   opt.team_tokens[1] = "bench-token-1";
+  opt.refbox = false;  // no team base stations here
   opt.max_connections = 64;
   server::MatchServer srv(io, model, opt);
   if (auto err = srv.listen()) throw std::runtime_error(*err);
@@ -214,6 +215,7 @@ nlohmann::json run_net_suite(const NetSuiteSettings& s) {
                      {"statistic", "median over runs"}};
   std::vector<double> rtf, rtt, floor, share;
   model.duration_s = s.sim_seconds;
+  model.referee.half_duration_s = s.sim_seconds;  // the referee runs, one half covers the run
   const int cycles = static_cast<int>(std::llround(s.sim_seconds / model.rates.control_cycle_s));
   // floor and match alternate, so a machine that gets slower or faster during
   // the suite moves both alike
@@ -235,6 +237,7 @@ nlohmann::json run_net_suite(const NetSuiteSettings& s) {
   if (s.realtime_cycles > 0) {
     std::vector<double> p99, p50;
     model.duration_s = static_cast<double>(s.realtime_cycles + 1) * model.rates.control_cycle_s;
+    model.referee.half_duration_s = model.duration_s;
     for (int k = 0; k < s.realtime_runs; ++k) {
       const NetRun r = run_match(model, ms::MatchMode::kRealtime, 1.0);
       p99.push_back(percentile(r.stats.realtime_lateness_ms, 0.99));

@@ -1,12 +1,13 @@
 # midsize::server — the networked match server.
 find_package(Boost 1.74 REQUIRED)
-add_library(midsize_server src/match_server.cpp src/in_process.cpp src/detail/wire.cpp)
+add_library(midsize_server src/match_server.cpp src/in_process.cpp src/detail/wire.cpp
+  src/detail/refbox_port.cpp)
 add_library(midsize::server ALIAS midsize_server)
 target_include_directories(midsize_server
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_server
-  PUBLIC midsize::sim midsize::proto midsize::client Boost::headers
+  PUBLIC midsize::sim midsize::referee midsize::proto midsize::client Boost::headers
   PRIVATE spdlog::spdlog)
 
 if(NOT MIDSIZE_FUZZ)

@@ -19,5 +19,5 @@ target_link_libraries(midsize_sim
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-sim app/midsize_sim_main.cpp)
-  target_link_libraries(midsize-sim PRIVATE midsize::sim CLI11::CLI11)
+  target_link_libraries(midsize-sim PRIVATE midsize::sim midsize::referee CLI11::CLI11)
 endif()

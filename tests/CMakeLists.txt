@@ -24,13 +24,14 @@ if(NOT MIDSIZE_FUZZ)
     GTest::gtest_main)
   gtest_discover_tests(midsize_referee_tests DISCOVERY_TIMEOUT 60)
 
+  find_package(nlohmann_json 3 REQUIRED)
   add_executable(midsize_server_tests server/scenario_test.cpp server/frame_test.cpp
-    server/in_process_test.cpp)
+    server/in_process_test.cpp server/referee_scenario_test.cpp)
   target_link_libraries(midsize_server_tests PRIVATE midsize::server midsize::client
-    midsize::proto midsize_test_support GTest::gtest_main)
+    midsize::proto midsize_test_support nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(midsize_server_tests PRIVATE
     MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-  add_dependencies(midsize_server_tests midsize-server)
+  add_dependencies(midsize_server_tests midsize-server midsize-referee)
   gtest_discover_tests(midsize_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
   # the Python client, written from the protocol document, against a real server
@@ -49,7 +50,7 @@ if(NOT MIDSIZE_FUZZ)
   endif()
 
   # each fuzz target's body, run over its seed corpus with a plain driver
-  foreach(target match_loader frame_decoder server_dispatch)
+  foreach(target match_loader frame_decoder server_dispatch refbox_json)
     add_executable(midsize_fuzz_corpus_${target} fuzz/${target}_fuzz.cpp fuzz/corpus_driver.cpp)
     target_link_libraries(midsize_fuzz_corpus_${target} PRIVATE midsize::sim midsize::server)
     add_test(NAME fuzz_corpus.${target}
@@ -59,7 +60,7 @@ endif()
 
 if(MIDSIZE_FUZZ)
   set(MIDSIZE_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs in the test suite")
-  foreach(target match_loader frame_decoder server_dispatch)
+  foreach(target match_loader frame_decoder server_dispatch refbox_json)
     add_executable(midsize_fuzz_${target} fuzz/${target}_fuzz.cpp)
     target_compile_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -3,7 +3,6 @@ match:
   name: default
   seed: 2007
   mode: sync
-  duration_s: 120
 field:
   preset: seed-lab
 physics:
@@ -12,6 +11,10 @@ physics:
   position_iterations: 3
 control:
   cycle_s: 0.05
+referee:
+  mode: active
+  half_duration_s: 60       # a short demo match; the MSL plays 15 min halves
+  half_time_break_s: 5
 radio:
   latency_s: 0.02
   quality: 1.0

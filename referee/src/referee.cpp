@@ -150,7 +150,10 @@ void Referee::emit(Command c, int team, const sim::Vec2* position, const std::st
   e.has_position = position != nullptr;
   if (position != nullptr) e.position = *position;
   e.reason = reason;
-  if (c != Command::kNone) {
+  if (c == Command::kStart) {
+    // the set piece stays in force until it is taken: its team and spot remain
+    state_.command = c;
+  } else if (c != Command::kNone) {
     state_.command = c;
     state_.target_team = team;
     state_.has_position = position != nullptr;

@@ -48,6 +48,18 @@ int main(int argc, char** argv) {
                  "team 0's token (default: match file, else generated)");
   app.add_option("--token1", opt.team_tokens[1], "team 1's token");
   app.add_option("--control-token", opt.control_token, "control role's token");
+  app.add_option("--referee-token", opt.referee_token, "manual referee role's token");
+  std::string referee_mode;
+  app.add_option("--referee", referee_mode, "automatic referee: active, passive or off")
+      ->check(CLI::IsMember({"active", "passive", "off"}));
+  std::optional<double> half;
+  app.add_option("--half", half, "sim seconds per half (default: the match file's)")
+      ->check(CLI::PositiveNumber);
+  std::optional<std::uint16_t> refbox0, refbox1;
+  app.add_option("--refbox-port0", refbox0, "team 0's RefBox port on loopback; 0 picks a free one");
+  app.add_option("--refbox-port1", refbox1, "team 1's RefBox port on loopback");
+  bool no_refbox = false;
+  app.add_flag("--no-refbox", no_refbox, "open no RefBox ports");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   CLI11_PARSE(app, argc, argv);
@@ -62,7 +74,19 @@ int main(int argc, char** argv) {
   }
   ms::MatchModel model = std::move(*loaded.model);
   if (seed) model.seed = *seed;
+  if (!referee_mode.empty()) {
+    model.referee.mode = referee_mode == "active"    ? ms::RefereeMode::kActive
+                         : referee_mode == "passive" ? ms::RefereeMode::kPassive
+                                                     : ms::RefereeMode::kOff;
+  }
+  if (half) {
+    model.referee.half_duration_s = *half;
+    if (!duration) model.duration_s = 2.0 * *half + model.referee.half_time_break_s + 1.0;
+  }
   if (duration) model.duration_s = *duration;
+  opt.refbox = !no_refbox;
+  opt.refbox_ports[0] = refbox0;
+  opt.refbox_ports[1] = refbox1;
   opt.mode = model.mode;
   if (mode == "sync") opt.mode = ms::MatchMode::kSync;
   if (mode == "realtime") opt.mode = ms::MatchMode::kRealtime;
@@ -79,10 +103,13 @@ int main(int argc, char** argv) {
   });
   const auto& o = server.options();
   std::printf(
-      "midsize-server ready: listen=%s:%u mode=%s match=%s token0=%s token1=%s control_token=%s\n",
+      "midsize-server ready: listen=%s:%u mode=%s match=%s token0=%s token1=%s control_token=%s "
+      "referee_token=%s refbox0=%u refbox1=%u\n",
       o.bind_address.c_str(), static_cast<unsigned>(server.port()),
       o.mode == ms::MatchMode::kSync ? "sync" : "realtime", model.name.c_str(),
-      o.team_tokens[0].c_str(), o.team_tokens[1].c_str(), o.control_token.c_str());
+      o.team_tokens[0].c_str(), o.team_tokens[1].c_str(), o.control_token.c_str(),
+      o.referee_token.c_str(), static_cast<unsigned>(server.refbox_port(0)),
+      static_cast<unsigned>(server.refbox_port(1)));
   std::fflush(stdout);
   io.run();
   std::printf("%s\n", server.summary().c_str());

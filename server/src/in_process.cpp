@@ -13,11 +13,15 @@ struct InProcessMatch::Impl {
   explicit Impl(const sim::MatchModel& m)
       : model(m),
         world(m),
+        ref(m),
         info(detail::match_info(m, sim::MatchMode::kSync)),
         owner(m.robots.size(), nullptr),
         answered(m.robots.size(), ~0ULL),
         total_cycles(
-            static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s))) {}
+            static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s))) {
+    world.set_step_observer(&ref);
+    detail::to_wire(ref.state(), v1::GAME_STATE_PRE_GAME, referee_wire);
+  }
 
   class Link;
 
@@ -28,11 +32,22 @@ struct InProcessMatch::Impl {
       if (owner[r] != nullptr && answered[r] != world.state().cycle) return;
     }
     world.advance_cycle();
+    after_referee();
   }
-  bool ended() const { return world.state().cycle >= total_cycles; }
+  bool ended() const { return world.state().cycle >= total_cycles || ref.game_over(); }
+
+  /// Keeps the referee's decisions and the state the next percepts carry.
+  void after_referee() {
+    for (referee::Event& e : ref.take_events()) referee_log.push_back(std::move(e));
+    detail::to_wire(ref.state(), ended() ? v1::GAME_STATE_ENDED : v1::GAME_STATE_RUNNING,
+                    referee_wire);
+  }
 
   const sim::MatchModel& model;
   sim::Simulation world;
+  referee::Referee ref;
+  v1::RefereeState referee_wire;
+  std::vector<referee::Event> referee_log;
   v1::MatchInfo info;
   std::vector<Link*> owner;             // by RobotId; nullptr: unclaimed
   std::vector<std::uint64_t> answered;  // last cycle each robot answered
@@ -69,7 +84,11 @@ class InProcessMatch::Impl::Link : public client::Transport {
     welcome_.mutable_match()->set_sim_time_s(m_->world.state().time_s);
     bool all = true;
     for (const Link* o : m_->owner) all = all && o != nullptr;
-    if (all) m_->started = true;
+    if (all && !m_->started) {
+      m_->started = true;
+      m_->ref.start(m_->world);
+      m_->after_referee();
+    }
     return std::nullopt;
   }
 
@@ -81,7 +100,7 @@ class InProcessMatch::Impl::Link : public client::Transport {
     if (!m_->started || delivered_ == cycle) return client::Received::kTimeout;
     out.Clear();
     detail::to_wire(m_->world.percept(sim::RobotId{static_cast<std::uint8_t>(robot_)}),
-                    v1::GAME_STATE_RUNNING, out);
+                    m_->referee_wire, out);
     delivered_ = cycle;
     return client::Received::kEnvelope;
   }
@@ -134,5 +153,9 @@ std::unique_ptr<client::Transport> InProcessMatch::transport() {
 }
 
 const sim::WorldState& InProcessMatch::state() const { return impl_->world.state(); }
+const referee::State& InProcessMatch::referee_state() const { return impl_->ref.state(); }
+const std::vector<referee::Event>& InProcessMatch::referee_events() const {
+  return impl_->referee_log;
+}
 
 }  // namespace midsize::server

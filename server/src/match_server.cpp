@@ -10,8 +10,10 @@
 #include <set>
 #include <sstream>
 
+#include "detail/refbox_port.hpp"
 #include "detail/wire.hpp"
 #include "midsize/proto/frame.hpp"
+#include "midsize/referee/refbox.hpp"
 #include "midsize/sim/simulation.hpp"
 
 namespace midsize::server {
@@ -46,6 +48,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         opt(std::move(o)),
         acceptor(io_),
         world(m),
+        ref(m),
         cycle_timer(io_),
         timeout_timer(io_),
         join_timer(io_),
@@ -56,6 +59,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
     if (opt.control_token.empty()) opt.control_token = m.control_token;
     if (opt.control_token.empty()) opt.control_token = random_token();
+    if (opt.referee_token.empty()) opt.referee_token = m.referee_token;
+    if (opt.referee_token.empty()) opt.referee_token = random_token();
+    world.set_step_observer(&ref);
+    refresh_referee_state();
     const std::size_t n = m.robots.size();
     owner.resize(n);
     inactive.assign(n, false);
@@ -259,6 +266,23 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (ec)
       return "cannot listen on " + opt.bind_address + ":" + std::to_string(opt.port) + ": " +
              ec.message();
+    if (opt.refbox) {
+      for (int t = 0; t < 2; ++t) {
+        std::weak_ptr<Impl> weak = shared_from_this();
+        refbox[t] = std::make_unique<detail::RefBoxPort>(
+            io, refbox_team_id(t),
+            [weak, t](const std::string& peer, const std::string&,
+                      const std::optional<std::string>& refusal) {
+              if (auto self = weak.lock()) self->on_refbox_worldstate(t, peer, refusal);
+            });
+        const std::uint16_t port = opt.refbox_ports[t]
+                                       ? *opt.refbox_ports[t]
+                                       : static_cast<std::uint16_t>(model.referee.refbox_port[t]);
+        if (auto err = refbox[t]->listen(port)) {
+          return "RefBox port of " + model.teams[t].name + ": " + *err;
+        }
+      }
+    }
     do_accept();
     if (opt.join_timeout_s) {
       join_timer.expires_after(std::chrono::duration_cast<Clock::duration>(
@@ -337,6 +361,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       case v1::Envelope::kControl:
         on_control(s, e.control());
         break;
+      case v1::Envelope::kRefereeRequest:
+        on_referee_request(s, e.referee_request());
+        break;
       default:
         s->fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE,
                 "unexpected message (field " + std::to_string(e.body_case()) + ") after Hello",
@@ -395,8 +422,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         return;
       }
       case v1::ROLE_CONTROL:
-        if (h.token() != opt.control_token) {
-          s->fail(v1::ERROR_CODE_BAD_TOKEN, "wrong control token", true);
+      case v1::ROLE_REFEREE:
+        if (h.token() != (h.role() == v1::ROLE_CONTROL ? opt.control_token : opt.referee_token)) {
+          s->fail(v1::ERROR_CODE_BAD_TOKEN,
+                  h.role() == v1::ROLE_CONTROL ? "wrong control token" : "wrong referee token",
+                  true);
           return;
         }
         [[fallthrough]];
@@ -409,8 +439,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         s->send(world_frame());
         return;
       default:
-        s->fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE, "Hello.role must be agent, observer or control",
-                true);
+        s->fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE,
+                "Hello.role must be agent, observer, control or referee", true);
     }
   }
 
@@ -458,6 +488,54 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   /// Submits the command to the core; the refusal's words, if any part was refused.
   std::optional<std::string> command_refusal_for(sim::RobotId robot, const v1::Command& c) {
     return detail::command_refusal(world.submit(robot, detail::from_wire(c)));
+  }
+
+  void on_refbox_worldstate(int team, const std::string& peer,
+                            const std::optional<std::string>& refusal) {
+    if (!refusal) {
+      ++stats.refbox_worldstates_accepted;
+      return;
+    }
+    ++stats.refbox_worldstates_refused;
+    ++stats.client_errors;
+    spdlog::warn("refbox {} ({}): worldstate refused: {}", peer, model.teams[team].name, *refusal);
+    emit(v1::EVENT_KIND_CLIENT_ERROR, -1,
+         "RefBox client " + peer + " of " + model.teams[team].name +
+             ": worldstate refused: " + *refusal);
+  }
+
+  void on_referee_request(const SessionPtr& s, const v1::RefereeRequest& req) {
+    if (s->role != v1::ROLE_REFEREE) {
+      s->fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE, "referee commands need the referee role", false);
+      return;
+    }
+    const std::optional<referee::Command> command = detail::from_wire(req.command());
+    if (!command) {
+      s->fail(v1::ERROR_CODE_BAD_REQUEST,
+              "unknown referee command " + std::to_string(static_cast<int>(req.command())), false);
+      return;
+    }
+    if (state != v1::GAME_STATE_RUNNING && state != v1::GAME_STATE_PAUSED) {
+      s->fail(v1::ERROR_CODE_REFEREE_REFUSED,
+              std::string(referee::command_name(*command)) + " refused: the match is not running",
+              false);
+      return;
+    }
+    const int team = req.for_both_teams() ? referee::kBothTeams : static_cast<int>(req.team());
+    if (team != referee::kBothTeams && team != 0 && team != 1) {
+      s->fail(v1::ERROR_CODE_BAD_REQUEST, "team must be 0 or 1", false);
+      return;
+    }
+    if (auto refusal = ref.manual(world, *command, team)) {
+      s->fail(v1::ERROR_CODE_REFEREE_REFUSED, *refusal, false);
+      return;
+    }
+    v1::Envelope reply;
+    reply.mutable_control_reply()->set_ok(true);
+    reply.mutable_control_reply()->set_message(std::string(referee::command_name(*command)) +
+                                               " given");
+    s->send(reply);
+    publish_referee();
   }
 
   void on_control(const SessionPtr& s, const v1::ControlRequest& req) {
@@ -554,6 +632,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
     started_at = Clock::now();
     emit(v1::EVENT_KIND_MATCH_STARTED, -1, why);
+    ref.start(world);
+    publish_referee();
     send_cycle_outputs();
     run_loop_from_now();
   }
@@ -675,11 +755,44 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   void advance(bool send = true) {
     world.advance_cycle();
     ++stats.cycles;
-    if (world.state().cycle >= total_cycles) {
+    publish_referee();
+    if (world.state().cycle >= total_cycles || ref.game_over()) {
       end_match();
       return;
     }
     if (send) send_cycle_outputs();
+  }
+
+  /// The referee's decisions since the last call go to observers and both
+  /// RefBox ports; its state is what the next percepts carry.
+  void publish_referee() {
+    for (const referee::Event& e : ref.take_events()) {
+      v1::Envelope env;
+      detail::to_wire(e, world.state(), *env.mutable_event());
+      spdlog::info("referee t={:.2f} {}{}{}: {}", e.time_s, e.proposal ? "(proposal) " : "",
+                   referee::command_name(e.command),
+                   e.team >= 0 ? " " + model.teams[e.team].name : std::string(), e.reason);
+      for (const SessionPtr& s : sessions) {
+        if (s->role == v1::ROLE_OBSERVER || s->role == v1::ROLE_CONTROL ||
+            s->role == v1::ROLE_REFEREE) {
+          s->send(env);
+        }
+      }
+      if (e.proposal || e.command == referee::Command::kNone) continue;
+      const std::string message = referee::refbox::command_message(
+          e.command, e.team >= 0 ? refbox_team_id(e.team) : std::string());
+      for (auto& port : refbox) {
+        if (port) port->broadcast(message);
+      }
+    }
+    refresh_referee_state();
+  }
+
+  void refresh_referee_state() { detail::to_wire(ref.state(), state, referee_wire); }
+
+  std::string refbox_team_id(int team) const {
+    const std::string& id = model.referee.refbox_team_id[team];
+    return id.empty() ? model.teams[team].name : id;
   }
 
   void send_cycle_outputs() {
@@ -704,7 +817,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (!s) return;
     v1::Envelope& e = percept_scratch;  // reused: Clear keeps the sub-messages
     e.Clear();
-    detail::to_wire(world.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), state,
+    detail::to_wire(world.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), referee_wire,
                     *e.mutable_percept());
     s->send(e);
     percept_sent_at[r] = Clock::now();
@@ -712,7 +825,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   v1::Envelope world_frame() const {
     v1::Envelope e;
-    detail::to_wire(model, world.state(), state, *e.mutable_world());
+    detail::to_wire(model, world.state(), referee_wire, *e.mutable_world());
     for (int k = 0; k < e.world().robots_size(); ++k) {
       e.mutable_world()->mutable_robots(k)->set_active(active(static_cast<std::size_t>(k)));
     }
@@ -748,6 +861,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   void end_match() {
     if (state == v1::GAME_STATE_ENDED) return;
     state = v1::GAME_STATE_ENDED;
+    refresh_referee_state();
     stats.running_wall_s = std::chrono::duration<double>(Clock::now() - started_at).count();
     cycle_timer.cancel();
     timeout_timer.cancel();
@@ -762,6 +876,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     acceptor.close(ec);
     const std::vector<SessionPtr> all(sessions.begin(), sessions.end());
     for (const SessionPtr& s : all) s->close_after_flush();
+    for (auto& port : refbox) {
+      if (port) port->close();
+    }
     if (opt.stop_at_end) {
       // give the last frames a moment to leave, then let run() return
       end_timer.expires_after(std::chrono::milliseconds(300));
@@ -775,6 +892,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   ServerOptions opt;
   tcp::acceptor acceptor;
   sim::Simulation world;
+  referee::Referee ref;
+  v1::RefereeState referee_wire;  // the referee's state as the next percepts carry it
+  std::unique_ptr<detail::RefBoxPort> refbox[2];
   asio::steady_timer cycle_timer, timeout_timer, join_timer, end_timer;
   v1::GameState state = v1::GAME_STATE_PRE_GAME;
   std::vector<std::weak_ptr<Session>> owner;  // by RobotId
@@ -813,6 +933,9 @@ MatchServer::~MatchServer() {
 
 std::optional<std::string> MatchServer::listen() { return impl_->listen(); }
 std::uint16_t MatchServer::port() const { return impl_->acceptor.local_endpoint().port(); }
+std::uint16_t MatchServer::refbox_port(int team) const {
+  return impl_->refbox[team] ? impl_->refbox[team]->port() : 0;
+}
 const ServerOptions& MatchServer::options() const { return impl_->opt; }
 const ServerStats& MatchServer::stats() const { return impl_->stats; }
 
@@ -827,7 +950,9 @@ std::string MatchServer::summary() const {
      << " s sim time, " << impl_->stats.cycles << " cycles, " << impl_->stats.connections
      << " connections, " << impl_->stats.client_errors << " client errors, "
      << impl_->stats.cycle_timeouts << " cycle timeouts, "
-     << (impl_->stats.reproducible ? "reproducible" : "NOT reproducible") << ", world hash "
+     << (impl_->stats.reproducible ? "reproducible" : "NOT reproducible") << ", score "
+     << impl_->model.teams[0].name << " " << impl_->ref.state().score[0] << ":"
+     << impl_->ref.state().score[1] << " " << impl_->model.teams[1].name << ", world hash "
      << std::hex << impl_->world.hash();
   return os.str();
 }

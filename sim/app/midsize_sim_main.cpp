@@ -1,14 +1,16 @@
-// midsize-sim: runs a match file in-process with scripted players and says
-// what happened. The networked server, the referee and the bots come in
-// their own programs; this is the core on its own.
+// midsize-sim: runs a match file in-process with scripted players and the
+// automatic referee, and says what happened. The networked server and the
+// bots come in their own programs; this is the core on its own.
 
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <string>
 
+#include "midsize/referee/referee.hpp"
 #include "midsize/sim/match_loader.hpp"
 #include "midsize/sim/scripts.hpp"
 #include "midsize/sim/simulation.hpp"
@@ -39,12 +41,15 @@ int main(int argc, char** argv) {
   if (duration_s <= 0.0) duration_s = model.duration_s;
 
   ms::Simulation sim(model);
+  midsize::referee::Referee referee(model);
+  sim.set_step_observer(&referee);
+  referee.start(sim);
   ms::ScriptedPlayers players(model, kind);
   const auto cycles =
       static_cast<std::uint64_t>(std::llround(duration_s / model.rates.control_cycle_s));
   const ms::FieldDef& f = model.field;
-  int goals_in[2] = {0, 0};  // ball entered the goal that team k defends
   std::uint64_t ball_seen = 0, percepts = 0;
+  std::map<std::string, int> decisions;  // referee commands given, by name
 
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint64_t c = 0; c < cycles; ++c) {
@@ -54,13 +59,12 @@ int main(int argc, char** argv) {
       ++percepts;
       ball_seen += sim.percept(r.id).ball_seen ? 1 : 0;
     }
-    // no referee yet: a ball wholly inside a goal is counted and put back on the centre spot
-    const ms::BallState& b = sim.state().ball;
-    if (std::abs(b.position.x) - model.ball.radius_m > f.half_length() &&
-        std::abs(b.position.y) < 0.5 * f.goal_width_m) {
-      ++goals_in[b.position.x < 0 ? 0 : 1];
-      sim.place_ball({0.0, 0.0});
+    for (const midsize::referee::Event& e : referee.take_events()) {
+      if (e.command != midsize::referee::Command::kNone && !e.proposal) {
+        ++decisions[std::string(midsize::referee::command_name(e.command))];
+      }
     }
+    if (referee.game_over()) break;
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -72,9 +76,15 @@ int main(int argc, char** argv) {
   std::printf("  simulated %.1f s in %llu steps of %.0f ms (%.3f s wall, %.0fx real time)\n",
               s.time_s, static_cast<unsigned long long>(s.step),
               model.rates.physics_step_s * 1000.0, wall_s, s.time_s / wall_s);
-  std::printf(
-      "  ball into goals: %s scored %d, %s scored %d (no referee yet: counted, ball re-placed)\n",
-      model.teams[0].name.c_str(), goals_in[1], model.teams[1].name.c_str(), goals_in[0]);
+  const midsize::referee::State& rs = referee.state();
+  std::printf("  score %s %d:%d %s (%s)\n", model.teams[0].name.c_str(), rs.score[0], rs.score[1],
+              model.teams[1].name.c_str(),
+              std::string(midsize::referee::phase_name(rs.phase)).c_str());
+  std::string given;
+  for (const auto& [name, count] : decisions) {
+    given += (given.empty() ? "" : ", ") + name + " " + std::to_string(count);
+  }
+  std::printf("  referee: %s\n", given.c_str());
   std::printf(
       "  kicks %llu, ball touches %llu, steps with a contact %.1f%%, commands clamped %llu\n",
       static_cast<unsigned long long>(s.counters.kicks),

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 
 #include "midsize/proto/frame.hpp"
@@ -37,9 +38,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   asio::io_context io;
   midsize::server::ServerOptions opt;
   opt.port = 0;
+  opt.refbox_ports[0] = opt.refbox_ports[1] = 0;  // any free ports: fuzz runs may overlap
   opt.stop_at_end = false;
   midsize::server::MatchServer server(io, model(), opt);
-  if (server.listen()) return 0;
+  if (auto err = server.listen()) {
+    std::fprintf(stderr, "server_dispatch fuzz: %s\n", err->c_str());
+    __builtin_trap();  // a run that cannot listen must not pass silently
+  }
   const tcp::endpoint ep(asio::ip::address_v4::loopback(), server.port());
 
   tcp::socket bad(io);

@@ -33,7 +33,8 @@ with tempfile.TemporaryDirectory() as tmp:
     path = os.path.join(tmp, "match.yaml")
     with open(path, "w") as f:
         f.write(MATCH)
-    server = subprocess.Popen([sys.argv[1], "--config", path, "--port", "0", "--log-level", "warn"],
+    server = subprocess.Popen([sys.argv[1], "--config", path, "--port", "0", "--refbox-port0", "0",
+                               "--refbox-port1", "0", "--log-level", "warn"],
                               stdout=subprocess.PIPE, text=True)
     try:
         ready = server.stdout.readline()

@@ -23,6 +23,7 @@ using namespace std::chrono_literals;
 namespace {
 
 const std::string kMatch = R"(match: {name: scenario, seed: 3, duration_s: 600}
+referee: {mode: off}  # these tests are about the transport; tests/referee hold the rules
 field: {preset: msl}
 teams:
   - name: blue

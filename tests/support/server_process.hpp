@@ -31,8 +31,9 @@ class ServerProcess {
     config_ = (dir / "match.yaml").string();
     log_ = (dir / "server.log").string();
     std::ofstream(config_) << match_yaml;
-    args.insert(args.begin(), {std::string(MIDSIZE_BIN_DIR) + "/midsize-server", "--config",
-                               config_, "--port", "0", "--log-level", "info"});
+    args.insert(args.begin(),
+                {std::string(MIDSIZE_BIN_DIR) + "/midsize-server", "--config", config_, "--port",
+                 "0", "--refbox-port0", "0", "--refbox-port1", "0", "--log-level", "info"});
     int out[2];
     if (::pipe(out) != 0) return;
     pid_ = ::fork();
@@ -57,6 +58,9 @@ class ServerProcess {
       tokens_[0] = field("token0=");
       tokens_[1] = field("token1=");
       control_token_ = field("control_token=");
+      referee_token_ = field("referee_token=");
+      refbox_ports_[0] = static_cast<std::uint16_t>(std::stoi("0" + field("refbox0=")));
+      refbox_ports_[1] = static_cast<std::uint16_t>(std::stoi("0" + field("refbox1=")));
     }
   }
 
@@ -72,6 +76,8 @@ class ServerProcess {
   std::uint16_t port() const { return port_; }
   const std::string& token(int team) const { return tokens_[team]; }
   const std::string& control_token() const { return control_token_; }
+  const std::string& referee_token() const { return referee_token_; }
+  std::uint16_t refbox_port(int team) const { return refbox_ports_[team]; }
   const std::string& ready_line() const { return ready_line_; }
 
   /// Everything the server has logged so far.
@@ -126,6 +132,8 @@ class ServerProcess {
   std::uint16_t port_ = 0;
   std::string tokens_[2];
   std::string control_token_;
+  std::string referee_token_;
+  std::uint16_t refbox_ports_[2] = {0, 0};
 };
 
 }  // namespace midsize::test

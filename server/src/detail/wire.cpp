@@ -138,7 +138,7 @@ std::optional<std::string> command_refusal(const sim::CommandResult& r) {
   return std::nullopt;
 }
 
-void to_wire(const sim::Percept& p, v1::GameState state, v1::Percept& out) {
+void to_wire(const sim::Percept& p, const v1::RefereeState& referee, v1::Percept& out) {
   out.set_sim_time_s(p.time_s);
   out.set_cycle(p.cycle);
   out.set_observed_time_s(p.observed_time_s);
@@ -164,14 +164,15 @@ void to_wire(const sim::Percept& p, v1::GameState state, v1::Percept& out) {
     r->set_delivery_time_s(m.delivery_time_s);
     r->set_payload(reinterpret_cast<const char*>(m.payload.data()), m.payload.size());
   }
-  out.mutable_referee()->set_state(state);
+  *out.mutable_referee() = referee;
 }
 
-void to_wire(const sim::MatchModel& m, const sim::WorldState& w, v1::GameState state,
+void to_wire(const sim::MatchModel& m, const sim::WorldState& w, const v1::RefereeState& referee,
              v1::WorldFrame& out) {
   out.set_sim_time_s(w.time_s);
   out.set_cycle(w.cycle);
-  out.set_state(state);
+  out.set_state(referee.state());
+  *out.mutable_referee() = referee;
   set(out.mutable_ball()->mutable_position(), w.ball.position);
   set(out.mutable_ball()->mutable_velocity(), w.ball.velocity);
   for (std::size_t i = 0; i < w.robots.size(); ++i) {
@@ -182,6 +183,54 @@ void to_wire(const sim::MatchModel& m, const sim::WorldState& w, v1::GameState s
     set(r->mutable_velocity(), w.robots[i].velocity);
     r->set_omega_radps(w.robots[i].omega_radps);
   }
+}
+
+// the wire's enums number the referee's commands as the referee does, and
+// its phases and play states one higher (0 is the wire's "unspecified")
+static_assert(static_cast<int>(referee::Command::kRedCard) == v1::REFEREE_COMMAND_RED_CARD);
+static_assert(static_cast<int>(referee::Command::kKickoff) == v1::REFEREE_COMMAND_KICKOFF);
+static_assert(static_cast<int>(referee::Phase::kEnded) + 1 == v1::MATCH_PHASE_ENDED);
+static_assert(static_cast<int>(referee::Play::kRunning) + 1 == v1::PLAY_STATE_RUNNING);
+
+v1::RefereeCommand to_wire(referee::Command c) { return static_cast<v1::RefereeCommand>(c); }
+
+std::optional<referee::Command> from_wire(v1::RefereeCommand c) {
+  if (c <= v1::REFEREE_COMMAND_NONE || c > v1::REFEREE_COMMAND_RED_CARD) return std::nullopt;
+  return static_cast<referee::Command>(c);
+}
+
+void to_wire(const referee::State& r, v1::GameState state, v1::RefereeState& out) {
+  out.set_state(state);
+  out.set_command(to_wire(r.command));
+  out.set_for_both_teams(r.target_team == referee::kBothTeams);
+  out.set_target_team(
+      r.target_team == referee::kBothTeams ? 0u : static_cast<std::uint32_t>(r.target_team));
+  if (r.has_position) {
+    out.mutable_designated_position()->set_x(r.designated_position.x);
+    out.mutable_designated_position()->set_y(r.designated_position.y);
+  } else {
+    out.clear_designated_position();
+  }
+  out.set_set_piece_time_left_s(r.set_piece_time_left_s);
+  out.set_score_team0(static_cast<std::uint32_t>(r.score[0]));
+  out.set_score_team1(static_cast<std::uint32_t>(r.score[1]));
+  out.set_phase(static_cast<v1::MatchPhase>(static_cast<int>(r.phase) + 1));
+  out.set_play(static_cast<v1::PlayState>(static_cast<int>(r.play) + 1));
+  out.set_half_time_left_s(r.half_time_left_s);
+}
+
+void to_wire(const referee::Event& e, const sim::WorldState& w, v1::MatchEvent& out) {
+  out.set_sim_time_s(e.time_s);
+  out.set_cycle(w.cycle);
+  out.set_kind(e.proposal ? v1::EVENT_KIND_REFEREE_PROPOSAL : v1::EVENT_KIND_REFEREE);
+  out.set_referee_command(to_wire(e.command));
+  out.set_for_both_teams(e.team == referee::kBothTeams);
+  if (e.team != referee::kBothTeams) out.set_team(static_cast<std::uint32_t>(e.team));
+  if (e.has_position) {
+    out.mutable_position()->set_x(e.position.x);
+    out.mutable_position()->set_y(e.position.y);
+  }
+  out.set_text(e.reason);
 }
 
 }  // namespace midsize::server::detail

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "midsize/referee/referee.hpp"
 #include "midsize/sim/command.hpp"
 #include "midsize/sim/match_model.hpp"
 #include "midsize/sim/percept.hpp"
@@ -33,8 +34,15 @@ AgentClaim resolve_agent(const sim::MatchModel& model, const std::string (&team_
 sim::Command from_wire(const v1::Command& c);
 /// The words to refuse a submitted command with, when the core refused any part of it.
 std::optional<std::string> command_refusal(const sim::CommandResult& r);
-void to_wire(const sim::Percept& p, v1::GameState state, v1::Percept& out);
-void to_wire(const sim::MatchModel& model, const sim::WorldState& w, v1::GameState state,
-             v1::WorldFrame& out);
+void to_wire(const sim::Percept& p, const v1::RefereeState& referee, v1::Percept& out);
+void to_wire(const sim::MatchModel& model, const sim::WorldState& w,
+             const v1::RefereeState& referee, v1::WorldFrame& out);
+
+v1::RefereeCommand to_wire(referee::Command c);
+/// The referee's command for a wire value; nullopt for NONE or an unknown value.
+std::optional<referee::Command> from_wire(v1::RefereeCommand c);
+/// What robots and observers are told of the referee; `state` is the server's.
+void to_wire(const referee::State& r, v1::GameState state, v1::RefereeState& out);
+void to_wire(const referee::Event& e, const sim::WorldState& w, v1::MatchEvent& out);
 
 }  // namespace midsize::server::detail

@@ -83,6 +83,8 @@ struct State {
   Phase phase = Phase::kPreGame;
   Play play = Play::kStopped;
   Command command = Command::kNone;  // the last command given
+  // the team and spot of the last command that named them; START keeps the
+  // set piece's, so robots know who kicks from where until it is taken
   int target_team = kBothTeams;
   bool has_position = false;
   sim::Vec2 designated_position;       // where the ball is to be played from, m

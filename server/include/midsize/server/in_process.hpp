@@ -10,8 +10,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "midsize/client/connection.hpp"
+#include "midsize/referee/referee.hpp"
 #include "midsize/sim/match_model.hpp"
 #include "midsize/sim/world_state.hpp"
 
@@ -28,6 +30,9 @@ class InProcessMatch {
   /// A new, unjoined transport; join() claims a robot as a Hello would.
   std::unique_ptr<client::Transport> transport();
   const sim::WorldState& state() const;
+  const referee::State& referee_state() const;
+  /// Every referee decision so far, in order.
+  const std::vector<referee::Event>& referee_events() const;
 
  private:
   struct Impl;

@@ -28,12 +28,15 @@ struct ServerOptions {
   std::optional<double> cycle_timeout_s;  // sync: wall seconds; unset: wait for ever
   int max_missed_cycles = 20;             // then the robot is marked inactive and stops
   int max_connections = 64;
-  int max_frames_per_cycle = 8;            // per connection; extras are dropped and counted
-  std::size_t max_queue_bytes = 4u << 20;  // outgoing bytes a session may have queued
-  int socket_send_buffer_bytes = 256 * 1024;  // kernel send buffer per session, bounded too
-  std::string team_tokens[2];              // "": generated at start
-  std::string control_token;               // "": generated at start
-  bool stop_at_end = true;                 // stop the io_context when the match ends
+  int max_frames_per_cycle = 8;                  // per connection; extras are dropped and counted
+  std::size_t max_queue_bytes = 4u << 20;        // outgoing bytes a session may have queued
+  int socket_send_buffer_bytes = 256 * 1024;     // kernel send buffer per session, bounded too
+  std::string team_tokens[2];                    // "": generated at start
+  std::string control_token;                     // "": generated at start
+  std::string referee_token;                     // manual referee role; "": generated at start
+  bool refbox = true;                            // open the RefBox 2020 port of each team
+  std::optional<std::uint16_t> refbox_ports[2];  // unset: the match file's (0: any free port)
+  bool stop_at_end = true;                       // stop the io_context when the match ends
 };
 
 /// What the server did, for the end-of-match summary and tests.
@@ -44,6 +47,8 @@ struct ServerStats {
   std::uint64_t frames_dropped_rate = 0;
   std::uint64_t client_errors = 0;
   std::uint64_t cycle_timeouts = 0;
+  std::uint64_t refbox_worldstates_accepted = 0;
+  std::uint64_t refbox_worldstates_refused = 0;
   bool reproducible = true;
   double running_wall_s = 0.0;  // wall time from the match's start to its end
   // timing samples for the benchmark (the first kMaxSamples of each)
@@ -63,6 +68,8 @@ class MatchServer {
   /// Binds and listens; returns an error message on failure.
   std::optional<std::string> listen();
   std::uint16_t port() const;
+  /// The RefBox port of a team (0 when it is not open).
+  std::uint16_t refbox_port(int team) const;
   const ServerOptions& options() const;  // with generated tokens filled in
   /// Ends the match cleanly: final events go out, sessions close.
   void stop();
