@@ -430,3 +430,114 @@ TEST(RefereeNames, RefBoxNamesRoundTrip) {
   EXPECT_EQ(mr::command_from_name("GAME_OVER"), Command::kGameOver);
   EXPECT_EQ(mr::command_from_name("KICK_OFF"), std::nullopt);
 }
+
+TEST(RefereeSetPieces, PrepareTimeoutStartsAnywayAndNamesWhoWasTooClose) {
+  Refereed m("restart_delay_s: 0.5, prepare_timeout_s: 2, kick_timeout_s: 1");
+  m.place(kB1, 1.0, 0.5, 180.0);  // an opponent 1.1 m from the kick-off spot, and it stays there
+  m.ref.start(m.sim);
+  ASSERT_TRUE(m.run_until_event(Command::kStart, 4.0)) << m.log_text();
+  const mr::Event* kick = m.find(Command::kKickoff);
+  const mr::Event* start = m.find(Command::kStart);
+  ASSERT_TRUE(kick && start);
+  EXPECT_NEAR(start->time_s - kick->time_s, 2.0, 0.011);
+  EXPECT_NE(start->reason.find("prepare time over"), std::string::npos) << start->reason;
+  EXPECT_NE(start->reason.find("b 1"), std::string::npos) << start->reason;
+}
+
+TEST(RefereeSetPieces, KickoffNeedsEveryRobotInItsOwnHalf) {
+  Refereed m(kQuick);
+  m.place(kB2, -1.0, 4.0, 0.0);  // team 1 defends +x: this robot is in the other half
+  m.ref.start(m.sim);
+  m.run(0.6);
+  const auto v = m.ref.distance_violation(m.sim.state());
+  ASSERT_TRUE(v);
+  EXPECT_NE(v->find("not in its own half"), std::string::npos) << *v;
+  m.place(kB2, 6.0, 3.0, 180.0);
+  EXPECT_EQ(m.ref.distance_violation(m.sim.state()), std::nullopt);
+}
+
+TEST(RefereeSetPieces, TheKickerTouchingAgainBeforeHalfAMetreIsAFreeKickForTheOpponents) {
+  Refereed m(kQuick);
+  m.to_running_play();
+  ASSERT_FALSE(m.ref.manual(m.sim, Command::kStop, mr::kBothTeams));
+  m.sim.place_ball({-2.0, 0.0});
+  ASSERT_FALSE(m.ref.manual(m.sim, Command::kFreekick, 0));
+  const double ha = 0.5 * m.model.type_of(kA1).length_m;
+  m.place(kA1, -2.0 - ha - m.model.ball.radius_m - 0.05, 0.0, 0.0);  // 5 cm behind the ball
+  m.place(kB1, 3.0, -2.0, 180.0);
+  ASSERT_TRUE(m.run_until_event(Command::kStart, 2.0)) << m.log_text();
+  // nudge the ball, back off, and drive into it again within 0.5 m
+  m.commands[0].v_mps = 0.6;
+  m.run(0.3);
+  m.commands[0].v_mps = -0.6;
+  m.run(0.3);
+  m.commands[0].v_mps = 0.8;
+  m.run(1.0);
+  m.commands[0] = {};
+  m.run(1.0);
+  const mr::Event* free = m.find(Command::kFreekick, 2);  // after the operator's own
+  ASSERT_NE(free, nullptr) << m.log_text();
+  EXPECT_EQ(free->team, 1);
+  const mr::Event* stop = m.find(Command::kStop, 1);
+  ASSERT_NE(stop, nullptr);
+  EXPECT_NE(stop->reason.find("touched the ball again before it travelled 0.50 m"),
+            std::string::npos)
+      << m.log_text();
+}
+
+TEST(RefereeSetPieces, ADroppedBallWaitsUntilEveryRobotIsAMetreAway) {
+  Refereed m(kQuick);
+  m.to_running_play();
+  ASSERT_FALSE(m.ref.manual(m.sim, Command::kStop, mr::kBothTeams));
+  m.sim.place_ball({0.0, 0.0});
+  ASSERT_FALSE(m.ref.manual(m.sim, Command::kDropBall, mr::kBothTeams));
+  m.place(kA1, -0.8, 0.0, 0.0);
+  auto v = m.ref.distance_violation(m.sim.state());
+  ASSERT_TRUE(v);
+  EXPECT_NE(v->find("from the dropped ball (needs 1.00 m)"), std::string::npos) << *v;
+  m.place(kA1, -1.2, 0.0, 0.0);
+  EXPECT_EQ(m.ref.distance_violation(m.sim.state()), std::nullopt);
+  m.run(0.1);
+  EXPECT_NE(m.find(Command::kStart), nullptr) << m.log_text();
+}
+
+TEST(RefereeGoals, AGoalCountsAfterASecondAttackerTouchedTheBall) {
+  Refereed m(kQuick);
+  m.to_running_play();
+  ASSERT_FALSE(m.ref.manual(m.sim, Command::kStop, mr::kBothTeams));
+  const double hl = half_length(m);
+  m.sim.place_ball({hl - 4.0, 0.0});
+  ASSERT_FALSE(m.ref.manual(m.sim, Command::kFreekick, 0));
+  const double ha = 0.5 * m.model.type_of(kA1).length_m;
+  const double r = m.model.ball.radius_m;
+  m.place(kA1, hl - 4.0 - ha - r - 0.002, 0.0, 0.0);
+  m.place(kA2, hl - 1.6, 0.0, 90.0);  // a teammate 2.4 m ahead, across the ball's path
+  m.place(kB1, -3.0, -2.0, 0.0);
+  m.place(kB2, -6.0, 3.0, 0.0);
+  ASSERT_TRUE(m.run_until_event(Command::kStart, 3.0)) << m.log_text();
+  m.commands[0].kick_speed_mps = 6.0;
+  m.run(0.2);
+  m.commands[0] = {};
+  m.run(0.6);
+  ASSERT_EQ(m.sim.state().ball.last_touch_robot, kA2.value) << "the pass did not reach a 2";
+  // the teammate touched it; then the ball goes over the line between the posts
+  m.sim.place_ball({hl + r + 0.05, 0.0}, {1.0, 0.0});
+  m.run(0.2);
+  const mr::Event* goal = m.find(Command::kGoal);
+  ASSERT_NE(goal, nullptr) << m.log_text();
+  EXPECT_EQ(goal->team, 0);
+  EXPECT_EQ(m.ref.state().score[0], 1);
+}
+
+TEST(RefereeModes, OffLeavesTheMatchToTheOperator) {
+  Refereed m("mode: off");
+  m.ref.start(m.sim);
+  const double r = m.model.ball.radius_m;
+  m.sim.place_ball({half_length(m) + r + 0.05, 0.0});  // in the goal: nobody decides
+  m.ref.take_events();
+  m.run(1.0);
+  EXPECT_TRUE(m.log.empty()) << m.log_text();
+  EXPECT_FALSE(m.ref.manual(m.sim, Command::kStop, mr::kBothTeams));
+  EXPECT_FALSE(m.ref.manual(m.sim, Command::kGoal, 0));
+  EXPECT_EQ(m.ref.state().score[0], 1);
+}
