@@ -28,6 +28,7 @@ set(MIDSIZE_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config")
 add_subdirectory(sim)
 add_subdirectory(proto)
 add_subdirectory(referee)
+add_subdirectory(replay)
 add_subdirectory(server)
 add_subdirectory(client)
 

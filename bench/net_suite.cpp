@@ -64,6 +64,7 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed) 
   opt.team_tokens[0] = "bench-token-0";
   opt.team_tokens[1] = "bench-token-1";
   opt.refbox = false;  // no team base stations here
+  opt.record = false;  // the setting: recording off (the replay suite measures it)
   opt.max_connections = 64;
   server::MatchServer srv(io, model, opt);
   if (auto err = srv.listen()) throw std::runtime_error(*err);

@@ -1,6 +1,7 @@
 # midsize::proto — the wire schemas (generated C++) and the TCP framing.
 add_library(midsize_proto
   midsize/v1/midsize.proto
+  midsize/v1/log.proto
   src/frame.cpp)
 add_library(midsize::proto ALIAS midsize_proto)
 protobuf_generate(TARGET midsize_proto LANGUAGE cpp
@@ -11,4 +12,5 @@ target_include_directories(midsize_proto PUBLIC
 target_link_libraries(midsize_proto PUBLIC protobuf::libprotobuf midsize::options)
 # generated code is not ours to keep -Wpedantic clean
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/gen/midsize/v1/midsize.pb.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/gen/midsize/v1/log.pb.cc
   PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter")

@@ -1,16 +1,18 @@
 # midsize::server — the networked match server.
 find_package(Boost 1.74 REQUIRED)
-add_library(midsize_server src/match_server.cpp src/in_process.cpp src/detail/wire.cpp
-  src/detail/refbox_port.cpp)
+add_library(midsize_server src/match_server.cpp src/in_process.cpp src/wire.cpp
+  src/detail/refbox_port.cpp src/detail/recorder.cpp)
 add_library(midsize::server ALIAS midsize_server)
 target_include_directories(midsize_server
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_server
-  PUBLIC midsize::sim midsize::referee midsize::proto midsize::client Boost::headers
+  PUBLIC midsize::sim midsize::referee midsize::replay_log midsize::proto midsize::client
+    Boost::headers
   PRIVATE spdlog::spdlog)
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-server app/midsize_server_main.cpp)
   target_link_libraries(midsize-server PRIVATE midsize::server CLI11::CLI11 spdlog::spdlog)
 endif()
+target_compile_definitions(midsize_server PRIVATE MIDSIZE_VERSION="${PROJECT_VERSION}")

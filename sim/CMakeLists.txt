@@ -2,6 +2,7 @@
 # perception, team radio. Runs in-process with no network.
 add_library(midsize_sim
   src/match_loader.cpp
+  src/model_codec.cpp
   src/simulation.cpp
   src/physics_replay.cpp
   src/scripts.cpp

@@ -26,12 +26,17 @@ if(NOT MIDSIZE_FUZZ)
 
   find_package(nlohmann_json 3 REQUIRED)
   add_executable(midsize_server_tests server/scenario_test.cpp server/frame_test.cpp
-    server/in_process_test.cpp server/referee_scenario_test.cpp)
-  target_link_libraries(midsize_server_tests PRIVATE midsize::server midsize::client
+    server/in_process_test.cpp server/referee_scenario_test.cpp server/recording_scenario_test.cpp)
+  target_link_libraries(midsize_server_tests PRIVATE midsize::server midsize::replay midsize::client
     midsize::proto midsize_test_support nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(midsize_server_tests PRIVATE
     MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-  add_dependencies(midsize_server_tests midsize-server midsize-referee)
+  add_dependencies(midsize_server_tests midsize-server midsize-referee midsize-replay)
+
+  add_executable(midsize_replay_tests replay/log_test.cpp)
+  target_link_libraries(midsize_replay_tests PRIVATE midsize::replay midsize_test_support
+    GTest::gtest_main)
+  gtest_discover_tests(midsize_replay_tests DISCOVERY_TIMEOUT 60)
   gtest_discover_tests(midsize_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
   # the Python client, written from the protocol document, against a real server
@@ -50,9 +55,10 @@ if(NOT MIDSIZE_FUZZ)
   endif()
 
   # each fuzz target's body, run over its seed corpus with a plain driver
-  foreach(target match_loader frame_decoder server_dispatch refbox_json)
+  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader)
     add_executable(midsize_fuzz_corpus_${target} fuzz/${target}_fuzz.cpp fuzz/corpus_driver.cpp)
-    target_link_libraries(midsize_fuzz_corpus_${target} PRIVATE midsize::sim midsize::server)
+    target_link_libraries(midsize_fuzz_corpus_${target} PRIVATE midsize::sim midsize::server
+      midsize::replay)
     add_test(NAME fuzz_corpus.${target}
       COMMAND midsize_fuzz_corpus_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target})
   endforeach()
@@ -60,11 +66,12 @@ endif()
 
 if(MIDSIZE_FUZZ)
   set(MIDSIZE_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs in the test suite")
-  foreach(target match_loader frame_decoder server_dispatch refbox_json)
+  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader)
     add_executable(midsize_fuzz_${target} fuzz/${target}_fuzz.cpp)
     target_compile_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_libraries(midsize_fuzz_${target} PRIVATE midsize::sim midsize::server)
+    target_link_libraries(midsize_fuzz_${target} PRIVATE midsize::sim midsize::server
+      midsize::replay)
     # new inputs go to a scratch corpus in the build tree; the seeds stay untouched
     add_test(NAME fuzz.${target}
       COMMAND sh -c "mkdir -p corpus_${target} && exec $<TARGET_FILE:midsize_fuzz_${target}> -max_total_time=${MIDSIZE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=4096 corpus_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}"

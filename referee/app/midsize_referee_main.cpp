@@ -24,8 +24,7 @@ int main(int argc, char** argv) {
   app.add_option("--token", token, "the server's referee token (its ready line prints it)")
       ->required();
   app.add_option("--team", team, "target team: 0, 1 or a team name (commands for one team)");
-  app.add_option("command", command, "RefBox command name: STOP, START, KICKOFF, ...")
-      ->required();
+  app.add_option("command", command, "RefBox command name: STOP, START, KICKOFF, ...")->required();
   CLI11_PARSE(app, argc, argv);
 
   const std::optional<mr::Command> cmd = mr::command_from_name(command);

@@ -58,6 +58,9 @@ int main(int argc, char** argv) {
   std::optional<std::uint16_t> refbox0, refbox1;
   app.add_option("--refbox-port0", refbox0, "team 0's RefBox port on loopback; 0 picks a free one");
   app.add_option("--refbox-port1", refbox1, "team 1's RefBox port on loopback");
+  bool no_record = false;
+  app.add_flag("--no-record", no_record, "do not record the match");
+  app.add_option("--record-dir", opt.record_dir, "folder for match logs")->capture_default_str();
   bool no_refbox = false;
   app.add_flag("--no-refbox", no_refbox, "open no RefBox ports");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
@@ -85,6 +88,7 @@ int main(int argc, char** argv) {
   }
   if (duration) model.duration_s = *duration;
   opt.refbox = !no_refbox;
+  opt.record = !no_record;
   opt.refbox_ports[0] = refbox0;
   opt.refbox_ports[1] = refbox1;
   opt.mode = model.mode;
@@ -104,14 +108,17 @@ int main(int argc, char** argv) {
   const auto& o = server.options();
   std::printf(
       "midsize-server ready: listen=%s:%u mode=%s match=%s token0=%s token1=%s control_token=%s "
-      "referee_token=%s refbox0=%u refbox1=%u\n",
+      "referee_token=%s refbox0=%u refbox1=%u log=%s\n",
       o.bind_address.c_str(), static_cast<unsigned>(server.port()),
       o.mode == ms::MatchMode::kSync ? "sync" : "realtime", model.name.c_str(),
       o.team_tokens[0].c_str(), o.team_tokens[1].c_str(), o.control_token.c_str(),
       o.referee_token.c_str(), static_cast<unsigned>(server.refbox_port(0)),
-      static_cast<unsigned>(server.refbox_port(1)));
+      static_cast<unsigned>(server.refbox_port(1)),
+      server.record_path().empty() ? "-" : server.record_path().c_str());
   std::fflush(stdout);
   io.run();
   std::printf("%s\n", server.summary().c_str());
+  if (!server.record_path().empty())
+    std::printf("midsize-server: log %s\n", server.record_path().c_str());
   return 0;
 }

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <vector>
 
-#include "detail/wire.hpp"
 #include "midsize/proto/frame.hpp"
+#include "midsize/server/wire.hpp"
 #include "midsize/sim/simulation.hpp"
 
 namespace midsize::server {
@@ -14,13 +14,13 @@ struct InProcessMatch::Impl {
       : model(m),
         world(m),
         ref(m),
-        info(detail::match_info(m, sim::MatchMode::kSync)),
+        info(wire::match_info(m, sim::MatchMode::kSync)),
         owner(m.robots.size(), nullptr),
         answered(m.robots.size(), ~0ULL),
         total_cycles(
             static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s))) {
     world.set_step_observer(&ref);
-    detail::to_wire(ref.state(), v1::GAME_STATE_PRE_GAME, referee_wire);
+    wire::to_wire(ref.state(), v1::GAME_STATE_PRE_GAME, referee_wire);
   }
 
   class Link;
@@ -39,8 +39,8 @@ struct InProcessMatch::Impl {
   /// Keeps the referee's decisions and the state the next percepts carry.
   void after_referee() {
     for (referee::Event& e : ref.take_events()) referee_log.push_back(std::move(e));
-    detail::to_wire(ref.state(), ended() ? v1::GAME_STATE_ENDED : v1::GAME_STATE_RUNNING,
-                    referee_wire);
+    wire::to_wire(ref.state(), ended() ? v1::GAME_STATE_ENDED : v1::GAME_STATE_RUNNING,
+                  referee_wire);
   }
 
   const sim::MatchModel& model;
@@ -64,8 +64,8 @@ class InProcessMatch::Impl::Link : public client::Transport {
     release();
     const sim::MatchModel& model = m_->model;
     const std::string tokens[2] = {model.teams[0].token, model.teams[1].token};
-    const detail::AgentClaim claim =
-        detail::resolve_agent(model, tokens, who.team, who.number, who.token, who.robot_type);
+    const wire::AgentClaim claim =
+        wire::resolve_agent(model, tokens, who.team, who.number, who.token, who.robot_type);
     if (claim.robot < 0) return refuse(claim.refusal, claim.message);
     const int team = claim.team;
     const int robot = claim.robot;
@@ -99,8 +99,8 @@ class InProcessMatch::Impl::Link : public client::Transport {
     const std::uint64_t cycle = m_->world.state().cycle;
     if (!m_->started || delivered_ == cycle) return client::Received::kTimeout;
     out.Clear();
-    detail::to_wire(m_->world.percept(sim::RobotId{static_cast<std::uint8_t>(robot_)}),
-                    m_->referee_wire, out);
+    wire::to_wire(m_->world.percept(sim::RobotId{static_cast<std::uint8_t>(robot_)}),
+                  m_->referee_wire, out);
     delivered_ = cycle;
     return client::Received::kEnvelope;
   }
@@ -108,8 +108,8 @@ class InProcessMatch::Impl::Link : public client::Transport {
   bool send(const v1::Command& c) override {
     if (robot_ < 0 || !m_->started || m_->ended()) return false;
     const sim::CommandResult r =
-        m_->world.submit(sim::RobotId{static_cast<std::uint8_t>(robot_)}, detail::from_wire(c));
-    if (auto refusal = detail::command_refusal(r)) refuse(v1::ERROR_CODE_BAD_COMMAND, *refusal);
+        m_->world.submit(sim::RobotId{static_cast<std::uint8_t>(robot_)}, wire::from_wire(c));
+    if (auto refusal = wire::command_refusal(r)) refuse(v1::ERROR_CODE_BAD_COMMAND, *refusal);
     if (c.cycle() == m_->world.state().cycle) {
       m_->answered[static_cast<std::size_t>(robot_)] = c.cycle();
       m_->maybe_advance();

@@ -10,10 +10,11 @@
 #include <set>
 #include <sstream>
 
+#include "detail/recorder.hpp"
 #include "detail/refbox_port.hpp"
-#include "detail/wire.hpp"
 #include "midsize/proto/frame.hpp"
 #include "midsize/referee/refbox.hpp"
+#include "midsize/server/wire.hpp"
 #include "midsize/sim/simulation.hpp"
 
 namespace midsize::server {
@@ -70,7 +71,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     answered.assign(n, ~0ULL);
     percept_sent_at.resize(n);
     total_cycles = static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s));
-    match_info = detail::match_info(m, opt.mode);
+    match_info = wire::match_info(m, opt.mode);
   }
 
   // --- sessions -------------------------------------------------------------
@@ -271,9 +272,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         std::weak_ptr<Impl> weak = shared_from_this();
         refbox[t] = std::make_unique<detail::RefBoxPort>(
             io, refbox_team_id(t),
-            [weak, t](const std::string& peer, const std::string&,
+            [weak, t](const std::string& peer, const std::string& json,
                       const std::optional<std::string>& refusal) {
-              if (auto self = weak.lock()) self->on_refbox_worldstate(t, peer, refusal);
+              if (auto self = weak.lock()) self->on_refbox_worldstate(t, peer, json, refusal);
             });
         const std::uint16_t port = opt.refbox_ports[t]
                                        ? *opt.refbox_ports[t]
@@ -282,6 +283,19 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
           return "RefBox port of " + model.teams[t].name + ": " + *err;
         }
       }
+    }
+    if (opt.record) {
+      std::string error;
+      std::ostringstream options;
+      options << "mode=" << (opt.mode == sim::MatchMode::kSync ? "sync" : "realtime")
+              << " speed=" << opt.speed << " cycle_timeout_s="
+              << (opt.cycle_timeout_s ? std::to_string(*opt.cycle_timeout_s) : "off")
+              << " max_missed=" << opt.max_missed_cycles << " join_timeout_s="
+              << (opt.join_timeout_s ? std::to_string(*opt.join_timeout_s) : "off");
+      recorder = detail::Recorder::open(opt.record_dir, model, match_info, opt.mode, opt.speed,
+                                        options.str(), &error);
+      if (!recorder) return error;
+      spdlog::info("recording to {}", recorder->path());
     }
     do_accept();
     if (opt.join_timeout_s) {
@@ -384,7 +398,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     welcome->set_protocol_version(proto::kProtocolVersion);
     switch (h.role()) {
       case v1::ROLE_AGENT: {
-        const detail::AgentClaim claim = detail::resolve_agent(
+        const wire::AgentClaim claim = wire::resolve_agent(
             model, opt.team_tokens, h.team(), h.player_number(), h.token(), h.robot_type());
         if (claim.robot < 0) {
           s->fail(claim.refusal, claim.message, true);
@@ -487,11 +501,54 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   /// Submits the command to the core; the refusal's words, if any part was refused.
   std::optional<std::string> command_refusal_for(sim::RobotId robot, const v1::Command& c) {
-    return detail::command_refusal(world.submit(robot, detail::from_wire(c)));
+    record_input(robot.value, [&](v1::InputRecord& in) { *in.mutable_command() = c; });
+    return wire::command_refusal(world.submit(robot, wire::from_wire(c)));
   }
 
-  void on_refbox_worldstate(int team, const std::string& peer,
+  // --- recording ------------------------------------------------------------
+
+  /// Records a world mutation for robot r (or none) in the order it is applied.
+  template <typename Fill>
+  void record_input(int robot, Fill fill) {
+    if (!recorder) return;
+    v1::InputRecord in;
+    if (robot >= 0) {
+      in.set_team(model.robots[static_cast<std::size_t>(robot)].team.value);
+      in.set_number(
+          static_cast<std::uint32_t>(model.robots[static_cast<std::size_t>(robot)].number));
+    }
+    fill(in);
+    recorder->input(world.state(), in);
+  }
+
+  /// The robot stops: a zero command, recorded as the server's own input.
+  void stop_robot(std::size_t r) {
+    record_input(static_cast<int>(r), [](v1::InputRecord& in) { in.set_stopped(true); });
+    world.submit(model.robots[r].id, sim::Command{});
+  }
+
+  void record_world() {
+    if (!recorder) return;
+    recorder->world(world.state(), world_frame().world(), world.hash());
+    // radio counters once per simulated second, with the index entry
+    const auto cycles_per_s =
+        static_cast<std::uint64_t>(std::llround(1.0 / model.rates.control_cycle_s));
+    if (cycles_per_s > 0 && world.state().cycle % cycles_per_s == 0) {
+      for (std::uint8_t t = 0; t < 2; ++t) {
+        const sim::RadioStats& rs = world.radio_stats(sim::TeamId{t});
+        v1::RadioRecord rr;
+        rr.set_messages_sent(rs.messages_sent);
+        rr.set_bytes_sent(rs.bytes_sent);
+        rr.set_deliveries(rs.deliveries);
+        rr.set_lost(rs.lost_in_outage + rs.lost_independent);
+        recorder->radio(world.state(), t, rr);
+      }
+    }
+  }
+
+  void on_refbox_worldstate(int team, const std::string& peer, const std::string& json,
                             const std::optional<std::string>& refusal) {
+    if (recorder) recorder->refbox(world.state(), team, peer, json, refusal);
     if (!refusal) {
       ++stats.refbox_worldstates_accepted;
       return;
@@ -509,7 +566,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       s->fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE, "referee commands need the referee role", false);
       return;
     }
-    const std::optional<referee::Command> command = detail::from_wire(req.command());
+    const std::optional<referee::Command> command = wire::from_wire(req.command());
     if (!command) {
       s->fail(v1::ERROR_CODE_BAD_REQUEST,
               "unknown referee command " + std::to_string(static_cast<int>(req.command())), false);
@@ -530,6 +587,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       s->fail(v1::ERROR_CODE_REFEREE_REFUSED, *refusal, false);
       return;
     }
+    // recorded after the referee took it: refused commands changed nothing
+    record_input(-1, [&](v1::InputRecord& in) { *in.mutable_referee() = req; });
     v1::Envelope reply;
     reply.mutable_control_reply()->set_ok(true);
     reply.mutable_control_reply()->set_message(std::string(referee::command_name(*command)) +
@@ -584,6 +643,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
           return answer(false, "speed must be within 0.1 .. 100");
         }
         opt.speed = req.speed();
+        record_input(-1, [&](v1::InputRecord& in) { in.set_speed(req.speed()); });
         if (state == v1::GAME_STATE_RUNNING) run_loop_from_now();
         return answer(true, "speed " + std::to_string(opt.speed));
       case v1::ControlRequest::kPlaceBall: {
@@ -593,21 +653,27 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         if (!finite(x) || !finite(y) || !finite(vx) || !finite(vy) || !inside_barrier(x, y)) {
           return answer(false, "place_ball: position must be finite and inside the barrier");
         }
+        record_input(-1, [&](v1::InputRecord& in) { *in.mutable_place_ball() = b; });
         world.place_ball({x, y}, {vx, vy});
         emit(v1::EVENT_KIND_PLACED, -1, "ball placed by control");
         return answer(true, "ball placed");
       }
       case v1::ControlRequest::kPlaceRobot: {
         const auto& r = req.place_robot();
-        const int robot = detail::find_robot(model, static_cast<int>(r.team()), r.number());
+        const int robot = wire::find_robot(model, static_cast<int>(r.team()), r.number());
         if (robot < 0) return answer(false, "place_robot: no such team and player");
         const auto& p = r.pose();
         if (!finite(p.x()) || !finite(p.y()) || !finite(p.theta()) ||
             !inside_barrier(p.x(), p.y())) {
           return answer(false, "place_robot: pose must be finite and inside the barrier");
         }
-        world.place_robot(sim::RobotId{static_cast<std::uint8_t>(robot)},
-                          {p.x(), p.y(), sim::normalize_angle(p.theta())});
+        const sim::Pose2 pose{p.x(), p.y(), sim::normalize_angle(p.theta())};
+        record_input(robot, [&](v1::InputRecord& in) {
+          in.mutable_place_robot()->set_x(pose.x);
+          in.mutable_place_robot()->set_y(pose.y);
+          in.mutable_place_robot()->set_theta(pose.theta);
+        });
+        world.place_robot(sim::RobotId{static_cast<std::uint8_t>(robot)}, pose);
         emit(v1::EVENT_KIND_PLACED, robot, "robot placed by control");
         return answer(true, "robot placed");
       }
@@ -634,6 +700,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     emit(v1::EVENT_KIND_MATCH_STARTED, -1, why);
     ref.start(world);
     publish_referee();
+    record_world();
     send_cycle_outputs();
     run_loop_from_now();
   }
@@ -714,7 +781,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       }
       if (++missed[r] >= opt.max_missed_cycles) {
         inactive[r] = true;
-        world.submit(model.robots[r].id, sim::Command{});  // it stops
+        stop_robot(r);
         emit(v1::EVENT_KIND_ROBOT_INACTIVE, static_cast<int>(r),
              std::to_string(missed[r]) + " cycles missed: robot stopped");
       }
@@ -756,6 +823,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     world.advance_cycle();
     ++stats.cycles;
     publish_referee();
+    record_world();
     if (world.state().cycle >= total_cycles || ref.game_over()) {
       end_match();
       return;
@@ -768,7 +836,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   void publish_referee() {
     for (const referee::Event& e : ref.take_events()) {
       v1::Envelope env;
-      detail::to_wire(e, world.state(), *env.mutable_event());
+      wire::to_wire(e, world.state(), *env.mutable_event());
+      if (recorder) recorder->event(world.state(), env.event());
       spdlog::info("referee t={:.2f} {}{}{}: {}", e.time_s, e.proposal ? "(proposal) " : "",
                    referee::command_name(e.command),
                    e.team >= 0 ? " " + model.teams[e.team].name : std::string(), e.reason);
@@ -788,7 +857,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     refresh_referee_state();
   }
 
-  void refresh_referee_state() { detail::to_wire(ref.state(), state, referee_wire); }
+  void refresh_referee_state() { wire::to_wire(ref.state(), state, referee_wire); }
 
   std::string refbox_team_id(int team) const {
     const std::string& id = model.referee.refbox_team_id[team];
@@ -817,15 +886,16 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (!s) return;
     v1::Envelope& e = percept_scratch;  // reused: Clear keeps the sub-messages
     e.Clear();
-    detail::to_wire(world.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), referee_wire,
-                    *e.mutable_percept());
+    wire::to_wire(world.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), referee_wire,
+                  *e.mutable_percept());
     s->send(e);
+    if (recorder) recorder->percept(world.state(), r, e.percept());
     percept_sent_at[r] = Clock::now();
   }
 
   v1::Envelope world_frame() const {
     v1::Envelope e;
-    detail::to_wire(model, world.state(), referee_wire, *e.mutable_world());
+    wire::to_wire(model, world.state(), referee_wire, *e.mutable_world());
     for (int k = 0; k < e.world().robots_size(); ++k) {
       e.mutable_world()->mutable_robots(k)->set_active(active(static_cast<std::size_t>(k)));
     }
@@ -834,7 +904,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   void release_robot(int robot, const std::string& why) {
     const auto r = static_cast<std::size_t>(robot);
-    world.submit(model.robots[r].id, sim::Command{});  // it stops
+    stop_robot(r);
     emit(v1::EVENT_KIND_ROBOT_RELEASED, robot, why + ": robot stopped");
     maybe_advance_sync();  // no longer waited for
   }
@@ -856,6 +926,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     for (const SessionPtr& s : sessions) {
       if (s->role == v1::ROLE_OBSERVER || s->role == v1::ROLE_CONTROL) s->send(e);
     }
+    if (recorder) recorder->event(world.state(), e.event());
   }
 
   void end_match() {
@@ -879,6 +950,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     for (auto& port : refbox) {
       if (port) port->close();
     }
+    if (recorder) {
+      record_path = recorder->finish(ref.state().score[0], ref.state().score[1]);
+      spdlog::info("recorded to {}", record_path);
+      recorder.reset();
+    }
     if (opt.stop_at_end) {
       // give the last frames a moment to leave, then let run() return
       end_timer.expires_after(std::chrono::milliseconds(300));
@@ -895,6 +971,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   referee::Referee ref;
   v1::RefereeState referee_wire;  // the referee's state as the next percepts carry it
   std::unique_ptr<detail::RefBoxPort> refbox[2];
+  std::unique_ptr<detail::Recorder> recorder;  // null with --no-record
+  std::string record_path;                     // the log's final path, once the match ended
   asio::steady_timer cycle_timer, timeout_timer, join_timer, end_timer;
   v1::GameState state = v1::GAME_STATE_PRE_GAME;
   std::vector<std::weak_ptr<Session>> owner;  // by RobotId
@@ -941,6 +1019,11 @@ const ServerStats& MatchServer::stats() const { return impl_->stats; }
 
 void MatchServer::stop() {
   if (impl_->state != v1::GAME_STATE_ENDED) impl_->end_match();
+}
+
+std::string MatchServer::record_path() const {
+  if (impl_->recorder) return impl_->recorder->path();
+  return impl_->record_path;
 }
 
 std::string MatchServer::summary() const {

@@ -34,7 +34,7 @@ with tempfile.TemporaryDirectory() as tmp:
     with open(path, "w") as f:
         f.write(MATCH)
     server = subprocess.Popen([sys.argv[1], "--config", path, "--port", "0", "--refbox-port0", "0",
-                               "--refbox-port1", "0", "--log-level", "warn"],
+                               "--refbox-port1", "0", "--no-record", "--log-level", "warn"],
                               stdout=subprocess.PIPE, text=True)
     try:
         ready = server.stdout.readline()

@@ -31,9 +31,9 @@ class ServerProcess {
     config_ = (dir / "match.yaml").string();
     log_ = (dir / "server.log").string();
     std::ofstream(config_) << match_yaml;
-    args.insert(args.begin(),
-                {std::string(MIDSIZE_BIN_DIR) + "/midsize-server", "--config", config_, "--port",
-                 "0", "--refbox-port0", "0", "--refbox-port1", "0", "--log-level", "info"});
+    args.insert(args.begin(), {std::string(MIDSIZE_BIN_DIR) + "/midsize-server", "--config",
+                               config_, "--port", "0", "--refbox-port0", "0", "--refbox-port1", "0",
+                               "--record-dir", (dir / "matches").string(), "--log-level", "info"});
     int out[2];
     if (::pipe(out) != 0) return;
     pid_ = ::fork();
@@ -61,6 +61,7 @@ class ServerProcess {
       referee_token_ = field("referee_token=");
       refbox_ports_[0] = static_cast<std::uint16_t>(std::stoi("0" + field("refbox0=")));
       refbox_ports_[1] = static_cast<std::uint16_t>(std::stoi("0" + field("refbox1=")));
+      log_path_ = field("log=");
     }
   }
 
@@ -78,6 +79,13 @@ class ServerProcess {
   const std::string& control_token() const { return control_token_; }
   const std::string& referee_token() const { return referee_token_; }
   std::uint16_t refbox_port(int team) const { return refbox_ports_[team]; }
+  /// The match log the server writes while the match runs ("-" without one).
+  const std::string& log_path() const { return log_path_; }
+  /// The folder the server records into.
+  std::string record_dir() const {
+    return (std::filesystem::path(config_).parent_path() / "matches").string();
+  }
+  pid_t pid() const { return pid_; }
   const std::string& ready_line() const { return ready_line_; }
 
   /// Everything the server has logged so far.
@@ -133,6 +141,7 @@ class ServerProcess {
   std::string tokens_[2];
   std::string control_token_;
   std::string referee_token_;
+  std::string log_path_;
   std::uint16_t refbox_ports_[2] = {0, 0};
 };
 

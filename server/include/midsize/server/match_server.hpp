@@ -37,6 +37,8 @@ struct ServerOptions {
   bool refbox = true;                            // open the RefBox 2020 port of each team
   std::optional<std::uint16_t> refbox_ports[2];  // unset: the match file's (0: any free port)
   bool stop_at_end = true;                       // stop the io_context when the match ends
+  bool record = true;                            // record the match (docs/recording.md)
+  std::string record_dir = "matches";            // where logs go, relative to the working directory
 };
 
 /// What the server did, for the end-of-match summary and tests.
@@ -76,6 +78,8 @@ class MatchServer {
   const ServerStats& stats() const;
   /// Score line and counters for the end-of-match summary.
   std::string summary() const;
+  /// The match log: where it is being written, or its final name once the match ended; "" without.
+  std::string record_path() const;
 
  private:
   struct Impl;

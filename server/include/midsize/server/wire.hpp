@@ -1,5 +1,7 @@
 #pragma once
-// Conversions between the simulation core's types and the wire messages.
+/// Conversions between the simulation core's and the referee's types and the
+/// wire messages, shared by the server, the in-process match and the replay
+/// tools (which re-apply recorded inputs exactly as the server did).
 
 #include <optional>
 #include <string>
@@ -11,7 +13,7 @@
 #include "midsize/sim/world_state.hpp"
 #include "midsize/v1/midsize.pb.h"
 
-namespace midsize::server::detail {
+namespace midsize::server::wire {
 
 v1::MatchInfo match_info(const sim::MatchModel& model, sim::MatchMode mode);
 
@@ -45,4 +47,4 @@ std::optional<referee::Command> from_wire(v1::RefereeCommand c);
 void to_wire(const referee::State& r, v1::GameState state, v1::RefereeState& out);
 void to_wire(const referee::Event& e, const sim::WorldState& w, v1::MatchEvent& out);
 
-}  // namespace midsize::server::detail
+}  // namespace midsize::server::wire

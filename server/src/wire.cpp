@@ -1,6 +1,6 @@
-#include "detail/wire.hpp"
+#include "midsize/server/wire.hpp"
 
-namespace midsize::server::detail {
+namespace midsize::server::wire {
 namespace {
 
 void set(v1::Vec2* out, sim::Vec2 v) {
@@ -233,4 +233,4 @@ void to_wire(const referee::Event& e, const sim::WorldState& w, v1::MatchEvent& 
   out.set_text(e.reason);
 }
 
-}  // namespace midsize::server::detail
+}  // namespace midsize::server::wire

@@ -1,0 +1,17 @@
+# midsize::replay_log — the match log format (what the server records with);
+# midsize::replay — reading recordings: summary, re-simulation; midsize-replay.
+find_package(Boost 1.74 REQUIRED)
+add_library(midsize_replay_log src/log.cpp)
+add_library(midsize::replay_log ALIAS midsize_replay_log)
+target_include_directories(midsize_replay_log PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(midsize_replay_log PUBLIC midsize::proto PRIVATE Boost::headers)
+
+add_library(midsize_replay src/analysis.cpp)
+add_library(midsize::replay ALIAS midsize_replay)
+target_link_libraries(midsize_replay PUBLIC midsize::replay_log midsize::sim midsize::referee
+  PRIVATE midsize::server)
+
+if(NOT MIDSIZE_FUZZ)
+  add_executable(midsize-replay app/midsize_replay_main.cpp)
+  target_link_libraries(midsize-replay PRIVATE midsize::replay CLI11::CLI11)
+endif()

@@ -1,0 +1,82 @@
+// midsize-replay: reads match logs (docs/recording.md).
+//
+//   midsize-replay info FILE       teams, types, seed, duration, score, events, reproducible
+//   midsize-replay validate FILE   re-simulates and reports the first divergent cycle
+//
+// Exit status: 0 fine; 1 the log is damaged or truncated (info), or the
+// re-simulation diverges (validate); 2 not a readable log or bad arguments.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "midsize/replay/analysis.hpp"
+
+namespace mr = midsize::replay;
+
+namespace {
+
+std::optional<mr::LogReader> open_or_say(const std::string& file) {
+  std::string error;
+  auto log = mr::LogReader::open(file, &error);
+  if (!log) std::cerr << "midsize-replay: " << error << "\n";
+  return log;
+}
+
+int info(const std::string& file) {
+  auto log = open_or_say(file);
+  if (!log) return 2;
+  const mr::LogSummary s = mr::summarize(*log);
+  std::printf("match      %s (%s, seed %llu, software %s, started %s)\n", s.match_name.c_str(),
+              s.mode.c_str(), static_cast<unsigned long long>(s.seed),
+              log->header().software_version().c_str(), log->header().started_utc().c_str());
+  std::printf("teams      %s vs %s\n", s.teams[0].c_str(), s.teams[1].c_str());
+  std::string types;
+  for (const auto& [name, count] : s.robot_types) {
+    types += (types.empty() ? "" : ", ") + std::to_string(count) + " " + name;
+  }
+  std::printf("robots     %s\n", types.c_str());
+  std::printf("duration   %.2f s sim time, %llu cycles\n", s.duration_s,
+              static_cast<unsigned long long>(s.cycles));
+  std::printf("score      %s %d:%d %s (%s)\n", s.teams[0].c_str(), s.score[0], s.score[1],
+              s.teams[1].c_str(), s.phase.c_str());
+  std::printf("reproducible %s\n",
+              s.reproducible ? "yes (no cycle time-out fired)" : "no (a cycle time-out fired)");
+  std::string line;
+  for (const auto& [kind, count] : s.events) line += " " + kind + "=" + std::to_string(count);
+  std::printf("events    %s\n", line.c_str());
+  line.clear();
+  for (const auto& [cmd, count] : s.referee_commands)
+    line += " " + cmd + "=" + std::to_string(count);
+  std::printf("referee   %s\n", line.c_str());
+  line.clear();
+  for (const auto& [kind, count] : s.records) line += " " + kind + "=" + std::to_string(count);
+  std::printf("records   %s\n", line.c_str());
+  std::printf("file       %s\n", s.read.summary().c_str());
+  return s.read.damaged_stretches > 0 || s.read.truncated ? 1 : 0;
+}
+
+int validate(const std::string& file) {
+  auto log = open_or_say(file);
+  if (!log) return 2;
+  const mr::ValidationResult v = mr::validate(*log);
+  std::printf("%s\n", v.message.c_str());
+  std::printf("file: %s\n", log->report().summary().c_str());
+  return v.identical ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"midsize-replay: read, check and summarize match logs"};
+  app.require_subcommand(1);
+  std::string file;
+  CLI::App* info_cmd = app.add_subcommand("info", "what a log holds");
+  info_cmd->add_option("file", file, "match log (.mslog)")->required();
+  CLI::App* validate_cmd =
+      app.add_subcommand("validate", "re-simulate and compare every recorded cycle");
+  validate_cmd->add_option("file", file, "match log (.mslog)")->required();
+  CLI11_PARSE(app, argc, argv);
+  if (info_cmd->parsed()) return info(file);
+  return validate(file);
+}

@@ -1,0 +1,45 @@
+#pragma once
+/// What a recording says: a summary for `midsize-replay info`, and the
+/// determinism check for `midsize-replay validate`.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "midsize/replay/log.hpp"
+
+namespace midsize::replay {
+
+struct LogSummary {
+  std::string match_name;
+  std::string teams[2];
+  std::map<std::string, int> robot_types;  // type name -> robots of that type
+  std::uint64_t seed = 0;
+  std::string mode;                             // sync or realtime
+  double duration_s = 0.0;                      // sim time of the last world record
+  std::uint64_t cycles = 0;                     // world records
+  int score[2] = {0, 0};                        // from the last world record's referee state
+  std::string phase;                            // the referee's phase at the end
+  std::map<std::string, int> events;            // event kind -> count
+  std::map<std::string, int> referee_commands;  // referee command -> count
+  std::map<std::string, int> records;           // record kind -> count
+  bool reproducible = true;                     // no cycle time-out fired
+  ReadReport read;
+};
+
+LogSummary summarize(LogReader& log);
+
+struct ValidationResult {
+  bool identical = false;
+  std::uint64_t cycles_checked = 0;
+  std::optional<std::uint64_t> first_divergent_cycle;
+  std::string message;  // one line for people
+};
+
+/// Re-simulates the match from the recorded model, seed and inputs, and
+/// compares the world after every recorded cycle (state hash, ball and robot
+/// poses) with the recording; the first cycle that differs, or none.
+ValidationResult validate(LogReader& log);
+
+}  // namespace midsize::replay

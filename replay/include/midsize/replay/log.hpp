@@ -1,0 +1,88 @@
+#pragma once
+/// The match log: a header and checksummed, length-delimited records
+/// (proto/midsize/v1/log.proto, docs/recording.md). The writer is what the
+/// server records with; the reader takes whole, truncated and damaged
+/// files, keeps every whole record and says what it skipped and where it
+/// stopped.
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "midsize/v1/log.pb.h"
+
+namespace midsize::replay {
+
+constexpr std::uint32_t kLogFormatVersion = 1;
+constexpr std::string_view kLogMagic{"MSZLOG\r\n", 8};
+constexpr std::size_t kMaxRecordBytes = 1u << 20;  // a longer length marks damage
+
+class LogWriter {
+ public:
+  /// Creates the file and writes the header; nullptr with `error` set on failure.
+  static std::unique_ptr<LogWriter> create(const std::string& path, const v1::LogHeader& header,
+                                           std::string* error);
+  ~LogWriter();
+  LogWriter(const LogWriter&) = delete;
+  LogWriter& operator=(const LogWriter&) = delete;
+
+  /// Appends one record (buffered). Returns false once writing failed.
+  bool write(const v1::LogRecord& record);
+  /// Hands what is buffered to the kernel: it survives the process being killed.
+  void flush();
+  /// Flushes and closes; the file stays where it is.
+  void close();
+  /// Byte offset the next record will start at.
+  std::uint64_t offset() const { return offset_; }
+  const std::string& path() const { return path_; }
+  bool failed() const { return failed_; }
+
+ private:
+  LogWriter() = default;
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::string scratch_;
+  std::uint64_t offset_ = 0;
+  bool failed_ = false;
+};
+
+/// What reading a log found, besides the records.
+struct ReadReport {
+  std::uint64_t records = 0;
+  std::uint64_t skipped_bytes = 0;  // damaged bytes passed over
+  std::uint64_t damaged_stretches = 0;
+  bool truncated = false;        // the file ends inside a record
+  std::uint64_t end_offset = 0;  // where the last whole record ends
+  /// One line for people: all whole, or what was skipped and where it stops.
+  std::string summary() const;
+};
+
+class LogReader {
+ public:
+  /// Reads a whole file; nullopt with `error` set when it is not a readable log
+  /// (missing, empty, not a log, unknown format version, header damaged).
+  static std::optional<LogReader> open(const std::string& path, std::string* error);
+  /// The same from bytes in memory.
+  static std::optional<LogReader> from_bytes(std::string bytes, std::string* error);
+
+  const v1::LogHeader& header() const { return header_; }
+  /// The next whole record in file order; false at the end (see report()).
+  bool next(v1::LogRecord& out);
+  /// Goes back to the first record.
+  void rewind();
+  const ReadReport& report() const { return report_; }
+
+ private:
+  LogReader() = default;
+  std::string bytes_;
+  std::size_t first_record_ = 0;
+  std::size_t at_ = 0;
+  v1::LogHeader header_;
+  ReadReport report_;
+  std::size_t counted_to_ = 0;  // the report covers the bytes before this offset
+};
+
+}  // namespace midsize::replay

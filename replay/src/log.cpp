@@ -1,0 +1,260 @@
+#include "midsize/replay/log.hpp"
+
+#include <algorithm>
+#include <boost/crc.hpp>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace midsize::replay {
+namespace {
+
+constexpr unsigned char kSync[4] = {0xA5, 0x5A, 0xC3, 0x3C};
+
+std::uint32_t crc32(const char* data, std::size_t n) {
+  boost::crc_32_type crc;
+  crc.process_bytes(data, n);
+  return crc.checksum();
+}
+
+void put_u32(std::string& out, std::uint32_t v) {
+  for (int k = 0; k < 4; ++k) out.push_back(static_cast<char>((v >> (8 * k)) & 0xffu));
+}
+
+std::uint32_t get_u32(const char* p) {
+  std::uint32_t v = 0;
+  for (int k = 0; k < 4; ++k)
+    v |= static_cast<std::uint32_t>(static_cast<unsigned char>(p[k])) << (8 * k);
+  return v;
+}
+
+void put_varint(std::string& out, std::uint64_t v) {
+  while (v >= 0x80) {
+    out.push_back(static_cast<char>((v & 0x7f) | 0x80));
+    v >>= 7;
+  }
+  out.push_back(static_cast<char>(v));
+}
+
+enum class Varint { kOk, kNeedMore, kBad };
+
+/// A varint of at most 5 bytes (lengths) from p..end.
+Varint get_varint(const char* p, const char* end, std::uint64_t& v, std::size_t& used) {
+  v = 0;
+  for (std::size_t k = 0; k < 5; ++k) {
+    if (p + k >= end) return Varint::kNeedMore;
+    const auto b = static_cast<unsigned char>(p[k]);
+    v |= static_cast<std::uint64_t>(b & 0x7f) << (7 * k);
+    if ((b & 0x80) == 0) {
+      used = k + 1;
+      return Varint::kOk;
+    }
+  }
+  return Varint::kBad;
+}
+
+}  // namespace
+
+// --- writer ---------------------------------------------------------------------
+
+std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, const v1::LogHeader& header,
+                                             std::string* error) {
+  std::unique_ptr<LogWriter> w(new LogWriter());
+  w->path_ = path;
+  w->file_ = std::fopen(path.c_str(), "wb");
+  if (w->file_ == nullptr) {
+    if (error) *error = "cannot create " + path + ": " + std::strerror(errno);
+    return nullptr;
+  }
+  // a large buffer: records are small and many; flush() hands them over once per second
+  std::setvbuf(w->file_, nullptr, _IOFBF, 1u << 20);
+  std::string head(kLogMagic);
+  put_u32(head, kLogFormatVersion);
+  const std::string body = header.SerializeAsString();
+  put_varint(head, body.size());
+  head += body;
+  if (std::fwrite(head.data(), 1, head.size(), w->file_) != head.size()) {
+    if (error) *error = "cannot write " + path + ": " + std::strerror(errno);
+    return nullptr;
+  }
+  w->offset_ = head.size();
+  w->flush();
+  return w;
+}
+
+LogWriter::~LogWriter() { close(); }
+
+bool LogWriter::write(const v1::LogRecord& record) {
+  if (failed_ || file_ == nullptr) return false;
+  scratch_.clear();
+  scratch_.append(reinterpret_cast<const char*>(kSync), 4);
+  const std::size_t size = record.ByteSizeLong();
+  put_varint(scratch_, size);
+  const std::size_t body_at = scratch_.size();
+  scratch_.resize(body_at + size);
+  record.SerializeWithCachedSizesToArray(
+      reinterpret_cast<std::uint8_t*>(scratch_.data() + body_at));
+  put_u32(scratch_, crc32(scratch_.data() + body_at, size));
+  if (std::fwrite(scratch_.data(), 1, scratch_.size(), file_) != scratch_.size()) {
+    failed_ = true;
+    return false;
+  }
+  offset_ += scratch_.size();
+  return true;
+}
+
+void LogWriter::flush() {
+  if (file_ != nullptr && std::fflush(file_) != 0) failed_ = true;
+}
+
+void LogWriter::close() {
+  if (file_ == nullptr) return;
+  flush();
+  std::fclose(file_);
+  file_ = nullptr;
+}
+
+// --- reader ---------------------------------------------------------------------
+
+std::string ReadReport::summary() const {
+  std::ostringstream os;
+  os << records << " records";
+  if (damaged_stretches == 0 && !truncated) {
+    os << ", all whole";
+    return os.str();
+  }
+  if (damaged_stretches > 0) {
+    os << "; " << skipped_bytes << " damaged bytes skipped in " << damaged_stretches
+       << (damaged_stretches == 1 ? " stretch" : " stretches");
+  }
+  if (truncated) os << "; the file is truncated: it stops at byte " << end_offset;
+  return os.str();
+}
+
+std::optional<LogReader> LogReader::open(const std::string& path, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (error) *error = "cannot open " + path + ": " + std::strerror(errno);
+    return std::nullopt;
+  }
+  std::ostringstream s;
+  s << in.rdbuf();
+  auto r = from_bytes(s.str(), error);
+  if (!r && error) *error = path + ": " + *error;
+  return r;
+}
+
+std::optional<LogReader> LogReader::from_bytes(std::string bytes, std::string* error) {
+  auto fail = [&](const std::string& why) -> std::optional<LogReader> {
+    if (error) *error = why;
+    return std::nullopt;
+  };
+  if (bytes.empty()) return fail("empty file, not a midsize match log");
+  if (bytes.size() < kLogMagic.size() + 4 ||
+      std::string_view(bytes).substr(0, kLogMagic.size()) != kLogMagic) {
+    return fail("not a midsize match log (no MSZLOG magic)");
+  }
+  const std::uint32_t version = get_u32(bytes.data() + kLogMagic.size());
+  if (version != kLogFormatVersion) {
+    return fail("log format version " + std::to_string(version) + " is not supported (this is " +
+                std::to_string(kLogFormatVersion) + ")");
+  }
+  const char* p = bytes.data() + kLogMagic.size() + 4;
+  const char* end = bytes.data() + bytes.size();
+  std::uint64_t len = 0;
+  std::size_t used = 0;
+  if (get_varint(p, end, len, used) != Varint::kOk ||
+      len > static_cast<std::uint64_t>(end - p) - used) {
+    return fail("the log header is truncated or damaged");
+  }
+  LogReader r;
+  if (!r.header_.ParseFromArray(p + used, static_cast<int>(len))) {
+    return fail("the log header is damaged");
+  }
+  r.first_record_ = static_cast<std::size_t>((p + used + len) - bytes.data());
+  r.at_ = r.first_record_;
+  r.report_.end_offset = r.first_record_;
+  r.bytes_ = std::move(bytes);
+  return r;
+}
+
+void LogReader::rewind() { at_ = first_record_; }
+
+bool LogReader::next(v1::LogRecord& out) {
+  const char* base = bytes_.data();
+  const char* end = base + bytes_.size();
+  bool in_damage = false;
+  auto damage = [&](std::size_t n) {
+    if (at_ >= counted_to_) {
+      if (!in_damage) ++report_.damaged_stretches;
+      report_.skipped_bytes += n;
+    }
+    in_damage = true;
+    at_ += n;
+  };
+  while (at_ < bytes_.size()) {
+    const char* p = base + at_;
+    const std::size_t left = bytes_.size() - at_;
+    if (left < 4 || std::memcmp(p, kSync, 4) != 0) {
+      if (left < 4 && std::memcmp(p, kSync, left) == 0) break;  // a record's first bytes only
+      // find the next sync bytes
+      const void* found = nullptr;
+      for (const char* q = p + 1; q + 4 <= end; ++q) {
+        if (std::memcmp(q, kSync, 4) == 0) {
+          found = q;
+          break;
+        }
+      }
+      if (found == nullptr) {
+        damage(left);
+        break;
+      }
+      damage(static_cast<const char*>(found) - p);
+      continue;
+    }
+    std::uint64_t len = 0;
+    std::size_t used = 0;
+    const Varint v = get_varint(p + 4, end, len, used);
+    if (v == Varint::kNeedMore) break;  // truncated inside the length
+    if (v == Varint::kBad || len > kMaxRecordBytes) {
+      damage(1);
+      continue;
+    }
+    const std::size_t whole = 4 + used + static_cast<std::size_t>(len) + 4;
+    if (whole > left) {
+      // a record cut off by the end of the file, unless a later one follows (damage)
+      bool later = false;
+      for (const char* q = p + 4; q + 4 <= end; ++q) {
+        if (std::memcmp(q, kSync, 4) == 0) {
+          later = true;
+          break;
+        }
+      }
+      if (!later) break;
+      damage(1);
+      continue;
+    }
+    const char* body = p + 4 + used;
+    if (crc32(body, static_cast<std::size_t>(len)) != get_u32(body + len) ||
+        !out.ParseFromArray(body, static_cast<int>(len))) {
+      damage(1);
+      continue;
+    }
+    if (at_ >= counted_to_) {
+      ++report_.records;
+      report_.end_offset = at_ + whole;
+    }
+    at_ += whole;
+    counted_to_ = std::max(counted_to_, at_);
+    return true;
+  }
+  if (at_ >= counted_to_) {
+    report_.truncated = at_ < bytes_.size() && !in_damage;
+    if (report_.truncated) report_.end_offset = at_;
+  }
+  counted_to_ = std::max(counted_to_, bytes_.size());
+  return false;
+}
+
+}  // namespace midsize::replay

@@ -1,0 +1,147 @@
+#include "detail/recorder.hpp"
+
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+
+#include "midsize/sim/model_codec.hpp"
+
+namespace midsize::server::detail {
+namespace {
+
+/// A name as it may appear in a file name.
+std::string file_safe(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '-' || c == '_';
+    out.push_back(ok ? c : '_');
+  }
+  return out.empty() ? "team" : out.substr(0, 40);
+}
+
+std::string utc_now(const char* format) {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, format, &tm);
+  return buf;
+}
+
+}  // namespace
+
+std::unique_ptr<Recorder> Recorder::open(const std::string& dir, const sim::MatchModel& model,
+                                         const v1::MatchInfo& info, sim::MatchMode mode,
+                                         double speed, const std::string& options,
+                                         std::string* error) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    if (error) *error = "cannot create the recording folder " + dir + ": " + ec.message();
+    return nullptr;
+  }
+  std::unique_ptr<Recorder> r(new Recorder());
+  r->model_ = &model;
+  r->dir_ = dir;
+  r->stem_ = utc_now("%Y-%m-%dT%H-%M-%SZ") + "_" + file_safe(model.teams[0].name) + "_vs_" +
+             file_safe(model.teams[1].name);
+  r->path_ = (std::filesystem::path(dir) / (r->stem_ + ".mslog")).string();
+  for (int k = 2; std::filesystem::exists(r->path_); ++k) {  // two matches in one second
+    r->path_ =
+        (std::filesystem::path(dir) / (r->stem_ + "_" + std::to_string(k) + ".mslog")).string();
+  }
+  v1::LogHeader h;
+  h.set_format_version(replay::kLogFormatVersion);
+  h.set_software_version(MIDSIZE_VERSION);
+  h.set_seed(model.seed);
+  h.set_match_model(sim::encode_model(model));
+  *h.mutable_match() = info;
+  h.set_mode(mode == sim::MatchMode::kRealtime ? v1::MATCH_MODE_REALTIME : v1::MATCH_MODE_SYNC);
+  h.set_speed(speed);
+  h.set_started_utc(utc_now("%Y-%m-%dT%H:%M:%SZ"));
+  h.set_server_options(options);
+  r->writer_ = replay::LogWriter::create(r->path_, h, error);
+  if (!r->writer_) return nullptr;
+  return r;
+}
+
+void Recorder::write(const sim::WorldState& w, v1::LogRecord& r) {
+  r.set_sim_time_s(w.time_s);
+  r.set_cycle(w.cycle);
+  writer_->write(r);
+}
+
+void Recorder::world(const sim::WorldState& w, const v1::WorldFrame& frame, std::uint64_t hash) {
+  const std::uint64_t offset = writer_->offset();
+  scratch_.Clear();
+  *scratch_.mutable_world()->mutable_frame() = frame;
+  scratch_.mutable_world()->set_hash(hash);
+  write(w, scratch_);
+  // once per simulated second: an index entry, and everything to the kernel
+  const auto second = static_cast<std::int64_t>(std::floor(w.time_s + 1e-9));
+  if (second > flushed_second_) {
+    flushed_second_ = second;
+    v1::LogRecord index;
+    index.mutable_index()->set_first_cycle(w.cycle);
+    index.mutable_index()->set_offset(offset);
+    write(w, index);
+    writer_->flush();
+  }
+}
+
+void Recorder::percept(const sim::WorldState& w, std::size_t robot, const v1::Percept& p) {
+  scratch_.Clear();
+  v1::PerceptRecord* pr = scratch_.mutable_percept();
+  pr->set_team(model_->robots[robot].team.value);
+  pr->set_number(static_cast<std::uint32_t>(model_->robots[robot].number));
+  *pr->mutable_percept() = p;
+  write(w, scratch_);
+}
+
+void Recorder::input(const sim::WorldState& w, const v1::InputRecord& in) {
+  scratch_.Clear();
+  *scratch_.mutable_input() = in;
+  scratch_.mutable_input()->set_effective_cycle(w.cycle);
+  write(w, scratch_);
+}
+
+void Recorder::event(const sim::WorldState& w, const v1::MatchEvent& e) {
+  scratch_.Clear();
+  *scratch_.mutable_event() = e;
+  write(w, scratch_);
+}
+
+void Recorder::refbox(const sim::WorldState& w, int team, const std::string& peer,
+                      const std::string& json, const std::optional<std::string>& refusal) {
+  scratch_.Clear();
+  v1::RefBoxWorldStateRecord* r = scratch_.mutable_refbox();
+  r->set_team(static_cast<std::uint32_t>(team));
+  r->set_peer(peer);
+  r->set_json(json);
+  r->set_accepted(!refusal);
+  if (refusal) r->set_refusal(*refusal);
+  write(w, scratch_);
+}
+
+void Recorder::radio(const sim::WorldState& w, int team, const v1::RadioRecord& rr) {
+  scratch_.Clear();
+  *scratch_.mutable_radio() = rr;
+  scratch_.mutable_radio()->set_team(static_cast<std::uint32_t>(team));
+  write(w, scratch_);
+}
+
+std::string Recorder::finish(int score0, int score1) {
+  writer_->close();
+  const std::string final_path =
+      (std::filesystem::path(dir_) /
+       (std::filesystem::path(path_).stem().string() + "_" + std::to_string(score0) + "-" +
+        std::to_string(score1) + ".mslog"))
+          .string();
+  std::error_code ec;
+  std::filesystem::rename(path_, final_path, ec);
+  if (!ec) path_ = final_path;
+  return path_;
+}
+
+}  // namespace midsize::server::detail

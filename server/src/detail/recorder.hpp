@@ -1,0 +1,50 @@
+#pragma once
+// The server's recorder: every match into one log file (replay/log.hpp),
+// flushed to the kernel once per simulated second, so a server that is
+// killed loses at most the last second.
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "midsize/replay/log.hpp"
+#include "midsize/sim/match_model.hpp"
+#include "midsize/sim/world_state.hpp"
+
+namespace midsize::server::detail {
+
+class Recorder {
+ public:
+  /// Creates `dir` if needed and the log in it; nullptr with `error` set on failure.
+  static std::unique_ptr<Recorder> open(const std::string& dir, const sim::MatchModel& model,
+                                        const v1::MatchInfo& info, sim::MatchMode mode,
+                                        double speed, const std::string& options,
+                                        std::string* error);
+
+  void world(const sim::WorldState& w, const v1::WorldFrame& frame, std::uint64_t hash);
+  void percept(const sim::WorldState& w, std::size_t robot, const v1::Percept& p);
+  /// An input, with the cycle it takes effect in (the world's current cycle).
+  void input(const sim::WorldState& w, const v1::InputRecord& in);
+  void event(const sim::WorldState& w, const v1::MatchEvent& e);
+  void refbox(const sim::WorldState& w, int team, const std::string& peer, const std::string& json,
+              const std::optional<std::string>& refusal);
+  void radio(const sim::WorldState& w, int team, const v1::RadioRecord& r);
+  /// Closes the log and renames it to carry the score; the final path.
+  std::string finish(int score0, int score1);
+
+  const std::string& path() const { return path_; }
+  bool failed() const { return writer_->failed(); }
+
+ private:
+  Recorder() = default;
+  void write(const sim::WorldState& w, v1::LogRecord& r);
+
+  const sim::MatchModel* model_ = nullptr;
+  std::unique_ptr<replay::LogWriter> writer_;
+  std::string dir_, stem_, path_;
+  std::int64_t flushed_second_ = -1;
+  v1::LogRecord scratch_;
+};
+
+}  // namespace midsize::server::detail

@@ -1,0 +1,20 @@
+#pragma once
+/// The match model as bytes, exactly: every number keeps its bits, so a
+/// simulation built from a decoded model runs identically to the original
+/// (what a recording needs to be re-simulated). Tokens are not encoded.
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "midsize/sim/match_model.hpp"
+
+namespace midsize::sim {
+
+std::string encode_model(const MatchModel& model);
+
+/// The model, or nullopt with the problem in `error` (truncated, unknown
+/// version, values that break the model's invariants).
+std::optional<MatchModel> decode_model(std::string_view bytes, std::string* error);
+
+}  // namespace midsize::sim

@@ -1,0 +1,29 @@
+// Fuzz target: any bytes as a match log. The reader must not crash, must
+// account for every byte (records, skipped, or the truncated tail), and a
+// log it accepts must summarize and re-simulate without crashing.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "midsize/replay/analysis.hpp"
+#include "midsize/sim/model_codec.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  namespace mr = midsize::replay;
+  std::string error;
+  auto log =
+      mr::LogReader::from_bytes(std::string(reinterpret_cast<const char*>(data), size), &error);
+  if (!log) {
+    if (error.empty()) __builtin_trap();  // a refusal always says why
+    return 0;
+  }
+  midsize::v1::LogRecord r;
+  std::uint64_t n = 0;
+  while (log->next(r)) ++n;
+  if (n != log->report().records || log->report().end_offset > size) __builtin_trap();
+  mr::summarize(*log);
+  // re-simulate only small worlds: the point is the reader, not Box2D's speed
+  const auto model = midsize::sim::decode_model(log->header().match_model(), &error);
+  if (model && model->rates.steps_per_cycle() <= 10 && n < 200) mr::validate(*log);
+  return 0;
+}

@@ -1,0 +1,259 @@
+// Recording scenarios: a real midsize-server records its match; the log is
+// read back, summarized and re-simulated; killed servers leave readable logs.
+
+#include <signal.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <tuple>
+
+#include "midsize/client/connection.hpp"
+#include "midsize/replay/analysis.hpp"
+#include "server_process.hpp"
+
+namespace v1 = midsize::v1;
+namespace mr = midsize::replay;
+using midsize::client::AgentIdentity;
+using midsize::client::AgentSession;
+using midsize::client::Connection;
+using midsize::client::Received;
+using midsize::test::ServerProcess;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::string match_yaml(const std::string& mode) {
+  return "match: {name: recorded, seed: 17, mode: " + mode + R"(, duration_s: 600}
+field: {preset: msl}
+referee: {restart_delay_s: 0.2, prepare_timeout_s: 0.5, kick_timeout_s: 0.5}
+radio: {quality: 0.7}
+teams:
+  - {name: blue, token: blue-secret, robots: [{number: 1, type: agilo, start: [-1, 0, 0]},
+                                             {number: 2, type: sparrow, start: [-3, 2, 0]}]}
+  - {name: red, color: magenta, token: red-secret,
+     robots: [{number: 1, type: sparrow, start: [3, 0, 180]}]}
+)";
+}
+
+/// Three agents that drive, turn, kick and talk on the radio, so every kind
+/// of input and radio traffic is in the log.
+struct Players {
+  AgentSession a1, a2, b1;
+  bool join(const ServerProcess& srv) {
+    return !a1.join("127.0.0.1", srv.port(), AgentIdentity{"blue", 1, "blue-secret", "t", ""}) &&
+           !a2.join("127.0.0.1", srv.port(), AgentIdentity{"blue", 2, "blue-secret", "t", ""}) &&
+           !b1.join("127.0.0.1", srv.port(), AgentIdentity{"red", 1, "red-secret", "t", ""});
+  }
+  bool play(int cycles) {
+    v1::Percept p;
+    for (int k = 0; k < cycles; ++k) {
+      int i = 0;
+      for (AgentSession* s : {&a1, &a2, &b1}) {
+        if (s->next_percept(p, 5s) != Received::kEnvelope) return false;
+        v1::Command c;
+        c.set_cycle(p.cycle());
+        c.set_v_mps(0.8 - 0.3 * i);
+        c.set_omega_radps(((p.cycle() / 20) % 2 == 0 ? 0.6 : -0.6) * (i + 1));
+        c.set_kick_speed_mps(p.cycle() % 37 == 0 ? 3.0 : 0.0);
+        if (p.cycle() % 2 == 0) c.set_radio_payload("belief " + std::to_string(p.cycle()));
+        c.set_telemetry("intention APPROACH_BALL");
+        s->send(c);
+        ++i;
+      }
+    }
+    return true;
+  }
+};
+
+bool control_request(Connection& c, const ServerProcess& srv, const v1::ControlRequest& req) {
+  v1::Envelope e;
+  *e.mutable_control() = req;
+  c.send(e);
+  v1::Envelope in;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (c.receive(in, 200ms) != Received::kEnvelope) continue;
+    if (in.has_control_reply()) return in.control_reply().ok();
+    if (in.has_error()) return false;
+  }
+  (void)srv;
+  return false;
+}
+
+/// Plays a recorded match with inputs of every kind; returns the final log path.
+std::string record_a_match(const std::string& mode, std::vector<std::string> args = {}) {
+  args.insert(args.end(), {"--control-token", "ctl", "--referee-token", "ref"});
+  ServerProcess srv(match_yaml(mode), args);
+  EXPECT_TRUE(srv.ready()) << srv.log();
+  Connection control;
+  EXPECT_FALSE(control.connect("127.0.0.1", srv.port()));
+  v1::Envelope hello;
+  hello.mutable_hello()->set_protocol_version(1);
+  hello.mutable_hello()->set_role(v1::ROLE_CONTROL);
+  hello.mutable_hello()->set_token("ctl");
+  control.send(hello);
+  Players players;
+  EXPECT_TRUE(players.join(srv));
+  EXPECT_TRUE(players.play(60));
+  v1::ControlRequest place;
+  place.mutable_place_ball()->mutable_position()->set_x(0.5);
+  place.mutable_place_ball()->mutable_position()->set_y(-0.25);
+  place.mutable_place_ball()->mutable_velocity()->set_x(2.0);
+  EXPECT_TRUE(control_request(control, srv, place));
+  EXPECT_TRUE(players.play(40));
+  Connection referee;
+  EXPECT_FALSE(referee.connect("127.0.0.1", srv.port()));
+  hello.mutable_hello()->set_role(v1::ROLE_REFEREE);
+  hello.mutable_hello()->set_token("ref");
+  referee.send(hello);
+  v1::Envelope stop;
+  stop.mutable_referee_request()->set_command(v1::REFEREE_COMMAND_STOP);
+  stop.mutable_referee_request()->set_for_both_teams(true);
+  referee.send(stop);
+  EXPECT_TRUE(players.play(40));
+  v1::Envelope drop;
+  drop.mutable_referee_request()->set_command(v1::REFEREE_COMMAND_DROP_BALL);
+  drop.mutable_referee_request()->set_for_both_teams(true);
+  referee.send(drop);
+  EXPECT_TRUE(players.play(60));
+  EXPECT_EQ(srv.terminate(), 0);
+  const std::string out = srv.rest_of_stdout();
+  const auto at = out.find("midsize-server: log ");
+  EXPECT_NE(at, std::string::npos) << out;
+  if (at == std::string::npos) return "";
+  return out.substr(at + 20, out.find('\n', at) - at - 20);
+}
+
+}  // namespace
+
+TEST(RecordingScenario, ASyncMatchIsRecordedAndReSimulatesIdentically) {
+  const std::string path = record_a_match("sync");
+  ASSERT_FALSE(path.empty());
+  EXPECT_NE(path.find("_blue_vs_red_0-0.mslog"), std::string::npos) << path;
+  std::string error;
+  auto log = mr::LogReader::open(path, &error);
+  ASSERT_TRUE(log) << error;
+  const mr::LogSummary s = mr::summarize(*log);
+  EXPECT_EQ(s.teams[0], "blue");
+  EXPECT_EQ(s.robot_types.at("agilo"), 1);
+  EXPECT_EQ(s.robot_types.at("sparrow"), 2);
+  EXPECT_EQ(s.seed, 17u);
+  EXPECT_GE(s.cycles, 200u);
+  EXPECT_TRUE(s.reproducible);
+  for (const char* kind : {"world", "percept", "input", "event", "radio", "index"}) {
+    EXPECT_GT(s.records.count(kind), 0u) << kind;
+  }
+  EXPECT_EQ(s.referee_commands.at("DROP_BALL"), 1);
+  EXPECT_EQ(s.read.summary().find("all whole") != std::string::npos, true) << s.read.summary();
+  const mr::ValidationResult v = mr::validate(*log);
+  EXPECT_TRUE(v.identical) << v.message;
+  EXPECT_EQ(v.cycles_checked, s.cycles);
+}
+
+TEST(RecordingScenario, ARealtimeMatchReSimulatesIdentically) {
+  const std::string path = record_a_match("realtime", {"--speed", "5"});
+  ASSERT_FALSE(path.empty());
+  std::string error;
+  auto log = mr::LogReader::open(path, &error);
+  ASSERT_TRUE(log) << error;
+  const mr::ValidationResult v = mr::validate(*log);
+  EXPECT_TRUE(v.identical) << v.message;
+  EXPECT_GT(v.cycles_checked, 100u);
+}
+
+TEST(RecordingScenario, ValidateNamesTheCycleWhereARecordedStateWasAltered) {
+  const std::string path = record_a_match("sync");
+  ASSERT_FALSE(path.empty());
+  std::string error;
+  auto log = mr::LogReader::open(path, &error);
+  ASSERT_TRUE(log) << error;
+  // copy the log, moving the ball of the world record of cycle 120 by a millimetre
+  const std::string altered = path + ".altered.mslog";
+  {
+    auto w = mr::LogWriter::create(altered, log->header(), &error);
+    ASSERT_TRUE(w) << error;
+    v1::LogRecord r;
+    while (log->next(r)) {
+      if (r.has_world() && r.world().frame().cycle() == 120) {
+        auto* pos = r.mutable_world()->mutable_frame()->mutable_ball()->mutable_position();
+        pos->set_x(pos->x() + 0.001);
+      }
+      w->write(r);
+    }
+  }
+  auto changed = mr::LogReader::open(altered, &error);
+  ASSERT_TRUE(changed) << error;
+  const mr::ValidationResult v = mr::validate(*changed);
+  EXPECT_FALSE(v.identical);
+  ASSERT_TRUE(v.first_divergent_cycle);
+  EXPECT_EQ(*v.first_divergent_cycle, 120u) << v.message;
+  EXPECT_NE(v.message.find("ball at"), std::string::npos) << v.message;
+}
+
+TEST(RecordingScenario, AServerKilledMidMatchLeavesALogReadableToItsLastSecond) {
+  ServerProcess srv(match_yaml("sync"), {});
+  ASSERT_TRUE(srv.ready()) << srv.log();
+  const std::string path = srv.log_path();
+  ASSERT_NE(path, "-");
+  Players players;
+  ASSERT_TRUE(players.join(srv));
+  ASSERT_TRUE(players.play(130));  // 6.5 s of sim time
+  ::kill(srv.pid(), SIGKILL);
+  EXPECT_EQ(srv.wait_exit(5s), 128 + SIGKILL);
+  std::string error;
+  auto log = mr::LogReader::open(path, &error);
+  ASSERT_TRUE(log) << error;
+  const mr::LogSummary s = mr::summarize(*log);
+  // flushed once per simulated second: at most the last second is lost
+  EXPECT_GE(s.duration_s, 6.5 - 1.0 - 1e-9) << s.read.summary();
+  EXPECT_LE(s.duration_s, 6.5 + 1e-9);
+  const mr::ValidationResult v = mr::validate(*log);
+  EXPECT_TRUE(v.identical) << v.message;
+}
+
+TEST(ReplayTool, SaysWhatIsWrongWithAFileAndExitsAccordingly) {
+  const std::string dir = std::filesystem::temp_directory_path() /
+                          ("midsize_replay_tool_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto run = [&](const std::string& args) {
+    const std::string out = dir + "/out.txt";
+    const int status = std::system(
+        (std::string(MIDSIZE_BIN_DIR) + "/midsize-replay " + args + " > " + out + " 2>&1").c_str());
+    std::ifstream in(out);
+    std::stringstream text;
+    text << in.rdbuf();
+    return std::make_pair(WEXITSTATUS(status), text.str());
+  };
+  std::ofstream(dir + "/empty.mslog").close();
+  auto [code, text] = run("info " + dir + "/empty.mslog");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(text.find("empty file, not a midsize match log"), std::string::npos) << text;
+  std::ofstream(dir + "/match.yaml") << "match: {name: x}\n";
+  std::tie(code, text) = run("validate " + dir + "/match.yaml");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(text.find("not a midsize match log"), std::string::npos) << text;
+
+  const std::string path = record_a_match("sync");
+  ASSERT_FALSE(path.empty());
+  std::tie(code, text) = run("info " + path);
+  EXPECT_EQ(code, 0) << text;
+  EXPECT_NE(text.find("teams      blue vs red"), std::string::npos) << text;
+  EXPECT_NE(text.find("reproducible yes"), std::string::npos) << text;
+  std::tie(code, text) = run("validate " + path);
+  EXPECT_EQ(code, 0) << text;
+  EXPECT_NE(text.find("no divergence"), std::string::npos) << text;
+  // the same log cut in the middle of a record: whole records are kept, exit 1 says so
+  const auto size = std::filesystem::file_size(path);
+  std::filesystem::copy_file(path, dir + "/cut.mslog",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::resize_file(dir + "/cut.mslog", size - 7);
+  std::tie(code, text) = run("info " + dir + "/cut.mslog");
+  EXPECT_EQ(code, 1) << text;
+  EXPECT_NE(text.find("the file is truncated: it stops at byte"), std::string::npos) << text;
+}
