@@ -17,8 +17,8 @@ int main(int argc, char** argv) {
   sim.match_file = midsize::sim::default_config_dir() + "/matches/msl-5v5.yaml";
   midsize::bench::NetSuiteSettings net;
   net.match_file = sim.match_file;
-  app.add_option("--suite", suite, "suite to run: sim or net")
-      ->check(CLI::IsMember({"sim", "net"}));
+  app.add_option("--suite", suite, "suite to run: sim, net or replay")
+      ->check(CLI::IsMember({"sim", "net", "replay"}));
   app.add_option("--realtime-cycles", net.realtime_cycles, "net: cycles per realtime run (0: skip)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--realtime-runs", net.realtime_runs, "net: realtime runs")
@@ -37,7 +37,9 @@ int main(int argc, char** argv) {
   net.runs = sim.runs;
   nlohmann::json out;
   try {
-    out = suite == "net" ? midsize::bench::run_net_suite(net) : midsize::bench::run_sim_suite(sim);
+    out = suite == "net"      ? midsize::bench::run_net_suite(net)
+          : suite == "replay" ? midsize::bench::run_replay_suite(net)
+                              : midsize::bench::run_sim_suite(sim);
   } catch (const std::exception& e) {
     std::cerr << "midsize-bench: " << e.what() << "\n";
     return 2;

@@ -53,9 +53,12 @@ std::string client_binary() {
 struct NetRun {
   server::ServerStats stats;
   double sim_s = 0.0;
+  std::string log_path;  // when recorded
 };
 
-NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed) {
+/// One match with a benchmark client per robot; `record_dir` non-empty records it there.
+NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed,
+                 const std::string& record_dir = "") {
   boost::asio::io_context io;
   server::ServerOptions opt;
   opt.port = 0;
@@ -63,8 +66,9 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed) 
   opt.speed = speed;
   opt.team_tokens[0] = "bench-token-0";
   opt.team_tokens[1] = "bench-token-1";
-  opt.refbox = false;  // no team base stations here
-  opt.record = false;  // the setting: recording off (the replay suite measures it)
+  opt.refbox = false;                // no team base stations here
+  opt.record = !record_dir.empty();  // the net suite's setting: off (the replay suite measures it)
+  opt.record_dir = record_dir;
   opt.max_connections = 64;
   server::MatchServer srv(io, model, opt);
   if (auto err = srv.listen()) throw std::runtime_error(*err);
@@ -99,6 +103,7 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed) 
   NetRun run;
   run.stats = srv.stats();
   run.sim_s = static_cast<double>(run.stats.cycles) * model.rates.control_cycle_s;
+  run.log_path = srv.record_path();
   return run;
 }
 
@@ -194,6 +199,49 @@ std::vector<double> deadline_floor(int cycles, double period_s, double lead_s) {
 }
 
 }  // namespace
+
+nlohmann::json run_replay_suite(const NetSuiteSettings& s) {
+  const ms::LoadResult loaded = ms::load_match_file(s.match_file);
+  if (!loaded) throw std::runtime_error(loaded.error->message());
+  ms::MatchModel model = *loaded.model;
+  model.duration_s = s.sim_seconds;
+  model.referee.half_duration_s = s.sim_seconds;
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("midsize_bench_logs_" + std::to_string(::getpid())))
+                              .string();
+  nlohmann::json out;
+  out["suite"] = "replay";
+  out["settings"] = {{"match_file", s.match_file},
+                     {"field", model.field.preset},
+                     {"robots", model.robots.size()},
+                     {"clients", "one process per robot, answering at once, loopback"},
+                     {"mode", "sync"},
+                     {"sim_seconds", s.sim_seconds},
+                     {"runs", s.runs},
+                     {"records", "world, percepts, inputs, events, radio, index"},
+                     {"statistic", "median over runs; off and on alternate, overhead per pair"}};
+  std::vector<double> off, on, mb_per_min, loss;
+  for (int k = 0; k < s.runs; ++k) {
+    const NetRun a = run_match(model, ms::MatchMode::kSync, 1.0);
+    off.push_back(a.sim_s / a.stats.running_wall_s);
+    const NetRun b = run_match(model, ms::MatchMode::kSync, 1.0, dir);
+    on.push_back(b.sim_s / b.stats.running_wall_s);
+    // each pair runs back to back, so a machine that drifts moves both alike
+    loss.push_back(100.0 * (1.0 - on.back() / off.back()));
+    const double bytes = static_cast<double>(std::filesystem::file_size(b.log_path));
+    mb_per_min.push_back(bytes / 1e6 / (b.sim_s / 60.0));
+    std::filesystem::remove(b.log_path);
+  }
+  std::filesystem::remove_all(dir);
+  out["sync_rtf_record_off"] = median(off);
+  out["sync_rtf_record_on"] = median(on);
+  out["record_overhead_pct"] = median(loss);
+  out["record_overhead_pct_runs"] = loss;
+  out["log_mb_per_sim_minute"] = median(mb_per_min);
+  out["rtf_runs_off"] = off;
+  out["rtf_runs_on"] = on;
+  return out;
+}
 
 nlohmann::json run_net_suite(const NetSuiteSettings& s) {
   const ms::LoadResult loaded = ms::load_match_file(s.match_file);

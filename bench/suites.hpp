@@ -24,5 +24,7 @@ struct NetSuiteSettings {
 };
 
 nlohmann::json run_net_suite(const NetSuiteSettings& settings);
+/// Recording: the sync rate with the recorder off and on, and the log's size.
+nlohmann::json run_replay_suite(const NetSuiteSettings& settings);
 
 }  // namespace midsize::bench

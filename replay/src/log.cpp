@@ -95,6 +95,20 @@ bool LogWriter::write(const v1::LogRecord& record) {
   scratch_.resize(body_at + size);
   record.SerializeWithCachedSizesToArray(
       reinterpret_cast<std::uint8_t*>(scratch_.data() + body_at));
+  return finish_record(body_at, size);
+}
+
+bool LogWriter::write_serialized(std::string_view record_bytes) {
+  if (failed_ || file_ == nullptr) return false;
+  scratch_.clear();
+  scratch_.append(reinterpret_cast<const char*>(kSync), 4);
+  put_varint(scratch_, record_bytes.size());
+  const std::size_t body_at = scratch_.size();
+  scratch_.append(record_bytes);
+  return finish_record(body_at, record_bytes.size());
+}
+
+bool LogWriter::finish_record(std::size_t body_at, std::size_t size) {
   put_u32(scratch_, crc32(scratch_.data() + body_at, size));
   if (std::fwrite(scratch_.data(), 1, scratch_.size(), file_) != scratch_.size()) {
     failed_ = true;

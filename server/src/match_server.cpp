@@ -70,6 +70,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     missed.assign(n, 0);
     answered.assign(n, ~0ULL);
     percept_sent_at.resize(n);
+    percept_bytes.resize(n);
+    percept_sent_cycle.assign(n, ~0ULL);
     total_cycles = static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s));
     match_info = wire::match_info(m, opt.mode);
   }
@@ -97,9 +99,14 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
     void send(const v1::Envelope& e) {
       if (closed_) return;
-      std::string& frame = frame_scratch_;  // reused: no allocation per frame
-      frame.clear();
-      proto::append_frame(e, frame);
+      frame_scratch_.clear();  // reused: no allocation per frame
+      proto::append_frame(e, frame_scratch_);
+      send_frame(frame_scratch_);
+    }
+
+    /// Sends one already framed Envelope.
+    void send_frame(std::string_view frame) {
+      if (closed_) return;
       if (queued_bytes_ + frame.size() > server_->opt.max_queue_bytes) {
         spdlog::warn("{}: outgoing queue over {} bytes: slow reader dropped", peer,
                      server_->opt.max_queue_bytes);
@@ -118,10 +125,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
           return;
         }
         if (n == frame.size()) return;
-        frame.erase(0, n);
+        frame.remove_prefix(n);
       }
       queued_bytes_ += frame.size();
-      queue_.push_back(frame);
+      queue_.emplace_back(frame);
       if (!writing_) do_write();
     }
 
@@ -432,6 +439,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
           if (all) start_match("every robot is claimed");
         } else if (state == v1::GAME_STATE_RUNNING || state == v1::GAME_STATE_PAUSED) {
           send_percept(static_cast<std::size_t>(robot));  // it can answer the current cycle
+          if (recorder) {
+            recorder->percept(world.state(), static_cast<std::size_t>(robot),
+                              percept_bytes[static_cast<std::size_t>(robot)]);
+          }
         }
         return;
       }
@@ -528,8 +539,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   }
 
   void record_world() {
-    if (!recorder) return;
-    recorder->world(world.state(), world_frame().world(), world.hash());
+    if (!recorder || world_recorded_cycle == world.state().cycle) return;
+    world_recorded_cycle = world.state().cycle;
+    world_frame().world().SerializeToString(&frame_bytes);
+    recorder->world(world.state(), frame_bytes, world.hash());
     // radio counters once per simulated second, with the index entry
     const auto cycles_per_s =
         static_cast<std::uint64_t>(std::llround(1.0 / model.rates.control_cycle_s));
@@ -700,7 +713,6 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     emit(v1::EVENT_KIND_MATCH_STARTED, -1, why);
     ref.start(world);
     publish_referee();
-    record_world();
     send_cycle_outputs();
     run_loop_from_now();
   }
@@ -823,8 +835,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     world.advance_cycle();
     ++stats.cycles;
     publish_referee();
-    record_world();
+    // realtime: recorded now, before commands that arrive in the lead take effect in this
+    // cycle; sync: after the percepts are out, off the critical path (send_cycle_outputs)
+    if (!send) record_world();
     if (world.state().cycle >= total_cycles || ref.game_over()) {
+      if (send) record_world();
       end_match();
       return;
     }
@@ -869,6 +884,15 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       if (owner[r].lock()) send_percept(r);
     }
     broadcast_world_frame();
+    if (recorder) {
+      // recording waits until every robot has its percept: it is off the cycle's critical path
+      record_world();
+      for (std::size_t r = 0; r < owner.size(); ++r) {
+        if (percept_sent_cycle[r] == world.state().cycle) {
+          recorder->percept(world.state(), r, percept_bytes[r]);
+        }
+      }
+    }
   }
 
   /// The true world to every observer; built only when someone watches.
@@ -884,12 +908,16 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   void send_percept(std::size_t r) {
     SessionPtr s = owner[r].lock();
     if (!s) return;
-    v1::Envelope& e = percept_scratch;  // reused: Clear keeps the sub-messages
-    e.Clear();
-    wire::to_wire(world.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), referee_wire,
-                  *e.mutable_percept());
-    s->send(e);
-    if (recorder) recorder->percept(world.state(), r, e.percept());
+    v1::Percept& p = percept_scratch;
+    p.Clear();
+    wire::to_wire(world.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), referee_wire, p);
+    // serialized once, for the robot (framed as Envelope.percept = 4) and the log alike
+    std::string& bytes = percept_bytes[r];
+    p.SerializeToString(&bytes);
+    percept_frame.clear();
+    proto::append_envelope_field(4, bytes, percept_frame);
+    s->send_frame(percept_frame);
+    percept_sent_cycle[r] = world.state().cycle;
     percept_sent_at[r] = Clock::now();
   }
 
@@ -987,7 +1015,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   Clock::time_point rt_t0;
   std::uint64_t rt_k0 = 0;
   v1::MatchInfo match_info;
-  v1::Envelope percept_scratch;
+  v1::Percept percept_scratch;
+  std::vector<std::string> percept_bytes;         // by RobotId: the last percept, serialized
+  std::vector<std::uint64_t> percept_sent_cycle;  // by RobotId: the cycle it was sent in
+  std::uint64_t world_recorded_cycle = ~0ULL;     // the last cycle with a world record
+  std::string percept_frame, frame_bytes;
   ServerStats stats;
 };
 

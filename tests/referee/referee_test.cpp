@@ -101,6 +101,24 @@ struct Refereed {
     sim.place_ball(r.pose.position() + (0.5 * t.length_m + model.ball.radius_m + 0.002) * h);
   }
 
+  /// The operator stops play, puts the ball at `ball` and announces a set piece there.
+  void announce(Command c, int team, ms::Vec2 ball) {
+    ASSERT_FALSE(ref.manual(sim, Command::kStop, mr::kBothTeams));
+    sim.place_ball(ball);
+    ASSERT_FALSE(ref.manual(sim, c, team));
+  }
+
+  /// The robot at (x, y, heading) kicks the ball from its front, then stands still for 2 s.
+  void kick_from(ms::RobotId id, double x, double y, double heading_deg) {
+    place(id, x, y, heading_deg);
+    ball_at_front(id);
+    run(0.2);
+    commands[id.value].kick_speed_mps = 3.0;
+    run(0.2);
+    commands[id.value] = {};
+    run(2.0);
+  }
+
   ms::MatchModel model;
   ms::Simulation sim;
   mr::Referee ref;
@@ -204,13 +222,7 @@ TEST(RefereeGoals, BallOnTheLineIsNotOut) {
 TEST(RefereeOut, TouchLineGivesAThrowInToTheOtherTeamWhereTheBallLeft) {
   Refereed m(kQuick);
   m.to_running_play();
-  m.place(kA1, 1.0, half_width(m) - 1.0, 90.0);
-  m.ball_at_front(kA1);
-  m.run(0.2);
-  m.commands[0].kick_speed_mps = 3.0;
-  m.run(0.2);
-  m.commands[0] = {};
-  m.run(2.0);
+  m.kick_from(kA1, 1.0, half_width(m) - 1.0, 90.0);
   const mr::Event* stop = m.find(Command::kStop);
   const mr::Event* throwin = m.find(Command::kThrowin);
   ASSERT_TRUE(stop && throwin) << m.log_text();
@@ -223,13 +235,7 @@ TEST(RefereeOut, TouchLineGivesAThrowInToTheOtherTeamWhereTheBallLeft) {
 TEST(RefereeOut, GoalLineAfterAnAttackerIsAGoalKick) {
   Refereed m(kQuick);
   m.to_running_play();
-  m.place(kA1, half_length(m) - 1.5, 3.0, 0.0);
-  m.ball_at_front(kA1);
-  m.run(0.2);
-  m.commands[0].kick_speed_mps = 3.0;
-  m.run(0.2);
-  m.commands[0] = {};
-  m.run(2.0);
+  m.kick_from(kA1, half_length(m) - 1.5, 3.0, 0.0);
   const mr::Event* kick = m.find(Command::kGoalkick);
   ASSERT_NE(kick, nullptr) << m.log_text();
   EXPECT_EQ(kick->team, 1);  // the defending team
@@ -240,13 +246,7 @@ TEST(RefereeOut, GoalLineAfterAnAttackerIsAGoalKick) {
 TEST(RefereeOut, GoalLineAfterADefenderIsACorner) {
   Refereed m(kQuick);
   m.to_running_play();
-  m.place(kB1, half_length(m) - 1.5, -3.0, 0.0);  // team 1 plays into its own goal line
-  m.ball_at_front(kB1);
-  m.run(0.2);
-  m.commands[2].kick_speed_mps = 3.0;
-  m.run(0.2);
-  m.commands[2] = {};
-  m.run(2.0);
+  m.kick_from(kB1, half_length(m) - 1.5, -3.0, 0.0);  // team 1 plays into its own goal line
   const mr::Event* corner = m.find(Command::kCorner);
   ASSERT_NE(corner, nullptr) << m.log_text();
   EXPECT_EQ(corner->team, 0);
@@ -278,9 +278,7 @@ TEST(RefereeOut, BothTeamsTouchingInTheExitStepGiveADroppedBallInside) {
 TEST(RefereeSetPieces, DirectGoalFromASetPieceIsAGoalKick) {
   Refereed m(kQuick);
   m.to_running_play();
-  ASSERT_FALSE(m.ref.manual(m.sim, Command::kStop, mr::kBothTeams));
-  m.sim.place_ball({half_length(m) - 4.0, 0.0});
-  ASSERT_FALSE(m.ref.manual(m.sim, Command::kFreekick, 0));
+  m.announce(Command::kFreekick, 0, {half_length(m) - 4.0, 0.0});
   // the kicker right behind the ball, facing the goal; everyone else far away
   const double ha = 0.5 * m.model.type_of(kA1).length_m;
   m.place(kA1, half_length(m) - 4.0 - ha - m.model.ball.radius_m - 0.002, 0.0, 0.0);
@@ -459,9 +457,7 @@ TEST(RefereeSetPieces, KickoffNeedsEveryRobotInItsOwnHalf) {
 TEST(RefereeSetPieces, TheKickerTouchingAgainBeforeHalfAMetreIsAFreeKickForTheOpponents) {
   Refereed m(kQuick);
   m.to_running_play();
-  ASSERT_FALSE(m.ref.manual(m.sim, Command::kStop, mr::kBothTeams));
-  m.sim.place_ball({-2.0, 0.0});
-  ASSERT_FALSE(m.ref.manual(m.sim, Command::kFreekick, 0));
+  m.announce(Command::kFreekick, 0, {-2.0, 0.0});
   const double ha = 0.5 * m.model.type_of(kA1).length_m;
   m.place(kA1, -2.0 - ha - m.model.ball.radius_m - 0.05, 0.0, 0.0);  // 5 cm behind the ball
   m.place(kB1, 3.0, -2.0, 180.0);
@@ -488,9 +484,7 @@ TEST(RefereeSetPieces, TheKickerTouchingAgainBeforeHalfAMetreIsAFreeKickForTheOp
 TEST(RefereeSetPieces, ADroppedBallWaitsUntilEveryRobotIsAMetreAway) {
   Refereed m(kQuick);
   m.to_running_play();
-  ASSERT_FALSE(m.ref.manual(m.sim, Command::kStop, mr::kBothTeams));
-  m.sim.place_ball({0.0, 0.0});
-  ASSERT_FALSE(m.ref.manual(m.sim, Command::kDropBall, mr::kBothTeams));
+  m.announce(Command::kDropBall, mr::kBothTeams, {0.0, 0.0});
   m.place(kA1, -0.8, 0.0, 0.0);
   auto v = m.ref.distance_violation(m.sim.state());
   ASSERT_TRUE(v);

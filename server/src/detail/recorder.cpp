@@ -1,5 +1,6 @@
 #include "detail/recorder.hpp"
 
+#include <bit>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
@@ -72,12 +73,54 @@ void Recorder::write(const sim::WorldState& w, v1::LogRecord& r) {
   writer_->write(r);
 }
 
-void Recorder::world(const sim::WorldState& w, const v1::WorldFrame& frame, std::uint64_t hash) {
+// The two records written for every cycle and robot are built as protobuf
+// wire bytes around payloads the server has serialized anyway, which keeps
+// recording cheap (bench: --suite replay). Field numbers are log.proto's.
+namespace {
+
+void put_varint(std::string& out, std::uint64_t v) {
+  while (v >= 0x80) {
+    out.push_back(static_cast<char>((v & 0x7f) | 0x80));
+    v >>= 7;
+  }
+  out.push_back(static_cast<char>(v));
+}
+
+void put_fixed64(std::string& out, std::uint64_t v) {
+  for (int k = 0; k < 8; ++k) out.push_back(static_cast<char>((v >> (8 * k)) & 0xffu));
+}
+
+void put_tag(std::string& out, int field, int wire_type) {
+  put_varint(out, static_cast<std::uint64_t>(field) << 3 | static_cast<std::uint64_t>(wire_type));
+}
+
+void put_bytes(std::string& out, int field, std::string_view bytes) {
+  put_tag(out, field, 2);
+  put_varint(out, bytes.size());
+  out.append(bytes);
+}
+
+/// LogRecord{sim_time_s = 1, cycle = 2, <body field> = payload}.
+void record_bytes(std::string& out, const sim::WorldState& w, int body_field,
+                  std::string_view payload) {
+  out.clear();
+  put_tag(out, 1, 1);
+  put_fixed64(out, std::bit_cast<std::uint64_t>(w.time_s));
+  put_tag(out, 2, 0);
+  put_varint(out, w.cycle);
+  put_bytes(out, body_field, payload);
+}
+
+}  // namespace
+
+void Recorder::world(const sim::WorldState& w, std::string_view frame_bytes, std::uint64_t hash) {
   const std::uint64_t offset = writer_->offset();
-  scratch_.Clear();
-  *scratch_.mutable_world()->mutable_frame() = frame;
-  scratch_.mutable_world()->set_hash(hash);
-  write(w, scratch_);
+  inner_.clear();
+  put_bytes(inner_, 1, frame_bytes);  // WorldRecord.frame
+  put_tag(inner_, 2, 1);              // WorldRecord.hash
+  put_fixed64(inner_, hash);
+  record_bytes(bytes_, w, 10, inner_);  // LogRecord.world
+  writer_->write_serialized(bytes_);
   // once per simulated second: an index entry, and everything to the kernel
   const auto second = static_cast<std::int64_t>(std::floor(w.time_s + 1e-9));
   if (second > flushed_second_) {
@@ -90,13 +133,16 @@ void Recorder::world(const sim::WorldState& w, const v1::WorldFrame& frame, std:
   }
 }
 
-void Recorder::percept(const sim::WorldState& w, std::size_t robot, const v1::Percept& p) {
-  scratch_.Clear();
-  v1::PerceptRecord* pr = scratch_.mutable_percept();
-  pr->set_team(model_->robots[robot].team.value);
-  pr->set_number(static_cast<std::uint32_t>(model_->robots[robot].number));
-  *pr->mutable_percept() = p;
-  write(w, scratch_);
+void Recorder::percept(const sim::WorldState& w, std::size_t robot,
+                       std::string_view percept_bytes) {
+  inner_.clear();
+  put_tag(inner_, 1, 0);  // PerceptRecord.team
+  put_varint(inner_, model_->robots[robot].team.value);
+  put_tag(inner_, 2, 0);  // PerceptRecord.number
+  put_varint(inner_, static_cast<std::uint64_t>(model_->robots[robot].number));
+  put_bytes(inner_, 3, percept_bytes);  // PerceptRecord.percept
+  record_bytes(bytes_, w, 11, inner_);  // LogRecord.percept
+  writer_->write_serialized(bytes_);
 }
 
 void Recorder::input(const sim::WorldState& w, const v1::InputRecord& in) {

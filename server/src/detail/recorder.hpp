@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "midsize/replay/log.hpp"
 #include "midsize/sim/match_model.hpp"
@@ -22,8 +23,10 @@ class Recorder {
                                         double speed, const std::string& options,
                                         std::string* error);
 
-  void world(const sim::WorldState& w, const v1::WorldFrame& frame, std::uint64_t hash);
-  void percept(const sim::WorldState& w, std::size_t robot, const v1::Percept& p);
+  /// The world record from the serialized WorldFrame (built once per cycle by the server).
+  void world(const sim::WorldState& w, std::string_view frame_bytes, std::uint64_t hash);
+  /// A percept record from the serialized Percept, as it went to the robot.
+  void percept(const sim::WorldState& w, std::size_t robot, std::string_view percept_bytes);
   /// An input, with the cycle it takes effect in (the world's current cycle).
   void input(const sim::WorldState& w, const v1::InputRecord& in);
   void event(const sim::WorldState& w, const v1::MatchEvent& e);
@@ -45,6 +48,7 @@ class Recorder {
   std::string dir_, stem_, path_;
   std::int64_t flushed_second_ = -1;
   v1::LogRecord scratch_;
+  std::string bytes_, inner_;  // hand-built records of the hot paths
 };
 
 }  // namespace midsize::server::detail

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "midsize/v1/midsize.pb.h"
@@ -18,6 +19,10 @@ inline constexpr std::uint32_t kProtocolVersion = 1;
 
 /// Appends the framed envelope to `out`.
 void append_frame(const v1::Envelope& envelope, std::string& out);
+/// Appends the frame of an Envelope whose one field `field` holds the
+/// already serialized message: the same bytes append_frame would write,
+/// without serializing the message a second time.
+void append_envelope_field(int field, std::string_view message_bytes, std::string& out);
 
 /// Incremental decoder: feed it what the socket gave, take frames out.
 class FrameDecoder {

@@ -31,6 +31,8 @@ class LogWriter {
 
   /// Appends one record (buffered). Returns false once writing failed.
   bool write(const v1::LogRecord& record);
+  /// The same for a LogRecord already serialized (hot paths build their bytes directly).
+  bool write_serialized(std::string_view record_bytes);
   /// Hands what is buffered to the kernel: it survives the process being killed.
   void flush();
   /// Flushes and closes; the file stays where it is.
@@ -42,6 +44,7 @@ class LogWriter {
 
  private:
   LogWriter() = default;
+  bool finish_record(std::size_t body_at, std::size_t size);
   std::FILE* file_ = nullptr;
   std::string path_;
   std::string scratch_;
