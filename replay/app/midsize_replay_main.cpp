@@ -2,6 +2,7 @@
 //
 //   midsize-replay info FILE       teams, types, seed, duration, score, events, reproducible
 //   midsize-replay validate FILE   re-simulates and reports the first divergent cycle
+//   midsize-replay export FILE --csv DIR   one CSV table per record kind
 //
 // Exit status: 0 fine; 1 the log is damaged or truncated (info), or the
 // re-simulation diverges (validate); 2 not a readable log or bad arguments.
@@ -56,6 +57,19 @@ int info(const std::string& file) {
   return s.read.damaged_stretches > 0 || s.read.truncated ? 1 : 0;
 }
 
+int export_tables(const std::string& file, const std::string& dir) {
+  auto log = open_or_say(file);
+  if (!log) return 2;
+  const mr::ExportResult r = mr::export_csv(*log, dir);
+  if (r.error) {
+    std::cerr << "midsize-replay: " << *r.error << "\n";
+    return 2;
+  }
+  for (const std::string& f : r.files) std::printf("%s\n", f.c_str());
+  std::printf("file: %s\n", log->report().summary().c_str());
+  return log->report().damaged_stretches > 0 || log->report().truncated ? 1 : 0;
+}
+
 int validate(const std::string& file) {
   auto log = open_or_say(file);
   if (!log) return 2;
@@ -76,7 +90,12 @@ int main(int argc, char** argv) {
   CLI::App* validate_cmd =
       app.add_subcommand("validate", "re-simulate and compare every recorded cycle");
   validate_cmd->add_option("file", file, "match log (.mslog)")->required();
+  std::string csv_dir;
+  CLI::App* export_cmd = app.add_subcommand("export", "one CSV table per record kind");
+  export_cmd->add_option("file", file, "match log (.mslog)")->required();
+  export_cmd->add_option("--csv", csv_dir, "folder for the tables")->required();
   CLI11_PARSE(app, argc, argv);
   if (info_cmd->parsed()) return info(file);
+  if (export_cmd->parsed()) return export_tables(file, csv_dir);
   return validate(file);
 }

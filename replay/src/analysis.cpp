@@ -1,6 +1,8 @@
 #include "midsize/replay/analysis.hpp"
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string_view>
 
 #include "midsize/referee/referee.hpp"
@@ -183,6 +185,167 @@ ValidationResult validate(LogReader& log) {
   }
   out.identical = true;
   out.message = "no divergence in " + std::to_string(out.cycles_checked) + " recorded cycles";
+  return out;
+}
+
+}  // namespace midsize::replay
+
+namespace midsize::replay {
+namespace {
+
+/// A CSV field: quoted when it holds a separator, a quote or a line break.
+std::string csv(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string input_kind(const v1::InputRecord& in) {
+  switch (in.input_case()) {
+    case v1::InputRecord::kCommand:
+      return "command";
+    case v1::InputRecord::kStopped:
+      return "stopped";
+    case v1::InputRecord::kPlaceBall:
+      return "place_ball";
+    case v1::InputRecord::kPlaceRobot:
+      return "place_robot";
+    case v1::InputRecord::kReferee:
+      return "referee";
+    case v1::InputRecord::kSpeed:
+      return "speed";
+    default:
+      return "none";
+  }
+}
+
+}  // namespace
+
+ExportResult export_csv(LogReader& log, const std::string& dir) {
+  ExportResult out;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    out.error = "cannot create " + dir + ": " + ec.message();
+    return out;
+  }
+  struct Table {
+    const char* name;
+    const char* header;
+    std::ofstream file;
+  };
+  Table tables[] = {
+      {"world_ball", "cycle,sim_time_s,x_m,y_m,vx_mps,vy_mps,hash", {}},
+      {"world_robots",
+       "cycle,sim_time_s,team,number,x_m,y_m,theta_rad,vx_mps,vy_mps,omega_radps,active",
+       {}},
+      {"percepts",
+       "cycle,sim_time_s,team,number,observed_time_s,own_x_m,own_y_m,own_theta_rad,ball_seen,ball_"
+       "x_m,"
+       "ball_y_m,teammates_seen,opponents_seen,radio_messages,referee_command,play",
+       {}},
+      {"inputs",
+       "cycle,sim_time_s,effective_cycle,team,number,kind,v_mps,omega_radps,kick_speed_mps,pan_rad,"
+       "radio_bytes,telemetry_bytes,x_m,y_m,detail",
+       {}},
+      {"events",
+       "cycle,sim_time_s,kind,team,number,referee_command,for_both_teams,x_m,y_m,text",
+       {}},
+      {"radio", "cycle,sim_time_s,team,messages_sent,bytes_sent,deliveries,lost", {}},
+      {"refbox", "cycle,sim_time_s,team,peer,accepted,refusal,json_bytes", {}},
+  };
+  for (Table& t : tables) {
+    const std::string path = (std::filesystem::path(dir) / (std::string(t.name) + ".csv")).string();
+    t.file.open(path);
+    if (!t.file) {
+      out.error = "cannot write " + path;
+      return out;
+    }
+    t.file << t.header << "\n";
+    out.files.push_back(path);
+  }
+  auto& [ball, robots, percepts, inputs, events, radio, refbox] = tables;
+  log.rewind();
+  v1::LogRecord r;
+  while (log.next(r)) {
+    const std::string at = std::to_string(r.cycle()) + "," + num(r.sim_time_s()) + ",";
+    if (r.has_world()) {
+      const v1::WorldFrame& f = r.world().frame();
+      ball.file << at << num(f.ball().position().x()) << "," << num(f.ball().position().y()) << ","
+                << num(f.ball().velocity().x()) << "," << num(f.ball().velocity().y()) << ","
+                << r.world().hash() << "\n";
+      for (const v1::RobotStateMsg& rb : f.robots()) {
+        robots.file << at << rb.team() << "," << rb.number() << "," << num(rb.pose().x()) << ","
+                    << num(rb.pose().y()) << "," << num(rb.pose().theta()) << ","
+                    << num(rb.velocity().x()) << "," << num(rb.velocity().y()) << ","
+                    << num(rb.omega_radps()) << "," << (rb.active() ? 1 : 0) << "\n";
+      }
+    } else if (r.has_percept()) {
+      const v1::Percept& p = r.percept().percept();
+      percepts.file << at << r.percept().team() << "," << r.percept().number() << ","
+                    << num(p.observed_time_s()) << "," << num(p.own_pose().x()) << ","
+                    << num(p.own_pose().y()) << "," << num(p.own_pose().theta()) << ","
+                    << (p.ball_seen() ? 1 : 0) << ","
+                    << (p.ball_seen() ? num(p.ball_position().x()) : "") << ","
+                    << (p.ball_seen() ? num(p.ball_position().y()) : "") << ","
+                    << p.teammates_size() << "," << p.opponents_size() << "," << p.radio_size()
+                    << "," << v1::RefereeCommand_Name(p.referee().command()) << ","
+                    << v1::PlayState_Name(p.referee().play()) << "\n";
+    } else if (r.has_input()) {
+      const v1::InputRecord& in = r.input();
+      const v1::Command& c = in.command();
+      std::string x, y, detail;
+      if (in.has_place_ball()) {
+        x = num(in.place_ball().position().x());
+        y = num(in.place_ball().position().y());
+      } else if (in.has_place_robot()) {
+        x = num(in.place_robot().x());
+        y = num(in.place_robot().y());
+      } else if (in.has_referee()) {
+        detail = v1::RefereeCommand_Name(in.referee().command());
+      } else if (in.input_case() == v1::InputRecord::kSpeed) {
+        detail = num(in.speed());
+      }
+      const bool cmd = in.has_command();
+      inputs.file << at << in.effective_cycle() << "," << in.team() << "," << in.number() << ","
+                  << input_kind(in) << "," << (cmd ? num(c.v_mps()) : "") << ","
+                  << (cmd ? num(c.omega_radps()) : "") << ","
+                  << (cmd ? num(c.kick_speed_mps()) : "") << "," << (cmd ? num(c.pan_rad()) : "")
+                  << "," << (cmd ? std::to_string(c.radio_payload().size()) : "") << ","
+                  << (cmd ? std::to_string(c.telemetry().size()) : "") << "," << x << "," << y
+                  << "," << csv(detail) << "\n";
+    } else if (r.has_event()) {
+      const v1::MatchEvent& e = r.event();
+      events.file << at << v1::EventKind_Name(e.kind()) << "," << e.team() << "," << e.number()
+                  << "," << v1::RefereeCommand_Name(e.referee_command()) << ","
+                  << (e.for_both_teams() ? 1 : 0) << ","
+                  << (e.has_position() ? num(e.position().x()) : "") << ","
+                  << (e.has_position() ? num(e.position().y()) : "") << "," << csv(e.text())
+                  << "\n";
+    } else if (r.has_radio()) {
+      const v1::RadioRecord& rr = r.radio();
+      radio.file << at << rr.team() << "," << rr.messages_sent() << "," << rr.bytes_sent() << ","
+                 << rr.deliveries() << "," << rr.lost() << "\n";
+    } else if (r.has_refbox()) {
+      const v1::RefBoxWorldStateRecord& rb = r.refbox();
+      refbox.file << at << rb.team() << "," << csv(rb.peer()) << "," << (rb.accepted() ? 1 : 0)
+                  << "," << csv(rb.refusal()) << "," << rb.json().size() << "\n";
+    }
+  }
+  for (Table& t : tables) {
+    t.file.flush();
+    if (!t.file) out.error = std::string("writing ") + t.name + ".csv failed";
+  }
   return out;
 }
 

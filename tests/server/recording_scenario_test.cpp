@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 #include <tuple>
+#include <vector>
 
 #include "midsize/client/connection.hpp"
 #include "midsize/replay/analysis.hpp"
@@ -248,6 +249,25 @@ TEST(ReplayTool, SaysWhatIsWrongWithAFileAndExitsAccordingly) {
   std::tie(code, text) = run("validate " + path);
   EXPECT_EQ(code, 0) << text;
   EXPECT_NE(text.find("no divergence"), std::string::npos) << text;
+  std::tie(code, text) = run("export " + path + " --csv " + dir + "/csv");
+  EXPECT_EQ(code, 0) << text;
+  auto lines = [](const std::string& file) {
+    std::ifstream in(file);
+    std::vector<std::string> out;
+    for (std::string line; std::getline(in, line);) out.push_back(line);
+    return out;
+  };
+  const auto inputs = lines(dir + "/csv/inputs.csv");
+  ASSERT_GT(inputs.size(), 100u);
+  EXPECT_EQ(inputs[0].rfind("cycle,sim_time_s,effective_cycle,team,number,kind,v_mps", 0), 0u);
+  EXPECT_NE(inputs[1].find(",command,"), std::string::npos) << inputs[1];
+  const auto robots = lines(dir + "/csv/world_robots.csv");
+  EXPECT_GT(robots.size(), 3u * 200u);  // three robots a cycle
+  const auto events = lines(dir + "/csv/events.csv");
+  bool drop = false;
+  for (const auto& l : events)
+    drop = drop || l.find("REFEREE_COMMAND_DROP_BALL") != std::string::npos;
+  EXPECT_TRUE(drop);
   // the same log cut in the middle of a record: whole records are kept, exit 1 says so
   const auto size = std::filesystem::file_size(path);
   std::filesystem::copy_file(path, dir + "/cut.mslog",

@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "midsize/replay/log.hpp"
 
@@ -36,6 +37,15 @@ struct ValidationResult {
   std::optional<std::uint64_t> first_divergent_cycle;
   std::string message;  // one line for people
 };
+
+/// Writes one CSV table per record kind into `dir` (created if needed):
+/// world_ball, world_robots, percepts, inputs, events, radio, refbox. The
+/// file names written, or the problem in words.
+struct ExportResult {
+  std::vector<std::string> files;
+  std::optional<std::string> error;
+};
+ExportResult export_csv(LogReader& log, const std::string& dir);
 
 /// Re-simulates the match from the recorded model, seed and inputs, and
 /// compares the world after every recorded cycle (state hash, ball and robot
