@@ -6,10 +6,12 @@ add_library(midsize::replay_log ALIAS midsize_replay_log)
 target_include_directories(midsize_replay_log PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(midsize_replay_log PUBLIC midsize::proto PRIVATE Boost::headers)
 
-add_library(midsize_replay src/analysis.cpp)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+add_library(midsize_replay src/analysis.cpp src/render.cpp)
 add_library(midsize::replay ALIAS midsize_replay)
+target_include_directories(midsize_replay PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(midsize_replay PUBLIC midsize::replay_log midsize::sim midsize::referee
-  PRIVATE midsize::server)
+  ${OpenCV_LIBS} PRIVATE midsize::server)
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-replay app/midsize_replay_main.cpp)

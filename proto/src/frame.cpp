@@ -4,8 +4,7 @@
 
 namespace midsize::proto {
 
-namespace {
-void put_varint(std::uint64_t v, std::string& out) {
+void append_varint(std::uint64_t v, std::string& out) {
   do {
     auto byte = static_cast<unsigned char>(v & 0x7f);
     v >>= 7;
@@ -13,20 +12,19 @@ void put_varint(std::uint64_t v, std::string& out) {
     out.push_back(static_cast<char>(byte));
   } while (v != 0);
 }
-}  // namespace
 
 void append_envelope_field(int field, std::string_view message_bytes, std::string& out) {
   std::string head;  // the field's tag and length, inside the envelope
-  put_varint(static_cast<std::uint64_t>(field) << 3 | 2u, head);
-  put_varint(message_bytes.size(), head);
-  put_varint(head.size() + message_bytes.size(), out);
+  append_varint(static_cast<std::uint64_t>(field) << 3 | 2u, head);
+  append_varint(message_bytes.size(), head);
+  append_varint(head.size() + message_bytes.size(), out);
   out += head;
   out.append(message_bytes);
 }
 
 void append_frame(const v1::Envelope& envelope, std::string& out) {
   const std::size_t size = envelope.ByteSizeLong();
-  put_varint(size, out);
+  append_varint(size, out);
   const std::size_t at = out.size();
   out.resize(at + size);
   envelope.SerializeWithCachedSizesToArray(reinterpret_cast<std::uint8_t*>(out.data() + at));

@@ -3,6 +3,7 @@
 //   midsize-replay info FILE       teams, types, seed, duration, score, events, reproducible
 //   midsize-replay validate FILE   re-simulates and reports the first divergent cycle
 //   midsize-replay export FILE --csv DIR   one CSV table per record kind
+//   midsize-replay render FILE --at T --png OUT [--width PX]   a top-down picture
 //
 // Exit status: 0 fine; 1 the log is damaged or truncated (info), or the
 // re-simulation diverges (validate); 2 not a readable log or bad arguments.
@@ -12,6 +13,7 @@
 #include <iostream>
 
 #include "midsize/replay/analysis.hpp"
+#include "midsize/replay/render.hpp"
 
 namespace mr = midsize::replay;
 
@@ -94,8 +96,26 @@ int main(int argc, char** argv) {
   CLI::App* export_cmd = app.add_subcommand("export", "one CSV table per record kind");
   export_cmd->add_option("file", file, "match log (.mslog)")->required();
   export_cmd->add_option("--csv", csv_dir, "folder for the tables")->required();
+  double at_s = 0.0;
+  std::string png;
+  int width_px = 1200;
+  CLI::App* render_cmd = app.add_subcommand("render", "a top-down picture of the field at a time");
+  render_cmd->add_option("file", file, "match log (.mslog)")->required();
+  render_cmd->add_option("--at", at_s, "sim time, s (the first cycle at or after it)")->required();
+  render_cmd->add_option("--png", png, "picture to write")->required();
+  render_cmd->add_option("--width", width_px, "picture width, px")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (info_cmd->parsed()) return info(file);
+  if (render_cmd->parsed()) {
+    auto log = open_or_say(file);
+    if (!log) return 2;
+    if (auto err = mr::render_png(*log, at_s, png, width_px)) {
+      std::cerr << "midsize-replay: " << *err << "\n";
+      return 2;
+    }
+    std::printf("%s\n", png.c_str());
+    return 0;
+  }
   if (export_cmd->parsed()) return export_tables(file, csv_dir);
   return validate(file);
 }

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "midsize/proto/frame.hpp"
+
 namespace midsize::replay {
 namespace {
 
@@ -27,14 +29,6 @@ std::uint32_t get_u32(const char* p) {
   for (int k = 0; k < 4; ++k)
     v |= static_cast<std::uint32_t>(static_cast<unsigned char>(p[k])) << (8 * k);
   return v;
-}
-
-void put_varint(std::string& out, std::uint64_t v) {
-  while (v >= 0x80) {
-    out.push_back(static_cast<char>((v & 0x7f) | 0x80));
-    v >>= 7;
-  }
-  out.push_back(static_cast<char>(v));
 }
 
 enum class Varint { kOk, kNeedMore, kBad };
@@ -72,7 +66,7 @@ std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, const v1::
   std::string head(kLogMagic);
   put_u32(head, kLogFormatVersion);
   const std::string body = header.SerializeAsString();
-  put_varint(head, body.size());
+  proto::append_varint(body.size(), head);
   head += body;
   if (std::fwrite(head.data(), 1, head.size(), w->file_) != head.size()) {
     if (error) *error = "cannot write " + path + ": " + std::strerror(errno);
@@ -90,7 +84,7 @@ bool LogWriter::write(const v1::LogRecord& record) {
   scratch_.clear();
   scratch_.append(reinterpret_cast<const char*>(kSync), 4);
   const std::size_t size = record.ByteSizeLong();
-  put_varint(scratch_, size);
+  proto::append_varint(size, scratch_);
   const std::size_t body_at = scratch_.size();
   scratch_.resize(body_at + size);
   record.SerializeWithCachedSizesToArray(
@@ -102,7 +96,7 @@ bool LogWriter::write_serialized(std::string_view record_bytes) {
   if (failed_ || file_ == nullptr) return false;
   scratch_.clear();
   scratch_.append(reinterpret_cast<const char*>(kSync), 4);
-  put_varint(scratch_, record_bytes.size());
+  proto::append_varint(record_bytes.size(), scratch_);
   const std::size_t body_at = scratch_.size();
   scratch_.append(record_bytes);
   return finish_record(body_at, record_bytes.size());

@@ -200,10 +200,36 @@ std::optional<std::string> check(const MatchModel& m) {
       if (id.value >= m.robots.size()) return "a team lists a robot that does not exist";
     }
   }
+  const double bx = 0.5 * f.length_m + f.boundary_m, by = 0.5 * f.width_m + f.boundary_m;
+  auto in_range = [](double v, double lo, double hi) { return v >= lo && v <= hi; };  // NaN: false
   for (const RobotDef& r : m.robots) {
-    if (!std::isfinite(r.start.x) || !std::isfinite(r.start.y) || !std::isfinite(r.start.theta)) {
-      return "a robot's start pose is not finite";
+    if (!in_range(r.start.x, -bx, bx) || !in_range(r.start.y, -by, by) ||
+        !in_range(r.start.theta, -10.0, 10.0)) {
+      return "a robot's start pose is outside the barrier or not finite";
     }
+    for (double v : {r.perception.range_m, r.perception.own_position_sigma_m,
+                     r.perception.own_heading_sigma_rad, r.perception.teammate_sigma_m,
+                     r.perception.opponent_sigma_m, r.perception.ball_sigma_m,
+                     r.perception.correlation_time_s, r.perception.odometry_sigma_rel}) {
+      if (!in_range(v, 0.0, 1e3)) return "a robot's perception parameter is out of range";
+    }
+    if (!in_range(r.perception.fov_deg, 0.0, 360.0) ||
+        !in_range(r.perception.false_negative_rate, 0.0, 1.0) ||
+        !in_range(r.perception.delay_s, 0.0, 2.0)) {
+      return "a robot's perception parameter is out of range";
+    }
+  }
+  const BallDef& b = m.ball;
+  if (!in_range(b.restitution, 0.0, 1.0) || !in_range(b.friction, 0.0, 1e3) ||
+      !in_range(b.rolling_resistance, 0.0, 1.0) || !in_range(b.spin_damping_per_s, 0.0, 1e3) ||
+      !in_range(b.mass_kg, 1e-3, 1e3)) {
+    return "a ball parameter is out of range";
+  }
+  const RadioDef& rd = m.radio;
+  if (!in_range(rd.latency_s, 0.0, 5.0) || !in_range(rd.latency_jitter_s, 0.0, 5.0) ||
+      !in_range(rd.quality, 0.0, 1.0) || !in_range(rd.burstiness, 0.0, 1.0) ||
+      !in_range(rd.mean_outage_s, 1e-6, 1e6) || !in_range(rd.min_interval_s, 0.0, 1e6)) {
+    return "a radio parameter is out of range";
   }
   for (const RobotTypeDef& t : m.robot_types) {
     if (static_cast<int>(t.handler) > 1) return "unknown ball handler";

@@ -16,6 +16,9 @@
 
 #include "midsize/client/connection.hpp"
 #include "midsize/replay/analysis.hpp"
+#include "midsize/replay/render.hpp"
+
+#include <opencv2/imgcodecs.hpp>
 #include "server_process.hpp"
 
 namespace v1 = midsize::v1;
@@ -276,4 +279,39 @@ TEST(ReplayTool, SaysWhatIsWrongWithAFileAndExitsAccordingly) {
   std::tie(code, text) = run("info " + dir + "/cut.mslog");
   EXPECT_EQ(code, 1) << text;
   EXPECT_NE(text.find("the file is truncated: it stops at byte"), std::string::npos) << text;
+}
+
+TEST(ReplayTool, RendersTheFieldWithTheBallWhereTheLogHasIt) {
+  const std::string path = record_a_match("sync");
+  ASSERT_FALSE(path.empty());
+  std::string error;
+  auto log = mr::LogReader::open(path, &error);
+  ASSERT_TRUE(log) << error;
+  // the world at 5 s, as recorded
+  v1::LogRecord r;
+  v1::WorldFrame at5;
+  while (log->next(r)) {
+    if (r.has_world() && r.world().frame().sim_time_s() >= 5.0 - 1e-9) {
+      at5 = r.world().frame();
+      break;
+    }
+  }
+  ASSERT_GT(at5.cycle(), 0u);
+  const std::string png = path + ".png";
+  ASSERT_EQ(mr::render_png(*log, 5.0, png, 900), std::nullopt);
+  const cv::Mat img = cv::imread(png);
+  ASSERT_FALSE(img.empty());
+  const mr::FieldView view(log->header().match().field(), 900);
+  EXPECT_EQ(img.cols, 900);
+  EXPECT_EQ(img.rows, view.height_px);
+  const cv::Point2d b = view.to_px(at5.ball().position().x(), at5.ball().position().y());
+  const cv::Vec3b px =
+      img.at<cv::Vec3b>(static_cast<int>(std::lround(b.y)), static_cast<int>(std::lround(b.x)));
+  // orange (BGR about 0, 140, 255) at the ball, green carpet far from everything
+  EXPECT_LT(px[0], 60) << "blue " << int(px[0]);
+  EXPECT_GT(px[2], 200) << "red " << int(px[2]);
+  const cv::Vec3b corner = img.at<cv::Vec3b>(img.rows - 5, 5);
+  EXPECT_GT(corner[1], corner[2]);
+  EXPECT_EQ(mr::render_png(*log, 1e6, png, 900).value_or(""),
+            "no world record at or after 1000000.00 s in this log");
 }

@@ -5,6 +5,7 @@
 #include <ctime>
 #include <filesystem>
 
+#include "midsize/proto/frame.hpp"
 #include "midsize/sim/model_codec.hpp"
 
 namespace midsize::server::detail {
@@ -78,13 +79,7 @@ void Recorder::write(const sim::WorldState& w, v1::LogRecord& r) {
 // recording cheap (bench: --suite replay). Field numbers are log.proto's.
 namespace {
 
-void put_varint(std::string& out, std::uint64_t v) {
-  while (v >= 0x80) {
-    out.push_back(static_cast<char>((v & 0x7f) | 0x80));
-    v >>= 7;
-  }
-  out.push_back(static_cast<char>(v));
-}
+void put_varint(std::string& out, std::uint64_t v) { proto::append_varint(v, out); }
 
 void put_fixed64(std::string& out, std::uint64_t v) {
   for (int k = 0; k < 8; ++k) out.push_back(static_cast<char>((v >> (8 * k)) & 0xffu));
