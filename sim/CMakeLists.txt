@@ -3,6 +3,7 @@
 add_library(midsize_sim
   src/match_loader.cpp
   src/model_codec.cpp
+  src/detail/model_checks.cpp
   src/simulation.cpp
   src/physics_replay.cpp
   src/scripts.cpp

@@ -1,5 +1,7 @@
 #include "midsize/sim/match_loader.hpp"
 
+#include "detail/model_checks.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -225,25 +227,7 @@ void read_field(const Section& s, FieldDef& f, bool in_match_file) {
 }
 
 void validate_field(const Source& src, const YAML::Node& where, const FieldDef& f) {
-  auto need = [&](bool ok, const std::string& why) {
-    if (!ok) src.fail(where, "field: " + why);
-  };
-  need(f.goal_width_m + 2.0 * f.post_size_m < f.width_m,
-       "the field is narrower than its goal (goal_width_m + 2 post_size_m >= width_m)");
-  need(f.goal_area_width_m <= f.penalty_area_width_m,
-       "the goal area is wider than the penalty area");
-  need(f.goal_area_depth_m <= f.penalty_area_depth_m,
-       "the goal area is deeper than the penalty area");
-  need(f.goal_width_m <= f.goal_area_width_m, "the goal is wider than the goal area");
-  need(f.penalty_area_width_m <= f.width_m, "the penalty area is wider than the field");
-  need(2.0 * f.penalty_area_depth_m < f.length_m,
-       "the two penalty areas overlap (2 penalty_area_depth_m >= length_m)");
-  need(f.penalty_mark_distance_m < f.half_length(),
-       "the penalty mark lies beyond the half-way line");
-  need(f.centre_circle_radius_m < f.half_width(), "the centre circle does not fit the field width");
-  need(f.goal_depth_m < f.boundary_m,
-       "the goal nets reach beyond the safety barrier (goal_depth_m >= boundary_m)");
-  need(f.line_width_m < f.goal_area_depth_m, "lines are wider than the goal area is deep");
+  if (auto problem = detail::field_problem(f)) src.fail(where, "field: " + *problem);
 }
 
 void read_perception(const Section& s, PerceptionDef& p) {
@@ -340,17 +324,9 @@ void read_robot_type(const Section& s, RobotTypeDef& t) {
 }
 
 void validate_robot_type(const Source& src, const YAML::Node& where, const RobotTypeDef& t) {
-  auto need = [&](bool ok, const std::string& why) {
-    if (!ok) src.fail(where, "robot type '" + t.name + "': " + why);
-  };
-  need(2.0 * t.chamfer_m < std::min(t.length_m, t.width_m), "chamfer_m is too large for the body");
-  need(t.handler_mouth_m <= t.width_m, "the handler mouth is wider than the body");
-  need(t.handler_throat_m <= t.handler_mouth_m, "the handler throat is wider than its mouth");
-  need(t.handler_throat_m < t.width_m - 2.0 * t.chamfer_m,
-       "the handler throat is wider than the body's flat front");
-  need(t.max_reverse_speed_mps <= t.max_speed_mps, "max_reverse_speed_mps exceeds max_speed_mps");
-  need(t.pan_limit_rad == 0.0 || t.pan_speed_radps > 0.0,
-       "a camera that pans (pan_limit_deg > 0) needs pan_speed_dps > 0");
+  if (auto problem = detail::robot_type_problem(t)) {
+    src.fail(where, "robot type '" + t.name + "': " + *problem);
+  }
 }
 
 /// Finds robot types by name: the match file's own robot_types first, then

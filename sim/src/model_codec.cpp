@@ -1,5 +1,6 @@
 #include "midsize/sim/model_codec.hpp"
 
+#include "detail/model_checks.hpp"
 #include "midsize/sim/percept.hpp"
 #include "midsize/sim/radio.hpp"
 
@@ -231,8 +232,23 @@ std::optional<std::string> check(const MatchModel& m) {
       !in_range(rd.mean_outage_s, 1e-6, 1e6) || !in_range(rd.min_interval_s, 0.0, 1e6)) {
     return "a radio parameter is out of range";
   }
+  if (auto problem = detail::field_problem(f)) return "field: " + *problem;
   for (const RobotTypeDef& t : m.robot_types) {
     if (static_cast<int>(t.handler) > 1) return "unknown ball handler";
+    // the loader's ranges for the geometry Box2D is built from
+    if (!in_range(t.length_m, 0.1, 1.0) || !in_range(t.width_m, 0.1, 1.0) ||
+        !in_range(t.height_m, 0.1, 1.5) || !in_range(t.chamfer_m, 0.0, 1.0) ||
+        !in_range(t.handler_depth_m, 0.0, 0.3) || !in_range(t.handler_mouth_m, 1e-6, 1.0) ||
+        !in_range(t.handler_throat_m, 1e-6, 1.0) || !in_range(t.kick_reach_m, 0.0, 0.3) ||
+        !in_range(t.perception.fov_deg, 0.0, 360.0) || !in_range(t.pan_limit_rad, 0.0, 3.15) ||
+        !in_range(t.range_sensors.spread_deg, 0.0, 360.0) ||
+        !in_range(t.range_sensors.range_m, 1e-6, 1e3) ||
+        !in_range(t.range_sensors.sigma_m, 0.0, 1e3)) {
+      return "robot type '" + t.name + "': a body, handler or sensor size is out of range";
+    }
+    if (auto problem = detail::robot_type_problem(t)) {
+      return "robot type '" + t.name + "': " + *problem;
+    }
     for (double v : {t.length_m, t.width_m, t.height_m, t.mass_kg}) {
       if (!(v > 0.0 && v < 100.0)) return "a robot type's body is out of range";
     }

@@ -105,6 +105,16 @@ TEST(MatchLoader, NegativeMassIsRefused) {
   EXPECT_NE(e.reason.find("mass_kg' is -3, must be > 0"), std::string::npos) << e.reason;
 }
 
+TEST(MatchLoader, AHandlerThatReachesNowhereIsRefused) {
+  // a zero-depth guide rail would be a degenerate Box2D polygon (found by the log-reader fuzzer)
+  const ms::LoadError e =
+      expect_refused("robot_types:\n  flat:\n    base: agilo\n    handler: {depth_m: 0}\n" +
+                     match_yaml("[{number: 1, type: flat}]", "[]"));
+  EXPECT_NE(e.reason.find("robot type 'flat': the handler reaches less than 1 cm"),
+            std::string::npos)
+      << e.reason;
+}
+
 TEST(MatchLoader, FieldSmallerThanItsGoalIsRefused) {
   const ms::LoadError e =
       expect_refused("field: {preset: msl, width_m: 2.1}\nteams: [{robots: []}, {robots: []}]\n");
