@@ -162,6 +162,21 @@ void Referee::emit(Command c, int team, const sim::Vec2* position, const std::st
   events_.push_back(std::move(e));
 }
 
+void Referee::propose(Command c, int team, const sim::Vec2* position, const std::string& reason,
+                      const std::string& key) {
+  if (key == last_proposal_) return;  // once while the same situation lasts
+  last_proposal_ = key;
+  Event e;
+  e.time_s = now_s_;
+  e.command = c;
+  e.team = team;
+  e.has_position = position != nullptr;
+  if (position != nullptr) e.position = *position;
+  e.reason = reason;
+  e.proposal = true;
+  events_.push_back(std::move(e));
+}
+
 // --- geometry -----------------------------------------------------------------
 
 sim::Vec2 Referee::inside_field(sim::Vec2 p, double inset_m) const {
@@ -177,12 +192,17 @@ bool Referee::in_penalty_area(sim::Vec2 p, int team) const {
          std::abs(p.x - own_goal_x) <= f.penalty_area_depth_m && std::abs(p.x) <= f.half_length();
 }
 
-sim::Vec2 Referee::restart_spot(sim::Vec2 near, int) const {
+sim::Vec2 Referee::restart_spot(sim::Vec2 near) const {
   // the restart spots: level with the penalty marks, at the side lines of the
   // penalty areas (kept 0.5 m inside a narrow field) [assumed]
   const sim::FieldDef& f = model_.field;
   const double y = std::min(0.5 * f.penalty_area_width_m, f.half_width() - 0.5);
   return {sign_of(near.x) * (f.half_length() - f.penalty_mark_distance_m), sign_of(near.y) * y};
+}
+
+sim::Vec2 Referee::free_kick_spot(sim::Vec2 foul) const {
+  const sim::Vec2 spot = inside_field(foul, 0.0);
+  return in_penalty_area(spot, 0) || in_penalty_area(spot, 1) ? restart_spot(spot) : spot;
 }
 
 sim::Vec2 Referee::corner_spot(sim::Vec2 near) const {
@@ -222,8 +242,7 @@ void Referee::begin_half(sim::Simulation& sim, Phase half, int kickoff_team,
   possessor_ = -1;
 }
 
-void Referee::end_half(sim::Simulation& sim) {
-  (void)sim;
+void Referee::end_half() {
   std::string dropped;
   if (state_.play == Play::kStopped && pending_.command != Command::kNone) {
     dropped = "; the " + std::string(command_name(pending_.command)) + " is dropped";
@@ -252,19 +271,9 @@ void Referee::end_half(sim::Simulation& sim) {
 
 void Referee::decide_stop(sim::Simulation& sim, const Restart& restart, const std::string& reason) {
   if (!decides()) {
-    const std::string key = std::string(command_name(restart.command)) + "/" +
-                            std::to_string(restart.team) + ": " + reason;
-    if (key == last_proposal_) return;
-    last_proposal_ = key;
-    Event e;
-    e.time_s = now_s_;
-    e.command = restart.command;
-    e.team = restart.team;
-    e.has_position = true;
-    e.position = restart.position;
-    e.reason = "would stop play: " + reason;
-    e.proposal = true;
-    events_.push_back(std::move(e));
+    propose(restart.command, restart.team, &restart.position, "would stop play: " + reason,
+            std::string(command_name(restart.command)) + "/" + std::to_string(restart.team) + ": " +
+                reason);
     return;
   }
   emit(Command::kStop, kBothTeams, nullptr, reason);
@@ -286,8 +295,7 @@ void Referee::announce(sim::Simulation& sim, Restart restart, const std::string&
        &restart.position, reason);
 }
 
-void Referee::give_start(sim::Simulation& sim, const std::string& reason) {
-  (void)sim;
+void Referee::give_start(const std::string& reason) {
   emit(Command::kStart, kBothTeams, nullptr, reason);
   state_.play = Play::kReady;
   play_deadline_s_ = now_s_ + model_.referee.kick_timeout_s;
@@ -382,15 +390,10 @@ void Referee::after_step(sim::Simulation& sim) {
   state_.half_time_left_s = std::max(0.0, rules.half_duration_s - (now_s_ - half_started_s_));
   if (state_.half_time_left_s <= 1e-9) {
     if (decides()) {
-      end_half(sim);
-    } else if (last_proposal_ != "half over") {
-      last_proposal_ = "half over";
-      Event e;
-      e.time_s = now_s_;
-      e.command = state_.phase == Phase::kFirstHalf ? Command::kHalfTime : Command::kEndGame;
-      e.reason = "would end the half: its time is over";
-      e.proposal = true;
-      events_.push_back(std::move(e));
+      end_half();
+    } else {
+      propose(state_.phase == Phase::kFirstHalf ? Command::kHalfTime : Command::kEndGame,
+              kBothTeams, nullptr, "would end the half: its time is over", "half over");
     }
     return;
   }
@@ -413,18 +416,13 @@ void Referee::after_step(sim::Simulation& sim) {
       const std::optional<std::string> violation = distance_violation(sim.state());
       if (!violation) {
         if (decides()) {
-          give_start(sim, "every robot keeps its distance");
-        } else if (last_proposal_ != "start") {
-          last_proposal_ = "start";
-          Event e;
-          e.time_s = now_s_;
-          e.command = Command::kStart;
-          e.reason = "would start: every robot keeps its distance";
-          e.proposal = true;
-          events_.push_back(std::move(e));
+          give_start("every robot keeps its distance");
+        } else {
+          propose(Command::kStart, kBothTeams, nullptr,
+                  "would start: every robot keeps its distance", "start");
         }
       } else if (decides() && now_s_ >= play_deadline_s_ - 1e-9) {
-        give_start(sim, "prepare time over, distances not kept: " + *violation);
+        give_start("prepare time over, distances not kept: " + *violation);
       }
       break;
     }
@@ -484,9 +482,7 @@ void Referee::watch_running(sim::Simulation& sim) {
     if (kicker_touching && kicker_released_ && !kick_travelled_ &&
         set_piece_.command != Command::kDropBall) {
       const int other = 1 - team_of(kicker_);
-      sim::Vec2 spot = inside_field(b, 0.0);
-      if (in_penalty_area(spot, 0) || in_penalty_area(spot, 1)) spot = restart_spot(spot, other);
-      decide_stop(sim, {Command::kFreekick, other, spot},
+      decide_stop(sim, {Command::kFreekick, other, free_kick_spot(b)},
                   robot_name(kicker_) + " touched the ball again before it travelled " +
                       metres(rules.min_kick_travel_m));
       return;
@@ -509,7 +505,7 @@ void Referee::watch_running(sim::Simulation& sim) {
     const int scorer = b.x > 0.0 ? 0 : 1;
     const int defender = 1 - scorer;
     if (restricted_) {
-      decide_stop(sim, {Command::kGoalkick, defender, restart_spot(b, defender)},
+      decide_stop(sim, {Command::kGoalkick, defender, restart_spot(b)},
                   "the ball went into the goal straight from the " +
                       std::string(command_name(set_piece_.command)) +
                       " without a touch by a second attacker: no goal");
@@ -558,7 +554,7 @@ void Referee::watch_running(sim::Simulation& sim) {
                   "ball over " + model_.teams[defender].name + "'s goal line at " + where(exit) +
                       ", last touched by the defender " + robot_name(w.ball.last_touch_robot));
     } else {
-      decide_stop(sim, {Command::kGoalkick, defender, restart_spot(b, defender)},
+      decide_stop(sim, {Command::kGoalkick, defender, restart_spot(b)},
                   "ball over " + model_.teams[defender].name + "'s goal line at " + where(exit) +
                       ", last touched by the attacker " + robot_name(w.ball.last_touch_robot));
     }
@@ -569,9 +565,7 @@ void Referee::watch_running(sim::Simulation& sim) {
   if (possessor_ >= 0 && distance(b, possession_taken_at_) > rules.holding_radius_m) {
     const int holder = possessor_;
     const int other = 1 - team_of(holder);
-    sim::Vec2 spot = inside_field(b, 0.0);
-    if (in_penalty_area(spot, 0) || in_penalty_area(spot, 1)) spot = restart_spot(spot, other);
-    decide_stop(sim, {Command::kFreekick, other, spot},
+    decide_stop(sim, {Command::kFreekick, other, free_kick_spot(b)},
                 "ball holding: " + robot_name(holder) + " dribbled the ball " +
                     metres(distance(b, possession_taken_at_)) + " from " +
                     where(possession_taken_at_) + " where it took it (limit " +
@@ -622,7 +616,7 @@ std::optional<std::string> Referee::manual(sim::Simulation& sim, Command command
           return "START refused: the " + std::string(command_name(set_piece_.command)) +
                  " waits for the distances: " + *v;
         }
-        give_start(sim, why);
+        give_start(why);
         return std::nullopt;
       }
       pending_ = {};
@@ -669,13 +663,10 @@ std::optional<std::string> Referee::manual(sim::Simulation& sim, Command command
           rs.position = corner_spot({s, b.y});
           break;
         case Command::kGoalkick:
-          rs.position = restart_spot({-s, b.y}, team);
+          rs.position = restart_spot({-s, b.y});
           break;
         case Command::kFreekick:
-          rs.position = inside_field(b, 0.0);
-          if (in_penalty_area(rs.position, 0) || in_penalty_area(rs.position, 1)) {
-            rs.position = restart_spot(rs.position, team);
-          }
+          rs.position = free_kick_spot(b);
           break;
         default:  // dropped ball: where the ball is
           rs.team = kBothTeams;
@@ -715,7 +706,7 @@ std::optional<std::string> Referee::manual(sim::Simulation& sim, Command command
       return std::nullopt;
     case Command::kHalfTime:
       if (state_.phase != Phase::kFirstHalf) return "HALF_TIME refused: not in the first half";
-      end_half(sim);
+      end_half();
       return std::nullopt;
     case Command::kEndGame:
     case Command::kGameOver:
@@ -723,7 +714,7 @@ std::optional<std::string> Referee::manual(sim::Simulation& sim, Command command
         return name + " refused: the game ends in the second half (now " +
                std::string(phase_name(state_.phase)) + ")";
       }
-      end_half(sim);
+      end_half();
       return std::nullopt;
     case Command::kReset:
       return "RESET refused: a match that has begun is not restarted (start a new match)";

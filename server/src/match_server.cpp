@@ -538,10 +538,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     world.submit(model.robots[r].id, sim::Command{});
   }
 
-  void record_world() {
+  /// `frame_ready`: frame_bytes already holds this moment's world frame.
+  void record_world(bool frame_ready = false) {
     if (!recorder || world_recorded_cycle == world.state().cycle) return;
     world_recorded_cycle = world.state().cycle;
-    world_frame().world().SerializeToString(&frame_bytes);
+    if (!frame_ready) serialize_world_frame();
     recorder->world(world.state(), frame_bytes, world.hash());
     // radio counters once per simulated second, with the index entry
     const auto cycles_per_s =
@@ -857,8 +858,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
                    referee::command_name(e.command),
                    e.team >= 0 ? " " + model.teams[e.team].name : std::string(), e.reason);
       for (const SessionPtr& s : sessions) {
-        if (s->role == v1::ROLE_OBSERVER || s->role == v1::ROLE_CONTROL ||
-            s->role == v1::ROLE_REFEREE) {
+        if (watches(*s)) {
           s->send(env);
         }
       }
@@ -883,10 +883,24 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     for (std::size_t r = 0; r < owner.size(); ++r) {
       if (owner[r].lock()) send_percept(r);
     }
-    broadcast_world_frame();
+    // the world frame is built and serialized once, for every observer and the log
+    const bool watched = std::any_of(sessions.begin(), sessions.end(), [](const SessionPtr& s) {
+      return watches(*s);
+    });
+    if (watched || recorder) serialize_world_frame();
+    if (watched) {
+      world_frame_envelope.clear();
+      proto::append_envelope_field(v1::Envelope::kWorldFieldNumber, frame_bytes,
+                                   world_frame_envelope);
+      for (const SessionPtr& s : sessions) {
+        if (watches(*s)) {
+          s->send_frame(world_frame_envelope);
+        }
+      }
+    }
     if (recorder) {
       // recording waits until every robot has its percept: it is off the cycle's critical path
-      record_world();
+      record_world(/*frame_ready=*/true);
       for (std::size_t r = 0; r < owner.size(); ++r) {
         if (percept_sent_cycle[r] == world.state().cycle) {
           recorder->percept(world.state(), r, percept_bytes[r]);
@@ -895,15 +909,13 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
   }
 
-  /// The true world to every observer; built only when someone watches.
-  void broadcast_world_frame() {
-    std::optional<v1::Envelope> frame;
-    for (const SessionPtr& s : sessions) {
-      if (s->role != v1::ROLE_OBSERVER && s->role != v1::ROLE_CONTROL) continue;
-      if (!frame) frame = world_frame();
-      s->send(*frame);
-    }
+  /// Observer, control and referee sessions all see the world frames and events.
+  static bool watches(const Session& s) {
+    return s.role == v1::ROLE_OBSERVER || s.role == v1::ROLE_CONTROL ||
+           s.role == v1::ROLE_REFEREE;
   }
+
+  void serialize_world_frame() { world_frame().world().SerializeToString(&frame_bytes); }
 
   void send_percept(std::size_t r) {
     SessionPtr s = owner[r].lock();
@@ -915,7 +927,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     std::string& bytes = percept_bytes[r];
     p.SerializeToString(&bytes);
     percept_frame.clear();
-    proto::append_envelope_field(4, bytes, percept_frame);
+    proto::append_envelope_field(v1::Envelope::kPerceptFieldNumber, bytes, percept_frame);
     s->send_frame(percept_frame);
     percept_sent_cycle[r] = world.state().cycle;
     percept_sent_at[r] = Clock::now();
@@ -952,7 +964,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     spdlog::info("event t={:.2f} {} {}{}", ev->sim_time_s(), v1::EventKind_Name(kind),
                  robot >= 0 ? "robot " + std::to_string(robot) + ": " : "", text);
     for (const SessionPtr& s : sessions) {
-      if (s->role == v1::ROLE_OBSERVER || s->role == v1::ROLE_CONTROL) s->send(e);
+      if (watches(*s)) s->send(e);
     }
     if (recorder) recorder->event(world.state(), e.event());
   }
@@ -969,7 +981,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
          "match over after " + std::to_string(world.state().time_s) + " s");
     const v1::Envelope frame = world_frame();
     for (const SessionPtr& s : sessions) {
-      if (s->role == v1::ROLE_OBSERVER || s->role == v1::ROLE_CONTROL) s->send(frame);
+      if (watches(*s)) s->send(frame);
     }
     boost::system::error_code ec;
     acceptor.close(ec);
@@ -1019,7 +1031,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   std::vector<std::string> percept_bytes;         // by RobotId: the last percept, serialized
   std::vector<std::uint64_t> percept_sent_cycle;  // by RobotId: the cycle it was sent in
   std::uint64_t world_recorded_cycle = ~0ULL;     // the last cycle with a world record
-  std::string percept_frame, frame_bytes;
+  std::string percept_frame, frame_bytes, world_frame_envelope;
   ServerStats stats;
 };
 

@@ -178,10 +178,6 @@ std::optional<std::string> check(const MatchModel& m) {
                    f.penalty_mark_distance_m, f.corner_arc_radius_m, f.boundary_m}) {
     if (!(v > 0.0 && v < 200.0)) return "a field dimension is out of range";
   }
-  if (!(m.ball.radius_m >= 0.05 && m.ball.radius_m <= 0.3) || !(m.ball.mass_kg > 0.0) ||
-      !std::isfinite(m.ball.mass_kg)) {
-    return "bad ball";
-  }
   if (m.radio.max_payload_bytes < 1 ||
       m.radio.max_payload_bytes > static_cast<int>(kMaxRadioPayloadBytes) ||
       m.radio.inbox_capacity < 1 || m.radio.inbox_capacity > 4096) {
@@ -221,9 +217,9 @@ std::optional<std::string> check(const MatchModel& m) {
     }
   }
   const BallDef& b = m.ball;
-  if (!in_range(b.restitution, 0.0, 1.0) || !in_range(b.friction, 0.0, 1e3) ||
-      !in_range(b.rolling_resistance, 0.0, 1.0) || !in_range(b.spin_damping_per_s, 0.0, 1e3) ||
-      !in_range(b.mass_kg, 1e-3, 1e3)) {
+  if (!in_range(b.radius_m, 0.05, 0.3) || !in_range(b.restitution, 0.0, 1.0) ||
+      !in_range(b.friction, 0.0, 1e3) || !in_range(b.rolling_resistance, 0.0, 1.0) ||
+      !in_range(b.spin_damping_per_s, 0.0, 1e3) || !in_range(b.mass_kg, 1e-3, 1e3)) {
     return "a ball parameter is out of range";
   }
   const RadioDef& rd = m.radio;

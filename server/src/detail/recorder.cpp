@@ -79,19 +79,18 @@ void Recorder::write(const sim::WorldState& w, v1::LogRecord& r) {
 // recording cheap (bench: --suite replay). Field numbers are log.proto's.
 namespace {
 
-void put_varint(std::string& out, std::uint64_t v) { proto::append_varint(v, out); }
-
 void put_fixed64(std::string& out, std::uint64_t v) {
   for (int k = 0; k < 8; ++k) out.push_back(static_cast<char>((v >> (8 * k)) & 0xffu));
 }
 
 void put_tag(std::string& out, int field, int wire_type) {
-  put_varint(out, static_cast<std::uint64_t>(field) << 3 | static_cast<std::uint64_t>(wire_type));
+  proto::append_varint(
+      static_cast<std::uint64_t>(field) << 3 | static_cast<std::uint64_t>(wire_type), out);
 }
 
 void put_bytes(std::string& out, int field, std::string_view bytes) {
   put_tag(out, field, 2);
-  put_varint(out, bytes.size());
+  proto::append_varint(bytes.size(), out);
   out.append(bytes);
 }
 
@@ -102,7 +101,7 @@ void record_bytes(std::string& out, const sim::WorldState& w, int body_field,
   put_tag(out, 1, 1);
   put_fixed64(out, std::bit_cast<std::uint64_t>(w.time_s));
   put_tag(out, 2, 0);
-  put_varint(out, w.cycle);
+  proto::append_varint(w.cycle, out);
   put_bytes(out, body_field, payload);
 }
 
@@ -132,9 +131,9 @@ void Recorder::percept(const sim::WorldState& w, std::size_t robot,
                        std::string_view percept_bytes) {
   inner_.clear();
   put_tag(inner_, 1, 0);  // PerceptRecord.team
-  put_varint(inner_, model_->robots[robot].team.value);
+  proto::append_varint(model_->robots[robot].team.value, inner_);
   put_tag(inner_, 2, 0);  // PerceptRecord.number
-  put_varint(inner_, static_cast<std::uint64_t>(model_->robots[robot].number));
+  proto::append_varint(static_cast<std::uint64_t>(model_->robots[robot].number), inner_);
   put_bytes(inner_, 3, percept_bytes);  // PerceptRecord.percept
   record_bytes(bytes_, w, 11, inner_);  // LogRecord.percept
   writer_->write_serialized(bytes_);

@@ -126,15 +126,20 @@ class Referee : public sim::StepObserver {
 
   void decide_stop(sim::Simulation& sim, const Restart& restart, const std::string& reason);
   void announce(sim::Simulation& sim, Restart restart, const std::string& reason);
-  void give_start(sim::Simulation& sim, const std::string& reason);
+  void give_start(const std::string& reason);
   void begin_half(sim::Simulation& sim, Phase half, int kickoff_team, const std::string& reason);
-  void end_half(sim::Simulation& sim);
+  void end_half();
   void watch_running(sim::Simulation& sim);
   void watch_possession(const sim::WorldState& w);
   void emit(Command c, int team, const sim::Vec2* position, const std::string& reason);
+  /// Passive mode: logs what the referee would have done, once per `key`.
+  void propose(Command c, int team, const sim::Vec2* position, const std::string& reason,
+               const std::string& key);
   bool decides() const { return model_.referee.mode == sim::RefereeMode::kActive; }
 
-  sim::Vec2 restart_spot(sim::Vec2 near, int defending_team) const;
+  sim::Vec2 restart_spot(sim::Vec2 near) const;
+  /// Where the foul was, or the restart spot when that lies in a penalty area.
+  sim::Vec2 free_kick_spot(sim::Vec2 foul) const;
   sim::Vec2 corner_spot(sim::Vec2 near) const;
   sim::Vec2 inside_field(sim::Vec2 p, double inset_m) const;
   bool in_penalty_area(sim::Vec2 p, int team) const;
