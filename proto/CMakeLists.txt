@@ -2,6 +2,7 @@
 add_library(midsize_proto
   midsize/v1/midsize.proto
   midsize/v1/log.proto
+  midsize/v1/team.proto
   src/frame.cpp)
 add_library(midsize::proto ALIAS midsize_proto)
 protobuf_generate(TARGET midsize_proto LANGUAGE cpp
@@ -13,4 +14,5 @@ target_link_libraries(midsize_proto PUBLIC protobuf::libprotobuf midsize::option
 # generated code is not ours to keep -Wpedantic clean
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/gen/midsize/v1/midsize.pb.cc
   ${CMAKE_CURRENT_BINARY_DIR}/gen/midsize/v1/log.pb.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/gen/midsize/v1/team.pb.cc
   PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter")

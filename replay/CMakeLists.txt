@@ -7,11 +7,12 @@ target_include_directories(midsize_replay_log PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(midsize_replay_log PUBLIC midsize::proto PRIVATE Boost::headers)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-add_library(midsize_replay src/analysis.cpp src/render.cpp)
+find_package(nlohmann_json 3 REQUIRED)
+add_library(midsize_replay src/analysis.cpp src/eval.cpp src/render.cpp)
 add_library(midsize::replay ALIAS midsize_replay)
 target_include_directories(midsize_replay PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(midsize_replay PUBLIC midsize::replay_log midsize::sim midsize::referee
-  ${OpenCV_LIBS} PRIVATE midsize::server)
+  nlohmann_json::nlohmann_json ${OpenCV_LIBS} PRIVATE midsize::server)
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-replay app/midsize_replay_main.cpp)

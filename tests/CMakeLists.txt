@@ -33,9 +33,9 @@ if(NOT MIDSIZE_FUZZ)
     MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(midsize_server_tests midsize-server midsize-referee midsize-replay)
 
-  add_executable(midsize_replay_tests replay/log_test.cpp)
-  target_link_libraries(midsize_replay_tests PRIVATE midsize::replay midsize_test_support
-    GTest::gtest_main)
+  add_executable(midsize_replay_tests replay/log_test.cpp replay/eval_test.cpp)
+  target_link_libraries(midsize_replay_tests PRIVATE midsize::replay midsize::server
+    midsize_test_support GTest::gtest_main)
   gtest_discover_tests(midsize_replay_tests DISCOVERY_TIMEOUT 60)
   gtest_discover_tests(midsize_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 

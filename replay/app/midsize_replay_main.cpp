@@ -2,17 +2,20 @@
 //
 //   midsize-replay info FILE       teams, types, seed, duration, score, events, reproducible
 //   midsize-replay validate FILE   re-simulates and reports the first divergent cycle
+//   midsize-replay eval FILE [--json]      beliefs, interceptors, agreement, radio
 //   midsize-replay export FILE --csv DIR   one CSV table per record kind
 //   midsize-replay render FILE --at T --png OUT [--width PX]   a top-down picture
 //
 // Exit status: 0 fine; 1 the log is damaged or truncated (info), or the
-// re-simulation diverges (validate); 2 not a readable log or bad arguments.
+// re-simulation diverges (validate), or the log is damaged (eval, export); 2 not a readable log or
+// bad arguments.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
 
 #include "midsize/replay/analysis.hpp"
+#include "midsize/replay/eval.hpp"
 #include "midsize/replay/render.hpp"
 
 namespace mr = midsize::replay;
@@ -72,6 +75,18 @@ int export_tables(const std::string& file, const std::string& dir) {
   return log->report().damaged_stretches > 0 || log->report().truncated ? 1 : 0;
 }
 
+int eval(const std::string& file, bool json) {
+  auto log = open_or_say(file);
+  if (!log) return 2;
+  const mr::MatchEvaluation e = mr::evaluate(*log);
+  if (json) {
+    std::printf("%s\n", mr::to_json(e).dump(2).c_str());
+  } else {
+    std::fputs(mr::to_text(e).c_str(), stdout);
+  }
+  return log->report().damaged_stretches > 0 || log->report().truncated ? 1 : 0;
+}
+
 int validate(const std::string& file) {
   auto log = open_or_say(file);
   if (!log) return 2;
@@ -92,6 +107,10 @@ int main(int argc, char** argv) {
   CLI::App* validate_cmd =
       app.add_subcommand("validate", "re-simulate and compare every recorded cycle");
   validate_cmd->add_option("file", file, "match log (.mslog)")->required();
+  bool json = false;
+  CLI::App* eval_cmd = app.add_subcommand("eval", "beliefs, interceptors, agreement, radio");
+  eval_cmd->add_option("file", file, "match log (.mslog)")->required();
+  eval_cmd->add_flag("--json", json, "one JSON object (docs/recording.md lists the keys)");
   std::string csv_dir;
   CLI::App* export_cmd = app.add_subcommand("export", "one CSV table per record kind");
   export_cmd->add_option("file", file, "match log (.mslog)")->required();
@@ -117,5 +136,6 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (export_cmd->parsed()) return export_tables(file, csv_dir);
+  if (eval_cmd->parsed()) return eval(file, json);
   return validate(file);
 }

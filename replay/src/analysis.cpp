@@ -68,36 +68,47 @@ std::optional<std::string> compare(const v1::WorldRecord& rec, const sim::Simula
 
 }  // namespace
 
-LogSummary summarize(LogReader& log) {
+LogSummary summary_of_header(const v1::LogHeader& h) {
   LogSummary s;
-  const v1::LogHeader& h = log.header();
   const v1::MatchInfo& m = h.match();
   s.match_name = m.name();
   for (int t = 0; t < m.teams_size() && t < 2; ++t) s.teams[t] = m.teams(t).name();
   for (const v1::RobotInfo& r : m.robots()) ++s.robot_types[r.type()];
   s.seed = h.seed();
   s.mode = h.mode() == v1::MATCH_MODE_REALTIME ? "realtime" : "sync";
-  log.rewind();
-  v1::LogRecord r;
-  while (log.next(r)) {
-    ++s.records[record_kind(r)];
-    if (r.has_world()) {
-      ++s.cycles;
-      s.duration_s = r.world().frame().sim_time_s();
-      const v1::RefereeState& ref = r.world().frame().referee();
-      s.score[0] = static_cast<int>(ref.score_team0());
-      s.score[1] = static_cast<int>(ref.score_team1());
-      s.phase = v1::MatchPhase_Name(ref.phase()).substr(std::string_view("MATCH_PHASE_").size());
-    } else if (r.has_event()) {
-      const v1::MatchEvent& e = r.event();
-      ++s.events[v1::EventKind_Name(e.kind()).substr(std::string_view("EVENT_KIND_").size())];
-      if (e.kind() == v1::EVENT_KIND_CYCLE_TIMEOUT) s.reproducible = false;
-      if (e.kind() == v1::EVENT_KIND_REFEREE) {
-        ++s.referee_commands[std::string(
-            referee::command_name(static_cast<referee::Command>(e.referee_command())))];
-      }
+  return s;
+}
+
+void add_to_summary(const v1::LogRecord& r, LogSummary& s) {
+  ++s.records[record_kind(r)];
+  if (r.has_world()) {
+    ++s.cycles;
+    s.duration_s = r.world().frame().sim_time_s();
+    const v1::RefereeState& ref = r.world().frame().referee();
+    s.score[0] = static_cast<int>(ref.score_team0());
+    s.score[1] = static_cast<int>(ref.score_team1());
+    s.phase = v1::MatchPhase_Name(ref.phase()).substr(std::string_view("MATCH_PHASE_").size());
+  } else if (r.has_event()) {
+    const v1::MatchEvent& e = r.event();
+    ++s.events[event_kind_name(e.kind())];
+    if (e.kind() == v1::EVENT_KIND_CYCLE_TIMEOUT) s.reproducible = false;
+    if (e.kind() == v1::EVENT_KIND_REFEREE) {
+      ++s.referee_commands[std::string(
+          referee::command_name(static_cast<referee::Command>(e.referee_command())))];
     }
   }
+}
+
+std::string event_kind_name(v1::EventKind kind) {
+  const std::string& name = v1::EventKind_Name(kind);
+  return name.empty() ? "UNKNOWN" : name.substr(std::string_view("EVENT_KIND_").size());
+}
+
+LogSummary summarize(LogReader& log) {
+  LogSummary s = summary_of_header(log.header());
+  log.rewind();
+  v1::LogRecord r;
+  while (log.next(r)) add_to_summary(r, s);
   s.read = log.report();
   return s;
 }

@@ -1,8 +1,10 @@
 #include "midsize/server/in_process.hpp"
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
+#include "detail/recorder.hpp"
 #include "midsize/proto/frame.hpp"
 #include "midsize/server/wire.hpp"
 #include "midsize/sim/simulation.hpp"
@@ -10,7 +12,7 @@
 namespace midsize::server {
 
 struct InProcessMatch::Impl {
-  explicit Impl(const sim::MatchModel& m)
+  Impl(const sim::MatchModel& m, const std::string& record_dir)
       : model(m),
         world(m),
         ref(m),
@@ -21,7 +23,15 @@ struct InProcessMatch::Impl {
             static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s))) {
     world.set_step_observer(&ref);
     wire::to_wire(ref.state(), v1::GAME_STATE_PRE_GAME, referee_wire);
+    if (!record_dir.empty()) {
+      std::string error;
+      recorder = detail::Recorder::open(record_dir, m, info, sim::MatchMode::kSync, 1.0,
+                                        "in-process match", &error);
+      if (!recorder) throw std::runtime_error(error);
+      record_path = recorder->path();
+    }
   }
+  ~Impl() { finish_recording(); }
 
   class Link;
 
@@ -33,14 +43,83 @@ struct InProcessMatch::Impl {
     }
     world.advance_cycle();
     after_referee();
+    record_world();
+    if (ended()) {
+      emit(v1::EVENT_KIND_MATCH_ENDED, -1,
+           "match over after " + std::to_string(world.state().time_s) + " s");
+      finish_recording();
+    }
   }
   bool ended() const { return world.state().cycle >= total_cycles || ref.game_over(); }
 
+  void start() {
+    started = true;
+    emit(v1::EVENT_KIND_MATCH_STARTED, -1, "every robot claimed");
+    ref.start(world);
+    after_referee();
+    record_world();
+  }
+
   /// Keeps the referee's decisions and the state the next percepts carry.
   void after_referee() {
-    for (referee::Event& e : ref.take_events()) referee_log.push_back(std::move(e));
+    for (referee::Event& e : ref.take_events()) {
+      if (recorder) {
+        v1::MatchEvent ev;
+        wire::to_wire(e, world.state(), ev);
+        recorder->event(world.state(), ev);
+      }
+      referee_log.push_back(std::move(e));
+    }
     wire::to_wire(ref.state(), ended() ? v1::GAME_STATE_ENDED : v1::GAME_STATE_RUNNING,
                   referee_wire);
+  }
+
+  // --- recording (as the server records: docs/recording.md) -------------------
+
+  void emit(v1::EventKind kind, int robot, const std::string& text) {
+    if (!recorder) return;
+    v1::MatchEvent ev;
+    ev.set_sim_time_s(world.state().time_s);
+    ev.set_cycle(world.state().cycle);
+    ev.set_kind(kind);
+    if (robot >= 0) {
+      ev.set_team(model.robots[static_cast<std::size_t>(robot)].team.value);
+      ev.set_number(
+          static_cast<std::uint32_t>(model.robots[static_cast<std::size_t>(robot)].number));
+    }
+    ev.set_text(text);
+    recorder->event(world.state(), ev);
+  }
+
+  void record_world() {
+    if (!recorder) return;
+    frame.Clear();
+    wire::to_wire(model, world.state(), referee_wire, frame);
+    frame.SerializeToString(&bytes);
+    recorder->world(world, bytes);
+  }
+
+  void record_percept(int robot, const v1::Percept& p) {
+    if (!recorder) return;
+    p.SerializeToString(&bytes);
+    recorder->percept(world.state(), static_cast<std::size_t>(robot), bytes);
+  }
+
+  void record_input(int robot, const v1::Command* command) {
+    if (!recorder) return;
+    v1::InputRecord in;
+    if (command) {
+      *in.mutable_command() = *command;
+    } else {
+      in.set_stopped(true);
+    }
+    recorder->input(world.state(), robot, in);
+  }
+
+  void finish_recording() {
+    if (!recorder) return;
+    record_path = recorder->finish(ref.state().score[0], ref.state().score[1]);
+    recorder.reset();
   }
 
   const sim::MatchModel& model;
@@ -53,6 +132,10 @@ struct InProcessMatch::Impl {
   std::vector<std::uint64_t> answered;  // last cycle each robot answered
   std::uint64_t total_cycles;
   bool started = false;
+  std::unique_ptr<detail::Recorder> recorder;
+  std::string record_path;
+  v1::WorldFrame frame;  // scratch for the world records
+  std::string bytes;
 };
 
 class InProcessMatch::Impl::Link : public client::Transport {
@@ -76,6 +159,7 @@ class InProcessMatch::Impl::Link : public client::Transport {
     }
     robot_ = robot;
     m_->owner[static_cast<std::size_t>(robot)] = this;
+    m_->emit(v1::EVENT_KIND_ROBOT_CLAIMED, robot, "in-process transport");
     welcome_.Clear();
     welcome_.set_protocol_version(proto::kProtocolVersion);
     welcome_.set_team(static_cast<std::uint32_t>(team));
@@ -84,11 +168,7 @@ class InProcessMatch::Impl::Link : public client::Transport {
     welcome_.mutable_match()->set_sim_time_s(m_->world.state().time_s);
     bool all = true;
     for (const Link* o : m_->owner) all = all && o != nullptr;
-    if (all && !m_->started) {
-      m_->started = true;
-      m_->ref.start(m_->world);
-      m_->after_referee();
-    }
+    if (all && !m_->started) m_->start();
     return std::nullopt;
   }
 
@@ -101,12 +181,14 @@ class InProcessMatch::Impl::Link : public client::Transport {
     out.Clear();
     wire::to_wire(m_->world.percept(sim::RobotId{static_cast<std::uint8_t>(robot_)}),
                   m_->referee_wire, out);
+    m_->record_percept(robot_, out);
     delivered_ = cycle;
     return client::Received::kEnvelope;
   }
 
   bool send(const v1::Command& c) override {
     if (robot_ < 0 || !m_->started || m_->ended()) return false;
+    m_->record_input(robot_, &c);
     const sim::CommandResult r =
         m_->world.submit(sim::RobotId{static_cast<std::uint8_t>(robot_)}, wire::from_wire(c));
     if (auto refusal = wire::command_refusal(r)) refuse(v1::ERROR_CODE_BAD_COMMAND, *refusal);
@@ -132,6 +214,7 @@ class InProcessMatch::Impl::Link : public client::Transport {
     if (robot_ < 0) return;
     const auto r = static_cast<std::size_t>(robot_);
     m_->owner[r] = nullptr;
+    if (m_->started && !m_->ended()) m_->record_input(robot_, nullptr);
     m_->world.submit(m_->model.robots[r].id, sim::Command{});  // it stops
     robot_ = -1;
     m_->maybe_advance();  // no longer waited for
@@ -144,9 +227,9 @@ class InProcessMatch::Impl::Link : public client::Transport {
   std::optional<v1::Error> last_error_;
 };
 
-InProcessMatch::InProcessMatch(const sim::MatchModel& model)
-    : impl_(std::make_shared<Impl>(model)) {}
-InProcessMatch::~InProcessMatch() = default;
+InProcessMatch::InProcessMatch(const sim::MatchModel& model, const std::string& record_dir)
+    : impl_(std::make_shared<Impl>(model, record_dir)) {}
+InProcessMatch::~InProcessMatch() { impl_->finish_recording(); }
 
 std::unique_ptr<client::Transport> InProcessMatch::transport() {
   return std::make_unique<Impl::Link>(impl_);
@@ -156,6 +239,11 @@ const sim::WorldState& InProcessMatch::state() const { return impl_->world.state
 const referee::State& InProcessMatch::referee_state() const { return impl_->ref.state(); }
 const std::vector<referee::Event>& InProcessMatch::referee_events() const {
   return impl_->referee_log;
+}
+const std::string& InProcessMatch::record_path() const { return impl_->record_path; }
+const std::string& InProcessMatch::finish_recording() {
+  impl_->finish_recording();
+  return impl_->record_path;
 }
 
 }  // namespace midsize::server

@@ -523,13 +523,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   void record_input(int robot, Fill fill) {
     if (!recorder) return;
     v1::InputRecord in;
-    if (robot >= 0) {
-      in.set_team(model.robots[static_cast<std::size_t>(robot)].team.value);
-      in.set_number(
-          static_cast<std::uint32_t>(model.robots[static_cast<std::size_t>(robot)].number));
-    }
     fill(in);
-    recorder->input(world.state(), in);
+    recorder->input(world.state(), robot, in);
   }
 
   /// The robot stops: a zero command, recorded as the server's own input.
@@ -543,21 +538,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (!recorder || world_recorded_cycle == world.state().cycle) return;
     world_recorded_cycle = world.state().cycle;
     if (!frame_ready) serialize_world_frame();
-    recorder->world(world.state(), frame_bytes, world.hash());
-    // radio counters once per simulated second, with the index entry
-    const auto cycles_per_s =
-        static_cast<std::uint64_t>(std::llround(1.0 / model.rates.control_cycle_s));
-    if (cycles_per_s > 0 && world.state().cycle % cycles_per_s == 0) {
-      for (std::uint8_t t = 0; t < 2; ++t) {
-        const sim::RadioStats& rs = world.radio_stats(sim::TeamId{t});
-        v1::RadioRecord rr;
-        rr.set_messages_sent(rs.messages_sent);
-        rr.set_bytes_sent(rs.bytes_sent);
-        rr.set_deliveries(rs.deliveries);
-        rr.set_lost(rs.lost_in_outage + rs.lost_independent);
-        recorder->radio(world.state(), t, rr);
-      }
-    }
+    recorder->world(world, frame_bytes);
   }
 
   void on_refbox_worldstate(int team, const std::string& peer, const std::string& json,
@@ -884,9 +865,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       if (owner[r].lock()) send_percept(r);
     }
     // the world frame is built and serialized once, for every observer and the log
-    const bool watched = std::any_of(sessions.begin(), sessions.end(), [](const SessionPtr& s) {
-      return watches(*s);
-    });
+    const bool watched = std::any_of(sessions.begin(), sessions.end(),
+                                     [](const SessionPtr& s) { return watches(*s); });
     if (watched || recorder) serialize_world_frame();
     if (watched) {
       world_frame_envelope.clear();
@@ -911,8 +891,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   /// Observer, control and referee sessions all see the world frames and events.
   static bool watches(const Session& s) {
-    return s.role == v1::ROLE_OBSERVER || s.role == v1::ROLE_CONTROL ||
-           s.role == v1::ROLE_REFEREE;
+    return s.role == v1::ROLE_OBSERVER || s.role == v1::ROLE_CONTROL || s.role == v1::ROLE_REFEREE;
   }
 
   void serialize_world_frame() { world_frame().world().SerializeToString(&frame_bytes); }

@@ -182,6 +182,7 @@ void to_wire(const sim::MatchModel& m, const sim::WorldState& w, const v1::Refer
     set(r->mutable_pose(), w.robots[i].pose);
     set(r->mutable_velocity(), w.robots[i].velocity);
     r->set_omega_radps(w.robots[i].omega_radps);
+    if (i < 32 && ((w.ball.touching_robots >> i) & 1u)) r->set_touching_ball(true);
   }
 }
 

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -16,9 +18,11 @@
 
 #include "midsize/client/connection.hpp"
 #include "midsize/replay/analysis.hpp"
+#include "midsize/replay/eval.hpp"
 #include "midsize/replay/render.hpp"
 
 #include <opencv2/imgcodecs.hpp>
+#include "midsize/v1/team.pb.h"
 #include "server_process.hpp"
 
 namespace v1 = midsize::v1;
@@ -66,7 +70,10 @@ struct Players {
         c.set_omega_radps(((p.cycle() / 20) % 2 == 0 ? 0.6 : -0.6) * (i + 1));
         c.set_kick_speed_mps(p.cycle() % 37 == 0 ? 3.0 : 0.0);
         if (p.cycle() % 2 == 0) c.set_radio_payload("belief " + std::to_string(p.cycle()));
-        c.set_telemetry("intention APPROACH_BALL");
+        v1::Telemetry t;
+        *t.mutable_own_pose() = p.own_pose();
+        t.set_intention(i == 0 ? v1::INTENTION_APPROACH_BALL : v1::INTENTION_SUPPORT);
+        c.set_telemetry(t.SerializeAsString());
         s->send(c);
         ++i;
       }
@@ -219,6 +226,13 @@ TEST(RecordingScenario, AServerKilledMidMatchLeavesALogReadableToItsLastSecond) 
   EXPECT_LE(s.duration_s, 6.5 + 1e-9);
   const mr::ValidationResult v = mr::validate(*log);
   EXPECT_TRUE(v.identical) << v.message;
+  const mr::MatchEvaluation e = mr::evaluate(*log);
+  EXPECT_EQ(e.summary.duration_s, s.duration_s);
+  for (const mr::RobotEvaluation& r : e.robots) {
+    // every command carried telemetry; those of the lost last second are gone
+    EXPECT_GE(r.telemetry_cycles, static_cast<std::uint64_t>(s.duration_s / 0.05) - 1);
+    EXPECT_LT(r.loc_err_mean_m, 0.5) << "the percept's own pose is near the truth";
+  }
 }
 
 TEST(ReplayTool, SaysWhatIsWrongWithAFileAndExitsAccordingly) {
@@ -252,6 +266,16 @@ TEST(ReplayTool, SaysWhatIsWrongWithAFileAndExitsAccordingly) {
   std::tie(code, text) = run("validate " + path);
   EXPECT_EQ(code, 0) << text;
   EXPECT_NE(text.find("no divergence"), std::string::npos) << text;
+  std::tie(code, text) = run("eval " + path + " --json");
+  EXPECT_EQ(code, 0) << text;
+  const nlohmann::json report = nlohmann::json::parse(text, nullptr, false);
+  ASSERT_FALSE(report.is_discarded()) << text;
+  EXPECT_EQ(report["robots"].size(), 3u);
+  EXPECT_GT(report["robots"][0]["telemetry_cycles"].get<int>(), 150) << text;
+  EXPECT_GT(report["teams"][0]["radio_messages"].get<int>(), 50) << text;
+  std::tie(code, text) = run("eval " + path);
+  EXPECT_EQ(code, 0) << text;
+  EXPECT_NE(text.find("recorded: blue "), std::string::npos) << text;
   std::tie(code, text) = run("export " + path + " --csv " + dir + "/csv");
   EXPECT_EQ(code, 0) << text;
   auto lines = [](const std::string& file) {
@@ -277,6 +301,9 @@ TEST(ReplayTool, SaysWhatIsWrongWithAFileAndExitsAccordingly) {
                              std::filesystem::copy_options::overwrite_existing);
   std::filesystem::resize_file(dir + "/cut.mslog", size - 7);
   std::tie(code, text) = run("info " + dir + "/cut.mslog");
+  EXPECT_EQ(code, 1) << text;
+  EXPECT_NE(text.find("the file is truncated: it stops at byte"), std::string::npos) << text;
+  std::tie(code, text) = run("eval " + dir + "/cut.mslog");
   EXPECT_EQ(code, 1) << text;
   EXPECT_NE(text.find("the file is truncated: it stops at byte"), std::string::npos) << text;
 }

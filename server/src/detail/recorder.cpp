@@ -107,15 +107,17 @@ void record_bytes(std::string& out, const sim::WorldState& w, int body_field,
 
 }  // namespace
 
-void Recorder::world(const sim::WorldState& w, std::string_view frame_bytes, std::uint64_t hash) {
+void Recorder::world(const sim::Simulation& sim, std::string_view frame_bytes) {
+  const sim::WorldState& w = sim.state();
   const std::uint64_t offset = writer_->offset();
   inner_.clear();
   put_bytes(inner_, 1, frame_bytes);  // WorldRecord.frame
   put_tag(inner_, 2, 1);              // WorldRecord.hash
-  put_fixed64(inner_, hash);
+  put_fixed64(inner_, sim.hash());
   record_bytes(bytes_, w, 10, inner_);  // LogRecord.world
   writer_->write_serialized(bytes_);
-  // once per simulated second: an index entry, and everything to the kernel
+  // once per simulated second: an index entry, the radio counters, and
+  // everything to the kernel
   const auto second = static_cast<std::int64_t>(std::floor(w.time_s + 1e-9));
   if (second > flushed_second_) {
     flushed_second_ = second;
@@ -123,6 +125,18 @@ void Recorder::world(const sim::WorldState& w, std::string_view frame_bytes, std
     index.mutable_index()->set_first_cycle(w.cycle);
     index.mutable_index()->set_offset(offset);
     write(w, index);
+    for (std::uint8_t t = 0; t < 2; ++t) {
+      const sim::RadioStats& rs = sim.radio_stats(sim::TeamId{t});
+      scratch_.Clear();
+      v1::RadioRecord* rr = scratch_.mutable_radio();
+      rr->set_team(t);
+      rr->set_messages_sent(rs.messages_sent);
+      rr->set_bytes_sent(rs.bytes_sent);
+      rr->set_deliveries(rs.deliveries);
+      rr->set_lost(rs.lost_in_outage + rs.lost_independent);
+      rr->set_rejected(rs.rejected_too_large + rs.rejected_too_soon);
+      write(w, scratch_);
+    }
     writer_->flush();
   }
 }
@@ -139,10 +153,16 @@ void Recorder::percept(const sim::WorldState& w, std::size_t robot,
   writer_->write_serialized(bytes_);
 }
 
-void Recorder::input(const sim::WorldState& w, const v1::InputRecord& in) {
+void Recorder::input(const sim::WorldState& w, int robot, const v1::InputRecord& in) {
   scratch_.Clear();
-  *scratch_.mutable_input() = in;
-  scratch_.mutable_input()->set_effective_cycle(w.cycle);
+  v1::InputRecord* r = scratch_.mutable_input();
+  *r = in;
+  r->set_effective_cycle(w.cycle);
+  if (robot >= 0) {
+    r->set_team(model_->robots[static_cast<std::size_t>(robot)].team.value);
+    r->set_number(
+        static_cast<std::uint32_t>(model_->robots[static_cast<std::size_t>(robot)].number));
+  }
   write(w, scratch_);
 }
 
@@ -161,13 +181,6 @@ void Recorder::refbox(const sim::WorldState& w, int team, const std::string& pee
   r->set_json(json);
   r->set_accepted(!refusal);
   if (refusal) r->set_refusal(*refusal);
-  write(w, scratch_);
-}
-
-void Recorder::radio(const sim::WorldState& w, int team, const v1::RadioRecord& rr) {
-  scratch_.Clear();
-  *scratch_.mutable_radio() = rr;
-  scratch_.mutable_radio()->set_team(static_cast<std::uint32_t>(team));
   write(w, scratch_);
 }
 

@@ -11,6 +11,7 @@
 
 #include "midsize/replay/log.hpp"
 #include "midsize/sim/match_model.hpp"
+#include "midsize/sim/simulation.hpp"
 #include "midsize/sim/world_state.hpp"
 
 namespace midsize::server::detail {
@@ -23,16 +24,18 @@ class Recorder {
                                         double speed, const std::string& options,
                                         std::string* error);
 
-  /// The world record from the serialized WorldFrame (built once per cycle by the server).
-  void world(const sim::WorldState& w, std::string_view frame_bytes, std::uint64_t hash);
+  /// The world record from the serialized WorldFrame (built once per cycle by
+  /// the server) and the state hash; once per simulated second also an index
+  /// entry and both teams' radio counters, then a flush.
+  void world(const sim::Simulation& sim, std::string_view frame_bytes);
   /// A percept record from the serialized Percept, as it went to the robot.
   void percept(const sim::WorldState& w, std::size_t robot, std::string_view percept_bytes);
-  /// An input, with the cycle it takes effect in (the world's current cycle).
-  void input(const sim::WorldState& w, const v1::InputRecord& in);
+  /// An input, with the cycle it takes effect in (the world's current cycle),
+  /// for robot index `robot` (its team and number are filled in) or none (-1).
+  void input(const sim::WorldState& w, int robot, const v1::InputRecord& in);
   void event(const sim::WorldState& w, const v1::MatchEvent& e);
   void refbox(const sim::WorldState& w, int team, const std::string& peer, const std::string& json,
               const std::optional<std::string>& refusal);
-  void radio(const sim::WorldState& w, int team, const v1::RadioRecord& r);
   /// Closes the log and renames it to carry the score; the final path.
   std::string finish(int score0, int score1);
 

@@ -30,6 +30,12 @@ struct LogSummary {
 };
 
 LogSummary summarize(LogReader& log);
+/// The same built record by record, for passes that read the log for more:
+/// start from the header, add every record, then set `read`.
+LogSummary summary_of_header(const v1::LogHeader& header);
+void add_to_summary(const v1::LogRecord& record, LogSummary& summary);
+/// An event kind without its prefix ("REFEREE", "CYCLE_TIMEOUT").
+std::string event_kind_name(v1::EventKind kind);
 
 struct ValidationResult {
   bool identical = false;

@@ -22,7 +22,9 @@ namespace midsize::server {
 class InProcessMatch {
  public:
   /// The model must outlive the match. Tokens as in the match file ("" accepts any).
-  explicit InProcessMatch(const sim::MatchModel& model);
+  /// With `record_dir`, the match is recorded there as the server records
+  /// (docs/recording.md); throws std::runtime_error when the log cannot be created.
+  explicit InProcessMatch(const sim::MatchModel& model, const std::string& record_dir = "");
   ~InProcessMatch();
   InProcessMatch(const InProcessMatch&) = delete;
   InProcessMatch& operator=(const InProcessMatch&) = delete;
@@ -33,6 +35,11 @@ class InProcessMatch {
   const referee::State& referee_state() const;
   /// Every referee decision so far, in order.
   const std::vector<referee::Event>& referee_events() const;
+  /// The match log ("" when not recording); once the match has ended (or
+  /// finish_recording() was called), its final name with the score.
+  const std::string& record_path() const;
+  /// Closes the log now, e.g. for a match stopped before its end; the final path.
+  const std::string& finish_recording();
 
  private:
   struct Impl;

@@ -1,0 +1,214 @@
+// midsize-replay eval on a scripted in-process recording whose telemetry is
+// synthetic: every figure the report gives is known from the script.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "match_fixtures.hpp"
+#include "midsize/replay/analysis.hpp"
+#include "midsize/replay/eval.hpp"
+#include "midsize/server/in_process.hpp"
+#include "midsize/v1/team.pb.h"
+
+namespace fs = std::filesystem;
+namespace mr = midsize::replay;
+namespace v1 = midsize::v1;
+using midsize::client::AgentIdentity;
+using midsize::client::Received;
+using namespace std::chrono_literals;
+
+namespace {
+
+// 50 ms cycles: phase A is cycles 0..199 (the ball lies free at the centre,
+// nobody moves, blue reports scripted telemetry); phase B is cycles 200..399
+// (blue 3 drives into the ball and pushes it; no telemetry).
+const std::string kMatch = R"(match: {seed: 11, duration_s: 20}
+field: {preset: msl}
+referee: {mode: off}
+radio: {quality: 1.0, min_interval_s: 0.1}
+teams:
+  - name: blue
+    robots:
+      - {number: 1, type: agilo, start: [-8.5, 0, 0]}
+      - {number: 2, type: agilo, start: [-4, 3, 0]}
+      - {number: 3, type: sparrow, start: [-1.0, 0, 0]}
+  - name: red
+    robots: [{number: 1, type: agilo, start: [6, -4, 180]}]
+)";
+constexpr int kPhaseA = 200;
+constexpr double kPoseOffsetM = 0.1;
+constexpr double kHeadingOffsetRad = 0.05;
+constexpr double kBallOffsetM = 0.2;
+constexpr int kRadioBytes = 20;
+
+struct ScriptedMatch {
+  std::string log_path;
+  int first_touch_cycle = -1;  // blue 3 reached the ball
+  std::uint64_t blue_radio_messages = 0;
+};
+
+v1::Telemetry telemetry_for(int number, std::uint64_t cycle, const midsize::sim::WorldState& w,
+                            std::size_t robot_index) {
+  v1::Telemetry t;
+  const auto& truth = w.robots[robot_index].pose;
+  t.mutable_own_pose()->set_x(truth.x + kPoseOffsetM);
+  t.mutable_own_pose()->set_y(truth.y);
+  t.mutable_own_pose()->set_theta(truth.theta + kHeadingOffsetRad);
+  if (number == 1) {
+    t.set_intention(v1::INTENTION_GOALIE);
+    return t;
+  }
+  if (number == 2) {
+    t.set_ball_known(true);
+    t.mutable_ball()->mutable_position()->set_x(w.ball.position.x);
+    t.mutable_ball()->mutable_position()->set_y(w.ball.position.y + kBallOffsetM);
+  }
+  const std::uint64_t phase = cycle % 10;
+  const bool approach = number == 2 ? phase <= 8 : (phase == 7 || phase == 8);
+  t.set_intention(approach ? v1::INTENTION_APPROACH_BALL : v1::INTENTION_SUPPORT);
+  if (phase == 9) t.set_intention(v1::INTENTION_SUPPORT);
+  for (std::uint32_t mate : {2u, 3u}) {
+    v1::TeammateTime* tt = t.add_times();
+    tt->set_number(mate);
+    tt->set_time_s(mate == 2 ? 1.0 : 2.0);
+  }
+  t.set_interceptor(number == 3 && cycle % 5 == 0 ? 3 : 2);
+  return t;
+}
+
+ScriptedMatch run_scripted_match(const fs::path& dir) {
+  const midsize::sim::MatchModel model = midsize::test::load_or_fail(kMatch);
+  midsize::server::InProcessMatch match(model, dir.string());
+  ScriptedMatch out;
+  std::unique_ptr<midsize::client::Transport> links[4];
+  const char* teams[4] = {"blue", "blue", "blue", "red"};
+  const std::uint32_t numbers[4] = {1, 2, 3, 1};
+  for (int k = 0; k < 4; ++k) {
+    links[k] = match.transport();
+    EXPECT_FALSE(links[k]->join(AgentIdentity{teams[k], numbers[k], "", "eval", ""}));
+  }
+  v1::Percept p;
+  for (bool running = true; running;) {
+    for (int k = 0; k < 4 && running; ++k) {
+      if (links[k]->next_percept(p, 0ms) != Received::kEnvelope) {
+        running = false;
+        break;
+      }
+      const std::uint64_t cycle = p.cycle();
+      v1::Command c;
+      c.set_cycle(cycle);
+      if (k < 3 && cycle < kPhaseA) {
+        c.set_telemetry(telemetry_for(static_cast<int>(numbers[k]), cycle, match.state(), k)
+                            .SerializeAsString());
+        if (cycle % 2 == 0) {
+          c.set_radio_payload(std::string(kRadioBytes, 'b'));
+          ++out.blue_radio_messages;
+        }
+      }
+      if (k == 2 && cycle >= kPhaseA) c.set_v_mps(0.5);       // blue 3 into the ball
+      if (k == 3 && cycle == 5) c.set_telemetry("\xff\xff");  // not a Telemetry message
+      if (k == 2 && out.first_touch_cycle < 0 && match.state().ball.touching_robots != 0) {
+        out.first_touch_cycle = static_cast<int>(cycle);
+      }
+      links[k]->send(c);
+    }
+  }
+  out.log_path = match.record_path();
+  return out;
+}
+
+class Eval : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("midsize_eval_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    scripted_ = run_scripted_match(dir_);
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static mr::MatchEvaluation evaluate() {
+    std::string error;
+    auto log = mr::LogReader::open(scripted_.log_path, &error);
+    EXPECT_TRUE(log) << error;
+    return log ? mr::evaluate(*log) : mr::MatchEvaluation{};
+  }
+  static inline fs::path dir_;
+  static inline ScriptedMatch scripted_;
+};
+
+}  // namespace
+
+TEST_F(Eval, TheInProcessRecordingIsWholeAndReSimulatesExactly) {
+  ASSERT_FALSE(scripted_.log_path.empty());
+  EXPECT_NE(scripted_.log_path.find("_0-0.mslog"), std::string::npos) << scripted_.log_path;
+  std::string error;
+  auto log = mr::LogReader::open(scripted_.log_path, &error);
+  ASSERT_TRUE(log) << error;
+  const mr::ValidationResult v = mr::validate(*log);
+  EXPECT_TRUE(v.identical) << v.message;
+  EXPECT_EQ(v.cycles_checked, 401u);  // cycle 0 and the 400 that followed
+}
+
+TEST_F(Eval, BeliefErrorsAreTheScriptedOffsets) {
+  const mr::MatchEvaluation e = evaluate();
+  ASSERT_EQ(e.robots.size(), 4u);
+  for (int k = 0; k < 3; ++k) {
+    const mr::RobotEvaluation& r = e.robots[k];
+    EXPECT_EQ(r.telemetry_cycles, static_cast<std::uint64_t>(kPhaseA)) << "blue " << r.number;
+    EXPECT_NEAR(r.loc_err_mean_m, kPoseOffsetM, 1e-5);
+    EXPECT_NEAR(r.loc_err_p95_m, kPoseOffsetM, 1e-5);
+    EXPECT_NEAR(r.heading_err_mean_deg, kHeadingOffsetRad * 180 / std::numbers::pi, 1e-3);
+  }
+  EXPECT_EQ(e.robots[1].ball_belief_cycles, static_cast<std::uint64_t>(kPhaseA));
+  EXPECT_NEAR(e.robots[1].ball_err_mean_m, kBallOffsetM, 1e-5);
+  EXPECT_EQ(e.robots[2].ball_belief_cycles, 0u) << "blue 3 never claims to know the ball";
+  EXPECT_EQ(e.robots[3].telemetry_cycles, 0u);
+  EXPECT_EQ(e.robots[3].telemetry_unreadable, 1u);
+}
+
+TEST_F(Eval, InterceptorRatesAndAgreementCountFreeBallCycles) {
+  const mr::MatchEvaluation e = evaluate();
+  const mr::TeamEvaluation& blue = e.teams[0];
+  EXPECT_EQ(blue.free_ball_cycles, static_cast<std::uint64_t>(kPhaseA));
+  EXPECT_NEAR(blue.single_interceptor_rate, 0.7, 1e-9);  // phases 0..6 of every 10
+  EXPECT_NEAR(blue.interceptors_2plus_rate, 0.2, 1e-9);  // phases 7, 8
+  EXPECT_NEAR(blue.interceptors_0_rate, 0.1, 1e-9);      // phase 9
+  EXPECT_NEAR(blue.agreement_rate, 0.8, 1e-9);           // blue 3 names itself every 5th
+  EXPECT_EQ(e.teams[1].free_ball_cycles, 0u) << "red reports no telemetry";
+}
+
+TEST_F(Eval, PossessionIsTheTimeTheRobotHoldsTheBall) {
+  ASSERT_GT(scripted_.first_touch_cycle, kPhaseA) << "blue 3 reached the ball";
+  const mr::MatchEvaluation e = evaluate();
+  const double after_touch_s = (400 - scripted_.first_touch_cycle) * 0.05;
+  EXPECT_GT(e.robots[2].possession_s, 0.5 * after_touch_s);
+  EXPECT_LE(e.robots[2].possession_s, after_touch_s + 0.05);
+  for (int k : {0, 1, 3}) EXPECT_EQ(e.robots[k].possession_s, 0.0);
+  EXPECT_DOUBLE_EQ(e.teams[0].possession_s, e.robots[2].possession_s);
+}
+
+TEST_F(Eval, RadioRateAndDeliveryComeFromTheTeamsCounters) {
+  const mr::MatchEvaluation e = evaluate();
+  const mr::TeamEvaluation& blue = e.teams[0];
+  EXPECT_EQ(blue.radio_messages, scripted_.blue_radio_messages);
+  EXPECT_DOUBLE_EQ(blue.radio_delivery_rate, 1.0);  // quality 1
+  // 3 robots × 10 messages/s × 20 B over the first 10 s of a 20 s log
+  EXPECT_NEAR(blue.radio_bytes_per_s, 3 * 10 * kRadioBytes * 10.0 / 20.0, 5.0);
+  EXPECT_EQ(e.teams[1].radio_messages, 0u);
+}
+
+TEST_F(Eval, JsonAndTextCarryTheFigures) {
+  const mr::MatchEvaluation e = evaluate();
+  const nlohmann::json j = mr::to_json(e);
+  EXPECT_EQ(j["match"]["teams"][0], "blue");
+  EXPECT_EQ(j["robots"].size(), 4u);
+  EXPECT_NEAR(j["teams"][0]["single_interceptor_rate"].get<double>(), 0.7, 1e-9);
+  EXPECT_NEAR(j["robots"][1]["ball_err_mean_m"].get<double>(), 0.2, 1e-4);
+  EXPECT_EQ(j["file"]["truncated"], false);
+  const std::string text = mr::to_text(e);
+  EXPECT_NE(text.find("blue 0:0 red"), std::string::npos) << text;
+  EXPECT_NE(text.find("MATCH_STARTED"), std::string::npos) << text;
+  EXPECT_NE(text.find("0.700"), std::string::npos) << text;
+}
