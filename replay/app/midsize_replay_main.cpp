@@ -3,6 +3,8 @@
 //   midsize-replay info FILE       teams, types, seed, duration, score, events, reproducible
 //   midsize-replay validate FILE   re-simulates and reports the first divergent cycle
 //   midsize-replay eval FILE [--json]      beliefs, interceptors, agreement, radio
+//   midsize-replay play FILE [--speed X] [--from T] [--port P] [--control-token T] [--hold]
+//                                          the observer stream again, with pause/step/seek
 //   midsize-replay export FILE --csv DIR   one CSV table per record kind
 //   midsize-replay render FILE --at T --png OUT [--width PX]   a top-down picture
 //
@@ -16,6 +18,7 @@
 
 #include "midsize/replay/analysis.hpp"
 #include "midsize/replay/eval.hpp"
+#include "midsize/replay/player.hpp"
 #include "midsize/replay/render.hpp"
 
 namespace mr = midsize::replay;
@@ -87,6 +90,30 @@ int eval(const std::string& file, bool json) {
   return log->report().damaged_stretches > 0 || log->report().truncated ? 1 : 0;
 }
 
+int play(const std::string& file, const mr::PlayerOptions& options) {
+  auto log = open_or_say(file);
+  if (!log) return 2;
+  const std::string read = log->report().summary();
+  try {
+    mr::Player player(std::move(*log), options);
+    const std::uint16_t port = player.listen();
+    // the ready line: what an observer needs to connect
+    std::printf("midsize-replay: playing %s (%.2f .. %.2f s) on %s:%u speed=%g control_token=%s\n",
+                file.c_str(), player.first_time_s(), player.last_time_s(),
+                options.bind_address.c_str(), port, options.speed, player.control_token().c_str());
+    std::fflush(stdout);
+    const mr::PlayerStats st = player.run();
+    std::printf("midsize-replay: played %llu frames to %llu sessions (%llu refused); file: %s\n",
+                static_cast<unsigned long long>(st.frames_sent),
+                static_cast<unsigned long long>(st.sessions),
+                static_cast<unsigned long long>(st.refused), read.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "midsize-replay: " << e.what() << "\n";
+    return 2;
+  }
+}
+
 int validate(const std::string& file) {
   auto log = open_or_say(file);
   if (!log) return 2;
@@ -111,6 +138,18 @@ int main(int argc, char** argv) {
   CLI::App* eval_cmd = app.add_subcommand("eval", "beliefs, interceptors, agreement, radio");
   eval_cmd->add_option("file", file, "match log (.mslog)")->required();
   eval_cmd->add_flag("--json", json, "one JSON object (docs/recording.md lists the keys)");
+  mr::PlayerOptions play_opt;
+  CLI::App* play_cmd =
+      app.add_subcommand("play", "serve the recording to observers as if it were live");
+  play_cmd->add_option("file", file, "match log (.mslog)")->required();
+  play_cmd->add_option("--speed", play_opt.speed, "× sim time, 0.1 .. 100")->capture_default_str();
+  play_cmd->add_option("--from", play_opt.from_s, "sim time to start at, s");
+  play_cmd->add_option("--port", play_opt.port, "TCP port (0: any free one)");
+  play_cmd->add_option("--bind", play_opt.bind_address, "address to listen on")
+      ->capture_default_str();
+  play_cmd->add_option("--control-token", play_opt.control_token,
+                       "token of the control role (default: generated)");
+  play_cmd->add_flag("--hold", play_opt.hold_at_end, "stay (paused) after the last frame");
   std::string csv_dir;
   CLI::App* export_cmd = app.add_subcommand("export", "one CSV table per record kind");
   export_cmd->add_option("file", file, "match log (.mslog)")->required();
@@ -137,5 +176,6 @@ int main(int argc, char** argv) {
   }
   if (export_cmd->parsed()) return export_tables(file, csv_dir);
   if (eval_cmd->parsed()) return eval(file, json);
+  if (play_cmd->parsed()) return play(file, play_opt);
   return validate(file);
 }

@@ -672,6 +672,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         emit(v1::EVENT_KIND_PLACED, robot, "robot placed by control");
         return answer(true, "robot placed");
       }
+      case v1::ControlRequest::kSeekS:
+        return answer(false, "a live match cannot seek; seek is for replays (midsize-replay play)");
       default:
         return answer(false, "empty control request");
     }

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -341,4 +342,202 @@ TEST(ReplayTool, RendersTheFieldWithTheBallWhereTheLogHasIt) {
   EXPECT_GT(corner[1], corner[2]);
   EXPECT_EQ(mr::render_png(*log, 1e6, png, 900).value_or(""),
             "no world record at or after 1000000.00 s in this log");
+}
+
+// --- midsize-replay play -------------------------------------------------------
+
+namespace {
+
+/// A running `midsize-replay play` and what its ready line says.
+struct PlayProcess {
+  explicit PlayProcess(const std::string& log, std::vector<std::string> args)
+      : proc(with_binary(log, std::move(args)), log + ".play.err") {
+    const std::string at = proc.field(" on ");
+    port = at.empty() ? 0 : static_cast<std::uint16_t>(std::stoi(at.substr(at.rfind(':') + 1)));
+    token = proc.field("control_token=");
+  }
+  static std::vector<std::string> with_binary(const std::string& log,
+                                              std::vector<std::string> args) {
+    args.insert(args.begin(), {std::string(MIDSIZE_BIN_DIR) + "/midsize-replay", "play", log});
+    return args;
+  }
+  midsize::test::ChildProcess proc;
+  std::uint16_t port = 0;
+  std::string token;
+};
+
+/// Connects with a Hello of `role`; the answer (Welcome or Error) in `answer`.
+bool hello(Connection& c, std::uint16_t port, v1::Role role, const std::string& token,
+           v1::Envelope& answer) {
+  if (c.connect("127.0.0.1", port)) return false;
+  v1::Envelope h;
+  h.mutable_hello()->set_protocol_version(1);
+  h.mutable_hello()->set_role(role);
+  h.mutable_hello()->set_token(token);
+  c.send(h);
+  return c.receive(answer, 5s) == Received::kEnvelope;
+}
+
+/// The next world frame on `c` (events are skipped); cycle 0 after `timeout`.
+v1::WorldFrame next_frame(Connection& c, std::chrono::milliseconds timeout = 5000ms) {
+  v1::Envelope e;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (c.receive(e, 50ms) == Received::kEnvelope && e.has_world()) return e.world();
+  }
+  return {};
+}
+
+/// Sends a control request; its reply, and the world frames that came before it.
+v1::ControlReply control(Connection& c, const v1::ControlRequest& req,
+                         std::vector<v1::WorldFrame>* frames_before = nullptr) {
+  v1::Envelope e;
+  *e.mutable_control() = req;
+  c.send(e);
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (c.receive(e, 50ms) != Received::kEnvelope) continue;
+    if (e.has_control_reply()) return e.control_reply();
+    if (e.has_world() && frames_before) frames_before->push_back(e.world());
+  }
+  v1::ControlReply none;
+  none.set_message("no reply");
+  return none;
+}
+
+/// The recorded world frames by cycle.
+std::map<std::uint64_t, v1::WorldFrame> recorded_frames(const std::string& path) {
+  std::string error;
+  auto log = mr::LogReader::open(path, &error);
+  std::map<std::uint64_t, v1::WorldFrame> out;
+  v1::LogRecord r;
+  while (log && log->next(r)) {
+    if (r.has_world()) out[r.world().frame().cycle()] = r.world().frame();
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(ReplayPlay, ServesTheRecordedFramesWithPauseStepSeekAndSpeed) {
+  const std::string path = record_a_match("sync");  // 10 s of 50 ms cycles
+  ASSERT_FALSE(path.empty());
+  const auto recorded = recorded_frames(path);
+  ASSERT_GT(recorded.size(), 150u);
+  PlayProcess play(path, {"--speed", "4", "--from", "2", "--hold", "--port", "0"});
+  ASSERT_NE(play.port, 0) << play.proc.first_line() << play.proc.stderr_text();
+  EXPECT_NE(play.proc.first_line().find("speed=4"), std::string::npos);
+
+  Connection observer, ctl;
+  v1::Envelope answer;
+  ASSERT_TRUE(hello(observer, play.port, v1::ROLE_OBSERVER, "", answer));
+  ASSERT_TRUE(answer.has_welcome()) << answer.DebugString();
+  EXPECT_EQ(answer.welcome().match().teams(0).name(), "blue");
+  EXPECT_GE(answer.welcome().match().sim_time_s(), 2.0 - 1e-9);
+  ASSERT_TRUE(hello(ctl, play.port, v1::ROLE_CONTROL, play.token, answer));
+  ASSERT_TRUE(answer.has_welcome()) << answer.DebugString();
+
+  // frames arrive in order, each the recorded one
+  v1::WorldFrame f = next_frame(observer);
+  ASSERT_GT(f.cycle(), 0u);
+  EXPECT_GE(f.sim_time_s(), 2.0 - 1e-9);
+  for (int k = 0; k < 5; ++k) {
+    const v1::WorldFrame g = next_frame(observer);
+    EXPECT_EQ(g.cycle(), f.cycle() + 1);
+    ASSERT_TRUE(recorded.count(g.cycle()));
+    EXPECT_EQ(g.SerializeAsString(), recorded.at(g.cycle()).SerializeAsString());
+    f = g;
+  }
+
+  v1::ControlRequest req;
+  req.set_pause(true);
+  ASSERT_TRUE(control(ctl, req).ok());
+  // after the pause's reply nothing more comes (what was in flight is drained first)
+  while (next_frame(observer, 300ms).cycle() != 0) {
+  }
+  EXPECT_EQ(next_frame(ctl, 300ms).cycle(), 0u) << "paused: no frames";
+
+  std::vector<v1::WorldFrame> stepped;
+  req.set_step_cycles(5);
+  const v1::ControlReply step = control(ctl, req, &stepped);
+  EXPECT_TRUE(step.ok()) << step.message();
+  std::vector<v1::WorldFrame> seen;
+  for (v1::WorldFrame g; (g = next_frame(observer, 300ms)).cycle() != 0;) seen.push_back(g);
+  ASSERT_EQ(seen.size(), 5u) << step.message();
+  for (std::size_t k = 1; k < seen.size(); ++k) {
+    EXPECT_EQ(seen[k].cycle(), seen[k - 1].cycle() + 1);
+  }
+
+  req.set_seek_s(7.5);
+  const v1::ControlReply seek = control(ctl, req);
+  EXPECT_TRUE(seek.ok()) << seek.message();
+  const v1::WorldFrame sought = next_frame(observer);
+  EXPECT_NEAR(sought.sim_time_s(), 7.5, 1e-6) << "the first frame at or after 7.5 s";
+  EXPECT_EQ(next_frame(observer, 300ms).cycle(), 0u) << "still paused after the seek";
+
+  req.set_speed(150);
+  EXPECT_FALSE(control(ctl, req).ok()) << "speed out of 0.1 .. 100";
+  req.mutable_place_ball()->mutable_position()->set_x(1);
+  const v1::ControlReply place = control(ctl, req);
+  EXPECT_FALSE(place.ok());
+  EXPECT_NE(place.message().find("cannot change the world"), std::string::npos);
+
+  // an observer may not control; it is told so and keeps watching
+  v1::Envelope bad;
+  bad.mutable_control()->set_resume(true);
+  observer.send(bad);
+  ASSERT_EQ(observer.receive(answer, 5s), Received::kEnvelope);
+  ASSERT_TRUE(answer.has_error());
+  EXPECT_EQ(answer.error().code(), v1::ERROR_CODE_UNEXPECTED_MESSAGE);
+
+  req.set_speed(100);
+  ASSERT_TRUE(control(ctl, req).ok());
+  req.set_resume(true);
+  ASSERT_TRUE(control(ctl, req).ok());
+  v1::WorldFrame last;
+  for (v1::WorldFrame g; (g = next_frame(observer, 1000ms)).cycle() != 0;) last = g;
+  EXPECT_EQ(last.cycle(), recorded.rbegin()->first) << "played to the last recorded cycle";
+  req.set_resume(true);
+  EXPECT_FALSE(control(ctl, req).ok()) << "nothing left to play";
+  EXPECT_EQ(play.proc.terminate(), 0);
+}
+
+TEST(ReplayPlay, RefusesWhatAReplayCannotDoAndPlaysAKilledServersLog) {
+  ServerProcess srv(match_yaml("sync"), {});
+  ASSERT_TRUE(srv.ready()) << srv.log();
+  const std::string path = srv.log_path();
+  Players players;
+  ASSERT_TRUE(players.join(srv));
+  ASSERT_TRUE(players.play(90));  // 4.5 s
+  ::kill(srv.pid(), SIGKILL);
+  EXPECT_EQ(srv.wait_exit(5s), 128 + SIGKILL);
+  const auto recorded = recorded_frames(path);
+  ASSERT_GT(recorded.size(), 60u);
+
+  PlayProcess play(path, {"--speed", "10"});
+  ASSERT_NE(play.port, 0) << play.proc.first_line() << play.proc.stderr_text();
+  Connection agent, wrong, garbage, observer;
+  v1::Envelope answer;
+  ASSERT_TRUE(hello(agent, play.port, v1::ROLE_AGENT, "", answer));
+  ASSERT_TRUE(answer.has_error());
+  EXPECT_EQ(answer.error().code(), v1::ERROR_CODE_UNEXPECTED_MESSAGE);
+  EXPECT_NE(answer.error().message().find("this is a replay"), std::string::npos);
+  ASSERT_TRUE(hello(wrong, play.port, v1::ROLE_CONTROL, "not-the-token", answer));
+  ASSERT_TRUE(answer.has_error());
+  EXPECT_EQ(answer.error().code(), v1::ERROR_CODE_BAD_TOKEN);
+  ASSERT_FALSE(garbage.connect("127.0.0.1", play.port));
+  garbage.send_raw(std::string("\x05garbage", 8));
+  ASSERT_EQ(garbage.receive(answer, 5s), Received::kEnvelope);
+  ASSERT_TRUE(answer.has_error());
+  EXPECT_EQ(answer.error().code(), v1::ERROR_CODE_MALFORMED_FRAME);
+
+  ASSERT_TRUE(hello(observer, play.port, v1::ROLE_OBSERVER, "", answer));
+  ASSERT_TRUE(answer.has_welcome());
+  v1::WorldFrame first = next_frame(observer), last = first;
+  for (v1::WorldFrame g; (g = next_frame(observer, 2000ms)).cycle() != 0;) last = g;
+  EXPECT_EQ(last.cycle(), recorded.rbegin()->first) << "up to the last recorded second";
+  EXPECT_EQ(play.proc.wait_exit(5s), 0) << "without --hold it ends after the last frame";
+  const std::string summary = play.proc.rest_of_stdout();
+  EXPECT_NE(summary.find("played "), std::string::npos) << summary;
+  EXPECT_NE(summary.find("refused"), std::string::npos) << summary;
 }

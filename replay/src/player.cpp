@@ -1,0 +1,519 @@
+#include "midsize/replay/player.hpp"
+
+// Asio 1.74's headers use std::exchange without including <utility>.
+#include <utility>
+
+#include <algorithm>
+#include <array>
+#include <boost/asio.hpp>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <random>
+#include <set>
+#include <stdexcept>
+
+#include "midsize/proto/frame.hpp"
+
+namespace midsize::replay {
+namespace {
+
+namespace asio = boost::asio;
+using tcp = asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kMinSpeed = 0.1, kMaxSpeed = 100.0;
+constexpr int kMaxFramesPerSecond = 200;  // from one session; more are dropped
+
+/// One thing to send: a world frame or an event, framed once at start.
+struct Item {
+  double t_s = 0.0;
+  std::uint64_t cycle = 0;
+  bool world = false;
+  std::string frame;
+};
+
+std::string generated_token() {
+  std::random_device rd;
+  static const char* hex = "0123456789abcdef";
+  std::string t;
+  for (int k = 0; k < 16; ++k) t.push_back(hex[rd() % 16]);
+  return t;
+}
+
+std::string framed(const v1::Envelope& e) {
+  std::string out;
+  proto::append_frame(e, out);
+  return out;
+}
+
+std::string error_frame(v1::ErrorCode code, const std::string& message) {
+  v1::Envelope e;
+  e.mutable_error()->set_code(code);
+  e.mutable_error()->set_message(message);
+  return framed(e);
+}
+
+std::string reply_frame(bool ok, const std::string& message) {
+  v1::Envelope e;
+  e.mutable_control_reply()->set_ok(ok);
+  e.mutable_control_reply()->set_message(message);
+  return framed(e);
+}
+
+std::string seconds(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f s", t);
+  return buf;
+}
+
+}  // namespace
+
+struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
+  class Session;
+
+  Impl(LogReader log, PlayerOptions o)
+      : opt(std::move(o)), acceptor(io), timer(io), end_timer(io), signals(io, SIGINT, SIGTERM) {
+    if (!(opt.speed >= kMinSpeed && opt.speed <= kMaxSpeed)) {
+      throw std::runtime_error("--speed must be between 0.1 and 100, not " +
+                               std::to_string(opt.speed));
+    }
+    if (!std::isfinite(opt.from_s)) throw std::runtime_error("--from must be a finite time");
+    token = opt.control_token.empty() ? generated_token() : opt.control_token;
+    match = log.header().match();
+    log.rewind();
+    v1::LogRecord r;
+    v1::Envelope env;
+    std::string bytes;
+    while (log.next(r)) {
+      Item item;
+      item.t_s = r.sim_time_s();
+      item.cycle = r.cycle();
+      if (r.has_world()) {
+        item.world = true;
+        r.world().frame().SerializeToString(&bytes);
+        proto::append_envelope_field(v1::Envelope::kWorldFieldNumber, bytes, item.frame);
+        world_items.push_back(items.size());
+      } else if (r.has_event()) {
+        r.event().SerializeToString(&bytes);
+        proto::append_envelope_field(v1::Envelope::kEventFieldNumber, bytes, item.frame);
+      } else {
+        continue;
+      }
+      items.push_back(std::move(item));
+    }
+    if (world_items.empty()) {
+      throw std::runtime_error("the recording holds no world record: nothing to play (" +
+                               log.report().summary() + ")");
+    }
+    speed = opt.speed;
+    pos = world_index_at(opt.from_s);
+  }
+
+  /// The index in `items` of the first world frame at or after `t_s` (the last one if none).
+  std::size_t world_index_at(double t_s) const {
+    const auto it = std::lower_bound(world_items.begin(), world_items.end(), t_s,
+                                     [&](std::size_t i, double t) { return items[i].t_s < t; });
+    return it == world_items.end() ? world_items.back() : *it;
+  }
+
+  double now_sim_s() const { return items[std::min(pos, items.size() - 1)].t_s; }
+
+  std::uint16_t listen() {
+    boost::system::error_code ec;
+    const auto address = asio::ip::make_address(opt.bind_address, ec);
+    if (ec) throw std::runtime_error("bad bind address '" + opt.bind_address + "'");
+    const tcp::endpoint ep(address, opt.port);
+    acceptor.open(ep.protocol(), ec);
+    if (!ec) acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
+    if (!ec) acceptor.bind(ep, ec);
+    if (!ec) acceptor.listen(asio::socket_base::max_listen_connections, ec);
+    if (ec) {
+      throw std::runtime_error("cannot listen on " + opt.bind_address + ":" +
+                               std::to_string(opt.port) + ": " + ec.message());
+    }
+    return acceptor.local_endpoint().port();
+  }
+
+  void accept();
+  void start() {
+    accept();
+    signals.async_wait([self = shared_from_this()](boost::system::error_code ec, int) {
+      if (!ec) self->shutdown();
+    });
+    anchor();
+    schedule();
+  }
+
+  // --- the clock: items are due at anchor_wall + (t - anchor_sim) / speed ---
+
+  void anchor() {
+    anchor_wall = Clock::now();
+    anchor_sim_s = now_sim_s();
+  }
+  Clock::time_point due(const Item& item) const {
+    return anchor_wall + std::chrono::duration_cast<Clock::duration>(
+                             std::chrono::duration<double>((item.t_s - anchor_sim_s) / speed));
+  }
+
+  void schedule() {
+    timer.cancel();
+    if (paused) return;
+    if (finished()) {
+      at_end();
+      return;
+    }
+    timer.expires_at(due(items[pos]));
+    timer.async_wait([self = shared_from_this()](boost::system::error_code ec) {
+      if (!ec) self->tick();
+    });
+  }
+
+  void tick() {
+    const Clock::time_point now = Clock::now();
+    while (!finished() && due(items[pos]) <= now) send_next();
+    if (finished()) {
+      at_end();
+      return;
+    }
+    schedule();
+  }
+
+  bool finished() const { return pos >= items.size(); }
+
+  /// Sends the item at `pos` to every welcomed session and moves on.
+  void send_next();
+  void broadcast(const std::string& frame);
+
+  void at_end() {
+    if (opt.hold_at_end) {
+      paused = true;
+      return;
+    }
+    shutdown();
+  }
+
+  void shutdown();
+
+  // --- control ---------------------------------------------------------------
+
+  std::string control(const v1::ControlRequest& req) {
+    switch (req.request_case()) {
+      case v1::ControlRequest::kPause:
+        paused = true;
+        timer.cancel();
+        return reply_frame(true, "paused at " + seconds(now_sim_s()));
+      case v1::ControlRequest::kResume:
+        if (finished()) return reply_frame(false, "the recording has been played to its end");
+        paused = false;
+        anchor();
+        schedule();
+        return reply_frame(true, "playing from " + seconds(now_sim_s()));
+      case v1::ControlRequest::kStepCycles: {
+        if (!paused) return reply_frame(false, "step only while paused");
+        if (req.step_cycles() == 0 || req.step_cycles() > 100000) {
+          return reply_frame(false, "step_cycles must be 1 .. 100000");
+        }
+        std::uint32_t sent = 0;
+        while (!finished() && sent < req.step_cycles()) {
+          if (items[pos].world) ++sent;
+          send_next();
+        }
+        // the events recorded with the last frame's cycle go with it
+        while (!finished() && !items[pos].world) send_next();
+        return reply_frame(true, "stepped " + std::to_string(sent) + " cycles to " +
+                                     seconds(items[last_world].t_s));
+      }
+      case v1::ControlRequest::kSpeed:
+        if (!(req.speed() >= kMinSpeed && req.speed() <= kMaxSpeed)) {
+          return reply_frame(false, "speed must be between 0.1 and 100");
+        }
+        speed = req.speed();
+        anchor();
+        schedule();
+        return reply_frame(true, "speed " + std::to_string(speed));
+      case v1::ControlRequest::kSeekS: {
+        if (!std::isfinite(req.seek_s())) return reply_frame(false, "seek_s must be finite");
+        pos = world_index_at(req.seek_s());
+        send_next();  // the frame sought for, at once, paused or not
+        anchor();
+        schedule();
+        return reply_frame(true, "at " + seconds(items[last_world].t_s) + ", cycle " +
+                                     std::to_string(items[last_world].cycle));
+      }
+      case v1::ControlRequest::kPlaceBall:
+      case v1::ControlRequest::kPlaceRobot:
+        return reply_frame(false, "a replay cannot change the world: re-run the match instead");
+      default:
+        return reply_frame(false, "empty control request");
+    }
+  }
+
+  PlayerOptions opt;
+  asio::io_context io;
+  tcp::acceptor acceptor;
+  asio::steady_timer timer, end_timer;
+  asio::signal_set signals;
+  std::string token;
+  v1::MatchInfo match;
+  std::vector<Item> items;
+  std::vector<std::size_t> world_items;  // indices of the world frames, in time order
+  std::size_t pos = 0;                   // the next item to send
+  std::size_t last_world = 0;            // the world frame sent last
+  double speed = 1.0;
+  bool paused = false;
+  bool stopping = false;
+  Clock::time_point anchor_wall;
+  double anchor_sim_s = 0.0;
+  std::set<std::shared_ptr<Session>> sessions;
+  PlayerStats stats;
+};
+
+class Player::Impl::Session : public std::enable_shared_from_this<Session> {
+ public:
+  Session(Impl& p, tcp::socket s) : p_(p), socket_(std::move(s)) {
+    boost::system::error_code ec;
+    socket_.set_option(tcp::no_delay(true), ec);
+  }
+
+  void start() { read(); }
+  bool welcomed() const { return welcomed_; }
+
+  void send(const std::string& frame) {
+    if (closing_) return;
+    if (queued_ + frame.size() > p_.opt.max_queue_bytes) {
+      // a reader this slow would hold the whole recording in memory
+      closing_ = true;
+      close();
+      return;
+    }
+    queued_ += frame.size();
+    queue_.push_back(frame);
+    if (!writing_) write();
+  }
+
+  /// Sends the error, then closes once it is out.
+  void fail(v1::ErrorCode code, const std::string& message) {
+    send(error_frame(code, message));
+    close_after_flush();
+  }
+
+  void close_after_flush() {
+    if (closing_) return;
+    closing_ = true;
+    if (!writing_) close();
+  }
+
+  void close() {
+    boost::system::error_code ec;
+    socket_.shutdown(tcp::socket::shutdown_both, ec);
+    socket_.close(ec);
+    p_.sessions.erase(shared_from_this());
+  }
+
+ private:
+  void read() {
+    socket_.async_read_some(
+        asio::buffer(buffer_),
+        [self = shared_from_this()](boost::system::error_code ec, std::size_t n) {
+          if (ec) {
+            if (!self->closing_) self->close();
+            return;
+          }
+          self->decoder_.feed(self->buffer_.data(), n);
+          if (self->drain()) self->read();
+        });
+  }
+
+  /// Handles every whole frame buffered; false when the session is over.
+  bool drain() {
+    for (;;) {
+      switch (decoder_.next()) {
+        case proto::FrameDecoder::Status::kNeedMore:
+          return true;
+        case proto::FrameDecoder::Status::kTooLarge:
+          fail(v1::ERROR_CODE_FRAME_TOO_LARGE,
+               "frame of " + std::to_string(decoder_.announced_length()) +
+                   " bytes announced; the limit is " + std::to_string(proto::kMaxFrameBytes));
+          return false;
+        case proto::FrameDecoder::Status::kBadPrefix:
+          fail(v1::ERROR_CODE_MALFORMED_FRAME, "the length prefix is not a varint");
+          return false;
+        case proto::FrameDecoder::Status::kFrame:
+          break;
+      }
+      v1::Envelope e;
+      if (!proto::parse_envelope(decoder_.body(), e)) {
+        fail(v1::ERROR_CODE_MALFORMED_FRAME, "the frame is not a midsize.v1.Envelope");
+        return false;
+      }
+      if (!allowed()) continue;
+      if (!handle(e)) return false;
+    }
+  }
+
+  /// At most kMaxFramesPerSecond frames a wall-clock second; the rest are dropped.
+  bool allowed() {
+    const Clock::time_point now = Clock::now();
+    if (now - window_start_ > std::chrono::seconds(1)) {
+      window_start_ = now;
+      frames_in_window_ = 0;
+    }
+    if (++frames_in_window_ <= kMaxFramesPerSecond) return true;
+    if (frames_in_window_ == kMaxFramesPerSecond + 1) {
+      send(error_frame(v1::ERROR_CODE_RATE_LIMITED,
+                       "more than " + std::to_string(kMaxFramesPerSecond) +
+                           " frames in a second: the extras are dropped"));
+    }
+    return false;
+  }
+
+  bool handle(const v1::Envelope& e) {
+    if (!welcomed_) {
+      if (!e.has_hello()) {
+        ++p_.stats.refused;
+        fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE, "the first message must be a Hello");
+        return false;
+      }
+      const v1::Hello& h = e.hello();
+      if (h.protocol_version() != proto::kProtocolVersion) {
+        ++p_.stats.refused;
+        fail(v1::ERROR_CODE_PROTOCOL_VERSION, "protocol version " +
+                                                  std::to_string(h.protocol_version()) +
+                                                  " is not supported (1 is)");
+        return false;
+      }
+      if (h.role() == v1::ROLE_CONTROL) {
+        if (h.token() != p_.token) {
+          ++p_.stats.refused;
+          fail(v1::ERROR_CODE_BAD_TOKEN, "wrong control token");
+          return false;
+        }
+        control_ = true;
+      } else if (h.role() != v1::ROLE_OBSERVER) {
+        ++p_.stats.refused;
+        fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE,
+             "this is a replay: it has no robots to drive and takes no referee commands; "
+             "connect as an observer (or control, with the player's token)");
+        return false;
+      }
+      welcomed_ = true;
+      v1::Envelope w;
+      w.mutable_welcome()->set_protocol_version(proto::kProtocolVersion);
+      *w.mutable_welcome()->mutable_match() = p_.match;
+      w.mutable_welcome()->mutable_match()->set_sim_time_s(p_.now_sim_s());
+      send(framed(w));
+      return true;
+    }
+    if (e.has_control()) {
+      if (!control_) {
+        send(error_frame(v1::ERROR_CODE_UNEXPECTED_MESSAGE,
+                         "control requests need the control role"));
+        return true;
+      }
+      send(p_.control(e.control()));
+      return true;
+    }
+    send(error_frame(v1::ERROR_CODE_UNEXPECTED_MESSAGE,
+                     "a replay session sends only control requests"));
+    return true;
+  }
+
+  void write() {
+    writing_ = true;
+    asio::async_write(socket_, asio::buffer(queue_.front()),
+                      [self = shared_from_this()](boost::system::error_code ec, std::size_t) {
+                        self->queued_ -= self->queue_.front().size();
+                        self->queue_.pop_front();
+                        if (ec) {
+                          self->writing_ = false;
+                          self->closing_ = true;
+                          self->close();
+                          return;
+                        }
+                        if (self->queue_.empty()) {
+                          self->writing_ = false;
+                          if (self->closing_) self->close();
+                          return;
+                        }
+                        self->write();
+                      });
+  }
+
+  Impl& p_;
+  tcp::socket socket_;
+  proto::FrameDecoder decoder_;
+  std::array<char, 4096> buffer_{};
+  std::deque<std::string> queue_;
+  std::size_t queued_ = 0;
+  bool writing_ = false, closing_ = false, welcomed_ = false, control_ = false;
+  Clock::time_point window_start_ = Clock::now();
+  int frames_in_window_ = 0;
+};
+
+void Player::Impl::accept() {
+  acceptor.async_accept([self = shared_from_this()](boost::system::error_code ec, tcp::socket s) {
+    if (ec) return;  // the acceptor was closed
+    auto session = std::make_shared<Session>(*self, std::move(s));
+    self->sessions.insert(session);
+    if (self->sessions.size() > self->opt.max_sessions) {
+      ++self->stats.refused;
+      session->fail(v1::ERROR_CODE_SERVER_FULL,
+                    "at most " + std::to_string(self->opt.max_sessions) + " sessions");
+    } else {
+      ++self->stats.sessions;
+      session->start();
+    }
+    self->accept();
+  });
+}
+
+void Player::Impl::broadcast(const std::string& frame) {
+  // a session may close while it is sent to: iterate over a copy
+  const std::vector<std::shared_ptr<Session>> all(sessions.begin(), sessions.end());
+  for (const auto& s : all) {
+    if (s->welcomed()) s->send(frame);
+  }
+}
+
+void Player::Impl::send_next() {
+  const Item& item = items[pos];
+  if (item.world) {
+    ++stats.frames_sent;
+    last_world = pos;
+  }
+  ++pos;
+  broadcast(item.frame);
+}
+
+void Player::Impl::shutdown() {
+  if (stopping) return;
+  stopping = true;
+  timer.cancel();
+  signals.cancel();
+  boost::system::error_code ec;
+  acceptor.close(ec);
+  const std::vector<std::shared_ptr<Session>> all(sessions.begin(), sessions.end());
+  for (const auto& s : all) s->close_after_flush();
+  // the last frames get a moment to leave, then run() returns
+  end_timer.expires_after(std::chrono::milliseconds(300));
+  end_timer.async_wait([self = shared_from_this()](boost::system::error_code) { self->io.stop(); });
+}
+
+Player::Player(LogReader log, PlayerOptions options)
+    : impl_(std::make_shared<Impl>(std::move(log), std::move(options))) {}
+Player::~Player() = default;
+std::uint16_t Player::listen() { return impl_->listen(); }
+const std::string& Player::control_token() const { return impl_->token; }
+PlayerStats Player::run() {
+  impl_->start();
+  impl_->io.run();
+  return impl_->stats;
+}
+void Player::stop() {
+  asio::post(impl_->io, [impl = impl_] { impl->shutdown(); });
+}
+double Player::first_time_s() const { return impl_->items[impl_->world_items.front()].t_s; }
+double Player::last_time_s() const { return impl_->items[impl_->world_items.back()].t_s; }
+
+}  // namespace midsize::replay
