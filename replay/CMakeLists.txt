@@ -6,7 +6,7 @@ add_library(midsize::replay_log ALIAS midsize_replay_log)
 target_include_directories(midsize_replay_log PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(midsize_replay_log PUBLIC midsize::proto PRIVATE Boost::headers)
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(nlohmann_json 3 REQUIRED)
 add_library(midsize_replay src/analysis.cpp src/eval.cpp src/player.cpp src/render.cpp)
 add_library(midsize::replay ALIAS midsize_replay)

@@ -7,6 +7,7 @@
 //                                          the observer stream again, with pause/step/seek
 //   midsize-replay export FILE --csv DIR   one CSV table per record kind
 //   midsize-replay render FILE --at T --png OUT [--width PX]   a top-down picture
+//   midsize-replay render FILE --video OUT.mp4 [--from T] [--to T] [--width PX]
 //
 // Exit status: 0 fine; 1 the log is damaged or truncated (info), or the
 // re-simulation diverges (validate), or the log is damaged (eval, export); 2 not a readable log or
@@ -154,19 +155,38 @@ int main(int argc, char** argv) {
   CLI::App* export_cmd = app.add_subcommand("export", "one CSV table per record kind");
   export_cmd->add_option("file", file, "match log (.mslog)")->required();
   export_cmd->add_option("--csv", csv_dir, "folder for the tables")->required();
-  double at_s = 0.0;
-  std::string png;
+  double at_s = 0.0, from_s = 0.0, to_s = 1e12;
+  std::string png, video;
   int width_px = 1200;
   CLI::App* render_cmd = app.add_subcommand("render", "a top-down picture of the field at a time");
   render_cmd->add_option("file", file, "match log (.mslog)")->required();
-  render_cmd->add_option("--at", at_s, "sim time, s (the first cycle at or after it)")->required();
-  render_cmd->add_option("--png", png, "picture to write")->required();
+  auto* at_opt = render_cmd->add_option("--at", at_s, "sim time, s (the first cycle at or after it)");
+  auto* png_opt = render_cmd->add_option("--png", png, "picture to write");
+  auto* video_opt = render_cmd->add_option("--video", video, "video to write (MPEG-4, .mp4)");
+  render_cmd->add_option("--from", from_s, "video: first sim time, s");
+  render_cmd->add_option("--to", to_s, "video: last sim time, s");
+  png_opt->needs(at_opt);
+  at_opt->needs(png_opt);
+  video_opt->excludes(png_opt);
   render_cmd->add_option("--width", width_px, "picture width, px")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (info_cmd->parsed()) return info(file);
   if (render_cmd->parsed()) {
+    if (png.empty() && video.empty()) {
+      std::cerr << "midsize-replay: render needs --at T --png OUT or --video OUT.mp4\n";
+      return 2;
+    }
     auto log = open_or_say(file);
     if (!log) return 2;
+    if (!video.empty()) {
+      const mr::VideoResult v = mr::render_video(*log, from_s, to_s, video, width_px);
+      if (v.error) {
+        std::cerr << "midsize-replay: " << *v.error << "\n";
+        return 2;
+      }
+      std::printf("%s (%llu frames)\n", video.c_str(), static_cast<unsigned long long>(v.frames));
+      return 0;
+    }
     if (auto err = mr::render_png(*log, at_s, png, width_px)) {
       std::cerr << "midsize-replay: " << *err << "\n";
       return 2;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <string_view>
 
 namespace midsize::replay {
@@ -16,6 +17,38 @@ const cv::Scalar kBall{0, 140, 255};
 const cv::Scalar kCyan{230, 200, 0};
 const cv::Scalar kMagenta{200, 0, 200};
 const cv::Scalar kText{255, 255, 255};
+const cv::Scalar kBelief{255, 255, 255};
+const cv::Scalar kBallBelief{120, 220, 255};
+
+const char* intention_label(v1::Intention i) {
+  switch (i) {
+    case v1::INTENTION_APPROACH_BALL:
+      return "go";
+    case v1::INTENTION_SUPPORT:
+      return "support";
+    case v1::INTENTION_DEFEND:
+      return "defend";
+    case v1::INTENTION_GOALIE:
+      return "goalie";
+    case v1::INTENTION_SET_PIECE:
+      return "set piece";
+    case v1::INTENTION_IDLE:
+      return "idle";
+    default:
+      return "?";
+  }
+}
+
+/// The 1-σ ellipse of a 2-D covariance: half axes (m) and the angle of the first (deg).
+struct Ellipse {
+  double a = 0, b = 0, angle_deg = 0;
+};
+Ellipse sigma_ellipse(double xx, double xy, double yy) {
+  const double mean = 0.5 * (xx + yy);
+  const double d = std::sqrt(std::max(0.0, 0.25 * (xx - yy) * (xx - yy) + xy * xy));
+  const double l1 = std::max(0.0, mean + d), l2 = std::max(0.0, mean - d);
+  return {std::sqrt(l1), std::sqrt(l2), 0.5 * std::atan2(2.0 * xy, xx - yy) * 180.0 / M_PI};
+}
 
 }  // namespace
 
@@ -31,7 +64,8 @@ cv::Point2d FieldView::to_px(double x_m, double y_m) const {
   return {(x_m + half_x_m) * px_per_m, (half_y_m - y_m) * px_per_m};
 }
 
-cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, int width_px) {
+cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, int width_px,
+                     const Reports& reports) {
   const v1::FieldGeometry& f = match.field();
   const FieldView view(f, width_px);
   cv::Mat img(view.height_px, view.width_px, CV_8UC3, kCarpet);
@@ -60,6 +94,26 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
                cv::FILLED, cv::LINE_AA);
   }
 
+  auto footprint = [&](const v1::Pose2& pose, double length, double width) {
+    const double c = std::cos(pose.theta()), s = std::sin(pose.theta());
+    std::vector<cv::Point> corners;
+    for (const auto& [u, v] : {std::pair{0.5, 0.5}, {-0.5, 0.5}, {-0.5, -0.5}, {0.5, -0.5}}) {
+      corners.push_back(px(pose.x() + u * length * c - v * width * s,
+                           pose.y() + u * length * s + v * width * c));
+    }
+    return corners;
+  };
+  auto ellipse = [&](double x, double y, double xx, double xy, double yy, const cv::Scalar& c) {
+    const Ellipse e = sigma_ellipse(xx, xy, yy);
+    if (e.a <= 0) return;
+    const int a = std::max(1, static_cast<int>(std::lround(e.a * view.px_per_m)));
+    const int b = std::max(1, static_cast<int>(std::lround(e.b * view.px_per_m)));
+    // image y points down: the angle turns the other way
+    cv::ellipse(img, px(x, y), cv::Size(a, b), -e.angle_deg, 0, 360, c, 1, cv::LINE_AA);
+  };
+  const double ball_r = match.ball_radius_m() > 0 ? match.ball_radius_m() : 0.11;
+  const int ball_px = std::max(2, static_cast<int>(std::lround(ball_r * view.px_per_m)));
+
   // robots: a square of the type's footprint, team colour, heading stroke, number
   for (const v1::RobotStateMsg& r : frame.robots()) {
     double length = 0.45, width = 0.4;
@@ -73,12 +127,7 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
       }
     }
     const double c = std::cos(r.pose().theta()), s = std::sin(r.pose().theta());
-    std::vector<cv::Point> corners;
-    for (const auto& [u, v] : {std::pair{0.5, 0.5}, {-0.5, 0.5}, {-0.5, -0.5}, {0.5, -0.5}}) {
-      const double x = r.pose().x() + u * length * c - v * width * s;
-      const double y = r.pose().y() + u * length * s + v * width * c;
-      corners.push_back(px(x, y));
-    }
+    const std::vector<cv::Point> corners = footprint(r.pose(), length, width);
     const cv::Scalar colour =
         match.teams_size() > static_cast<int>(r.team()) &&
                 match.teams(static_cast<int>(r.team())).color() == v1::TEAM_COLOR_MAGENTA
@@ -91,12 +140,42 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
     cv::putText(img, std::to_string(r.number()), px(r.pose().x() + 0.3, r.pose().y() + 0.3),
                 cv::FONT_HERSHEY_SIMPLEX, 0.02 * view.px_per_m, kText, std::max(1, lw / 2),
                 cv::LINE_AA);
+
+    const auto report = reports.find({r.team(), r.number()});
+    if (report == reports.end()) continue;
+    const v1::Telemetry& t = report->second;
+    // belief of itself: outline, 1-σ ellipse, a line from where it really is
+    cv::polylines(img, footprint(t.own_pose(), length, width), true, kBelief, 1, cv::LINE_AA);
+    cv::line(img, px(r.pose().x(), r.pose().y()), px(t.own_pose().x(), t.own_pose().y()), kBelief,
+             1, cv::LINE_AA);
+    ellipse(t.own_pose().x(), t.own_pose().y(), t.own_var_xx(), t.own_var_xy(), t.own_var_yy(),
+            kBelief);
+    if (t.ball_known()) {
+      const v1::PointBelief& b = t.ball();
+      cv::circle(img, px(b.position().x(), b.position().y()), ball_px, kBallBelief, 1,
+                 cv::LINE_AA);
+      ellipse(b.position().x(), b.position().y(), b.var_xx(), b.var_xy(), b.var_yy(),
+              kBallBelief);
+      if (t.intention() == v1::INTENTION_APPROACH_BALL) {
+        cv::arrowedLine(img, px(r.pose().x(), r.pose().y()), px(b.position().x(), b.position().y()),
+                        kBallBelief, std::max(1, lw / 2), cv::LINE_AA, 0, 0.05);
+      }
+    }
+    std::string label = intention_label(t.intention());
+    if (t.interceptor() > 0) label += " >" + std::to_string(t.interceptor());
+    cv::putText(img, label, px(r.pose().x() + 0.3, r.pose().y() - 0.15), cv::FONT_HERSHEY_SIMPLEX,
+                0.012 * view.px_per_m, kText, 1, cv::LINE_AA);
   }
 
-  const double ball_r = match.ball_radius_m() > 0 ? match.ball_radius_m() : 0.11;
-  cv::circle(img, px(frame.ball().position().x(), frame.ball().position().y()),
-             std::max(2, static_cast<int>(std::lround(ball_r * view.px_per_m))), kBall, cv::FILLED,
-             cv::LINE_AA);
+  cv::circle(img, px(frame.ball().position().x(), frame.ball().position().y()), ball_px, kBall,
+             cv::FILLED, cv::LINE_AA);
+  if (!reports.empty()) {
+    cv::putText(img,
+                "white outline: a robot's belief of itself (1-sigma ellipse); ring: its belief "
+                "of the ball; label: intention >who it thinks should go",
+                cv::Point(10, view.height_px - 10), cv::FONT_HERSHEY_SIMPLEX, 0.4, kText, 1,
+                cv::LINE_AA);
+  }
 
   const v1::RefereeState& ref = frame.referee();
   char text[160];
@@ -111,14 +190,51 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
   return img;
 }
 
+FrameWalker::FrameWalker(LogReader& log) : log_(log) { log_.rewind(); }
+
+bool FrameWalker::next(v1::WorldFrame& frame, Reports& reports) {
+  // a frame is handed out once the next world record shows its cycle's
+  // commands have all been read
+  auto hand_out = [&]() {
+    frame = std::move(*pending_);
+    pending_.reset();
+    reports.clear();
+    for (const auto& [who, entry] : latest_) {
+      if (entry.first <= frame.cycle() && entry.first + 2 >= frame.cycle()) {
+        reports[who] = entry.second;
+      }
+    }
+  };
+  while (log_.next(record_)) {
+    if (record_.has_world()) {
+      const bool ready = pending_.has_value();
+      v1::WorldFrame incoming = record_.world().frame();
+      if (ready) hand_out();
+      pending_ = std::move(incoming);
+      if (ready) return true;
+    } else if (record_.has_input() && record_.input().has_command() &&
+               !record_.input().command().telemetry().empty()) {
+      v1::Telemetry t;
+      if (t.ParseFromString(record_.input().command().telemetry())) {
+        latest_[{record_.input().team(), record_.input().number()}] = {
+            record_.input().command().cycle(), std::move(t)};
+      }
+    }
+  }
+  if (!pending_) return false;
+  hand_out();
+  return true;
+}
+
 std::optional<std::string> render_png(LogReader& log, double at_s, const std::string& png_path,
                                       int width_px) {
   if (width_px < 100 || width_px > 8000) return "the picture width must be 100 to 8000 pixels";
-  log.rewind();
-  v1::LogRecord r;
-  while (log.next(r)) {
-    if (!r.has_world() || r.world().frame().sim_time_s() + 1e-9 < at_s) continue;
-    const cv::Mat img = render_world(log.header().match(), r.world().frame(), width_px);
+  FrameWalker walker(log);
+  v1::WorldFrame frame;
+  Reports reports;
+  while (walker.next(frame, reports)) {
+    if (frame.sim_time_s() + 1e-9 < at_s) continue;
+    const cv::Mat img = render_world(log.header().match(), frame, width_px, reports);
     try {
       if (!cv::imwrite(png_path, img)) return "cannot write " + png_path;
     } catch (const cv::Exception& e) {
@@ -129,6 +245,51 @@ std::optional<std::string> render_png(LogReader& log, double at_s, const std::st
   char buf[96];
   std::snprintf(buf, sizeof buf, "no world record at or after %.2f s in this log", at_s);
   return std::string(buf);
+}
+
+VideoResult render_video(LogReader& log, double from_s, double to_s, const std::string& video_path,
+                         int width_px) {
+  VideoResult out;
+  if (width_px < 100 || width_px > 4000) {
+    out.error = "the video width must be 100 to 4000 pixels";
+    return out;
+  }
+  if (!(to_s >= from_s)) {
+    out.error = "--to must not be before --from";
+    return out;
+  }
+  const v1::MatchInfo& match = log.header().match();
+  const double cycle_s = match.cycle_s() > 0 ? match.cycle_s() : 0.05;
+  const FieldView view(match.field(), width_px);
+  cv::VideoWriter writer;
+  try {
+    writer.open(video_path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 1.0 / cycle_s,
+                cv::Size(view.width_px, view.height_px));
+  } catch (const cv::Exception& e) {
+    out.error = "cannot write " + video_path + ": " + e.what();
+    return out;
+  }
+  if (!writer.isOpened()) {
+    out.error = "cannot write " + video_path + " (an .mp4 or .avi path in a writable folder)";
+    return out;
+  }
+  FrameWalker walker(log);
+  v1::WorldFrame frame;
+  Reports reports;
+  while (walker.next(frame, reports)) {
+    if (frame.sim_time_s() + 1e-9 < from_s) continue;
+    if (frame.sim_time_s() > to_s + 1e-9) break;
+    writer.write(render_world(match, frame, width_px, reports));
+    ++out.frames;
+  }
+  writer.release();
+  if (out.frames == 0) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "no world record between %.2f and %.2f s in this log", from_s,
+                  to_s);
+    out.error = buf;
+  }
+  return out;
 }
 
 }  // namespace midsize::replay

@@ -6,10 +6,12 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <opencv2/videoio.hpp>
 
 #include "match_fixtures.hpp"
 #include "midsize/replay/analysis.hpp"
 #include "midsize/replay/eval.hpp"
+#include "midsize/replay/render.hpp"
 #include "midsize/server/in_process.hpp"
 #include "midsize/v1/team.pb.h"
 
@@ -211,4 +213,57 @@ TEST_F(Eval, JsonAndTextCarryTheFigures) {
   EXPECT_NE(text.find("blue 0:0 red"), std::string::npos) << text;
   EXPECT_NE(text.find("MATCH_STARTED"), std::string::npos) << text;
   EXPECT_NE(text.find("0.700"), std::string::npos) << text;
+}
+
+TEST_F(Eval, TheRenderedPictureShowsBeliefsWhereTheTelemetryPutsThem) {
+  std::string error;
+  auto log = mr::LogReader::open(scripted_.log_path, &error);
+  ASSERT_TRUE(log) << error;
+  mr::FrameWalker walker(*log);
+  v1::WorldFrame frame;
+  mr::Reports reports;
+  while (walker.next(frame, reports) && frame.sim_time_s() < 5.0 - 1e-9) {
+  }
+  ASSERT_EQ(reports.size(), 3u) << "blue's three robots reported for this cycle";
+  const v1::Telemetry& blue2 = reports.at({0, 2});
+  EXPECT_EQ(blue2.intention(), v1::INTENTION_APPROACH_BALL);  // cycle 100: phase 0
+  const cv::Mat img = mr::render_world(log->header().match(), frame, 1200, reports);
+  const mr::FieldView view(log->header().match().field(), 1200);
+  // blue 2's ring of the believed ball: 0.2 m beside the true ball, ball-sized
+  const cv::Point2d c =
+      view.to_px(blue2.ball().position().x(), blue2.ball().position().y());
+  const int r = static_cast<int>(std::lround(0.11 * view.px_per_m));
+  bool ring = false;
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(static_cast<int>(std::lround(c.y)) + dy,
+                                            static_cast<int>(std::lround(c.x)) - r + dx);
+      ring = ring || (p[2] > 200 && p[1] > 150 && p[0] > 60 && p[0] < 180);
+    }
+  }
+  EXPECT_TRUE(ring) << "the believed ball's ring at its left edge";
+  // inside the ring, away from blue 2's arrow (it comes from the upper left)
+  const cv::Vec3b centre = img.at<cv::Vec3b>(static_cast<int>(std::lround(c.y + 0.5 * r)),
+                                             static_cast<int>(std::lround(c.x + 0.5 * r)));
+  const bool belief_colour = centre[2] > 200 && centre[1] > 150 && centre[0] > 60 && centre[0] < 180;
+  EXPECT_FALSE(belief_colour) << "hollow: the field shows inside the ring";
+}
+
+TEST_F(Eval, RenderVideoWritesOneFramePerRecordedCycle) {
+  std::string error;
+  auto log = mr::LogReader::open(scripted_.log_path, &error);
+  ASSERT_TRUE(log) << error;
+  const std::string video = (dir_ / "span.mp4").string();
+  const mr::VideoResult v = mr::render_video(*log, 1.0, 3.0, video, 640);
+  ASSERT_FALSE(v.error) << *v.error;
+  EXPECT_EQ(v.frames, 41u);  // 1.00, 1.05, ..., 3.00 s
+  cv::VideoCapture in(video);
+  ASSERT_TRUE(in.isOpened());
+  EXPECT_EQ(static_cast<int>(in.get(cv::CAP_PROP_FRAME_WIDTH)), 640);
+  int frames = 0;
+  for (cv::Mat m; in.read(m);) ++frames;
+  EXPECT_EQ(frames, 41);
+  EXPECT_TRUE(mr::render_video(*log, 3.0, 1.0, video, 640).error);
+  EXPECT_TRUE(mr::render_video(*log, 50.0, 60.0, video, 640).error) << "no frames there";
+  EXPECT_TRUE(mr::render_video(*log, 0.0, 1.0, (dir_ / "no/such/dir/x.mp4").string(), 640).error);
 }

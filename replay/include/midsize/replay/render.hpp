@@ -1,11 +1,15 @@
 #pragma once
 /// Top-down pictures of a recorded match, drawn with OpenCV.
 
+#include <cstdint>
+#include <map>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "midsize/replay/log.hpp"
+#include "midsize/v1/team.pb.h"
 
 namespace midsize::replay {
 
@@ -19,13 +23,45 @@ struct FieldView {
   double half_x_m = 0.0, half_y_m = 0.0;  // the area shown, from the centre spot
 };
 
+/// What each robot reported for a cycle, by (team, number): its telemetry.
+using Reports = std::map<std::pair<std::uint32_t, std::uint32_t>, v1::Telemetry>;
+
 /// The field, the true robots (team colour, number, heading), the ball, and
-/// the referee's state and the time as text.
-cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, int width_px);
+/// the referee's state and the time as text; with `reports`, each robot's
+/// belief of itself (an outline, its 1-σ ellipse, a line from the truth) and
+/// of the ball (a ring, its ellipse), and its intention and whom it thinks
+/// should go for the ball as a label.
+cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, int width_px,
+                     const Reports& reports = {});
+
+/// Walks a log's world frames in order, each with the telemetry the robots
+/// sent in answer to its cycle (or at most two cycles before).
+class FrameWalker {
+ public:
+  explicit FrameWalker(LogReader& log);
+  bool next(v1::WorldFrame& frame, Reports& reports);
+
+ private:
+  LogReader& log_;
+  v1::LogRecord record_;
+  std::optional<v1::WorldFrame> pending_;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::pair<std::uint64_t, v1::Telemetry>>
+      latest_;
+};
 
 /// The world record at sim time `at_s` (the first at or after it), drawn and
 /// written to `png_path`; the problem in words on failure.
 std::optional<std::string> render_png(LogReader& log, double at_s, const std::string& png_path,
                                       int width_px);
+
+/// Every world record from `from_s` to `to_s` as one video frame (MPEG-4 at
+/// the match's cycle rate, real time), written to `video_path`; the number
+/// of frames, or the problem in words.
+struct VideoResult {
+  std::uint64_t frames = 0;
+  std::optional<std::string> error;
+};
+VideoResult render_video(LogReader& log, double from_s, double to_s, const std::string& video_path,
+                         int width_px);
 
 }  // namespace midsize::replay
