@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -23,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "midsize/replay/eval.hpp"
 #include "midsize/server/match_server.hpp"
 #include "midsize/sim/match_loader.hpp"
 #include "suites.hpp"
@@ -56,9 +58,51 @@ struct NetRun {
   std::string log_path;  // when recorded
 };
 
-/// One match with a benchmark client per robot; `record_dir` non-empty records it there.
+/// Sends a RefBox world state to a team's port every 100 ms (wall) until
+/// `stop`: the traffic a team base station makes.
+void refbox_talker(std::uint16_t port, std::string team, const std::atomic<bool>& stop) {
+  const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = htons(port);
+  if (s < 0 || ::connect(s, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    if (s >= 0) ::close(s);
+    return;
+  }
+  const nlohmann::json w = {{"type", "worldstate"},
+                            {"teamName", team},
+                            {"intention", "attack"},
+                            {"ageMs", 20},
+                            {"robots",
+                             {{{"id", 1},
+                               {"pose", {-3.0, 0.0, 0.0}},
+                               {"targetPose", {-2.0, 0.0, 0.0}},
+                               {"velocity", {0.0, 0.0, 0.0}},
+                               {"intention", "approach ball"},
+                               {"batteryLevel", 90},
+                               {"ballEngaged", 0}}}},
+                            {"balls", {{{"position", {0.0, 0.0, 0.0}}, {"confidence", 0.9}}}},
+                            {"obstacles", nlohmann::json::array()}};
+  const std::string message = w.dump() + std::string(1, '\0');
+  while (!stop) {
+    if (::send(s, message.data(), message.size(), MSG_NOSIGNAL) < 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ::close(s);
+}
+
+/// What a benchmark match runs besides the server and its plain clients.
+struct MatchExtras {
+  std::string record_dir;  // non-empty: record the match there
+  bool telemetry = false;  // clients report telemetry and send shared beliefs
+  bool refbox = false;     // both RefBox ports open, a base station on each
+};
+
+/// One match with a benchmark client per robot.
 NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed,
-                 const std::string& record_dir = "") {
+                 const MatchExtras& extras = {}) {
+  const std::string& record_dir = extras.record_dir;
   boost::asio::io_context io;
   server::ServerOptions opt;
   opt.port = 0;
@@ -66,7 +110,9 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed,
   opt.speed = speed;
   opt.team_tokens[0] = "bench-token-0";
   opt.team_tokens[1] = "bench-token-1";
-  opt.refbox = false;                // no team base stations here
+  opt.refbox = extras.refbox;  // team base stations only where the run asks for them
+  opt.refbox_ports[0] = 0;
+  opt.refbox_ports[1] = 0;
   opt.record = !record_dir.empty();  // the net suite's setting: off (the replay suite measures it)
   opt.record_dir = record_dir;
   opt.max_connections = 64;
@@ -85,6 +131,7 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed,
                                      std::to_string(r.number),
                                      "--token",
                                      opt.team_tokens[r.team.value]};
+    if (extras.telemetry) args.push_back("--telemetry");
     const pid_t pid = ::fork();
     if (pid == 0) {
       std::vector<char*> argv;
@@ -95,7 +142,17 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed,
     }
     clients.push_back(pid);
   }
+  std::atomic<bool> stop_talking{false};
+  std::vector<std::thread> talkers;
+  if (extras.refbox) {
+    for (int t = 0; t < 2; ++t) {
+      talkers.emplace_back(refbox_talker, srv.refbox_port(t), model.teams[t].name,
+                           std::cref(stop_talking));
+    }
+  }
   io.run();
+  stop_talking = true;
+  for (std::thread& t : talkers) t.join();
   for (pid_t pid : clients) {
     int status = 0;
     ::waitpid(pid, &status, 0);
@@ -224,7 +281,7 @@ nlohmann::json run_replay_suite(const NetSuiteSettings& s) {
   for (int k = 0; k < s.runs; ++k) {
     const NetRun a = run_match(model, ms::MatchMode::kSync, 1.0);
     off.push_back(a.sim_s / a.stats.running_wall_s);
-    const NetRun b = run_match(model, ms::MatchMode::kSync, 1.0, dir);
+    const NetRun b = run_match(model, ms::MatchMode::kSync, 1.0, {.record_dir = dir});
     on.push_back(b.sim_s / b.stats.running_wall_s);
     // each pair runs back to back, so a machine that drifts moves both alike
     loss.push_back(100.0 * (1.0 - on.back() / off.back()));
@@ -232,7 +289,33 @@ nlohmann::json run_replay_suite(const NetSuiteSettings& s) {
     mb_per_min.push_back(bytes / 1e6 / (b.sim_s / 60.0));
     std::filesystem::remove(b.log_path);
   }
+  // eval: a 10-minute match with every record kind the server writes today
+  ms::MatchModel ten = model;
+  ten.duration_s = 600.0;
+  ten.referee.half_duration_s = 600.0;
+  const NetRun full = run_match(ten, ms::MatchMode::kSync, 1.0,
+                                {.record_dir = dir, .telemetry = true, .refbox = true});
+  std::vector<double> eval_s;
+  replay::MatchEvaluation evaluation;
+  for (int k = 0; k < s.runs; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string error;
+    auto log = replay::LogReader::open(full.log_path, &error);
+    if (!log) throw std::runtime_error(error);
+    evaluation = replay::evaluate(*log);
+    eval_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  const double ten_mb = static_cast<double>(std::filesystem::file_size(full.log_path)) / 1e6;
   std::filesystem::remove_all(dir);
+  out["eval_10min_match_s"] = median(eval_s);
+  out["eval_runs_s"] = eval_s;
+  out["eval_log"] = {{"sim_seconds", evaluation.summary.duration_s},
+                     {"mb", ten_mb},
+                     {"mb_per_sim_minute", ten_mb / (evaluation.summary.duration_s / 60.0)},
+                     {"records", evaluation.summary.read.records},
+                     {"record_kinds", evaluation.summary.records},
+                     {"groundtruth", "none: the camera system does not record detections yet"},
+                     {"cyan_single_interceptor_rate", evaluation.teams[0].single_interceptor_rate}};
   out["sync_rtf_record_off"] = median(off);
   out["sync_rtf_record_on"] = median(on);
   out["record_overhead_pct"] = median(loss);

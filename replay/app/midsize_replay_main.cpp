@@ -160,7 +160,8 @@ int main(int argc, char** argv) {
   int width_px = 1200;
   CLI::App* render_cmd = app.add_subcommand("render", "a top-down picture of the field at a time");
   render_cmd->add_option("file", file, "match log (.mslog)")->required();
-  auto* at_opt = render_cmd->add_option("--at", at_s, "sim time, s (the first cycle at or after it)");
+  auto* at_opt =
+      render_cmd->add_option("--at", at_s, "sim time, s (the first cycle at or after it)");
   auto* png_opt = render_cmd->add_option("--png", png, "picture to write");
   auto* video_opt = render_cmd->add_option("--video", video, "video to write (MPEG-4, .mp4)");
   render_cmd->add_option("--from", from_s, "video: first sim time, s");

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 #include <numbers>
+#include <string_view>
 
 #include "midsize/sim/model_codec.hpp"
 #include "midsize/v1/team.pb.h"
@@ -92,11 +93,20 @@ class Evaluator {
         break;
       case v1::LogRecord::kEvent: {
         const v1::MatchEvent& e = r.event();
-        out_.events.push_back({e.sim_time_s(), e.cycle(), event_kind_name(e.kind()),
-                               e.kind() == v1::EVENT_KIND_REFEREE && e.for_both_teams()
-                                   ? -1
-                                   : static_cast<int>(e.team()),
-                               e.number(), e.text()});
+        EventLine line{e.sim_time_s(), e.cycle(), event_kind_name(e.kind()), "", -1,
+                       e.number(),     e.text()};
+        const bool referee =
+            e.kind() == v1::EVENT_KIND_REFEREE || e.kind() == v1::EVENT_KIND_REFEREE_PROPOSAL;
+        if (referee && e.referee_command() != v1::REFEREE_COMMAND_NONE) {
+          const std::string& name = v1::RefereeCommand_Name(e.referee_command());
+          line.referee_command =
+              name.size() > 16 ? name.substr(std::string_view("REFEREE_COMMAND_").size()) : name;
+        }
+        // a referee decision names its team unless it is for both; other events name a robot
+        const bool has_team = referee ? !e.for_both_teams() : e.number() > 0;
+        if (has_team && e.team() < 2) line.team = static_cast<int>(e.team());
+        if (referee && !e.for_both_teams()) line.number = 0;
+        out_.events.push_back(std::move(line));
         break;
       }
       case v1::LogRecord::kRadio:
@@ -299,6 +309,7 @@ nlohmann::json to_json(const MatchEvaluation& e) {
   json events = json::array();
   for (const EventLine& ev : e.events) {
     json j = {{"t_s", ev.sim_time_s}, {"cycle", ev.cycle}, {"kind", ev.kind}, {"text", ev.text}};
+    if (!ev.referee_command.empty()) j["referee_command"] = ev.referee_command;
     if (ev.team >= 0) j["team"] = ev.team;
     if (ev.number > 0) j["number"] = ev.number;
     events.push_back(std::move(j));
@@ -360,7 +371,10 @@ std::string to_text(const MatchEvaluation& e) {
   out += "\nevents\n";
   for (const EventLine& ev : e.events) {
     if (ev.kind == "ROBOT_CLAIMED" || ev.kind == "REFEREE_PROPOSAL") continue;  // counted below
-    add("  %8.2f s  %-14s %s\n", ev.sim_time_s, ev.kind.c_str(), ev.text.c_str());
+    std::string what = ev.referee_command.empty() ? ev.kind : ev.referee_command;
+    if (ev.team >= 0 && ev.team < 2) what.append(" ").append(s.teams[ev.team]);
+    if (ev.number > 0) what.append(" ").append(std::to_string(ev.number));
+    add("  %8.2f s  %-22s %s\n", ev.sim_time_s, what.c_str(), ev.text.c_str());
   }
   std::string counts;
   for (const auto& [kind, count] : s.events) counts += " " + kind + "=" + std::to_string(count);

@@ -98,8 +98,8 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
     const double c = std::cos(pose.theta()), s = std::sin(pose.theta());
     std::vector<cv::Point> corners;
     for (const auto& [u, v] : {std::pair{0.5, 0.5}, {-0.5, 0.5}, {-0.5, -0.5}, {0.5, -0.5}}) {
-      corners.push_back(px(pose.x() + u * length * c - v * width * s,
-                           pose.y() + u * length * s + v * width * c));
+      corners.push_back(
+          px(pose.x() + u * length * c - v * width * s, pose.y() + u * length * s + v * width * c));
     }
     return corners;
   };
@@ -152,10 +152,8 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
             kBelief);
     if (t.ball_known()) {
       const v1::PointBelief& b = t.ball();
-      cv::circle(img, px(b.position().x(), b.position().y()), ball_px, kBallBelief, 1,
-                 cv::LINE_AA);
-      ellipse(b.position().x(), b.position().y(), b.var_xx(), b.var_xy(), b.var_yy(),
-              kBallBelief);
+      cv::circle(img, px(b.position().x(), b.position().y()), ball_px, kBallBelief, 1, cv::LINE_AA);
+      ellipse(b.position().x(), b.position().y(), b.var_xx(), b.var_xy(), b.var_yy(), kBallBelief);
       if (t.intention() == v1::INTENTION_APPROACH_BALL) {
         cv::arrowedLine(img, px(r.pose().x(), r.pose().y()), px(b.position().x(), b.position().y()),
                         kBallBelief, std::max(1, lw / 2), cv::LINE_AA, 0, 0.05);

@@ -230,8 +230,7 @@ TEST_F(Eval, TheRenderedPictureShowsBeliefsWhereTheTelemetryPutsThem) {
   const cv::Mat img = mr::render_world(log->header().match(), frame, 1200, reports);
   const mr::FieldView view(log->header().match().field(), 1200);
   // blue 2's ring of the believed ball: 0.2 m beside the true ball, ball-sized
-  const cv::Point2d c =
-      view.to_px(blue2.ball().position().x(), blue2.ball().position().y());
+  const cv::Point2d c = view.to_px(blue2.ball().position().x(), blue2.ball().position().y());
   const int r = static_cast<int>(std::lround(0.11 * view.px_per_m));
   bool ring = false;
   for (int dx = -1; dx <= 1; ++dx) {
@@ -245,7 +244,8 @@ TEST_F(Eval, TheRenderedPictureShowsBeliefsWhereTheTelemetryPutsThem) {
   // inside the ring, away from blue 2's arrow (it comes from the upper left)
   const cv::Vec3b centre = img.at<cv::Vec3b>(static_cast<int>(std::lround(c.y + 0.5 * r)),
                                              static_cast<int>(std::lround(c.x + 0.5 * r)));
-  const bool belief_colour = centre[2] > 200 && centre[1] > 150 && centre[0] > 60 && centre[0] < 180;
+  const bool belief_colour =
+      centre[2] > 200 && centre[1] > 150 && centre[0] > 60 && centre[0] < 180;
   EXPECT_FALSE(belief_colour) << "hollow: the field shows inside the ring";
 }
 

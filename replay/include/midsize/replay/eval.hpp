@@ -47,7 +47,8 @@ struct EventLine {
   double sim_time_s = 0.0;
   std::uint64_t cycle = 0;
   std::string kind;
-  int team = -1;  // -1: no team
+  std::string referee_command;  // referee decisions: STOP, KICKOFF, ...
+  int team = -1;                // -1: no team
   std::uint32_t number = 0;
   std::string text;
 };
