@@ -105,14 +105,13 @@ struct InProcessMatch::Impl {
     recorder->percept(world.state(), static_cast<std::size_t>(robot), bytes);
   }
 
-  void record_input(int robot, const v1::Command* command) {
+  void record_command(int robot, const v1::Command& c) {
+    if (recorder) recorder->command(world.state(), robot, c);
+  }
+  void record_stop(int robot) {
     if (!recorder) return;
     v1::InputRecord in;
-    if (command) {
-      *in.mutable_command() = *command;
-    } else {
-      in.set_stopped(true);
-    }
+    in.set_stopped(true);
     recorder->input(world.state(), robot, in);
   }
 
@@ -188,7 +187,7 @@ class InProcessMatch::Impl::Link : public client::Transport {
 
   bool send(const v1::Command& c) override {
     if (robot_ < 0 || !m_->started || m_->ended()) return false;
-    m_->record_input(robot_, &c);
+    m_->record_command(robot_, c);
     const sim::CommandResult r =
         m_->world.submit(sim::RobotId{static_cast<std::uint8_t>(robot_)}, wire::from_wire(c));
     if (auto refusal = wire::command_refusal(r)) refuse(v1::ERROR_CODE_BAD_COMMAND, *refusal);
@@ -214,7 +213,7 @@ class InProcessMatch::Impl::Link : public client::Transport {
     if (robot_ < 0) return;
     const auto r = static_cast<std::size_t>(robot_);
     m_->owner[r] = nullptr;
-    if (m_->started && !m_->ended()) m_->record_input(robot_, nullptr);
+    if (m_->started && !m_->ended()) m_->record_stop(robot_);
     m_->world.submit(m_->model.robots[r].id, sim::Command{});  // it stops
     robot_ = -1;
     m_->maybe_advance();  // no longer waited for

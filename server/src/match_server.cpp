@@ -512,7 +512,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   /// Submits the command to the core; the refusal's words, if any part was refused.
   std::optional<std::string> command_refusal_for(sim::RobotId robot, const v1::Command& c) {
-    record_input(robot.value, [&](v1::InputRecord& in) { *in.mutable_command() = c; });
+    if (recorder) recorder->command(world.state(), robot.value, c);
     return wire::command_refusal(world.submit(robot, wire::from_wire(c)));
   }
 

@@ -166,6 +166,21 @@ void Recorder::input(const sim::WorldState& w, int robot, const v1::InputRecord&
   write(w, scratch_);
 }
 
+void Recorder::command(const sim::WorldState& w, int robot, const v1::Command& c) {
+  const sim::RobotDef& def = model_->robots[static_cast<std::size_t>(robot)];
+  c.SerializeToString(&command_);
+  inner_.clear();
+  put_tag(inner_, 1, 0);  // InputRecord.effective_cycle
+  proto::append_varint(w.cycle, inner_);
+  put_tag(inner_, 2, 0);  // InputRecord.team
+  proto::append_varint(def.team.value, inner_);
+  put_tag(inner_, 3, 0);  // InputRecord.number
+  proto::append_varint(static_cast<std::uint64_t>(def.number), inner_);
+  put_bytes(inner_, 4, command_);       // InputRecord.command
+  record_bytes(bytes_, w, 12, inner_);  // LogRecord.input
+  writer_->write_serialized(bytes_);
+}
+
 void Recorder::event(const sim::WorldState& w, const v1::MatchEvent& e) {
   scratch_.Clear();
   *scratch_.mutable_event() = e;

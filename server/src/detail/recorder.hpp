@@ -33,6 +33,8 @@ class Recorder {
   /// An input, with the cycle it takes effect in (the world's current cycle),
   /// for robot index `robot` (its team and number are filled in) or none (-1).
   void input(const sim::WorldState& w, int robot, const v1::InputRecord& in);
+  /// The same for an agent's command, the most frequent input (built as wire bytes).
+  void command(const sim::WorldState& w, int robot, const v1::Command& c);
   void event(const sim::WorldState& w, const v1::MatchEvent& e);
   void refbox(const sim::WorldState& w, int team, const std::string& peer, const std::string& json,
               const std::optional<std::string>& refusal);
@@ -51,7 +53,7 @@ class Recorder {
   std::string dir_, stem_, path_;
   std::int64_t flushed_second_ = -1;
   v1::LogRecord scratch_;
-  std::string bytes_, inner_;  // hand-built records of the hot paths
+  std::string bytes_, inner_, command_;  // hand-built records of the hot paths
 };
 
 }  // namespace midsize::server::detail
