@@ -17,8 +17,8 @@ int main(int argc, char** argv) {
   sim.match_file = midsize::sim::default_config_dir() + "/matches/msl-5v5.yaml";
   midsize::bench::NetSuiteSettings net;
   net.match_file = sim.match_file;
-  app.add_option("--suite", suite, "suite to run: sim, net or replay")
-      ->check(CLI::IsMember({"sim", "net", "replay"}));
+  app.add_option("--suite", suite, "suite to run: sim, net, replay or groundtruth")
+      ->check(CLI::IsMember({"sim", "net", "replay", "groundtruth"}));
   app.add_option("--realtime-cycles", net.realtime_cycles, "net: cycles per realtime run (0: skip)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--realtime-runs", net.realtime_runs, "net: realtime runs")
@@ -37,9 +37,12 @@ int main(int argc, char** argv) {
   net.runs = sim.runs;
   nlohmann::json out;
   try {
-    out = suite == "net"      ? midsize::bench::run_net_suite(net)
-          : suite == "replay" ? midsize::bench::run_replay_suite(net)
-                              : midsize::bench::run_sim_suite(sim);
+    midsize::bench::GroundTruthSuiteSettings gt;
+    gt.match_file = midsize::sim::default_config_dir() + "/matches/default.yaml";
+    out = suite == "net"           ? midsize::bench::run_net_suite(net)
+          : suite == "replay"      ? midsize::bench::run_replay_suite(net)
+          : suite == "groundtruth" ? midsize::bench::run_groundtruth_suite(gt)
+                                   : midsize::bench::run_sim_suite(sim);
   } catch (const std::exception& e) {
     std::cerr << "midsize-bench: " << e.what() << "\n";
     return 2;

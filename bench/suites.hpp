@@ -27,4 +27,12 @@ nlohmann::json run_net_suite(const NetSuiteSettings& settings);
 /// Recording: the sync rate with the recorder off and on, and the log's size.
 nlohmann::json run_replay_suite(const NetSuiteSettings& settings);
 
+struct GroundTruthSuiteSettings {
+  std::string match_file;     // the default match: two cameras over the seed-lab field
+  double sim_seconds = 60.0;  // of play; a frame pair per camera cycle
+};
+
+/// Rendering and detecting each camera cycle's images.
+nlohmann::json run_groundtruth_suite(const GroundTruthSuiteSettings& settings);
+
 }  // namespace midsize::bench

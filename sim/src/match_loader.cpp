@@ -400,11 +400,92 @@ Pose2 default_start(const FieldDef& f, TeamId team, int slot, int team_size) {
   return {sign * f.half_length() * depth, y, normalize_angle(heading)};
 }
 
+/// A list of `n` numbers at `node`, or a failure naming `what`.
+std::vector<double> numbers_at(const Source& src, const YAML::Node& node, std::size_t n,
+                               const std::string& what) {
+  if (!node.IsSequence() || node.size() != n) {
+    src.fail(node, "'" + what + "' must be a list of " + std::to_string(n) + " numbers");
+  }
+  std::vector<double> v(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    try {
+      v[k] = node[k].as<double>();
+    } catch (const YAML::Exception&) {
+      src.fail(node[k], "'" + what + "' must hold numbers");
+    }
+    if (!std::isfinite(v[k])) src.fail(node[k], "'" + what + "' must hold finite numbers");
+  }
+  return v;
+}
+
+/// The camera set-up and realism of a ground-truth section (a preset file or
+/// the match's overrides) onto `g`.
+void read_groundtruth(const Section& s, GroundTruthDef& g, bool in_match_file) {
+  std::vector<std::string_view> allowed = {"rate_hz", "image_size", "cameras", "realism"};
+  if (in_match_file) {
+    allowed.insert(allowed.end(), {"preset", "live", "global_state"});
+  } else {
+    allowed.insert(allowed.end(), {"name", "description"});
+  }
+  s.allow_only(allowed);
+  const Source& src = s.source();
+  if (const YAML::Node n = s.get("live")) {
+    if (!n.IsScalar()) src.fail(n, "'" + s.path() + ".live' must be true or false");
+    g.live = n.as<bool>();
+  }
+  if (const YAML::Node n = s.get("global_state")) {
+    if (!n.IsScalar()) src.fail(n, "'" + s.path() + ".global_state' must be true or false");
+    g.global_state = n.as<bool>();
+  }
+  s.number("rate_hz", g.rate_hz, 0.1, 200.0);
+  if (const YAML::Node n = s.get("image_size")) {
+    const std::vector<double> v = numbers_at(src, n, 2, s.path() + ".image_size");
+    if (v[0] < 64 || v[0] > 4096 || v[1] < 48 || v[1] > 4096 || v[0] != std::floor(v[0]) ||
+        v[1] != std::floor(v[1])) {
+      src.fail(n, "'" + s.path() +
+                      ".image_size' must be [width, height] in whole pixels, "
+                      "64..4096 by 48..4096");
+    }
+    g.image_width_px = static_cast<int>(v[0]);
+    g.image_height_px = static_cast<int>(v[1]);
+  }
+  if (const YAML::Node cams = s.get("cameras")) {
+    if (!cams.IsSequence() || cams.size() == 0 || cams.size() > 16) {
+      src.fail(cams, "'" + s.path() + ".cameras' must be a list of 1 to 16 cameras");
+    }
+    g.cameras.clear();
+    for (std::size_t k = 0; k < cams.size(); ++k) {
+      const Section c(src, cams[k], s.path() + ".cameras[" + std::to_string(k) + "]");
+      c.allow_only({"position", "yaw_deg", "fov_deg", "k1", "k2"});
+      CameraDef cam;
+      const YAML::Node pos = c.get("position");
+      if (!pos) src.fail(cams[k], "'" + c.path() + "' has no position [x_m, y_m, height_m]");
+      const std::vector<double> p = numbers_at(src, pos, 3, c.path() + ".position");
+      if (p[2] < 1.0 || p[2] > 30.0) {
+        src.fail(pos, "'" + c.path() + ".position' height must be 1 to 30 m above the floor");
+      }
+      cam.x_m = p[0];
+      cam.y_m = p[1];
+      cam.height_m = p[2];
+      c.number("yaw_deg", cam.yaw_deg, -360.0, 360.0);
+      c.number("fov_deg", cam.fov_deg, 10.0, 150.0);
+      c.number("k1", cam.k1, -0.5, 0.5);
+      c.number("k2", cam.k2, -0.5, 0.5);
+      g.cameras.push_back(cam);
+    }
+  }
+  const Section realism = s.child("realism");
+  realism.allow_only({"noise_sigma", "illumination_variation", "exposure_s"});
+  realism.number("noise_sigma", g.noise_sigma, 0.0, 64.0);
+  realism.number("illumination_variation", g.illumination_variation, 0.0, 0.9);
+  realism.number("exposure_s", g.exposure_s, 0.0, 0.1);
+}
+
 MatchModel build(const Source& src, const YAML::Node& root, const std::string& config_dir) {
   if (!root || !root.IsMap()) src.fail(root, "a match file must be a YAML mapping");
   const Section top(src, root, "<match file>");
   top.allow_only({"match", "field", "ball", "physics", "control", "radio", "perception",
-                  "robot_types", "teams", "server", "referee"});
+                  "robot_types", "teams", "server", "referee", "groundtruth"});
   MatchModel m;
   m.source_file = src.file;
 
@@ -446,6 +527,23 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
   }
   read_field(field, m.field, true);
   validate_field(src, field.present() ? field.node() : root, m.field);
+
+  // ground truth: the cameras of a preset (by default the field's), then the match's overrides
+  {
+    const Section gt = top.child("groundtruth");
+    std::string gpreset = m.field.preset;
+    const bool named = gt.text("preset", gpreset);
+    const std::string path = config_dir + "/groundtruth/" + gpreset + ".yaml";
+    if (is_plain_name(gpreset) && file_exists(path)) {
+      const Source gsrc{path};
+      read_groundtruth(Section(gsrc, parse_yaml_file(path), "groundtruth preset " + gpreset),
+                       m.groundtruth, false);
+      m.groundtruth.preset = gpreset;
+    } else if (named) {
+      src.fail(gt.get("preset"), "unknown groundtruth preset '" + gpreset + "' (no " + path + ")");
+    }
+    read_groundtruth(gt, m.groundtruth, true);
+  }
 
   const Section server = top.child("server");
   server.allow_only({"control_token", "referee_token"});

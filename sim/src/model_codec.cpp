@@ -13,8 +13,9 @@
 namespace midsize::sim {
 namespace {
 
-// bumped whenever a field is added, removed or reordered below
-constexpr std::uint32_t kModelCodecVersion = 1;
+// bumped whenever a field is added, removed or reordered below; version 1
+// (before the ground-truth cameras) is still read
+constexpr std::uint32_t kModelCodecVersion = 2;
 constexpr std::size_t kMaxString = 4096;
 constexpr std::size_t kMaxList = 256;
 
@@ -33,6 +34,7 @@ struct Writer {
   void operator()(int& v) { raw(static_cast<std::int32_t>(v)); }
   void operator()(std::uint64_t& v) { raw(v); }
   void operator()(std::uint8_t& v) { raw(v); }
+  void operator()(bool& v) { raw(static_cast<std::uint8_t>(v ? 1 : 0)); }
   void operator()(std::string& s) {
     raw(static_cast<std::uint32_t>(s.size()));
     out.append(s);
@@ -71,6 +73,11 @@ struct Reader {
   void operator()(int& v) { v = raw<std::int32_t>(); }
   void operator()(std::uint64_t& v) { v = raw<std::uint64_t>(); }
   void operator()(std::uint8_t& v) { v = raw<std::uint8_t>(); }
+  void operator()(bool& v) {
+    const auto b = raw<std::uint8_t>();
+    if (b > 1) bad = true;
+    v = b == 1;
+  }
   void operator()(std::string& s) {
     const auto n = raw<std::uint32_t>();
     if (bad || n > kMaxString || in.size() - at < n) {
@@ -121,7 +128,7 @@ void visit(V& v, RobotTypeDef& t) {
 
 /// Every field of the model once, in one order, for writing and reading alike.
 template <typename V>
-void visit(V& v, MatchModel& m) {
+void visit(V& v, MatchModel& m, std::uint32_t version) {
   v(m.name), v(m.source_file), v(m.seed), v(m.mode), v(m.duration_s);
   FieldDef& f = m.field;
   v(f.preset), v(f.length_m), v(f.width_m), v(f.line_width_m), v(f.centre_circle_radius_m);
@@ -154,6 +161,13 @@ void visit(V& v, MatchModel& m) {
   v(ref.min_kick_travel_m), v(ref.stuck_time_s), v(ref.stuck_radius_m), v(ref.holding_radius_m);
   v(ref.possession_gap_s), v(ref.refbox_port[0]), v(ref.refbox_port[1]);
   v(ref.refbox_team_id[0]), v(ref.refbox_team_id[1]);
+  if (version < 2) return;
+  GroundTruthDef& g = m.groundtruth;
+  v(g.preset), v(g.live), v(g.global_state), v(g.rate_hz), v(g.image_width_px);
+  v(g.image_height_px), v(g.noise_sigma), v(g.illumination_variation), v(g.exposure_s);
+  v.list(g.cameras, [&](CameraDef& c) {
+    v(c.x_m), v(c.y_m), v(c.height_m), v(c.yaw_deg), v(c.fov_deg), v(c.k1), v(c.k2);
+  });
 }
 
 /// The invariants the simulation relies on; the broken one in words.
@@ -229,6 +243,21 @@ std::optional<std::string> check(const MatchModel& m) {
     return "a radio parameter is out of range";
   }
   if (auto problem = detail::field_problem(f)) return "field: " + *problem;
+  const GroundTruthDef& g = m.groundtruth;
+  if (!in_range(g.rate_hz, 0.1, 200.0) || g.image_width_px < 64 || g.image_width_px > 4096 ||
+      g.image_height_px < 48 || g.image_height_px > 4096 || !in_range(g.noise_sigma, 0.0, 64.0) ||
+      !in_range(g.illumination_variation, 0.0, 0.9) || !in_range(g.exposure_s, 0.0, 0.1) ||
+      g.cameras.size() > 16) {
+    return "a ground-truth parameter is out of range";
+  }
+  for (const CameraDef& c : g.cameras) {
+    if (!in_range(c.x_m, -100.0, 100.0) || !in_range(c.y_m, -100.0, 100.0) ||
+        !in_range(c.height_m, 1.0, 30.0) || !in_range(c.yaw_deg, -360.0, 360.0) ||
+        !in_range(c.fov_deg, 10.0, 150.0) || !in_range(c.k1, -0.5, 0.5) ||
+        !in_range(c.k2, -0.5, 0.5)) {
+      return "a ground-truth camera is out of range";
+    }
+  }
   for (const RobotTypeDef& t : m.robot_types) {
     if (static_cast<int>(t.handler) > 1) return "unknown ball handler";
     // the loader's ranges for the geometry Box2D is built from
@@ -268,7 +297,7 @@ std::string encode_model(const MatchModel& model) {
   MatchModel copy = model;  // visit() takes references; the writer only reads them
   Writer w;
   w.raw(kModelCodecVersion);
-  visit(w, copy);
+  visit(w, copy, kModelCodecVersion);
   return std::move(w.out);
 }
 
@@ -279,12 +308,12 @@ std::optional<MatchModel> decode_model(std::string_view bytes, std::string* erro
     if (error) *error = "match model truncated";
     return std::nullopt;
   }
-  if (version != kModelCodecVersion) {
+  if (version < 1 || version > kModelCodecVersion) {
     if (error) *error = "match model codec version " + std::to_string(version) + " unknown";
     return std::nullopt;
   }
   MatchModel m;
-  visit(r, m);
+  visit(r, m, version);
   if (!r.ok()) {
     if (error) *error = "match model truncated or malformed";
     return std::nullopt;

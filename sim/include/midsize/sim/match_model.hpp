@@ -178,6 +178,30 @@ struct RefereeDef {
   std::string refbox_team_id[2];        // the targetTeam string per team; "": the team name
 };
 
+/// One overhead ground-truth camera (docs/groundtruth.md): where it hangs,
+/// where it points, and its lens.
+struct CameraDef {
+  double x_m = 0.0, y_m = 0.0;   // above this field point
+  double height_m = 4.5;         // lens centre above the floor
+  double yaw_deg = 0.0;          // image +x axis direction in the field frame (0: along field +x)
+  double fov_deg = 90.0;         // opening angle along the image width, of the undistorted pinhole
+  double k1 = -0.12, k2 = 0.01;  // radial distortion, r_d = r (1 + k1 r² + k2 r⁴), normalized r
+};
+
+/// The ground-truth camera system (groundtruth/, docs/groundtruth.md).
+struct GroundTruthDef {
+  std::string preset;         // config/groundtruth/<preset>.yaml it came from ("" if none)
+  bool live = false;          // run in this match even in sync mode (realtime always runs it)
+  bool global_state = false;  // robots get the detections in their percepts
+  double rate_hz = 15.0;      // frames per second per camera [seed]
+  int image_width_px = 780, image_height_px = 580;
+  std::vector<CameraDef> cameras;
+  // realism: the eval and the benchmark use these defaults
+  double noise_sigma = 4.0;             // per-pixel sensor noise, grey levels of 255
+  double illumination_variation = 0.2;  // brightness varies by ± this share across the field
+  double exposure_s = 0.01;             // motion blur: objects move during this time
+};
+
 struct MatchModel {
   std::string name;
   std::string source_file;  // where it was loaded from ("" for strings)
@@ -193,6 +217,7 @@ struct MatchModel {
   std::string control_token;  // the server's control role; "": the server generates one
   std::string referee_token;  // the manual referee role; "": the server generates one
   RefereeDef referee;
+  GroundTruthDef groundtruth;
   std::vector<RobotDef> robots;  // RobotId order
 
   const RobotTypeDef& type_of(RobotId id) const {
