@@ -8,10 +8,12 @@ target_link_libraries(midsize_replay_log PUBLIC midsize::proto PRIVATE Boost::he
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(nlohmann_json 3 REQUIRED)
-add_library(midsize_replay src/analysis.cpp src/eval.cpp src/player.cpp src/render.cpp)
+add_library(midsize_replay src/analysis.cpp src/eval.cpp src/groundtruth.cpp src/player.cpp
+  src/render.cpp)
 add_library(midsize::replay ALIAS midsize_replay)
 target_include_directories(midsize_replay PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(midsize_replay PUBLIC midsize::replay_log midsize::sim midsize::referee
+  midsize::groundtruth
   nlohmann_json::nlohmann_json ${OpenCV_LIBS} PRIVATE midsize::server Boost::headers)
 
 if(NOT MIDSIZE_FUZZ)

@@ -15,6 +15,8 @@
 
 #include "midsize/groundtruth/evaluation.hpp"
 #include "midsize/sim/match_loader.hpp"
+#include "midsize/sim/scripts.hpp"
+#include "midsize/sim/simulation.hpp"
 
 namespace gt = midsize::groundtruth;
 namespace ms = midsize::sim;
@@ -69,15 +71,41 @@ int main(int argc, char** argv) {
                         {"static", st.to_json()},
                         {"dynamic", dy.to_json()}};
   if (!dump.empty()) {
-    std::filesystem::create_directories(dump);
-    // a frame of the dynamic test's match: the last one it took
-    for (std::size_t c = 0; c < system->cameras().size(); ++c) {
-      const std::string stem = dump + "/camera" + std::to_string(c);
-      cv::imwrite(stem + "_raw.png", system->raw_image(static_cast<int>(c)));
-      cv::imwrite(stem + "_classified.png", system->classified_image(static_cast<int>(c)));
+    // a frame of a match in progress: 4 s of the chase script
+    ms::Simulation sim(model);
+    ms::ScriptedPlayers players(model, ms::ScriptKind::kChase);
+    for (int c = 0; c < static_cast<int>(4.0 / model.rates.control_cycle_s); ++c) {
+      players.command_all(sim);
+      sim.advance_cycle();
     }
-    out["dump"] = dump;
+    const gt::Frame frame = system->capture(sim.state(), 0);
+    std::error_code ec;
+    std::filesystem::create_directories(dump, ec);
+    std::vector<std::string> files;
+    for (std::size_t c = 0; c < system->cameras().size(); ++c) {
+      const int cam = static_cast<int>(c);
+      const std::string stem = dump + "/camera" + std::to_string(c);
+      const bool ok = cv::imwrite(stem + "_raw.png", system->raw_image(cam)) &&
+                      cv::imwrite(stem + "_classified.png", system->classified_image(cam)) &&
+                      cv::imwrite(stem + "_annotated.png", system->annotated_image(cam, frame));
+      if (!ok) {
+        std::cerr << "midsize-groundtruth: cannot write the images into " << dump << "\n";
+        return 2;
+      }
+      for (const char* kind : {"_raw.png", "_classified.png", "_annotated.png"}) {
+        files.push_back(stem + kind);
+      }
+    }
+    out["dump"] = files;
   }
+  // the goals (docs/groundtruth.md): dynamic max errors, false positives and negatives
+  const nlohmann::json& d = out["dynamic"];
+  const bool met =
+      d["pos_err_max_cm"].get<double>() <= 2.0 && d["orient_err_max_deg"].get<double>() <= 1.0 &&
+      d["robot_fp_pct"].get<double>() <= 0.05 && d["ball_fp_pct"].get<double>() <= 0.05 &&
+      d["robot_fn_pct"].get<double>() <= 0.5 && d["ball_fn_pct"].get<double>() <= 0.5 &&
+      d["identity_swaps"].get<int>() == 0 && out["static"]["identity_swaps"].get<int>() == 0;
+  out["goals_met"] = met;
   if (json) {
     std::printf("%s\n", out.dump(2).c_str());
   } else {

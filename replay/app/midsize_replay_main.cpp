@@ -3,6 +3,8 @@
 //   midsize-replay info FILE       teams, types, seed, duration, score, events, reproducible
 //   midsize-replay validate FILE   re-simulates and reports the first divergent cycle
 //   midsize-replay eval FILE [--json]      beliefs, interceptors, agreement, radio
+//   midsize-replay groundtruth FILE [--json] [--out NEW.mslog]
+//                                          the camera frames the match would have produced
 //   midsize-replay play FILE [--speed X] [--from T] [--port P] [--control-token T] [--hold]
 //                                          the observer stream again, with pause/step/seek
 //   midsize-replay export FILE --csv DIR   one CSV table per record kind
@@ -19,6 +21,7 @@
 
 #include "midsize/replay/analysis.hpp"
 #include "midsize/replay/eval.hpp"
+#include "midsize/replay/groundtruth.hpp"
 #include "midsize/replay/player.hpp"
 #include "midsize/replay/render.hpp"
 
@@ -115,6 +118,34 @@ int play(const std::string& file, const mr::PlayerOptions& options) {
   }
 }
 
+int groundtruth(const std::string& file, bool json, const std::string& out) {
+  auto log = open_or_say(file);
+  if (!log) return 2;
+  const mr::GroundTruthReplay g = mr::compute_groundtruth(*log, out);
+  if (g.error) {
+    std::cerr << "midsize-replay: " << *g.error << "\n";
+    return 1;
+  }
+  const nlohmann::json a = g.accuracy.to_json();
+  if (json) {
+    nlohmann::json j = {{"frames", g.frames}, {"accuracy", a}};
+    if (!g.written.empty()) j["written"] = g.written;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf(
+        "%llu camera frames: robots position mean %.2f / p99 %.2f / max %.2f cm, orientation mean "
+        "%.2f / max %.2f deg, FP %.3f%% FN %.3f%%, identity swaps %llu; ball FP %.3f%% FN %.3f%%\n",
+        static_cast<unsigned long long>(g.frames), a["pos_err_mean_cm"].get<double>(),
+        a["pos_err_p99_cm"].get<double>(), a["pos_err_max_cm"].get<double>(),
+        a["orient_err_mean_deg"].get<double>(), a["orient_err_max_deg"].get<double>(),
+        a["robot_fp_pct"].get<double>(), a["robot_fn_pct"].get<double>(),
+        a["identity_swaps"].get<unsigned long long>(), a["ball_fp_pct"].get<double>(),
+        a["ball_fn_pct"].get<double>());
+    if (!g.written.empty()) std::printf("written with the frames: %s\n", g.written.c_str());
+  }
+  return 0;
+}
+
 int validate(const std::string& file) {
   auto log = open_or_say(file);
   if (!log) return 2;
@@ -139,6 +170,12 @@ int main(int argc, char** argv) {
   CLI::App* eval_cmd = app.add_subcommand("eval", "beliefs, interceptors, agreement, radio");
   eval_cmd->add_option("file", file, "match log (.mslog)")->required();
   eval_cmd->add_flag("--json", json, "one JSON object (docs/recording.md lists the keys)");
+  std::string gt_out;
+  CLI::App* gt_cmd = app.add_subcommand(
+      "groundtruth", "re-simulate with the match's cameras: the frames and their accuracy");
+  gt_cmd->add_option("file", file, "match log (.mslog)")->required();
+  gt_cmd->add_flag("--json", json, "one JSON object");
+  gt_cmd->add_option("--out", gt_out, "write a copy of the log with the frames added");
   mr::PlayerOptions play_opt;
   CLI::App* play_cmd =
       app.add_subcommand("play", "serve the recording to observers as if it were live");
@@ -198,5 +235,6 @@ int main(int argc, char** argv) {
   if (export_cmd->parsed()) return export_tables(file, csv_dir);
   if (eval_cmd->parsed()) return eval(file, json);
   if (play_cmd->parsed()) return play(file, play_opt);
+  if (gt_cmd->parsed()) return groundtruth(file, json, gt_out);
   return validate(file);
 }

@@ -29,6 +29,8 @@ std::string record_kind(const v1::LogRecord& r) {
       return "refbox";
     case v1::LogRecord::kIndex:
       return "index";
+    case v1::LogRecord::kGroundtruth:
+      return "groundtruth";
     default:
       return "unknown";
   }
@@ -113,6 +115,79 @@ LogSummary summarize(LogReader& log) {
   return s;
 }
 
+Resimulation::Resimulation(const sim::MatchModel& model) : model_(model), sim_(model), ref_(model) {
+  observers_.add(&ref_);
+  sim_.set_step_observer(&observers_);
+}
+
+void Resimulation::watch_steps(sim::StepObserver* observer) { observers_.add(observer); }
+
+std::optional<Resimulation::Divergence> Resimulation::feed(const v1::LogRecord& r) {
+  auto robot_of = [&](std::uint32_t team, std::uint32_t number) {
+    return server::wire::find_robot(model_, static_cast<int>(team), number);
+  };
+  if (r.has_event() && r.event().kind() == v1::EVENT_KIND_MATCH_STARTED) {
+    ref_.start(sim_);
+  } else if (r.has_input()) {
+    const v1::InputRecord& in = r.input();
+    if (in.effective_cycle() != sim_.state().cycle) {
+      return Divergence{sim_.state().cycle, "an input recorded for cycle " +
+                                                std::to_string(in.effective_cycle()) +
+                                                " comes while re-simulating cycle " +
+                                                std::to_string(sim_.state().cycle)};
+    }
+    const int robot = robot_of(in.team(), in.number());
+    const sim::RobotId id{static_cast<std::uint8_t>(robot < 0 ? 0 : robot)};
+    switch (in.input_case()) {
+      case v1::InputRecord::kCommand:
+        if (robot >= 0) sim_.submit(id, server::wire::from_wire(in.command()));
+        break;
+      case v1::InputRecord::kStopped:
+        if (robot >= 0) sim_.submit(id, sim::Command{});
+        break;
+      case v1::InputRecord::kPlaceBall:
+        sim_.place_ball({in.place_ball().position().x(), in.place_ball().position().y()},
+                        {in.place_ball().velocity().x(), in.place_ball().velocity().y()});
+        break;
+      case v1::InputRecord::kPlaceRobot:
+        if (robot >= 0) {
+          sim_.place_robot(id,
+                           {in.place_robot().x(), in.place_robot().y(), in.place_robot().theta()});
+        }
+        break;
+      case v1::InputRecord::kReferee: {
+        const auto c = server::wire::from_wire(in.referee().command());
+        if (c) {
+          ref_.manual(sim_, *c,
+                      in.referee().for_both_teams() ? referee::kBothTeams
+                                                    : static_cast<int>(in.referee().team()));
+        }
+        break;
+      }
+      default:
+        break;  // speed changes do not touch the world
+    }
+  } else if (r.has_world()) {
+    const std::uint64_t cycle = r.world().frame().cycle();
+    if (cycle > sim_.state().cycle + 1 || cycle < sim_.state().cycle) {
+      // every cycle is recorded: a gap means lost records, and their inputs with them
+      return Divergence{sim_.state().cycle + 1,
+                        "the recording jumps from cycle " + std::to_string(sim_.state().cycle) +
+                            " to " + std::to_string(cycle) +
+                            " (records lost to damage): cannot re-simulate past it"};
+    }
+    while (sim_.state().cycle < cycle) {
+      sim_.advance_cycle();
+      ref_.take_events();
+    }
+    if (auto diff = compare(r.world(), sim_)) {
+      return Divergence{cycle, "first divergence at cycle " + std::to_string(cycle) + ": " + *diff};
+    }
+    ++cycles_checked_;
+  }
+  return std::nullopt;
+}
+
 ValidationResult validate(LogReader& log) {
   ValidationResult out;
   std::string error;
@@ -122,78 +197,18 @@ ValidationResult validate(LogReader& log) {
     out.message = "cannot re-simulate: " + error;
     return out;
   }
-  sim::Simulation sim(*model);
-  referee::Referee ref(*model);
-  sim.set_step_observer(&ref);
-  auto robot_of = [&](std::uint32_t team, std::uint32_t number) {
-    return server::wire::find_robot(*model, static_cast<int>(team), number);
-  };
+  Resimulation resim(*model);
   log.rewind();
   v1::LogRecord r;
   while (log.next(r)) {
-    if (r.has_event() && r.event().kind() == v1::EVENT_KIND_MATCH_STARTED) {
-      ref.start(sim);
-    } else if (r.has_input()) {
-      const v1::InputRecord& in = r.input();
-      if (in.effective_cycle() != sim.state().cycle) {
-        out.first_divergent_cycle = sim.state().cycle;
-        out.message = "an input recorded for cycle " + std::to_string(in.effective_cycle()) +
-                      " comes while re-simulating cycle " + std::to_string(sim.state().cycle);
-        return out;
-      }
-      const int robot = robot_of(in.team(), in.number());
-      const sim::RobotId id{static_cast<std::uint8_t>(robot < 0 ? 0 : robot)};
-      switch (in.input_case()) {
-        case v1::InputRecord::kCommand:
-          if (robot >= 0) sim.submit(id, server::wire::from_wire(in.command()));
-          break;
-        case v1::InputRecord::kStopped:
-          if (robot >= 0) sim.submit(id, sim::Command{});
-          break;
-        case v1::InputRecord::kPlaceBall:
-          sim.place_ball({in.place_ball().position().x(), in.place_ball().position().y()},
-                         {in.place_ball().velocity().x(), in.place_ball().velocity().y()});
-          break;
-        case v1::InputRecord::kPlaceRobot:
-          if (robot >= 0) {
-            sim.place_robot(id,
-                            {in.place_robot().x(), in.place_robot().y(), in.place_robot().theta()});
-          }
-          break;
-        case v1::InputRecord::kReferee: {
-          const auto c = server::wire::from_wire(in.referee().command());
-          if (c) {
-            ref.manual(sim, *c,
-                       in.referee().for_both_teams() ? referee::kBothTeams
-                                                     : static_cast<int>(in.referee().team()));
-          }
-          break;
-        }
-        default:
-          break;  // speed changes do not touch the world
-      }
-    } else if (r.has_world()) {
-      const std::uint64_t cycle = r.world().frame().cycle();
-      if (cycle > sim.state().cycle + 1 || cycle < sim.state().cycle) {
-        // every cycle is recorded: a gap means lost records, and their inputs with them
-        out.first_divergent_cycle = sim.state().cycle + 1;
-        out.message = "the recording jumps from cycle " + std::to_string(sim.state().cycle) +
-                      " to " + std::to_string(cycle) +
-                      " (records lost to damage): cannot re-simulate past it";
-        return out;
-      }
-      while (sim.state().cycle < cycle) {
-        sim.advance_cycle();
-        ref.take_events();
-      }
-      if (auto diff = compare(r.world(), sim)) {
-        out.first_divergent_cycle = cycle;
-        out.message = "first divergence at cycle " + std::to_string(cycle) + ": " + *diff;
-        return out;
-      }
-      ++out.cycles_checked;
+    if (auto d = resim.feed(r)) {
+      out.first_divergent_cycle = d->cycle;
+      out.message = d->message;
+      out.cycles_checked = resim.cycles_checked();
+      return out;
     }
   }
+  out.cycles_checked = resim.cycles_checked();
   out.identical = true;
   out.message = "no divergence in " + std::to_string(out.cycles_checked) + " recorded cycles";
   return out;
@@ -274,6 +289,9 @@ ExportResult export_csv(LogReader& log, const std::string& dir) {
        {}},
       {"radio", "cycle,sim_time_s,team,messages_sent,bytes_sent,deliveries,lost", {}},
       {"refbox", "cycle,sim_time_s,team,peer,accepted,refusal,json_bytes", {}},
+      {"groundtruth",
+       "cycle,sim_time_s,frame,capture_time_s,kind,team,number,x_m,y_m,theta_rad,confidence,camera",
+       {}},
   };
   for (Table& t : tables) {
     const std::string path = (std::filesystem::path(dir) / (std::string(t.name) + ".csv")).string();
@@ -285,7 +303,7 @@ ExportResult export_csv(LogReader& log, const std::string& dir) {
     t.file << t.header << "\n";
     out.files.push_back(path);
   }
-  auto& [ball, robots, percepts, inputs, events, radio, refbox] = tables;
+  auto& [ball, robots, percepts, inputs, events, radio, refbox, groundtruth] = tables;
   log.rewind();
   v1::LogRecord r;
   while (log.next(r)) {
@@ -351,6 +369,21 @@ ExportResult export_csv(LogReader& log, const std::string& dir) {
       const v1::RefBoxWorldStateRecord& rb = r.refbox();
       refbox.file << at << rb.team() << "," << csv(rb.peer()) << "," << (rb.accepted() ? 1 : 0)
                   << "," << csv(rb.refusal()) << "," << rb.json().size() << "\n";
+    } else if (r.has_groundtruth()) {
+      const v1::GroundTruthFrame& g = r.groundtruth().frame();
+      const std::string head =
+          at + std::to_string(g.frame_number()) + "," + num(g.capture_time_s()) + ",";
+      for (const v1::DetectedRobot& d : g.robots()) {
+        groundtruth.file << head << "robot," << d.team() << "," << d.number() << ","
+                         << num(d.pose().x()) << "," << num(d.pose().y()) << ","
+                         << num(d.pose().theta()) << "," << num(d.confidence()) << "," << d.camera()
+                         << "\n";
+      }
+      for (const v1::DetectedBall& d : g.balls()) {
+        groundtruth.file << head << "ball,,," << num(d.position().x()) << ","
+                         << num(d.position().y()) << ",," << num(d.confidence()) << ","
+                         << d.camera() << "\n";
+      }
     }
   }
   for (Table& t : tables) {

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <string_view>
 
+#include "midsize/replay/groundtruth.hpp"
 #include "midsize/sim/model_codec.hpp"
 #include "midsize/v1/team.pb.h"
 
@@ -76,9 +77,11 @@ class Evaluator {
     heading_err_.resize(n_);
     ball_err_.resize(n_);
     std::string error;
-    if (auto model = sim::decode_model(header.match_model(), &error)) {
-      possession_gap_s_ = model->referee.possession_gap_s;
-      cycle_s_ = model->rates.control_cycle_s;
+    model_ = sim::decode_model(header.match_model(), &error);
+    if (model_) {
+      possession_gap_s_ = model_->referee.possession_gap_s;
+      cycle_s_ = model_->rates.control_cycle_s;
+      cameras_ = groundtruth::cameras_of(model_->groundtruth);
     }
   }
 
@@ -111,6 +114,13 @@ class Evaluator {
       }
       case v1::LogRecord::kRadio:
         if (r.radio().team() < 2) last_radio_[r.radio().team()] = r.radio();
+        break;
+      case v1::LogRecord::kGroundtruth:
+        ++out_.detection_frames;
+        if (model_ && !cameras_.empty()) {
+          from_record(r.groundtruth(), *model_, gt_frame_, gt_truth_);
+          out_.groundtruth.add(gt_frame_, *model_, gt_truth_, cameras_);
+        }
         break;
       default:
         break;
@@ -273,6 +283,10 @@ class Evaluator {
   double possession_gap_s_ = 0.3;
   double cycle_s_ = 0.01;
   v1::RadioRecord last_radio_[2];
+  std::optional<sim::MatchModel> model_;
+  std::vector<groundtruth::Camera> cameras_;
+  groundtruth::Frame gt_frame_;
+  sim::WorldState gt_truth_;
   v1::Telemetry telemetry_;
 };
 
@@ -347,6 +361,7 @@ nlohmann::json to_json(const MatchEvaluation& e) {
   }
   out["teams"] = std::move(teams);
   out["groundtruth"] = {{"detection_frames", e.detection_frames}};
+  if (e.groundtruth.frames > 0) out["groundtruth"]["accuracy"] = e.groundtruth.to_json();
   out["file"] = {{"records", s.read.records},
                  {"skipped_bytes", s.read.skipped_bytes},
                  {"damaged_stretches", s.read.damaged_stretches},
@@ -406,7 +421,18 @@ std::string to_text(const MatchEvaluation& e) {
         t.single_interceptor_rate, t.interceptors_2plus_rate, t.agreement_rate, t.possession_s,
         t.radio_delivery_rate, t.radio_bytes_per_s);
   }
-  if (e.detection_frames == 0) out += "\nground truth: no detection frames in this recording\n";
+  if (e.detection_frames == 0) {
+    out += "\nground truth: no detection frames in this recording\n";
+  } else {
+    const nlohmann::json a = e.groundtruth.to_json();
+    add("\nground truth: %llu frames, robots: position mean %.2f / max %.2f cm, orientation mean "
+        "%.2f / max %.2f deg, FP %.3f%% FN %.3f%%; ball FP %.3f%% FN %.3f%%\n",
+        static_cast<unsigned long long>(e.detection_frames), a["pos_err_mean_cm"].get<double>(),
+        a["pos_err_max_cm"].get<double>(), a["orient_err_mean_deg"].get<double>(),
+        a["orient_err_max_deg"].get<double>(), a["robot_fp_pct"].get<double>(),
+        a["robot_fn_pct"].get<double>(), a["ball_fp_pct"].get<double>(),
+        a["ball_fn_pct"].get<double>());
+  }
   add("\nfile: %s\n", s.read.summary().c_str());
   return out;
 }

@@ -19,6 +19,7 @@ const cv::Scalar kMagenta{200, 0, 200};
 const cv::Scalar kText{255, 255, 255};
 const cv::Scalar kBelief{255, 255, 255};
 const cv::Scalar kBallBelief{120, 220, 255};
+const cv::Scalar kDetection{0, 0, 255};
 
 const char* intention_label(v1::Intention i) {
   switch (i) {
@@ -65,7 +66,7 @@ cv::Point2d FieldView::to_px(double x_m, double y_m) const {
 }
 
 cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, int width_px,
-                     const Reports& reports) {
+                     const Reports& reports, const v1::GroundTruthFrame* detections) {
   const v1::FieldGeometry& f = match.field();
   const FieldView view(f, width_px);
   cv::Mat img(view.height_px, view.width_px, CV_8UC3, kCarpet);
@@ -167,6 +168,22 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
 
   cv::circle(img, px(frame.ball().position().x(), frame.ball().position().y()), ball_px, kBall,
              cv::FILLED, cv::LINE_AA);
+  if (detections) {
+    // the cameras' view: a ring and heading tick per robot, a ring per ball
+    for (const v1::DetectedRobot& d : detections->robots()) {
+      const cv::Point c = px(d.pose().x(), d.pose().y());
+      cv::circle(img, c, std::max(3, static_cast<int>(0.28 * view.px_per_m)), kDetection, 1,
+                 cv::LINE_AA);
+      cv::line(img, c,
+               px(d.pose().x() + 0.35 * std::cos(d.pose().theta()),
+                  d.pose().y() + 0.35 * std::sin(d.pose().theta())),
+               kDetection, 1, cv::LINE_AA);
+    }
+    for (const v1::DetectedBall& d : detections->balls()) {
+      cv::circle(img, px(d.position().x(), d.position().y()), ball_px + 3, kDetection, 1,
+                 cv::LINE_AA);
+    }
+  }
   if (!reports.empty()) {
     cv::putText(img,
                 "white outline: a robot's belief of itself (1-sigma ellipse); ring: its belief "
@@ -196,6 +213,7 @@ bool FrameWalker::next(v1::WorldFrame& frame, Reports& reports) {
   auto hand_out = [&]() {
     frame = std::move(*pending_);
     pending_.reset();
+    frame_time_s_ = frame.sim_time_s();
     reports.clear();
     for (const auto& [who, entry] : latest_) {
       if (entry.first <= frame.cycle() && entry.first + 2 >= frame.cycle()) {
@@ -207,9 +225,17 @@ bool FrameWalker::next(v1::WorldFrame& frame, Reports& reports) {
     if (record_.has_world()) {
       const bool ready = pending_.has_value();
       v1::WorldFrame incoming = record_.world().frame();
+      // a camera frame is recorded after the world record of the cycle it was
+      // taken in: it goes with that world record, handed out now
+      if (pending_detections_) {
+        detections_ = std::move(pending_detections_);
+        pending_detections_.reset();
+      }
       if (ready) hand_out();
       pending_ = std::move(incoming);
       if (ready) return true;
+    } else if (record_.has_groundtruth()) {
+      pending_detections_ = record_.groundtruth().frame();
     } else if (record_.has_input() && record_.input().has_command() &&
                !record_.input().command().telemetry().empty()) {
       v1::Telemetry t;
@@ -224,6 +250,11 @@ bool FrameWalker::next(v1::WorldFrame& frame, Reports& reports) {
   return true;
 }
 
+const v1::GroundTruthFrame* FrameWalker::detections() const {
+  if (!detections_ || frame_time_s_ - detections_->capture_time_s() > 0.2) return nullptr;
+  return &*detections_;
+}
+
 std::optional<std::string> render_png(LogReader& log, double at_s, const std::string& png_path,
                                       int width_px) {
   if (width_px < 100 || width_px > 8000) return "the picture width must be 100 to 8000 pixels";
@@ -232,7 +263,8 @@ std::optional<std::string> render_png(LogReader& log, double at_s, const std::st
   Reports reports;
   while (walker.next(frame, reports)) {
     if (frame.sim_time_s() + 1e-9 < at_s) continue;
-    const cv::Mat img = render_world(log.header().match(), frame, width_px, reports);
+    const cv::Mat img =
+        render_world(log.header().match(), frame, width_px, reports, walker.detections());
     try {
       if (!cv::imwrite(png_path, img)) return "cannot write " + png_path;
     } catch (const cv::Exception& e) {
@@ -277,7 +309,7 @@ VideoResult render_video(LogReader& log, double from_s, double to_s, const std::
   while (walker.next(frame, reports)) {
     if (frame.sim_time_s() + 1e-9 < from_s) continue;
     if (frame.sim_time_s() > to_s + 1e-9) break;
-    writer.write(render_world(match, frame, width_px, reports));
+    writer.write(render_world(match, frame, width_px, reports, walker.detections()));
     ++out.frames;
   }
   writer.release();

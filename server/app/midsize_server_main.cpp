@@ -63,6 +63,19 @@ int main(int argc, char** argv) {
   app.add_option("--record-dir", opt.record_dir, "folder for match logs")->capture_default_str();
   bool no_refbox = false;
   app.add_flag("--no-refbox", no_refbox, "open no RefBox ports");
+  std::string groundtruth = "auto";
+  app.add_option("--groundtruth", groundtruth,
+                 "ground-truth cameras: auto (realtime matches and groundtruth.live), on, off")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->capture_default_str();
+  std::string ssl_vision = "127.0.0.1:10006";
+  bool ssl_multicast = false, no_ssl = false;
+  app.add_option("--ssl-vision", ssl_vision, "SSL-Vision datagrams to HOST:PORT (unicast)")
+      ->capture_default_str();
+  app.add_flag(
+      "--ssl-vision-multicast", ssl_multicast,
+      "SSL-Vision datagrams to 224.5.23.2 on the loopback interface (port of --ssl-vision)");
+  app.add_flag("--no-ssl-vision", no_ssl, "send no SSL-Vision datagrams");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   CLI11_PARSE(app, argc, argv);
@@ -88,6 +101,29 @@ int main(int argc, char** argv) {
   }
   if (duration) model.duration_s = *duration;
   opt.refbox = !no_refbox;
+  opt.groundtruth = groundtruth == "on"    ? midsize::server::ServerOptions::GroundTruth::kOn
+                    : groundtruth == "off" ? midsize::server::ServerOptions::GroundTruth::kOff
+                                           : midsize::server::ServerOptions::GroundTruth::kAuto;
+  if (no_ssl) {
+    opt.ssl_vision.reset();
+  } else {
+    const auto colon = ssl_vision.rfind(':');
+    int port = -1;
+    if (colon != std::string::npos) {
+      try {
+        port = std::stoi(ssl_vision.substr(colon + 1));
+      } catch (const std::exception&) {
+        port = -1;
+      }
+    }
+    if (colon == std::string::npos || port < 1 || port > 65535) {
+      std::cerr << "midsize-server: --ssl-vision must be HOST:PORT, not '" << ssl_vision << "'\n";
+      return 2;
+    }
+    opt.ssl_vision->address = ssl_vision.substr(0, colon);
+    opt.ssl_vision->port = static_cast<std::uint16_t>(port);
+    opt.ssl_vision->multicast = ssl_multicast;
+  }
   opt.record = !no_record;
   opt.refbox_ports[0] = refbox0;
   opt.refbox_ports[1] = refbox1;
@@ -108,13 +144,14 @@ int main(int argc, char** argv) {
   const auto& o = server.options();
   std::printf(
       "midsize-server ready: listen=%s:%u mode=%s match=%s token0=%s token1=%s control_token=%s "
-      "referee_token=%s refbox0=%u refbox1=%u log=%s\n",
+      "referee_token=%s refbox0=%u refbox1=%u log=%s groundtruth=%s\n",
       o.bind_address.c_str(), static_cast<unsigned>(server.port()),
       o.mode == ms::MatchMode::kSync ? "sync" : "realtime", model.name.c_str(),
       o.team_tokens[0].c_str(), o.team_tokens[1].c_str(), o.control_token.c_str(),
       o.referee_token.c_str(), static_cast<unsigned>(server.refbox_port(0)),
       static_cast<unsigned>(server.refbox_port(1)),
-      server.record_path().empty() ? "-" : server.record_path().c_str());
+      server.record_path().empty() ? "-" : server.record_path().c_str(),
+      server.groundtruth_live() ? "on" : "off");
   std::fflush(stdout);
   io.run();
   std::printf("%s\n", server.summary().c_str());

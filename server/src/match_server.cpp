@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "detail/groundtruth_tap.hpp"
 #include "detail/recorder.hpp"
 #include "detail/refbox_port.hpp"
 #include "midsize/proto/frame.hpp"
@@ -62,7 +63,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (opt.control_token.empty()) opt.control_token = random_token();
     if (opt.referee_token.empty()) opt.referee_token = m.referee_token;
     if (opt.referee_token.empty()) opt.referee_token = random_token();
-    world.set_step_observer(&ref);
+    observers.add(&ref);
+    world.set_step_observer(&observers);
     refresh_referee_state();
     const std::size_t n = m.robots.size();
     owner.resize(n);
@@ -289,6 +291,30 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         if (auto err = refbox[t]->listen(port)) {
           return "RefBox port of " + model.teams[t].name + ": " + *err;
         }
+      }
+    }
+    const bool want_gt = opt.groundtruth == ServerOptions::GroundTruth::kOn ||
+                         (opt.groundtruth == ServerOptions::GroundTruth::kAuto &&
+                          (opt.mode == sim::MatchMode::kRealtime || model.groundtruth.live));
+    if (want_gt) {
+      std::string error;
+      gt = detail::GroundTruthTap::create(model, opt.ssl_vision, &error);
+      if (!gt) {
+        // asked for by name: the match cannot start without it; implied by realtime: it runs
+        // without
+        if (opt.groundtruth == ServerOptions::GroundTruth::kOn || model.groundtruth.live) {
+          return "ground truth: " + error;
+        }
+        spdlog::warn("ground truth off: {}", error);
+      } else {
+        observers.add(gt.get());
+        spdlog::info("ground truth on: {} cameras at {} Hz{}", model.groundtruth.cameras.size(),
+                     model.groundtruth.rate_hz,
+                     opt.ssl_vision ? ", SSL-Vision datagrams to " +
+                                          (opt.ssl_vision->multicast ? std::string("224.5.23.2")
+                                                                     : opt.ssl_vision->address) +
+                                          ":" + std::to_string(opt.ssl_vision->port)
+                                    : std::string());
       }
     }
     if (opt.record) {
@@ -824,10 +850,28 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (!send) record_world();
     if (world.state().cycle >= total_cycles || ref.game_over()) {
       if (send) record_world();
+      process_groundtruth();
       end_match();
       return;
     }
     if (send) send_cycle_outputs();
+    process_groundtruth();
+  }
+
+  /// The camera frames of the cycle just stepped: rendered and detected now
+  /// that the percepts are out, then to observers, the log and SSL-Vision.
+  void process_groundtruth() {
+    if (!gt) return;
+    for (v1::GroundTruthRecord& rec : gt->process()) {
+      ++stats.groundtruth_frames;
+      if (recorder) recorder->groundtruth(world.state(), rec);
+      v1::Envelope e;
+      *e.mutable_groundtruth() = rec.frame();
+      for (const SessionPtr& s : sessions) {
+        if (watches(*s)) s->send(e);
+      }
+    }
+    stats.ssl_vision_datagrams = gt->ssl_datagrams();
   }
 
   /// The referee's decisions since the last call go to observers and both
@@ -904,6 +948,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     v1::Percept& p = percept_scratch;
     p.Clear();
     wire::to_wire(world.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), referee_wire, p);
+    if (gt && model.groundtruth.global_state && gt->latest())
+      *p.mutable_global_state() = *gt->latest();
     // serialized once, for the robot (framed as Envelope.percept = 4) and the log alike
     std::string& bytes = percept_bytes[r];
     p.SerializeToString(&bytes);
@@ -993,6 +1039,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   v1::RefereeState referee_wire;  // the referee's state as the next percepts carry it
   std::unique_ptr<detail::RefBoxPort> refbox[2];
   std::unique_ptr<detail::Recorder> recorder;  // null with --no-record
+  sim::StepObserverList observers;             // the referee, then the ground truth
+  std::unique_ptr<detail::GroundTruthTap> gt;  // null when the cameras do not run
   std::string record_path;                     // the log's final path, once the match ended
   asio::steady_timer cycle_timer, timeout_timer, join_timer, end_timer;
   v1::GameState state = v1::GAME_STATE_PRE_GAME;
@@ -1045,6 +1093,8 @@ const ServerStats& MatchServer::stats() const { return impl_->stats; }
 void MatchServer::stop() {
   if (impl_->state != v1::GAME_STATE_ENDED) impl_->end_match();
 }
+
+bool MatchServer::groundtruth_live() const { return impl_->gt != nullptr; }
 
 std::string MatchServer::record_path() const {
   if (impl_->recorder) return impl_->recorder->path();

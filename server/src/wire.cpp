@@ -234,4 +234,40 @@ void to_wire(const referee::Event& e, const sim::WorldState& w, v1::MatchEvent& 
   out.set_text(e.reason);
 }
 
+void to_wire(const groundtruth::Frame& f, const sim::WorldState& w, v1::GroundTruthFrame& out) {
+  out.set_frame_number(f.number);
+  out.set_capture_time_s(f.capture_time_s);
+  out.set_cycle(w.cycle);
+  out.set_cameras(static_cast<std::uint32_t>(f.cameras.size()));
+  std::uint64_t rejected = 0, partial = 0;
+  for (const groundtruth::CameraFrame& c : f.cameras) {
+    rejected += c.counts.rejected_groups;
+    partial += c.counts.partial_patterns;
+  }
+  out.set_rejected_groups(rejected);
+  out.set_partial_patterns(partial);
+  for (const groundtruth::RobotDetection& r : f.robots) {
+    v1::DetectedRobot* d = out.add_robots();
+    d->set_team(static_cast<std::uint32_t>(r.team));
+    d->set_number(r.number);
+    d->mutable_pose()->set_x(r.x_m);
+    d->mutable_pose()->set_y(r.y_m);
+    d->mutable_pose()->set_theta(r.theta_rad);
+    d->set_confidence(r.confidence);
+    d->set_camera(static_cast<std::uint32_t>(r.camera));
+  }
+  for (const groundtruth::BallDetection& b : f.balls) {
+    v1::DetectedBall* d = out.add_balls();
+    d->mutable_position()->set_x(b.x_m);
+    d->mutable_position()->set_y(b.y_m);
+    d->set_confidence(b.confidence);
+    d->set_camera(static_cast<std::uint32_t>(b.camera));
+  }
+}
+
+void to_wire(const sim::BallState& b, v1::BallState& out) {
+  set(out.mutable_position(), b.position);
+  set(out.mutable_velocity(), b.velocity);
+}
+
 }  // namespace midsize::server::wire

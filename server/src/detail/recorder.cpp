@@ -187,6 +187,12 @@ void Recorder::event(const sim::WorldState& w, const v1::MatchEvent& e) {
   write(w, scratch_);
 }
 
+void Recorder::groundtruth(const sim::WorldState& w, const v1::GroundTruthRecord& g) {
+  scratch_.Clear();
+  *scratch_.mutable_groundtruth() = g;
+  write(w, scratch_);
+}
+
 void Recorder::refbox(const sim::WorldState& w, int team, const std::string& peer,
                       const std::string& json, const std::optional<std::string>& refusal) {
   scratch_.Clear();

@@ -36,6 +36,7 @@ class Recorder {
   /// The same for an agent's command, the most frequent input (built as wire bytes).
   void command(const sim::WorldState& w, int robot, const v1::Command& c);
   void event(const sim::WorldState& w, const v1::MatchEvent& e);
+  void groundtruth(const sim::WorldState& w, const v1::GroundTruthRecord& g);
   void refbox(const sim::WorldState& w, int team, const std::string& peer, const std::string& json,
               const std::optional<std::string>& refusal);
   /// Closes the log and renames it to carry the score; the final path.

@@ -8,7 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "midsize/referee/referee.hpp"
 #include "midsize/replay/log.hpp"
+#include "midsize/sim/simulation.hpp"
 
 namespace midsize::replay {
 
@@ -52,6 +54,30 @@ struct ExportResult {
   std::optional<std::string> error;
 };
 ExportResult export_csv(LogReader& log, const std::string& dir);
+
+/// The match re-run from a recording, record by record: inputs are applied
+/// at their cycle, and each world record is stepped to and compared.
+class Resimulation {
+ public:
+  struct Divergence {
+    std::uint64_t cycle = 0;
+    std::string message;
+  };
+  explicit Resimulation(const sim::MatchModel& model);  // the model must outlive it
+  /// Also called after every physics step (after the referee).
+  void watch_steps(sim::StepObserver* observer);
+  /// Applies one record; the divergence when the world differs from it.
+  std::optional<Divergence> feed(const v1::LogRecord& record);
+  const sim::Simulation& simulation() const { return sim_; }
+  std::uint64_t cycles_checked() const { return cycles_checked_; }
+
+ private:
+  const sim::MatchModel& model_;
+  sim::Simulation sim_;
+  referee::Referee ref_;
+  sim::StepObserverList observers_;
+  std::uint64_t cycles_checked_ = 0;
+};
 
 /// Re-simulates the match from the recorded model, seed and inputs, and
 /// compares the world after every recorded cycle (state hash, ball and robot

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "midsize/groundtruth/evaluation.hpp"
 #include "midsize/replay/analysis.hpp"
 #include "midsize/replay/log.hpp"
 
@@ -59,6 +60,7 @@ struct MatchEvaluation {
   std::vector<RobotEvaluation> robots;  // in the match file's order
   TeamEvaluation teams[2];
   std::uint64_t detection_frames = 0;  // ground-truth camera frames in the log
+  groundtruth::Accuracy groundtruth;   // their accuracy against the state they were taken at
 };
 
 /// One pass over the log.

@@ -30,9 +30,10 @@ using Reports = std::map<std::pair<std::uint32_t, std::uint32_t>, v1::Telemetry>
 /// the referee's state and the time as text; with `reports`, each robot's
 /// belief of itself (an outline, its 1-σ ellipse, a line from the truth) and
 /// of the ball (a ring, its ellipse), and its intention and whom it thinks
-/// should go for the ball as a label.
+/// should go for the ball as a label; with `detections`, the ground-truth
+/// camera system's robots and ball (ringed, numbered).
 cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, int width_px,
-                     const Reports& reports = {});
+                     const Reports& reports = {}, const v1::GroundTruthFrame* detections = nullptr);
 
 /// Walks a log's world frames in order, each with the telemetry the robots
 /// sent in answer to its cycle (or at most two cycles before).
@@ -40,8 +41,13 @@ class FrameWalker {
  public:
   explicit FrameWalker(LogReader& log);
   bool next(v1::WorldFrame& frame, Reports& reports);
+  /// The ground-truth frame recorded last before the frame next() gave
+  /// (within 0.2 s of it); nullptr when there is none.
+  const v1::GroundTruthFrame* detections() const;
 
  private:
+  std::optional<v1::GroundTruthFrame> detections_, pending_detections_;
+  double frame_time_s_ = 0.0;
   LogReader& log_;
   v1::LogRecord record_;
   std::optional<v1::WorldFrame> pending_;

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "midsize/groundtruth/ssl_vision.hpp"
 #include "midsize/sim/match_model.hpp"
 
 namespace midsize::server {
@@ -39,6 +40,11 @@ struct ServerOptions {
   bool stop_at_end = true;                       // stop the io_context when the match ends
   bool record = true;                            // record the match (docs/recording.md)
   std::string record_dir = "matches";            // where logs go, relative to the working directory
+  /// Ground-truth cameras (docs/groundtruth.md): auto runs them in realtime
+  /// matches and when the match file sets groundtruth.live; on and off force it.
+  enum class GroundTruth { kAuto, kOn, kOff } groundtruth = GroundTruth::kAuto;
+  /// Where the ground truth goes as SSL-Vision datagrams; unset: nowhere.
+  std::optional<groundtruth::SslVisionTarget> ssl_vision = groundtruth::SslVisionTarget{};
 };
 
 /// What the server did, for the end-of-match summary and tests.
@@ -51,6 +57,8 @@ struct ServerStats {
   std::uint64_t cycle_timeouts = 0;
   std::uint64_t refbox_worldstates_accepted = 0;
   std::uint64_t refbox_worldstates_refused = 0;
+  std::uint64_t groundtruth_frames = 0;  // camera cycles rendered and detected
+  std::uint64_t ssl_vision_datagrams = 0;
   bool reproducible = true;
   double running_wall_s = 0.0;  // wall time from the match's start to its end
   // timing samples for the benchmark (the first kMaxSamples of each)
@@ -80,6 +88,8 @@ class MatchServer {
   std::string summary() const;
   /// The match log: where it is being written, or its final name once the match ended; "" without.
   std::string record_path() const;
+  /// Whether the ground-truth cameras run in this match.
+  bool groundtruth_live() const;
 
  private:
   struct Impl;

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "midsize/groundtruth/groundtruth.hpp"
 #include "midsize/referee/referee.hpp"
 #include "midsize/sim/command.hpp"
 #include "midsize/sim/match_model.hpp"
@@ -46,5 +47,8 @@ std::optional<referee::Command> from_wire(v1::RefereeCommand c);
 /// What robots and observers are told of the referee; `state` is the server's.
 void to_wire(const referee::State& r, v1::GameState state, v1::RefereeState& out);
 void to_wire(const referee::Event& e, const sim::WorldState& w, v1::MatchEvent& out);
+/// A ground-truth frame taken at world state `w` (its cycle).
+void to_wire(const groundtruth::Frame& f, const sim::WorldState& w, v1::GroundTruthFrame& out);
+void to_wire(const sim::BallState& b, v1::BallState& out);
 
 }  // namespace midsize::server::wire

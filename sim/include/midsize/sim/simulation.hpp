@@ -43,6 +43,19 @@ class StepObserver {
   virtual void after_step(Simulation& sim) = 0;
 };
 
+/// Several observers of one simulation, called in the order they were added
+/// (the referee first, then whatever else watches the steps).
+class StepObserverList : public StepObserver {
+ public:
+  void add(StepObserver* o) { observers_.push_back(o); }
+  void after_step(Simulation& sim) override {
+    for (StepObserver* o : observers_) o->after_step(sim);
+  }
+
+ private:
+  std::vector<StepObserver*> observers_;
+};
+
 class Simulation {
  public:
   /// The model must outlive the simulation.

@@ -1,0 +1,45 @@
+#pragma once
+/// SSL-Vision–compatible output of the ground truth (docs/groundtruth.md):
+/// one SSL_WrapperPacket datagram per camera and frame, geometry every
+/// few seconds, over UDP.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "midsize/groundtruth/groundtruth.hpp"
+#include "ssl_vision.pb.h"
+
+namespace midsize::groundtruth {
+
+/// The SSL detection frame of one camera: cyan robots as blue, magenta as
+/// yellow; mm and radians; t_capture is the sim time.
+SSL_DetectionFrame to_ssl(const CameraFrame& frame, std::uint64_t frame_number,
+                          double capture_time_s, const sim::MatchModel& model);
+/// The field and the cameras' calibration.
+SSL_GeometryData ssl_geometry(const sim::MatchModel& model, const std::vector<Camera>& cameras);
+
+struct SslVisionTarget {
+  std::string address = "127.0.0.1";  // unicast loopback by default
+  std::uint16_t port = 10006;
+  bool multicast = false;  // 224.5.23.2 on the loopback interface (address ignored)
+};
+
+class SslVisionSender {
+ public:
+  /// Opens the UDP socket; nullptr with `error` when it cannot.
+  static std::unique_ptr<SslVisionSender> open(const SslVisionTarget& target, std::string* error);
+  ~SslVisionSender();
+  /// A datagram per camera of the frame, and the geometry every 45th frame.
+  void send(const Frame& frame, const sim::MatchModel& model, const std::vector<Camera>& cameras);
+  std::uint64_t datagrams_sent() const;
+  std::uint64_t send_errors() const;
+
+ private:
+  SslVisionSender();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace midsize::groundtruth

@@ -1,0 +1,146 @@
+#include "midsize/replay/groundtruth.hpp"
+
+#include <deque>
+
+#include "midsize/replay/analysis.hpp"
+#include "midsize/server/wire.hpp"
+#include "midsize/sim/model_codec.hpp"
+
+namespace midsize::replay {
+namespace {
+
+/// Takes a frame at the first physics step at or after each capture time.
+class Capturer : public sim::StepObserver {
+ public:
+  Capturer(groundtruth::System& s, const sim::MatchModel& m, groundtruth::Accuracy& a)
+      : system_(s), model_(m), acc_(a) {}
+  void after_step(sim::Simulation& sim) override {
+    if (sim.state().time_s + 1e-9 < system_.capture_time(next_)) return;
+    const groundtruth::Frame f = system_.capture(sim.state(), next_);
+    acc_.add(f, model_, sim.state(), system_.cameras());
+    v1::GroundTruthRecord rec;
+    server::wire::to_wire(f, sim.state(), *rec.mutable_frame());
+    server::wire::to_wire(sim.state().ball, *rec.mutable_true_ball());
+    for (std::size_t i = 0; i < sim.state().robots.size(); ++i) {
+      v1::RobotStateMsg* r = rec.add_true_robots();
+      r->set_team(model_.robots[i].team.value);
+      r->set_number(static_cast<std::uint32_t>(model_.robots[i].number));
+      r->mutable_pose()->set_x(sim.state().robots[i].pose.x);
+      r->mutable_pose()->set_y(sim.state().robots[i].pose.y);
+      r->mutable_pose()->set_theta(sim.state().robots[i].pose.theta);
+    }
+    records.push_back({sim.state().time_s, std::move(rec)});
+    ++next_;
+  }
+  struct Taken {
+    double time_s;
+    v1::GroundTruthRecord record;
+  };
+  std::deque<Taken> records;  // waiting to be written after their cycle's world record
+
+ private:
+  groundtruth::System& system_;
+  const sim::MatchModel& model_;
+  groundtruth::Accuracy& acc_;
+  std::uint64_t next_ = 0;
+};
+
+}  // namespace
+
+GroundTruthReplay compute_groundtruth(LogReader& log, const std::string& out_path) {
+  GroundTruthReplay out;
+  std::string error;
+  const std::optional<sim::MatchModel> model =
+      sim::decode_model(log.header().match_model(), &error);
+  if (!model) {
+    out.error = "cannot re-simulate: " + error;
+    return out;
+  }
+  auto system = groundtruth::System::create(*model, &error);
+  if (!system) {
+    out.error = "no ground truth for this match: " + error;
+    return out;
+  }
+  std::unique_ptr<LogWriter> writer;
+  if (!out_path.empty()) {
+    writer = LogWriter::create(out_path, log.header(), &error);
+    if (!writer) {
+      out.error = error;
+      return out;
+    }
+  }
+  Resimulation resim(*model);
+  Capturer capturer(*system, *model, out.accuracy);
+  resim.watch_steps(&capturer);
+  log.rewind();
+  v1::LogRecord r;
+  while (log.next(r)) {
+    if (r.has_groundtruth()) continue;  // frames recorded live are computed again
+    if (auto d = resim.feed(r)) {
+      out.error = "the recording does not re-simulate: " + d->message;
+      return out;
+    }
+    if (!writer) {
+      capturer.records.clear();
+      continue;
+    }
+    writer->write(r);
+    if (!r.has_world()) continue;
+    for (Capturer::Taken& t : capturer.records) {
+      v1::LogRecord g;
+      g.set_sim_time_s(t.time_s);
+      g.set_cycle(r.cycle());
+      *g.mutable_groundtruth() = std::move(t.record);
+      writer->write(g);
+    }
+    capturer.records.clear();
+  }
+  out.frames = out.accuracy.frames;
+  if (writer) {
+    writer->close();
+    if (writer->failed()) {
+      out.error = "cannot write " + out_path;
+      return out;
+    }
+    out.written = out_path;
+  }
+  return out;
+}
+
+void from_record(const v1::GroundTruthRecord& rec, const sim::MatchModel& model,
+                 groundtruth::Frame& frame, sim::WorldState& truth) {
+  const v1::GroundTruthFrame& g = rec.frame();
+  frame = {};
+  frame.number = g.frame_number();
+  frame.capture_time_s = g.capture_time_s();
+  for (const v1::DetectedRobot& d : g.robots()) {
+    groundtruth::RobotDetection r;
+    r.team = static_cast<int>(d.team());
+    r.number = d.number();
+    r.x_m = d.pose().x();
+    r.y_m = d.pose().y();
+    r.theta_rad = d.pose().theta();
+    r.confidence = d.confidence();
+    r.camera = static_cast<int>(d.camera());
+    frame.robots.push_back(r);
+  }
+  for (const v1::DetectedBall& d : g.balls()) {
+    groundtruth::BallDetection b;
+    b.x_m = d.position().x();
+    b.y_m = d.position().y();
+    b.confidence = d.confidence();
+    b.camera = static_cast<int>(d.camera());
+    frame.balls.push_back(b);
+  }
+  truth = {};
+  truth.time_s = g.capture_time_s();
+  truth.robots.resize(model.robots.size());
+  for (const v1::RobotStateMsg& r : rec.true_robots()) {
+    const int k = server::wire::find_robot(model, static_cast<int>(r.team()), r.number());
+    if (k < 0) continue;
+    truth.robots[static_cast<std::size_t>(k)].pose = {r.pose().x(), r.pose().y(), r.pose().theta()};
+  }
+  truth.ball.position = {rec.true_ball().position().x(), rec.true_ball().position().y()};
+}
+
+}  // namespace midsize::replay
