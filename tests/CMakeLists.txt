@@ -24,9 +24,15 @@ if(NOT MIDSIZE_FUZZ)
     GTest::gtest_main)
   gtest_discover_tests(midsize_referee_tests DISCOVERY_TIMEOUT 60)
 
+  add_executable(midsize_groundtruth_tests groundtruth/groundtruth_test.cpp)
+  target_link_libraries(midsize_groundtruth_tests PRIVATE midsize::groundtruth midsize_test_support
+    GTest::gtest_main)
+  gtest_discover_tests(midsize_groundtruth_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
   find_package(nlohmann_json 3 REQUIRED)
   add_executable(midsize_server_tests server/scenario_test.cpp server/frame_test.cpp
-    server/in_process_test.cpp server/referee_scenario_test.cpp server/recording_scenario_test.cpp)
+    server/in_process_test.cpp server/referee_scenario_test.cpp server/recording_scenario_test.cpp
+    server/groundtruth_scenario_test.cpp)
   target_link_libraries(midsize_server_tests PRIVATE midsize::server midsize::replay midsize::client
     midsize::proto midsize_test_support nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(midsize_server_tests PRIVATE

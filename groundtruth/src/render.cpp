@@ -14,7 +14,7 @@
 namespace midsize::groundtruth::detail {
 namespace {
 
-constexpr std::size_t kNoiseTableSize = std::size_t{1} << 22;
+constexpr std::size_t kNoiseTableSize = std::size_t{1} << 21;  // > one 780 x 580 BGR image
 
 std::uint64_t splitmix(std::uint64_t& s) {
   std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
@@ -74,26 +74,45 @@ CameraRenderer::CameraRenderer(const sim::MatchModel& model, const Camera& camer
     }
   }
   background_ = cv::Mat(h, w, CV_8UC3);
-  const sim::FieldDef& f = model.field;
   const double variation = model.groundtruth.illumination_variation;
+  const Eigen::Vector3d o = camera.position();
+  auto floor_point = [&](const Eigen::Vector3d& d) {
+    const double t = -o.z() / d.z();
+    return Eigen::Vector2d{o.x() + t * d.x(), o.y() + t * d.y()};
+  };
+  // the floor's colour at each pixel centre; where a neighbour differs (an
+  // edge), 4 samples within the pixel, rays interpolated from the centres'
+  std::vector<Colour> centre(static_cast<std::size_t>(w) * h);
+  for (std::size_t at = 0; at < centre.size(); ++at) {
+    centre[at] = floor_colour(floor_point(rays_[at].cast<double>()));
+  }
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
-      // 4 samples a pixel for smooth line edges
+      const std::size_t at = static_cast<std::size_t>(v) * w + u;
+      const Eigen::Vector3d r0 = rays_[at].cast<double>();
+      const bool edge =
+          (u > 0 && centre[at - 1] != centre[at]) || (u + 1 < w && centre[at + 1] != centre[at]) ||
+          (v > 0 && centre[at - w] != centre[at]) || (v + 1 < h && centre[at + w] != centre[at]);
       double acc[3] = {0, 0, 0};
-      for (int s = 0; s < 4; ++s) {
-        const Eigen::Vector3d d = camera.ray(u + kSampleU[s], v + kSampleV[s]);
-        const double t = -camera.position().z() / d.z();
-        const Eigen::Vector2d p{camera.position().x() + t * d.x(),
-                                camera.position().y() + t * d.y()};
-        const Colour c = floor_colour(p);
+      if (!edge) {
+        const Eigen::Vector2d p = floor_point(r0);
         const double g = illumination(p.x(), p.y(), variation);
-        for (int k = 0; k < 3; ++k) acc[k] += c[k] * g;
+        for (int k = 0; k < 3; ++k) acc[k] = centre[at][k] * g;
+      } else {
+        const Eigen::Vector3d ru = (u + 1 < w ? rays_[at + 1] : rays_[at]).cast<double>() - r0;
+        const Eigen::Vector3d rv = (v + 1 < h ? rays_[at + w] : rays_[at]).cast<double>() - r0;
+        for (int s = 0; s < 4; ++s) {
+          const Eigen::Vector2d p =
+              floor_point(r0 + (kSampleU[s] - 0.5) * ru + (kSampleV[s] - 0.5) * rv);
+          const Colour c = floor_colour(p);
+          const double g = illumination(p.x(), p.y(), variation);
+          for (int k = 0; k < 3; ++k) acc[k] += 0.25 * c[k] * g;
+        }
       }
       cv::Vec3b& px = background_.at<cv::Vec3b>(v, u);
-      for (int k = 0; k < 3; ++k) px[k] = cv::saturate_cast<std::uint8_t>(acc[k] / 4.0);
+      for (int k = 0; k < 3; ++k) px[k] = cv::saturate_cast<std::uint8_t>(acc[k]);
     }
   }
-  (void)f;
   // sensor noise: a table of Gaussian samples (σ of the model), read at a
   // different offset every frame
   noise_.resize(kNoiseTableSize);
@@ -366,12 +385,19 @@ void CameraRenderer::render(const sim::WorldState& w, std::uint64_t frame_number
   std::uint64_t s = noise_seed_ ^ (frame_number * 0x9e3779b97f4a7c15ULL) ^
                     (static_cast<std::uint64_t>(camera_.id()) << 56);
   const std::size_t bytes = out.total() * 3;
-  const std::size_t offset = splitmix(s) % (kNoiseTableSize - bytes);
+  // a random offset into the table, wrapping around its end (images larger
+  // than the table reuse it)
+  const std::size_t offset = splitmix(s) % kNoiseTableSize;
   std::uint8_t* p = out.ptr<std::uint8_t>(0);
-  const std::int8_t* n = noise_.data() + offset;
-  for (std::size_t k = 0; k < bytes; ++k) {
-    const int v = p[k] + n[k];
-    p[k] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+  for (std::size_t k = 0, j = offset; k < bytes;) {
+    const std::size_t run = std::min(bytes - k, kNoiseTableSize - j);
+    const std::int8_t* n = noise_.data() + j;
+    for (std::size_t i = 0; i < run; ++i) {
+      const int v = p[k + i] + n[i];
+      p[k + i] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+    }
+    k += run;
+    j = 0;
   }
 }
 
