@@ -4,7 +4,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 add_library(midsize_groundtruth proto/ssl_vision.proto src/camera.cpp src/render.cpp src/system.cpp
-  src/evaluation.cpp src/ssl_vision.cpp)
+  src/evaluation.cpp src/ssl_vision.cpp src/calibration.cpp)
 add_library(midsize::groundtruth ALIAS midsize_groundtruth)
 protobuf_generate(TARGET midsize_groundtruth LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/proto

@@ -4,6 +4,8 @@
 //   midsize-groundtruth check [--config FILE]          cameras and coverage
 //   midsize-groundtruth eval [--config FILE] [--json] [--dump DIR]
 //                                                      accuracy against the exact state
+//   midsize-groundtruth calibrate [--config FILE] [--offset M] [--angle DEG] [--json]
+//                                                      camera poses from the field markings
 //
 // Exit status: 0 fine; 1 the accuracy misses the goals (eval); 2 bad set-up or arguments.
 
@@ -13,6 +15,7 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "midsize/groundtruth/calibration.hpp"
 #include "midsize/groundtruth/evaluation.hpp"
 #include "midsize/sim/match_loader.hpp"
 #include "midsize/sim/scripts.hpp"
@@ -40,6 +43,17 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   eval->add_option("--dynamic-s", dynamic_s, "sim seconds of the dynamic test")
       ->capture_default_str();
+  CLI::App* calib = app.add_subcommand("calibrate", "estimate each camera's pose from the lines");
+  calib->add_option("--config", config, "match file")->capture_default_str();
+  double offset_m = 0.15, angle_deg = 2.0;
+  calib->add_option("--offset", offset_m, "how far the starting guess is off, m")
+      ->capture_default_str();
+  calib->add_option("--angle", angle_deg, "how far the guess is turned (yaw and tilt), deg")
+      ->capture_default_str();
+  calib->add_flag("--json", json, "one JSON object");
+  calib
+      ->add_option("--static-frames", static_frames, "frames of the static test with the estimates")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   const ms::LoadResult loaded = ms::load_match_file(config);
@@ -62,6 +76,50 @@ int main(int argc, char** argv) {
     }
     std::printf("the cameras see the whole %s field (%.1f m x %.1f m) at marker height\n",
                 model.field.preset.c_str(), model.field.length_m, model.field.width_m);
+    return 0;
+  }
+  if (calib->parsed()) {
+    nlohmann::json cams = nlohmann::json::array();
+    std::vector<gt::Camera> estimates;
+    for (const gt::Camera& c : system->cameras()) {
+      const auto r = gt::calibrate(*system, c.id(), gt::perturbed(c, offset_m, angle_deg), &error);
+      if (!r) {
+        std::cerr << "midsize-groundtruth: " << error << "\n";
+        return 1;
+      }
+      estimates.push_back(r->estimate);
+      cams.push_back({{"camera", c.id()},
+                      {"junctions", r->junctions_found},
+                      {"reprojection_rms_px", r->reprojection_rms_px},
+                      {"position_error_cm", r->position_error_cm},
+                      {"rotation_error_deg", r->rotation_error_deg}});
+    }
+    // the pipeline with the estimated cameras, against the exact state
+    system->use_detection_cameras(estimates);
+    const gt::Accuracy with = gt::evaluate_static(*system, model, static_frames);
+    const nlohmann::json out = {{"guess_offset_m", offset_m},
+                                {"guess_angle_deg", angle_deg},
+                                {"cameras", cams},
+                                {"static_with_estimated_cameras", with.to_json()}};
+    if (json) {
+      std::printf("%s\n", out.dump(2).c_str());
+    } else {
+      for (const auto& c : cams) {
+        std::printf(
+            "camera %d: %d junctions, reprojection %.3f px, position off by %.2f cm, "
+            "orientation by %.3f deg\n",
+            c["camera"].get<int>(), c["junctions"].get<int>(),
+            c["reprojection_rms_px"].get<double>(), c["position_error_cm"].get<double>(),
+            c["rotation_error_deg"].get<double>());
+      }
+      const nlohmann::json& a = out["static_with_estimated_cameras"];
+      std::printf(
+          "detecting with the estimates: position mean %.2f / max %.2f cm, orientation "
+          "mean %.2f / max %.2f deg, robot FP %.3f%% FN %.3f%%\n",
+          a["pos_err_mean_cm"].get<double>(), a["pos_err_max_cm"].get<double>(),
+          a["orient_err_mean_deg"].get<double>(), a["orient_err_max_deg"].get<double>(),
+          a["robot_fp_pct"].get<double>(), a["robot_fn_pct"].get<double>());
+    }
     return 0;
   }
   const gt::Accuracy st = gt::evaluate_static(*system, model, static_frames);

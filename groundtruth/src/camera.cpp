@@ -21,6 +21,19 @@ Camera::Camera(int id, const sim::CameraDef& def, int width_px, int height_px)
   r_.row(2) << 0.0, 0.0, -1.0;
 }
 
+Camera::Camera(int id, int width_px, int height_px, double focal_px, double k1, double k2,
+               const Eigen::Matrix3d& rotation, const Eigen::Vector3d& position)
+    : id_(id),
+      width_(width_px),
+      height_(height_px),
+      f_(focal_px),
+      cx_(0.5 * width_px),
+      cy_(0.5 * height_px),
+      k1_(k1),
+      k2_(k2),
+      c_(position),
+      r_(rotation) {}
+
 std::optional<Eigen::Vector2d> Camera::project(const Eigen::Vector3d& p) const {
   const Eigen::Vector3d q = r_ * (p - c_);
   if (q.z() <= 1e-6) return std::nullopt;

@@ -84,7 +84,8 @@ const Eigen::Vector2d code_position(int k) {
 struct System::Impl {
   const sim::MatchModel* model = nullptr;
   ImageOptions options;
-  std::vector<Camera> cameras;
+  std::vector<Camera> cameras;            // the exact ones: the images are rendered with these
+  std::vector<Camera> detection_cameras;  // the ones detection projects with
   std::vector<std::unique_ptr<detail::CameraRenderer>> renderers;
   detail::ColourTable table = detail::build_colour_table(detail::kDefaultWindows);
   std::vector<cv::Mat> raw, classes;
@@ -94,7 +95,7 @@ struct System::Impl {
   std::map<std::pair<int, std::uint32_t>, double> roster;
 
   CameraFrame detect(int cam, const cv::Mat& image) {
-    const Camera& camera = cameras[static_cast<std::size_t>(cam)];
+    const Camera& camera = detection_cameras[static_cast<std::size_t>(cam)];
     CameraFrame out;
     out.camera = cam;
     cv::Mat& cls = classes[static_cast<std::size_t>(cam)];
@@ -458,6 +459,7 @@ std::unique_ptr<System> System::create(const sim::MatchModel& model, std::string
   im.model = &model;
   im.options = options;
   im.cameras = cameras_of(g);
+  im.detection_cameras = im.cameras;
   double highest = 0.0, sum = 0.0;
   for (const sim::RobotDef& r : model.robots) {
     if (r.number < 1 || static_cast<std::uint32_t>(r.number) > kMaxMarkerNumber) {
@@ -486,6 +488,7 @@ std::unique_ptr<System> System::create(const sim::MatchModel& model, std::string
 }
 
 const std::vector<Camera>& System::cameras() const { return impl_->cameras; }
+const sim::FieldDef& System::field() const { return impl_->model->field; }
 
 double System::capture_time(std::uint64_t k) const {
   return static_cast<double>(k) / impl_->model->groundtruth.rate_hz;
@@ -498,6 +501,10 @@ void System::render(int camera, const sim::WorldState& w, std::uint64_t frame_nu
 
 CameraFrame System::detect(int camera, const cv::Mat& image) {
   return impl_->detect(camera, image);
+}
+
+void System::use_detection_cameras(std::vector<Camera> cameras) {
+  if (cameras.size() == impl_->cameras.size()) impl_->detection_cameras = std::move(cameras);
 }
 
 Frame System::capture(const sim::WorldState& w, std::uint64_t frame_number) {

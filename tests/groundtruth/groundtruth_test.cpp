@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "match_fixtures.hpp"
+#include "midsize/groundtruth/calibration.hpp"
 #include "midsize/groundtruth/evaluation.hpp"
 #include "midsize/groundtruth/ssl_vision.hpp"
 #include "midsize/sim/match_loader.hpp"
@@ -329,4 +330,33 @@ TEST(SslVision, DatagramsParseAndCarryMillimetresAndRadians) {
   bad.address = "not-an-address";
   EXPECT_FALSE(gt::SslVisionSender::open(bad, &error));
   EXPECT_NE(error.find("bad SSL-Vision address"), std::string::npos);
+}
+
+TEST(Calibration, ThePoseComesBackFromTheFieldLinesAndDetectionRunsWithIt) {
+  const ms::MatchModel m = default_match();
+  std::string error;
+  auto system = gt::System::create(m, &error);
+  ASSERT_TRUE(system) << error;
+  std::vector<gt::Camera> estimates;
+  for (const gt::Camera& c : system->cameras()) {
+    // a guess 15 cm and 2° off, as a tape-measure installation might be
+    const auto r = gt::calibrate(*system, c.id(), gt::perturbed(c, 0.15, 2.0), &error);
+    ASSERT_TRUE(r) << error;
+    EXPECT_GE(r->junctions_found, 8);
+    EXPECT_LT(r->reprojection_rms_px, 1.0);
+    EXPECT_LT(r->position_error_cm, 10.0);
+    EXPECT_LT(r->rotation_error_deg, 1.0);
+    EXPECT_LT(r->position_error_cm,
+              100.0 * (gt::perturbed(c, 0.15, 2.0).position() - c.position()).norm())
+        << "better than the guess";
+    estimates.push_back(r->estimate);
+  }
+  system->use_detection_cameras(estimates);
+  const gt::Accuracy a = gt::evaluate_static(*system, m, 10);
+  EXPECT_EQ(a.robot_fp, 0u);
+  EXPECT_EQ(a.robot_fn, 0u);
+  EXPECT_LT(a.to_json()["pos_err_max_cm"].get<double>(), 5.0);
+  // a guess far off finds too few junctions, and says so
+  EXPECT_FALSE(gt::calibrate(*system, 0, gt::perturbed(system->cameras()[0], 1.0, 10.0), &error));
+  EXPECT_NE(error.find("line junctions"), std::string::npos) << error;
 }

@@ -17,6 +17,10 @@ class Camera {
   /// `def.fov_deg` is the opening angle along the image width of the
   /// undistorted pinhole: fx = (width / 2) / tan(fov / 2); square pixels.
   Camera(int id, const sim::CameraDef& def, int width_px, int height_px);
+  /// Any pose: `rotation` turns field vectors into camera ones (rows: image
+  /// right, image down, viewing direction), `position` is the lens centre (m).
+  Camera(int id, int width_px, int height_px, double focal_px, double k1, double k2,
+         const Eigen::Matrix3d& rotation, const Eigen::Vector3d& position);
 
   int id() const { return id_; }
   int width() const { return width_; }

@@ -86,6 +86,7 @@ class System {
   ~System();
 
   const std::vector<Camera>& cameras() const;
+  const sim::FieldDef& field() const;
   /// Frame `k` is due at k / rate_hz; taken at the first step at or after it.
   double capture_time(std::uint64_t k) const;
   /// Renders every camera's image of `w` (at w.time_s) and detects in it.
@@ -99,6 +100,9 @@ class System {
   void render(int camera, const sim::WorldState& w, std::uint64_t frame_number, cv::Mat& out);
   /// Detects in an image of a camera.
   CameraFrame detect(int camera, const cv::Mat& image);
+  /// Detects with these camera models (e.g. poses estimated by calibrate())
+  /// instead of the exact ones the images are rendered with.
+  void use_detection_cameras(std::vector<Camera> cameras);
 
  private:
   System();
