@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "detail/groundtruth_tap.hpp"
 #include "detail/recorder.hpp"
 #include "midsize/proto/frame.hpp"
 #include "midsize/server/wire.hpp"
@@ -21,8 +22,16 @@ struct InProcessMatch::Impl {
         answered(m.robots.size(), ~0ULL),
         total_cycles(
             static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s))) {
-    world.set_step_observer(&ref);
+    observers.add(&ref);
+    world.set_step_observer(&observers);
     wire::to_wire(ref.state(), v1::GAME_STATE_PRE_GAME, referee_wire);
+    if (m.groundtruth.live) {
+      // as in the server; no SSL-Vision datagrams from an in-process match
+      std::string error;
+      gt = detail::GroundTruthTap::create(m, std::nullopt, &error);
+      if (!gt) throw std::runtime_error("ground truth: " + error);
+      observers.add(gt.get());
+    }
     if (!record_dir.empty()) {
       std::string error;
       recorder = detail::Recorder::open(record_dir, m, info, sim::MatchMode::kSync, 1.0,
@@ -44,6 +53,11 @@ struct InProcessMatch::Impl {
     world.advance_cycle();
     after_referee();
     record_world();
+    if (gt) {
+      for (const v1::GroundTruthRecord& rec : gt->process()) {
+        if (recorder) recorder->groundtruth(world.state(), rec);
+      }
+    }
     if (ended()) {
       emit(v1::EVENT_KIND_MATCH_ENDED, -1,
            "match over after " + std::to_string(world.state().time_s) + " s");
@@ -131,6 +145,8 @@ struct InProcessMatch::Impl {
   std::vector<std::uint64_t> answered;  // last cycle each robot answered
   std::uint64_t total_cycles;
   bool started = false;
+  sim::StepObserverList observers;             // the referee, then the ground truth
+  std::unique_ptr<detail::GroundTruthTap> gt;  // with groundtruth.live
   std::unique_ptr<detail::Recorder> recorder;
   std::string record_path;
   v1::WorldFrame frame;  // scratch for the world records
@@ -180,6 +196,9 @@ class InProcessMatch::Impl::Link : public client::Transport {
     out.Clear();
     wire::to_wire(m_->world.percept(sim::RobotId{static_cast<std::uint8_t>(robot_)}),
                   m_->referee_wire, out);
+    if (m_->gt && m_->model.groundtruth.global_state && m_->gt->latest()) {
+      *out.mutable_global_state() = *m_->gt->latest();
+    }
     m_->record_percept(robot_, out);
     delivered_ = cycle;
     return client::Received::kEnvelope;

@@ -60,3 +60,36 @@ TEST(InProcessMatch, RefusalsMatchTheServersAndTheTokenReclaims) {
   a.reset();  // gone: the robot can be claimed again
   EXPECT_FALSE(b->join(AgentIdentity{"blue", 1, "b", "", ""}));
 }
+
+TEST(InProcessMatch, LiveGroundTruthGivesTheRobotsTheGlobalState) {
+  const midsize::sim::MatchModel m = midsize::test::load_or_fail(R"(match: {duration_s: 1}
+groundtruth: {live: true, global_state: true}
+teams:
+  - {name: blue, token: b, robots: [{number: 1, type: agilo, start: [-2, 1, 0]}]}
+  - {name: red, color: magenta, token: r, robots: [{number: 2, type: sparrow, start: [2, -1, 3.14]}]}
+)");
+  midsize::server::InProcessMatch match(m);
+  auto blue = match.transport();
+  auto red = match.transport();
+  ASSERT_FALSE(blue->join(AgentIdentity{"blue", 1, "b", "t", ""}));
+  ASSERT_FALSE(red->join(AgentIdentity{"red", 2, "r", "t", ""}));
+  v1::Percept p;
+  int frames = 0;
+  while (blue->next_percept(p, 0ms) == Received::kEnvelope) {
+    if (p.has_global_state()) {
+      ++frames;
+      ASSERT_EQ(p.global_state().robots_size(), 2);
+      for (const v1::DetectedRobot& d : p.global_state().robots()) {
+        const double x = d.team() == 0 ? -2.0 : 2.0;
+        EXPECT_NEAR(d.pose().x(), x, 0.02) << "standing where it started";
+      }
+    }
+    v1::Command c;
+    c.set_cycle(p.cycle());
+    blue->send(c);
+    ASSERT_EQ(red->next_percept(p, 0ms), Received::kEnvelope);
+    c.set_cycle(p.cycle());
+    red->send(c);
+  }
+  EXPECT_GE(frames, 15) << "every percept after the first camera frame";
+}

@@ -23,7 +23,8 @@ class InProcessMatch {
  public:
   /// The model must outlive the match. Tokens as in the match file ("" accepts any).
   /// With `record_dir`, the match is recorded there as the server records
-  /// (docs/recording.md); throws std::runtime_error when the log cannot be created.
+  /// (docs/recording.md); throws std::runtime_error when the log cannot be created,
+  /// or when the match file asks for live ground truth its cameras cannot give.
   explicit InProcessMatch(const sim::MatchModel& model, const std::string& record_dir = "");
   ~InProcessMatch();
   InProcessMatch(const InProcessMatch&) = delete;
