@@ -27,6 +27,9 @@ if(NOT MIDSIZE_FUZZ)
   add_executable(midsize_groundtruth_tests groundtruth/groundtruth_test.cpp)
   target_link_libraries(midsize_groundtruth_tests PRIVATE midsize::groundtruth midsize_test_support
     GTest::gtest_main)
+  target_compile_definitions(midsize_groundtruth_tests PRIVATE
+    MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  add_dependencies(midsize_groundtruth_tests midsize-groundtruth)
   gtest_discover_tests(midsize_groundtruth_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
   find_package(nlohmann_json 3 REQUIRED)

@@ -17,39 +17,31 @@
 namespace midsize::groundtruth {
 namespace detail {
 
-// hue windows around each colour as rendered (BGR → HSV hue in degrees),
-// wide enough for ±20 % light, sensor noise and blur, apart from the
-// carpet's green and the lines' white
-const ClassWindow kDefaultWindows[kClassCount] = {
-    {0, 0, 2, 2},           // none
-    {12, 40, 0.55, 0.3},    // ball orange (hue 28)
-    {176, 204, 0.55, 0.3},  // team cyan (hue 188)
-    {282, 318, 0.55, 0.3},  // team magenta (hue 300)
-    {46, 68, 0.55, 0.3},    // code yellow (hue 55)
-    {210, 236, 0.55, 0.3},  // code blue (hue 222)
-};
+Hsv to_hsv(double b, double g, double r) {
+  const double mx = std::max({r, g, b}), mn = std::min({r, g, b});
+  Hsv out{0.0, mx > 0 ? (mx - mn) / mx : 0.0, mx};
+  if (mx - mn < 1e-9) return out;
+  if (mx == r) {
+    out.h = 60.0 * std::fmod((g - b) / (mx - mn) + 6.0, 6.0);
+  } else if (mx == g) {
+    out.h = 60.0 * ((b - r) / (mx - mn) + 2.0);
+  } else {
+    out.h = 60.0 * ((r - g) / (mx - mn) + 4.0);
+  }
+  return out;
+}
 
 ColourTable build_colour_table(const ClassWindow (&windows)[kClassCount]) {
   ColourTable t;
   for (int b = 0; b < 32; ++b) {
     for (int g = 0; g < 32; ++g) {
       for (int r = 0; r < 32; ++r) {
-        const double B = (b * 8 + 4) / 255.0, G = (g * 8 + 4) / 255.0, R = (r * 8 + 4) / 255.0;
-        const double mx = std::max({R, G, B}), mn = std::min({R, G, B});
-        const double v = mx, s = mx > 0 ? (mx - mn) / mx : 0.0;
-        if (mx - mn < 1e-9) continue;
-        double h;
-        if (mx == R) {
-          h = 60.0 * std::fmod((G - B) / (mx - mn) + 6.0, 6.0);
-        } else if (mx == G) {
-          h = 60.0 * ((B - R) / (mx - mn) + 2.0);
-        } else {
-          h = 60.0 * ((R - G) / (mx - mn) + 4.0);
-        }
-        for (int c = 1; c < kClassCount; ++c) {
-          const ClassWindow& w = windows[c];
-          if (h >= w.hue_lo && h <= w.hue_hi && s >= w.min_saturation && v >= w.min_value) {
-            t.cls[static_cast<std::size_t>(b << 10 | g << 5 | r)] = static_cast<std::uint8_t>(c);
+        const Hsv c = to_hsv((b * 8 + 4) / 255.0, (g * 8 + 4) / 255.0, (r * 8 + 4) / 255.0);
+        if (c.s <= 0) continue;
+        for (int k = 1; k < kClassCount; ++k) {
+          const ClassWindow& w = windows[k];
+          if (c.h >= w.hue_lo && c.h <= w.hue_hi && c.s >= w.min_saturation && c.v >= w.min_value) {
+            t.cls[static_cast<std::size_t>(b << 10 | g << 5 | r)] = static_cast<std::uint8_t>(k);
             break;
           }
         }
@@ -87,7 +79,8 @@ struct System::Impl {
   std::vector<Camera> cameras;            // the exact ones: the images are rendered with these
   std::vector<Camera> detection_cameras;  // the ones detection projects with
   std::vector<std::unique_ptr<detail::CameraRenderer>> renderers;
-  detail::ColourTable table = detail::build_colour_table(detail::kDefaultWindows);
+  detail::ClassWindow windows[detail::kClassCount] = {};
+  detail::ColourTable table;
   std::vector<cv::Mat> raw, classes;
   cv::Mat mask, labels, stats, centroids;
   double mean_marker_height = 0.6;
@@ -391,6 +384,97 @@ struct System::Impl {
     return -1;
   }
 
+  /// The colour table's calibration: calibration scenes (every robot over
+  /// the field, the ball) rendered under the nominal light, the pixels
+  /// inside each disc and the ball sampled, and each class's window set
+  /// around what was seen: hue from its 0.2 to 99.8 percentile ± 8°,
+  /// saturation and value down to their 0.2 percentile less a margin for
+  /// the blurred and anti-aliased rims of the discs (the samples are their
+  /// insides).
+  void calibrate_colours() {
+    std::vector<detail::Hsv> samples[detail::kClassCount];
+    const sim::FieldDef& f = model->field;
+    const double hx = f.half_length(), hy = f.half_width();
+    const std::size_t n = model->robots.size();
+    sim::WorldState w;
+    w.robots.resize(n);
+    cv::Mat img;
+    auto sample_disc = [&](const Camera& cam, const cv::Mat& image, const Eigen::Vector3d& p,
+                           double radius_m, int cls) {
+      const auto px = cam.project(p);
+      if (!px || !cam.in_image(*px, 12.0)) return;
+      const double mpp = cam.metres_per_px(px->x(), px->y(), p.z());
+      const double r = 0.55 * radius_m / mpp;
+      for (int v = static_cast<int>(px->y() - r); v <= static_cast<int>(px->y() + r); ++v) {
+        for (int u = static_cast<int>(px->x() - r); u <= static_cast<int>(px->x() + r); ++u) {
+          if (std::hypot(u + 0.5 - px->x(), v + 0.5 - px->y()) > r) continue;
+          const cv::Vec3b c = image.at<cv::Vec3b>(v, u);
+          samples[cls].push_back(detail::to_hsv(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0));
+        }
+      }
+    };
+    for (int k = 0; k < 8; ++k) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const double t = (static_cast<double>(i) + 0.5) / static_cast<double>(n);
+        w.robots[i].pose = {-0.85 * hx + 1.7 * hx * t + 0.2 * k,
+                            0.8 * hy * std::sin(1.7 * static_cast<double>(i) + k),
+                            0.9 * static_cast<double>(i) + 1.3 * k};
+      }
+      w.ball.position = {(k % 2 == 0 ? -0.6 : 0.6) * hx + 0.1 * k, -0.7 * hy + 0.2 * hy * k};
+      for (std::size_t c = 0; c < cameras.size(); ++c) {
+        const Camera& cam = cameras[c];
+        renderers[c]->render(w, 1000 + static_cast<std::uint64_t>(k), ImageOptions{}, img);
+        bool ball_clear = true;
+        for (std::size_t i = 0; i < n; ++i) {
+          const sim::RobotDef& def = model->robots[i];
+          const sim::Pose2& pose = w.robots[i].pose;
+          const double z = model->robot_types[static_cast<std::size_t>(def.type_index)].height_m;
+          ball_clear = ball_clear &&
+                       std::hypot(pose.x - w.ball.position.x, pose.y - w.ball.position.y) > 0.8;
+          const int team_cls = model->teams[def.team.value].color == sim::TeamColor::kMagenta
+                                   ? detail::kClassMagenta
+                                   : detail::kClassCyan;
+          sample_disc(cam, img, {pose.x, pose.y, z}, kCentreRadiusM, team_cls);
+          for (int b = 0; b < 4; ++b) {
+            const double a = pose.theta + kCodeAnglesDeg[b] * std::numbers::pi / 180.0;
+            const bool one = (static_cast<std::uint32_t>(def.number) >> b) & 1u;
+            sample_disc(
+                cam, img,
+                {pose.x + kCodeDistanceM * std::cos(a), pose.y + kCodeDistanceM * std::sin(a), z},
+                kCodeRadiusM, one ? detail::kClassYellow : detail::kClassBlue);
+          }
+        }
+        if (ball_clear) {
+          sample_disc(cam, img, {w.ball.position.x, w.ball.position.y, model->ball.radius_m},
+                      model->ball.radius_m, detail::kClassBall);
+        }
+      }
+    }
+    windows[detail::kNone] = {0, 0, 2, 2};
+    for (int c = 1; c < detail::kClassCount; ++c) {
+      std::vector<detail::Hsv>& v = samples[c];
+      if (v.empty()) {
+        windows[c] = {0, 0, 2, 2};  // a class the match never shows (no robot with that bit)
+        continue;
+      }
+      auto quantile = [&](auto key, double q) {
+        std::vector<double> x;
+        x.reserve(v.size());
+        for (const detail::Hsv& h : v) x.push_back(key(h));
+        std::sort(x.begin(), x.end());
+        return x[std::min(x.size() - 1,
+                          static_cast<std::size_t>(q * static_cast<double>(x.size())))];
+      };
+      windows[c].hue_lo = quantile([](const detail::Hsv& h) { return h.h; }, 0.002) - 8.0;
+      windows[c].hue_hi = quantile([](const detail::Hsv& h) { return h.h; }, 0.998) + 8.0;
+      windows[c].min_saturation =
+          std::max(0.35, quantile([](const detail::Hsv& h) { return h.s; }, 0.002) - 0.3);
+      windows[c].min_value =
+          std::max(0.25, quantile([](const detail::Hsv& h) { return h.v; }, 0.002) - 0.5);
+    }
+    table = detail::build_colour_table(windows);
+  }
+
   static void merge(Frame& f) {
     std::map<std::pair<int, std::uint32_t>, std::vector<const RobotDetection*>> by_id;
     for (const CameraFrame& c : f.cameras) {
@@ -484,6 +568,7 @@ std::unique_ptr<System> System::create(const sim::MatchModel& model, std::string
   }
   im.raw.resize(im.cameras.size());
   im.classes.resize(im.cameras.size());
+  im.calibrate_colours();
   return s;
 }
 

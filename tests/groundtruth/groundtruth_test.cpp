@@ -5,10 +5,16 @@
 
 #include <utility>  // before Boost 1.74 Asio, which uses std::exchange without it
 
+#include <sys/wait.h>
 #include <boost/asio.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <thread>
+#include <tuple>
 
 #include "match_fixtures.hpp"
 #include "midsize/groundtruth/calibration.hpp"
@@ -359,4 +365,87 @@ TEST(Calibration, ThePoseComesBackFromTheFieldLinesAndDetectionRunsWithIt) {
   // a guess far off finds too few junctions, and says so
   EXPECT_FALSE(gt::calibrate(*system, 0, gt::perturbed(system->cameras()[0], 1.0, 10.0), &error));
   EXPECT_NE(error.find("line junctions"), std::string::npos) << error;
+}
+
+TEST(SslVision, TheMulticastGroupIsReachedOnTheLoopbackInterface) {
+  namespace asio = boost::asio;
+  const ms::MatchModel m = default_match();
+  std::string error;
+  auto system = gt::System::create(m, &error);
+  ASSERT_TRUE(system) << error;
+  asio::io_context io;
+  asio::ip::udp::socket rx(io);
+  rx.open(asio::ip::udp::v4());
+  rx.set_option(asio::ip::udp::socket::reuse_address(true));
+  rx.bind({asio::ip::address_v4::any(), 0});
+  boost::system::error_code ec;
+  rx.set_option(asio::ip::multicast::join_group(asio::ip::make_address_v4("224.5.23.2"),
+                                                asio::ip::address_v4::loopback()),
+                ec);
+  if (ec)
+    GTEST_SKIP() << "this machine's loopback interface joins no multicast group: " << ec.message();
+  gt::SslVisionTarget target;
+  target.multicast = true;
+  target.port = rx.local_endpoint().port();
+  auto tx = gt::SslVisionSender::open(target, &error);
+  ASSERT_TRUE(tx) << error;
+  tx->send(system->capture(world_with(m, {}, {0, 0}), 0), m, system->cameras());
+  char buf[65536];
+  rx.non_blocking(true);
+  std::size_t n = 0;
+  for (int k = 0; k < 100 && n == 0; ++k) {
+    n = rx.receive(asio::buffer(buf), 0, ec);
+    if (ec) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GT(n, 0u) << "no datagram arrived on 224.5.23.2";
+  SSL_WrapperPacket p;
+  EXPECT_TRUE(p.ParseFromArray(buf, static_cast<int>(n)));
+}
+
+namespace {
+
+/// Runs midsize-groundtruth; its exit status and what it printed.
+std::pair<int, std::string> run_tool(const std::string& args) {
+  const std::string out = ::testing::TempDir() + "/midsize_groundtruth_tool.txt";
+  const int status = std::system(
+      (std::string(MIDSIZE_BIN_DIR) + "/midsize-groundtruth " + args + " > " + out + " 2>&1")
+          .c_str());
+  std::ifstream in(out);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {WEXITSTATUS(status), text.str()};
+}
+
+}  // namespace
+
+TEST(GroundTruthTool, ChecksEvaluatesAndRefusesWithReasons) {
+  auto [code, text] = run_tool("check");
+  EXPECT_EQ(code, 0) << text;
+  EXPECT_NE(text.find("the cameras see the whole seed-lab field"), std::string::npos) << text;
+  std::tie(code, text) = run_tool("eval --static-frames 8 --dynamic-s 1 --json");
+  EXPECT_EQ(code, 0) << text;
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << text;
+  for (const char* key : {"pos_err_mean_cm", "pos_err_p95_cm", "pos_err_p99_cm", "pos_err_max_cm",
+                          "orient_err_mean_deg", "orient_err_p95_deg", "orient_err_p99_deg",
+                          "orient_err_max_deg", "robot_fp_pct", "robot_fn_pct", "ball_fp_pct",
+                          "ball_fn_pct", "frames", "expected_objects"}) {
+    EXPECT_TRUE(j["static"].contains(key)) << key;
+    EXPECT_TRUE(j["dynamic"].contains(key)) << key;
+  }
+  EXPECT_TRUE(j["goals_met"].get<bool>());
+  const std::string dir = ::testing::TempDir() + "/midsize_gt_one_camera";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/one.yaml")
+      << "groundtruth: {cameras: [{position: [-2.6, 0, 4.5], yaw_deg: 90}]}\n"
+         "teams:\n  - {name: a, robots: [{number: 1, type: agilo}]}\n"
+         "  - {name: b, color: magenta, robots: [{number: 1, type: sparrow}]}\n";
+  std::tie(code, text) = run_tool("check --config " + dir + "/one.yaml");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(text.find("leave part of the field unseen"), std::string::npos) << text;
+  EXPECT_NE(text.find("between x 0.30 .. 5.20 m"), std::string::npos) << text;
+  std::tie(code, text) =
+      run_tool("eval --dump /proc/no/such/dir --static-frames 1 --dynamic-s 0.1");
+  EXPECT_EQ(code, 2) << text;
+  EXPECT_NE(text.find("cannot write the images"), std::string::npos) << text;
 }

@@ -58,12 +58,16 @@ struct ColourTable {
   }
 };
 
-/// Hue windows (degrees), minimum saturation and value per class: the calibration.
+/// Hue windows (degrees), minimum saturation and value per class: the
+/// calibration (System::Impl::calibrate_colours measures them).
 struct ClassWindow {
-  double hue_lo, hue_hi, min_saturation, min_value;
+  double hue_lo = 0, hue_hi = 0, min_saturation = 2, min_value = 2;
 };
 ColourTable build_colour_table(const ClassWindow (&windows)[kClassCount]);
-/// The windows measured from rendered samples of each class (see calibrate_colours).
-extern const ClassWindow kDefaultWindows[kClassCount];
+
+struct Hsv {
+  double h = 0, s = 0, v = 0;  // degrees, 0..1, 0..1
+};
+Hsv to_hsv(double b, double g, double r);  // from 0..1
 
 }  // namespace midsize::groundtruth::detail
