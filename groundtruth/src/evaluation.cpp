@@ -252,34 +252,14 @@ Accuracy evaluate_static(System& system, const sim::MatchModel& model, int frame
   return acc;
 }
 
-namespace {
-
-/// Takes a frame at the first physics step at or after each capture time.
-class Capturer : public sim::StepObserver {
- public:
-  Capturer(System& s, const sim::MatchModel& m, Accuracy& a) : system_(s), model_(m), acc_(a) {}
-  void after_step(sim::Simulation& sim) override {
-    if (sim.state().time_s + 1e-9 < system_.capture_time(next_)) return;
-    const Frame f = system_.capture(sim.state(), next_);
-    acc_.add(f, model_, sim.state(), system_.cameras());
-    ++next_;
-  }
-
- private:
-  System& system_;
-  const sim::MatchModel& model_;
-  Accuracy& acc_;
-  std::uint64_t next_ = 0;
-};
-
-}  // namespace
-
 Accuracy evaluate_dynamic(System& system, const sim::MatchModel& model, double seconds) {
   Accuracy acc;
   sim::Simulation sim(model);
   sim::ScriptedPlayers players(model, sim::ScriptKind::kChase);
-  Capturer capturer(system, model, acc);
-  sim.set_step_observer(&capturer);
+  FrameTrigger trigger(system, [&](const sim::WorldState& w, std::uint64_t frame) {
+    acc.add(system.capture(w, frame), model, w, system.cameras());
+  });
+  sim.set_step_observer(&trigger);
   const auto cycles = static_cast<std::uint64_t>(seconds / model.rates.control_cycle_s);
   for (std::uint64_t c = 0; c < cycles; ++c) {
     players.command_all(sim);

@@ -575,6 +575,12 @@ std::unique_ptr<System> System::create(const sim::MatchModel& model, std::string
 const std::vector<Camera>& System::cameras() const { return impl_->cameras; }
 const sim::FieldDef& System::field() const { return impl_->model->field; }
 
+void FrameTrigger::after_step(sim::Simulation& sim) {
+  if (sim.state().time_s + 1e-9 < system_.capture_time(next_)) return;
+  take_(sim.state(), next_);
+  ++next_;
+}
+
 double System::capture_time(std::uint64_t k) const {
   return static_cast<double>(k) / impl_->model->groundtruth.rate_hz;
 }

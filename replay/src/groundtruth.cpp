@@ -9,40 +9,11 @@
 namespace midsize::replay {
 namespace {
 
-/// Takes a frame at the first physics step at or after each capture time.
-class Capturer : public sim::StepObserver {
- public:
-  Capturer(groundtruth::System& s, const sim::MatchModel& m, groundtruth::Accuracy& a)
-      : system_(s), model_(m), acc_(a) {}
-  void after_step(sim::Simulation& sim) override {
-    if (sim.state().time_s + 1e-9 < system_.capture_time(next_)) return;
-    const groundtruth::Frame f = system_.capture(sim.state(), next_);
-    acc_.add(f, model_, sim.state(), system_.cameras());
-    v1::GroundTruthRecord rec;
-    server::wire::to_wire(f, sim.state(), *rec.mutable_frame());
-    server::wire::to_wire(sim.state().ball, *rec.mutable_true_ball());
-    for (std::size_t i = 0; i < sim.state().robots.size(); ++i) {
-      v1::RobotStateMsg* r = rec.add_true_robots();
-      r->set_team(model_.robots[i].team.value);
-      r->set_number(static_cast<std::uint32_t>(model_.robots[i].number));
-      r->mutable_pose()->set_x(sim.state().robots[i].pose.x);
-      r->mutable_pose()->set_y(sim.state().robots[i].pose.y);
-      r->mutable_pose()->set_theta(sim.state().robots[i].pose.theta);
-    }
-    records.push_back({sim.state().time_s, std::move(rec)});
-    ++next_;
-  }
-  struct Taken {
-    double time_s;
-    v1::GroundTruthRecord record;
-  };
-  std::deque<Taken> records;  // waiting to be written after their cycle's world record
-
- private:
-  groundtruth::System& system_;
-  const sim::MatchModel& model_;
-  groundtruth::Accuracy& acc_;
-  std::uint64_t next_ = 0;
+/// A frame taken while re-simulating, waiting to be written after the world
+/// record of its cycle.
+struct Taken {
+  double time_s;
+  v1::GroundTruthRecord record;
 };
 
 }  // namespace
@@ -70,8 +41,15 @@ GroundTruthReplay compute_groundtruth(LogReader& log, const std::string& out_pat
     }
   }
   Resimulation resim(*model);
-  Capturer capturer(*system, *model, out.accuracy);
-  resim.watch_steps(&capturer);
+  std::deque<Taken> taken;
+  groundtruth::FrameTrigger trigger(*system, [&](const sim::WorldState& w, std::uint64_t frame) {
+    const groundtruth::Frame f = system->capture(w, frame);
+    out.accuracy.add(f, *model, w, system->cameras());
+    Taken t{w.time_s, {}};
+    server::wire::to_record(*model, f, w, t.record);
+    taken.push_back(std::move(t));
+  });
+  resim.watch_steps(&trigger);
   log.rewind();
   v1::LogRecord r;
   while (log.next(r)) {
@@ -81,19 +59,19 @@ GroundTruthReplay compute_groundtruth(LogReader& log, const std::string& out_pat
       return out;
     }
     if (!writer) {
-      capturer.records.clear();
+      taken.clear();
       continue;
     }
     writer->write(r);
     if (!r.has_world()) continue;
-    for (Capturer::Taken& t : capturer.records) {
+    for (Taken& t : taken) {
       v1::LogRecord g;
       g.set_sim_time_s(t.time_s);
       g.set_cycle(r.cycle());
       *g.mutable_groundtruth() = std::move(t.record);
       writer->write(g);
     }
-    capturer.records.clear();
+    taken.clear();
   }
   out.frames = out.accuracy.frames;
   if (writer) {

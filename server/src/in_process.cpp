@@ -30,7 +30,7 @@ struct InProcessMatch::Impl {
       std::string error;
       gt = detail::GroundTruthTap::create(m, std::nullopt, &error);
       if (!gt) throw std::runtime_error("ground truth: " + error);
-      observers.add(gt.get());
+      observers.add(&gt->trigger());
     }
     if (!record_dir.empty()) {
       std::string error;

@@ -307,7 +307,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         }
         spdlog::warn("ground truth off: {}", error);
       } else {
-        observers.add(gt.get());
+        observers.add(&gt->trigger());
         spdlog::info("ground truth on: {} cameras at {} Hz{}", model.groundtruth.cameras.size(),
                      model.groundtruth.rate_hz,
                      opt.ssl_vision ? ", SSL-Vision datagrams to " +

@@ -265,6 +265,20 @@ void to_wire(const groundtruth::Frame& f, const sim::WorldState& w, v1::GroundTr
   }
 }
 
+void to_record(const sim::MatchModel& m, const groundtruth::Frame& f, const sim::WorldState& w,
+               v1::GroundTruthRecord& out) {
+  to_wire(f, w, *out.mutable_frame());
+  to_wire(w.ball, *out.mutable_true_ball());
+  for (std::size_t i = 0; i < w.robots.size(); ++i) {
+    v1::RobotStateMsg* r = out.add_true_robots();
+    r->set_team(m.robots[i].team.value);
+    r->set_number(static_cast<std::uint32_t>(m.robots[i].number));
+    set(r->mutable_pose(), w.robots[i].pose);
+    set(r->mutable_velocity(), w.robots[i].velocity);
+    r->set_omega_radps(w.robots[i].omega_radps);
+  }
+}
+
 void to_wire(const sim::BallState& b, v1::BallState& out) {
   set(out.mutable_position(), b.position);
   set(out.mutable_velocity(), b.velocity);

@@ -16,19 +16,20 @@
 
 namespace midsize::server::detail {
 
-class GroundTruthTap : public sim::StepObserver {
+class GroundTruthTap {
  public:
   /// nullptr with `error` when the match's cameras cannot work.
   static std::unique_ptr<GroundTruthTap> create(
       const sim::MatchModel& model, const std::optional<groundtruth::SslVisionTarget>& ssl,
       std::string* error);
-  void after_step(sim::Simulation& sim) override;
+  /// What watches the physics steps (add it to the simulation's observers).
+  sim::StepObserver& trigger() { return *trigger_; }
   /// Renders and detects the frames noted since the last call; each as the
   /// log's record (frame and the exact state it was taken at).
   std::vector<v1::GroundTruthRecord> process();
   /// The latest frame, for percepts that carry the global state.
   const std::optional<v1::GroundTruthFrame>& latest() const { return latest_; }
-  std::uint64_t frames() const { return next_frame_; }
+  std::uint64_t frames() const { return trigger_->frames(); }
   std::uint64_t ssl_datagrams() const { return ssl_ ? ssl_->datagrams_sent() : 0; }
 
  private:
@@ -40,8 +41,8 @@ class GroundTruthTap : public sim::StepObserver {
   const sim::MatchModel* model_ = nullptr;
   std::unique_ptr<groundtruth::System> system_;
   std::unique_ptr<groundtruth::SslVisionSender> ssl_;
+  std::unique_ptr<groundtruth::FrameTrigger> trigger_;
   std::deque<Pending> pending_;
-  std::uint64_t next_frame_ = 0;
   std::optional<v1::GroundTruthFrame> latest_;
 };
 

@@ -6,6 +6,7 @@
 /// match model and the master seed.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -14,6 +15,7 @@
 
 #include "midsize/groundtruth/camera.hpp"
 #include "midsize/sim/match_model.hpp"
+#include "midsize/sim/simulation.hpp"
 #include "midsize/sim/world_state.hpp"
 
 namespace midsize::groundtruth {
@@ -74,6 +76,23 @@ struct Frame {
 /// tests of lighting the colour table was not made for.
 struct ImageOptions {
   double red_gain = 1.0, green_gain = 1.0, blue_gain = 1.0;  // a colour cast on every pixel
+};
+
+class System;
+
+/// Watches the physics steps and calls `take` at the first step at or after
+/// each frame's capture time (frame k is due at k / rate_hz).
+class FrameTrigger : public sim::StepObserver {
+ public:
+  using Take = std::function<void(const sim::WorldState& state, std::uint64_t frame)>;
+  FrameTrigger(const System& system, Take take) : system_(system), take_(std::move(take)) {}
+  void after_step(sim::Simulation& sim) override;
+  std::uint64_t frames() const { return next_; }
+
+ private:
+  const System& system_;
+  Take take_;
+  std::uint64_t next_ = 0;
 };
 
 class System {

@@ -12,6 +12,7 @@
 #include "midsize/sim/match_model.hpp"
 #include "midsize/sim/percept.hpp"
 #include "midsize/sim/world_state.hpp"
+#include "midsize/v1/log.pb.h"
 #include "midsize/v1/midsize.pb.h"
 
 namespace midsize::server::wire {
@@ -49,6 +50,9 @@ void to_wire(const referee::State& r, v1::GameState state, v1::RefereeState& out
 void to_wire(const referee::Event& e, const sim::WorldState& w, v1::MatchEvent& out);
 /// A ground-truth frame taken at world state `w` (its cycle).
 void to_wire(const groundtruth::Frame& f, const sim::WorldState& w, v1::GroundTruthFrame& out);
+/// The log's record of it: the frame and the exact state it was taken at.
+void to_record(const sim::MatchModel& m, const groundtruth::Frame& f, const sim::WorldState& w,
+               v1::GroundTruthRecord& out);
 void to_wire(const sim::BallState& b, v1::BallState& out);
 
 }  // namespace midsize::server::wire
