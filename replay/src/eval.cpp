@@ -7,6 +7,7 @@
 #include <map>
 #include <numbers>
 #include <string_view>
+#include <unordered_map>
 
 #include "midsize/replay/groundtruth.hpp"
 #include "midsize/sim/model_codec.hpp"
@@ -15,7 +16,6 @@
 namespace midsize::replay {
 namespace {
 
-constexpr std::uint64_t kMaxCycles = 50'000'000;  // ~139 h at 10 ms: beyond it a cycle is damage
 constexpr std::uint8_t kNoReport = 0xff;
 
 struct Truth {
@@ -155,22 +155,22 @@ class Evaluator {
   }
 
  private:
-  /// Makes room for `cycle` in the per-cycle arrays; false for a cycle no
-  /// real recording reaches.
-  bool reserve(std::uint64_t cycle) {
-    if (cycle >= kMaxCycles) return false;
-    if (cycle >= cycles_.size()) {
-      const std::size_t size = std::max<std::size_t>(cycle + 1, 2 * cycles_.size());
-      cycles_.resize(size);
-      truth_.resize(size * n_);
-      reports_.resize(size * n_);
+  /// The slot of a recorded cycle in the per-cycle arrays, made on its first
+  /// world record: memory follows the records, whatever cycle numbers a
+  /// damaged log holds.
+  std::size_t slot_for(std::uint64_t cycle) {
+    const auto [it, fresh] = slot_.emplace(cycle, cycles_.size());
+    if (fresh) {
+      cycles_.emplace_back();
+      truth_.resize(truth_.size() + n_);
+      reports_.resize(reports_.size() + n_);
     }
-    return true;
+    return it->second;
   }
 
   void world(const v1::WorldFrame& f) {
-    const std::uint64_t c = f.cycle();
-    if (n_ == 0 || !reserve(c)) return;
+    if (n_ == 0) return;
+    const std::size_t c = slot_for(f.cycle());
     CycleTruth& cycle = cycles_[c];
     std::uint64_t touching = 0;
     const int robots = std::min<int>(f.robots_size(), static_cast<int>(n_));
@@ -213,8 +213,9 @@ class Evaluator {
       return;
     }
     ++out_.robots[k].telemetry_cycles;
-    const std::uint64_t cycle = c.cycle();
-    if (cycle >= cycles_.size() || !cycles_[cycle].recorded) return;  // nothing to compare with
+    const auto slot = slot_.find(c.cycle());
+    if (slot == slot_.end()) return;  // no world record of that cycle to compare with
+    const std::size_t cycle = slot->second;
     const Truth& truth = truth_[cycle * n_ + k];
     const v1::Pose2& own = telemetry_.own_pose();
     loc_err_[k].push_back(static_cast<float>(std::hypot(own.x() - truth.x, own.y() - truth.y)));
@@ -274,9 +275,10 @@ class Evaluator {
   std::size_t n_ = 0;
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> index_;
   std::vector<std::vector<float>> loc_err_, heading_err_, ball_err_;
-  std::vector<CycleTruth> cycles_;  // indexed by cycle
-  std::vector<Truth> truth_;        // [cycle * robots + robot]
-  std::vector<Report> reports_;     // [cycle * robots + robot]
+  std::unordered_map<std::uint64_t, std::size_t> slot_;  // cycle -> slot
+  std::vector<CycleTruth> cycles_;                       // by slot
+  std::vector<Truth> truth_;                             // [slot * robots + robot]
+  std::vector<Report> reports_;                          // [slot * robots + robot]
   std::vector<std::uint64_t> possession_cycles_;
   int possessor_ = -1;
   double last_touch_s_ = -1e9;

@@ -1,11 +1,14 @@
 // Fuzz target: any bytes as a match log. The reader must not crash, must
 // account for every byte (records, skipped, or the truncated tail), and a
-// log it accepts must summarize and re-simulate without crashing.
+// log it accepts must summarize, evaluate, walk frame by frame and
+// re-simulate without crashing.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
 #include "midsize/replay/analysis.hpp"
+#include "midsize/replay/eval.hpp"
+#include "midsize/replay/render.hpp"
 #include "midsize/sim/model_codec.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -22,6 +25,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   while (log->next(r)) ++n;
   if (n != log->report().records || log->report().end_offset > size) __builtin_trap();
   mr::summarize(*log);
+  const mr::MatchEvaluation e = mr::evaluate(*log);
+  mr::to_json(e).dump();
+  mr::to_text(e);
+  mr::FrameWalker walker(*log);
+  midsize::v1::WorldFrame frame;
+  mr::Reports reports;
+  while (walker.next(frame, reports)) walker.detections();
   // re-simulate only small worlds: the point is the reader, not Box2D's speed
   const auto model = midsize::sim::decode_model(log->header().match_model(), &error);
   if (model && model->rates.steps_per_cycle() <= 10 && n < 200) mr::validate(*log);
