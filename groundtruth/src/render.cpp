@@ -270,10 +270,12 @@ void CameraRenderer::render(const sim::WorldState& w, std::uint64_t frame_number
   auto add_box = [&](Mover& m, const Eigen::Vector3d& p) {
     const auto px = camera_.project(p);
     if (!px) return;
-    m.u0 = std::min(m.u0, static_cast<int>(std::floor(px->x())) - 1);
-    m.v0 = std::min(m.v0, static_cast<int>(std::floor(px->y())) - 1);
-    m.u1 = std::max(m.u1, static_cast<int>(std::ceil(px->x())) + 1);
-    m.v1 = std::max(m.v1, static_cast<int>(std::ceil(px->y())) + 1);
+    // far outside the image only the side matters: keep the numbers castable
+    const double x = std::clamp(px->x(), -1e6, 1e6), y = std::clamp(px->y(), -1e6, 1e6);
+    m.u0 = std::min(m.u0, static_cast<int>(std::floor(x)) - 1);
+    m.v0 = std::min(m.v0, static_cast<int>(std::floor(y)) - 1);
+    m.u1 = std::max(m.u1, static_cast<int>(std::ceil(x)) + 1);
+    m.v1 = std::max(m.v1, static_cast<int>(std::ceil(y)) + 1);
   };
   {
     Mover m;

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include <Eigen/Geometry>
+#include <atomic>
 #include <boost/asio.hpp>
 #include <numbers>
 
@@ -132,7 +133,8 @@ struct SslVisionSender::Impl {
   asio::io_context io;
   asio::ip::udp::socket socket{io};
   asio::ip::udp::endpoint to;
-  std::uint64_t sent = 0, errors = 0, frames = 0;
+  std::atomic<std::uint64_t> sent{0}, errors{0};  // read from other threads
+  std::uint64_t frames = 0;
   std::string bytes;
 };
 

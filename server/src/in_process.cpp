@@ -28,7 +28,7 @@ struct InProcessMatch::Impl {
     if (m.groundtruth.live) {
       // as in the server; no SSL-Vision datagrams from an in-process match
       std::string error;
-      gt = detail::GroundTruthTap::create(m, std::nullopt, &error);
+      gt = detail::GroundTruthTap::create(m, std::nullopt, /*worker=*/false, &error);
       if (!gt) throw std::runtime_error("ground truth: " + error);
       observers.add(&gt->trigger());
     }

@@ -298,7 +298,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
                           (opt.mode == sim::MatchMode::kRealtime || model.groundtruth.live));
     if (want_gt) {
       std::string error;
-      gt = detail::GroundTruthTap::create(model, opt.ssl_vision, &error);
+      gt = detail::GroundTruthTap::create(model, opt.ssl_vision,
+                                          /*worker=*/opt.mode == sim::MatchMode::kRealtime, &error);
       if (!gt) {
         // asked for by name: the match cannot start without it; implied by realtime: it runs
         // without
@@ -850,7 +851,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (!send) record_world();
     if (world.state().cycle >= total_cycles || ref.game_over()) {
       if (send) record_world();
-      process_groundtruth();
+      process_groundtruth(/*last=*/true);
       end_match();
       return;
     }
@@ -860,9 +861,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   /// The camera frames of the cycle just stepped: rendered and detected now
   /// that the percepts are out, then to observers, the log and SSL-Vision.
-  void process_groundtruth() {
+  void process_groundtruth(bool last = false) {
     if (!gt) return;
-    for (v1::GroundTruthRecord& rec : gt->process()) {
+    for (v1::GroundTruthRecord& rec : last ? gt->finish() : gt->process()) {
       ++stats.groundtruth_frames;
       if (recorder) recorder->groundtruth(world.state(), rec);
       v1::Envelope e;
@@ -872,6 +873,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       }
     }
     stats.ssl_vision_datagrams = gt->ssl_datagrams();
+    stats.groundtruth_dropped = gt->dropped();
   }
 
   /// The referee's decisions since the last call go to observers and both
@@ -1110,8 +1112,13 @@ std::string MatchServer::summary() const {
      << impl_->stats.cycle_timeouts << " cycle timeouts, "
      << (impl_->stats.reproducible ? "reproducible" : "NOT reproducible") << ", score "
      << impl_->model.teams[0].name << " " << impl_->ref.state().score[0] << ":"
-     << impl_->ref.state().score[1] << " " << impl_->model.teams[1].name << ", world hash "
-     << std::hex << impl_->world.hash();
+     << impl_->ref.state().score[1] << " " << impl_->model.teams[1].name;
+  if (impl_->gt) {
+    os << ", ground truth " << impl_->stats.groundtruth_frames << " frames ("
+       << impl_->stats.groundtruth_dropped << " dropped, " << impl_->stats.ssl_vision_datagrams
+       << " SSL-Vision datagrams)";
+  }
+  os << ", world hash " << std::hex << impl_->world.hash();
   return os.str();
 }
 

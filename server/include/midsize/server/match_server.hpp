@@ -57,7 +57,8 @@ struct ServerStats {
   std::uint64_t cycle_timeouts = 0;
   std::uint64_t refbox_worldstates_accepted = 0;
   std::uint64_t refbox_worldstates_refused = 0;
-  std::uint64_t groundtruth_frames = 0;  // camera cycles rendered and detected
+  std::uint64_t groundtruth_frames = 0;   // camera cycles rendered and detected
+  std::uint64_t groundtruth_dropped = 0;  // realtime: frames the camera worker fell behind on
   std::uint64_t ssl_vision_datagrams = 0;
   bool reproducible = true;
   double running_wall_s = 0.0;  // wall time from the match's start to its end
