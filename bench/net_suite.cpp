@@ -94,9 +94,10 @@ void refbox_talker(std::uint16_t port, std::string team, const std::atomic<bool>
 
 /// What a benchmark match runs besides the server and its plain clients.
 struct MatchExtras {
-  std::string record_dir;  // non-empty: record the match there
-  bool telemetry = false;  // clients report telemetry and send shared beliefs
-  bool refbox = false;     // both RefBox ports open, a base station on each
+  std::string record_dir;    // non-empty: record the match there
+  bool telemetry = false;    // clients report telemetry and send shared beliefs
+  bool refbox = false;       // both RefBox ports open, a base station on each
+  bool groundtruth = false;  // the ground-truth cameras run and record their detections
 };
 
 /// One match with a benchmark client per robot.
@@ -111,6 +112,9 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed,
   opt.team_tokens[0] = "bench-token-0";
   opt.team_tokens[1] = "bench-token-1";
   opt.refbox = extras.refbox;  // team base stations only where the run asks for them
+  opt.groundtruth = extras.groundtruth ? server::ServerOptions::GroundTruth::kOn
+                                       : server::ServerOptions::GroundTruth::kOff;
+  opt.ssl_vision.reset();
   opt.refbox_ports[0] = 0;
   opt.refbox_ports[1] = 0;
   opt.record = !record_dir.empty();  // the net suite's setting: off (the replay suite measures it)
@@ -293,8 +297,9 @@ nlohmann::json run_replay_suite(const NetSuiteSettings& s) {
   ms::MatchModel ten = model;
   ten.duration_s = 600.0;
   ten.referee.half_duration_s = 600.0;
-  const NetRun full = run_match(ten, ms::MatchMode::kSync, 1.0,
-                                {.record_dir = dir, .telemetry = true, .refbox = true});
+  const NetRun full =
+      run_match(ten, ms::MatchMode::kSync, 1.0,
+                {.record_dir = dir, .telemetry = true, .refbox = true, .groundtruth = true});
   std::vector<double> eval_s;
   replay::MatchEvaluation evaluation;
   for (int k = 0; k < s.runs; ++k) {
@@ -314,7 +319,7 @@ nlohmann::json run_replay_suite(const NetSuiteSettings& s) {
                      {"mb_per_sim_minute", ten_mb / (evaluation.summary.duration_s / 60.0)},
                      {"records", evaluation.summary.read.records},
                      {"record_kinds", evaluation.summary.records},
-                     {"groundtruth", "none: the camera system does not record detections yet"},
+                     {"groundtruth_frames", evaluation.detection_frames},
                      {"cyan_single_interceptor_rate", evaluation.teams[0].single_interceptor_rate}};
   out["sync_rtf_record_off"] = median(off);
   out["sync_rtf_record_on"] = median(on);
