@@ -112,13 +112,7 @@ int main(int argc, char** argv) {
             c["reprojection_rms_px"].get<double>(), c["position_error_cm"].get<double>(),
             c["rotation_error_deg"].get<double>());
       }
-      const nlohmann::json& a = out["static_with_estimated_cameras"];
-      std::printf(
-          "detecting with the estimates: position mean %.2f / max %.2f cm, orientation "
-          "mean %.2f / max %.2f deg, robot FP %.3f%% FN %.3f%%\n",
-          a["pos_err_mean_cm"].get<double>(), a["pos_err_max_cm"].get<double>(),
-          a["orient_err_mean_deg"].get<double>(), a["orient_err_max_deg"].get<double>(),
-          a["robot_fp_pct"].get<double>(), a["robot_fn_pct"].get<double>());
+      std::printf("detecting with the estimates: %s\n", with.summary().c_str());
     }
     return 0;
   }
@@ -167,20 +161,9 @@ int main(int argc, char** argv) {
   if (json) {
     std::printf("%s\n", out.dump(2).c_str());
   } else {
-    for (const char* test : {"static", "dynamic"}) {
-      const nlohmann::json& a = out[test];
-      std::printf(
-          "%-8s frames %llu, objects %llu: position mean %.2f / p99 %.2f / max %.2f cm, "
-          "orientation mean %.2f / p99 %.2f / max %.2f deg, robot FP %.3f%% FN %.3f%%, ball FP "
-          "%.3f%% FN %.3f%%, identity swaps %llu\n",
-          test, a["frames"].get<unsigned long long>(),
-          a["expected_objects"].get<unsigned long long>(), a["pos_err_mean_cm"].get<double>(),
-          a["pos_err_p99_cm"].get<double>(), a["pos_err_max_cm"].get<double>(),
-          a["orient_err_mean_deg"].get<double>(), a["orient_err_p99_deg"].get<double>(),
-          a["orient_err_max_deg"].get<double>(), a["robot_fp_pct"].get<double>(),
-          a["robot_fn_pct"].get<double>(), a["ball_fp_pct"].get<double>(),
-          a["ball_fn_pct"].get<double>(), a["identity_swaps"].get<unsigned long long>());
-    }
+    std::printf("static   %s\n", st.summary().c_str());
+    std::printf("dynamic  %s\n", dy.summary().c_str());
+    std::printf("goals %s\n", met ? "met" : "missed");
   }
-  return 0;
+  return met ? 0 : 1;
 }

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "midsize/sim/scripts.hpp"
@@ -200,6 +201,24 @@ nlohmann::json Accuracy::to_json() const {
           {"ball_detections", ball_detections},
           {"rejected_groups", counts.rejected_groups},
           {"partial_patterns", counts.partial_patterns}};
+}
+
+std::string Accuracy::summary() const {
+  const nlohmann::json a = to_json();
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "frames %llu, objects %llu: position mean %.2f / p99 %.2f / max %.2f cm, "
+                "orientation mean %.2f / p99 %.2f / max %.2f deg, robot FP %.3f%% FN %.3f%%, ball "
+                "FP %.3f%% FN %.3f%%, identity swaps %llu",
+                static_cast<unsigned long long>(frames),
+                static_cast<unsigned long long>(expected_objects),
+                a["pos_err_mean_cm"].get<double>(), a["pos_err_p99_cm"].get<double>(),
+                a["pos_err_max_cm"].get<double>(), a["orient_err_mean_deg"].get<double>(),
+                a["orient_err_p99_deg"].get<double>(), a["orient_err_max_deg"].get<double>(),
+                a["robot_fp_pct"].get<double>(), a["robot_fn_pct"].get<double>(),
+                a["ball_fp_pct"].get<double>(), a["ball_fn_pct"].get<double>(),
+                static_cast<unsigned long long>(identity_swaps));
+  return line;
 }
 
 Accuracy evaluate_static(System& system, const sim::MatchModel& model, int frames) {

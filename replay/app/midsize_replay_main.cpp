@@ -132,15 +132,7 @@ int groundtruth(const std::string& file, bool json, const std::string& out) {
     if (!g.written.empty()) j["written"] = g.written;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    std::printf(
-        "%llu camera frames: robots position mean %.2f / p99 %.2f / max %.2f cm, orientation mean "
-        "%.2f / max %.2f deg, FP %.3f%% FN %.3f%%, identity swaps %llu; ball FP %.3f%% FN %.3f%%\n",
-        static_cast<unsigned long long>(g.frames), a["pos_err_mean_cm"].get<double>(),
-        a["pos_err_p99_cm"].get<double>(), a["pos_err_max_cm"].get<double>(),
-        a["orient_err_mean_deg"].get<double>(), a["orient_err_max_deg"].get<double>(),
-        a["robot_fp_pct"].get<double>(), a["robot_fn_pct"].get<double>(),
-        a["identity_swaps"].get<unsigned long long>(), a["ball_fp_pct"].get<double>(),
-        a["ball_fn_pct"].get<double>());
+    std::printf("ground truth, %s\n", g.accuracy.summary().c_str());
     if (!g.written.empty()) std::printf("written with the frames: %s\n", g.written.c_str());
   }
   return 0;

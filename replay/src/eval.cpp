@@ -426,14 +426,7 @@ std::string to_text(const MatchEvaluation& e) {
   if (e.detection_frames == 0) {
     out += "\nground truth: no detection frames in this recording\n";
   } else {
-    const nlohmann::json a = e.groundtruth.to_json();
-    add("\nground truth: %llu frames, robots: position mean %.2f / max %.2f cm, orientation mean "
-        "%.2f / max %.2f deg, FP %.3f%% FN %.3f%%; ball FP %.3f%% FN %.3f%%\n",
-        static_cast<unsigned long long>(e.detection_frames), a["pos_err_mean_cm"].get<double>(),
-        a["pos_err_max_cm"].get<double>(), a["orient_err_mean_deg"].get<double>(),
-        a["orient_err_max_deg"].get<double>(), a["robot_fp_pct"].get<double>(),
-        a["robot_fn_pct"].get<double>(), a["ball_fp_pct"].get<double>(),
-        a["ball_fn_pct"].get<double>());
+    out += "\nground truth: " + e.groundtruth.summary() + "\n";
   }
   add("\nfile: %s\n", s.read.summary().c_str());
   return out;

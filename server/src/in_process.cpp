@@ -93,15 +93,7 @@ struct InProcessMatch::Impl {
   void emit(v1::EventKind kind, int robot, const std::string& text) {
     if (!recorder) return;
     v1::MatchEvent ev;
-    ev.set_sim_time_s(world.state().time_s);
-    ev.set_cycle(world.state().cycle);
-    ev.set_kind(kind);
-    if (robot >= 0) {
-      ev.set_team(model.robots[static_cast<std::size_t>(robot)].team.value);
-      ev.set_number(
-          static_cast<std::uint32_t>(model.robots[static_cast<std::size_t>(robot)].number));
-    }
-    ev.set_text(text);
+    wire::to_event(model, world.state(), kind, robot, text, ev);
     recorder->event(world.state(), ev);
   }
 

@@ -866,10 +866,12 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     for (v1::GroundTruthRecord& rec : last ? gt->finish() : gt->process()) {
       ++stats.groundtruth_frames;
       if (recorder) recorder->groundtruth(world.state(), rec);
-      v1::Envelope e;
-      *e.mutable_groundtruth() = rec.frame();
+      // framed once for every observer, as the world frames are
+      gt_frame.clear();
+      proto::append_envelope_field(v1::Envelope::kGroundtruthFieldNumber,
+                                   rec.frame().SerializeAsString(), gt_frame);
       for (const SessionPtr& s : sessions) {
-        if (watches(*s)) s->send(e);
+        if (watches(*s)) s->send_frame(gt_frame);
       }
     }
     stats.ssl_vision_datagrams = gt->ssl_datagrams();
@@ -981,15 +983,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   void emit(v1::EventKind kind, int robot, const std::string& text) {
     v1::Envelope e;
     v1::MatchEvent* ev = e.mutable_event();
-    ev->set_sim_time_s(world.state().time_s);
-    ev->set_cycle(world.state().cycle);
-    ev->set_kind(kind);
-    if (robot >= 0) {
-      ev->set_team(model.robots[static_cast<std::size_t>(robot)].team.value);
-      ev->set_number(
-          static_cast<std::uint32_t>(model.robots[static_cast<std::size_t>(robot)].number));
-    }
-    ev->set_text(text);
+    wire::to_event(model, world.state(), kind, robot, text, *ev);
     spdlog::info("event t={:.2f} {} {}{}", ev->sim_time_s(), v1::EventKind_Name(kind),
                  robot >= 0 ? "robot " + std::to_string(robot) + ": " : "", text);
     for (const SessionPtr& s : sessions) {
@@ -1043,6 +1037,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   std::unique_ptr<detail::Recorder> recorder;  // null with --no-record
   sim::StepObserverList observers;             // the referee, then the ground truth
   std::unique_ptr<detail::GroundTruthTap> gt;  // null when the cameras do not run
+  std::string gt_frame;                        // scratch: a framed GroundTruthFrame envelope
   std::string record_path;                     // the log's final path, once the match ended
   asio::steady_timer cycle_timer, timeout_timer, join_timer, end_timer;
   v1::GameState state = v1::GAME_STATE_PRE_GAME;

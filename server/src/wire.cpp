@@ -167,21 +167,26 @@ void to_wire(const sim::Percept& p, const v1::RefereeState& referee, v1::Percept
   *out.mutable_referee() = referee;
 }
 
+/// Robot i's true state: team, number, pose, velocity, turn rate.
+static void robot_state(const sim::MatchModel& m, const sim::WorldState& w, std::size_t i,
+                        v1::RobotStateMsg& r) {
+  r.set_team(m.robots[i].team.value);
+  r.set_number(static_cast<std::uint32_t>(m.robots[i].number));
+  set(r.mutable_pose(), w.robots[i].pose);
+  set(r.mutable_velocity(), w.robots[i].velocity);
+  r.set_omega_radps(w.robots[i].omega_radps);
+}
+
 void to_wire(const sim::MatchModel& m, const sim::WorldState& w, const v1::RefereeState& referee,
              v1::WorldFrame& out) {
   out.set_sim_time_s(w.time_s);
   out.set_cycle(w.cycle);
   out.set_state(referee.state());
   *out.mutable_referee() = referee;
-  set(out.mutable_ball()->mutable_position(), w.ball.position);
-  set(out.mutable_ball()->mutable_velocity(), w.ball.velocity);
+  to_wire(w.ball, *out.mutable_ball());
   for (std::size_t i = 0; i < w.robots.size(); ++i) {
     v1::RobotStateMsg* r = out.add_robots();
-    r->set_team(m.robots[i].team.value);
-    r->set_number(static_cast<std::uint32_t>(m.robots[i].number));
-    set(r->mutable_pose(), w.robots[i].pose);
-    set(r->mutable_velocity(), w.robots[i].velocity);
-    r->set_omega_radps(w.robots[i].omega_radps);
+    robot_state(m, w, i, *r);
     if (i < 32 && ((w.ball.touching_robots >> i) & 1u)) r->set_touching_ball(true);
   }
 }
@@ -269,14 +274,19 @@ void to_record(const sim::MatchModel& m, const groundtruth::Frame& f, const sim:
                v1::GroundTruthRecord& out) {
   to_wire(f, w, *out.mutable_frame());
   to_wire(w.ball, *out.mutable_true_ball());
-  for (std::size_t i = 0; i < w.robots.size(); ++i) {
-    v1::RobotStateMsg* r = out.add_true_robots();
-    r->set_team(m.robots[i].team.value);
-    r->set_number(static_cast<std::uint32_t>(m.robots[i].number));
-    set(r->mutable_pose(), w.robots[i].pose);
-    set(r->mutable_velocity(), w.robots[i].velocity);
-    r->set_omega_radps(w.robots[i].omega_radps);
+  for (std::size_t i = 0; i < w.robots.size(); ++i) robot_state(m, w, i, *out.add_true_robots());
+}
+
+void to_event(const sim::MatchModel& m, const sim::WorldState& w, v1::EventKind kind, int robot,
+              const std::string& text, v1::MatchEvent& out) {
+  out.set_sim_time_s(w.time_s);
+  out.set_cycle(w.cycle);
+  out.set_kind(kind);
+  if (robot >= 0) {
+    out.set_team(m.robots[static_cast<std::size_t>(robot)].team.value);
+    out.set_number(static_cast<std::uint32_t>(m.robots[static_cast<std::size_t>(robot)].number));
   }
+  out.set_text(text);
 }
 
 void to_wire(const sim::BallState& b, v1::BallState& out) {

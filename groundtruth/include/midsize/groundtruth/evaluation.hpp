@@ -24,6 +24,9 @@ struct Accuracy {
   void add(const Frame& frame, const sim::MatchModel& model, const sim::WorldState& truth,
            const std::vector<Camera>& cameras);
   nlohmann::json to_json() const;
+  /// One line for people: frames, objects, position and orientation errors
+  /// (mean / p99 / max), false positives and negatives, identity swaps.
+  std::string summary() const;
 };
 
 /// Robots of the match placed at many positions and headings over the

@@ -54,5 +54,8 @@ void to_wire(const groundtruth::Frame& f, const sim::WorldState& w, v1::GroundTr
 void to_record(const sim::MatchModel& m, const groundtruth::Frame& f, const sim::WorldState& w,
                v1::GroundTruthRecord& out);
 void to_wire(const sim::BallState& b, v1::BallState& out);
+/// A server event at world state `w`, about robot index `robot` (or none, -1).
+void to_event(const sim::MatchModel& m, const sim::WorldState& w, v1::EventKind kind, int robot,
+              const std::string& text, v1::MatchEvent& out);
 
 }  // namespace midsize::server::wire
