@@ -32,6 +32,7 @@ add_subdirectory(groundtruth)
 add_subdirectory(replay)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(agents)
 
 if(MIDSIZE_BUILD_BENCH AND NOT MIDSIZE_FUZZ)
   find_package(benchmark REQUIRED)

@@ -24,6 +24,10 @@ if(NOT MIDSIZE_FUZZ)
     GTest::gtest_main)
   gtest_discover_tests(midsize_referee_tests DISCOVERY_TIMEOUT 60)
 
+  add_executable(midsize_agents_tests agents/time_model_test.cpp)
+  target_link_libraries(midsize_agents_tests PRIVATE midsize::agents GTest::gtest_main)
+  gtest_discover_tests(midsize_agents_tests DISCOVERY_TIMEOUT 60)
+
   add_executable(midsize_groundtruth_tests groundtruth/groundtruth_test.cpp)
   target_link_libraries(midsize_groundtruth_tests PRIVATE midsize::groundtruth midsize_test_support
     GTest::gtest_main)

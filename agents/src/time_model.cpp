@@ -1,0 +1,76 @@
+#include "midsize/agents/time_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace midsize::agents {
+namespace {
+
+/// A rest-to-rest move of `distance` with acceleration `a` and top speed
+/// `v` (symmetric: accelerate, cruise, no braking for the last stretch).
+double accelerate_time(double distance, double v0, double a, double v) {
+  if (distance <= 0) return 0.0;
+  v0 = std::clamp(v0, 0.0, v);
+  const double d_acc = (v * v - v0 * v0) / (2.0 * a);
+  if (distance <= d_acc) return (-v0 + std::sqrt(v0 * v0 + 2.0 * a * distance)) / a;
+  return (v - v0) / a + (distance - d_acc) / v;
+}
+
+}  // namespace
+
+MotionLimits MotionLimits::of(const v1::RobotTypeParams& type, double ball_radius_m) {
+  MotionLimits m;
+  m.max_speed_mps = type.max_speed_mps();
+  m.max_accel_mps2 = type.max_accel_mps2();
+  m.max_omega_radps = type.max_omega_radps();
+  m.max_alpha_radps2 = type.max_alpha_radps2();
+  m.response_lag_s = type.response_lag_s();
+  m.reach_m = 0.5 * type.length_m() + ball_radius_m;
+  return m;
+}
+
+double time_to_point(const MotionLimits& l, const RobotMotion& r, double x, double y) {
+  const double dx = x - r.x_m, dy = y - r.y_m;
+  const double dist = std::max(0.0, std::hypot(dx, dy) - l.reach_m);
+  if (dist <= 0.0) return 0.0;
+  const double heading = std::atan2(dy, dx);
+  const double turn = std::abs(std::remainder(heading - r.theta_rad, 2.0 * std::numbers::pi));
+  // the turn: accelerate and decelerate the spin, capped at the top turn rate
+  const double w = l.max_omega_radps, a = l.max_alpha_radps2;
+  const double turn_s = turn <= w * w / a ? 2.0 * std::sqrt(turn / a) : turn / w + w / a;
+  // what speed already points at the target carries over
+  const double along = (r.vx_mps * dx + r.vy_mps * dy) / std::max(1e-9, std::hypot(dx, dy));
+  return l.response_lag_s + turn_s +
+         accelerate_time(dist, turn > 0.3 ? 0.0 : along, l.max_accel_mps2, l.max_speed_mps);
+}
+
+double time_to_ball(const MotionLimits& l, const RobotMotion& r, const BallMotion& b) {
+  const double speed = std::hypot(b.vx_mps, b.vy_mps);
+  const double stop_s = b.deceleration_mps2 > 0 ? speed / b.deceleration_mps2 : 10.0;
+  for (double t = 0.0; t <= 10.0; t += 0.02) {
+    const double s = std::min(t, stop_s);
+    const double travelled = speed * s - 0.5 * b.deceleration_mps2 * s * s;
+    const double ux = speed > 1e-9 ? b.vx_mps / speed : 0.0;
+    const double uy = speed > 1e-9 ? b.vy_mps / speed : 0.0;
+    if (time_to_point(l, r, b.x_m + ux * travelled, b.y_m + uy * travelled) <= t) return t;
+  }
+  return 10.0;
+}
+
+double naive_time_to_ball(const MotionLimits& l, const RobotMotion& r, const BallMotion& b) {
+  return std::max(0.0, std::hypot(b.x_m - r.x_m, b.y_m - r.y_m) - l.reach_m) / l.max_speed_mps;
+}
+
+std::uint32_t choose_interceptor(const std::vector<Candidate>& candidates, double margin_s) {
+  if (candidates.empty()) return 0;
+  double best = candidates.front().time_s;
+  for (const Candidate& c : candidates) best = std::min(best, c.time_s);
+  std::uint32_t chosen = 0;
+  for (const Candidate& c : candidates) {
+    if (c.time_s <= best + margin_s) chosen = std::max(chosen, c.number);
+  }
+  return chosen;
+}
+
+}  // namespace midsize::agents
