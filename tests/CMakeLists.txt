@@ -24,7 +24,7 @@ if(NOT MIDSIZE_FUZZ)
     GTest::gtest_main)
   gtest_discover_tests(midsize_referee_tests DISCOVERY_TIMEOUT 60)
 
-  add_executable(midsize_agents_tests agents/time_model_test.cpp)
+  add_executable(midsize_agents_tests agents/time_model_test.cpp agents/kalman_test.cpp)
   target_link_libraries(midsize_agents_tests PRIVATE midsize::agents GTest::gtest_main)
   gtest_discover_tests(midsize_agents_tests DISCOVERY_TIMEOUT 60)
 
