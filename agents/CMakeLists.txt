@@ -1,6 +1,19 @@
-# midsize::agents — what the bots share: the time model and implicit
-# coordination (work in progress: the bots themselves come next).
-add_library(midsize_agents src/time_model.cpp src/kalman.cpp)
+# midsize::agents — the bots: belief state, radio, implicit coordination,
+# team play, the AGILO and Sparrow brains, and matches of bots in-process.
+add_library(midsize_agents
+  src/time_model.cpp src/kalman.cpp src/belief.cpp src/radio.cpp src/team.cpp src/bot.cpp
+  src/agilo.cpp src/sparrow.cpp src/match.cpp)
 add_library(midsize::agents ALIAS midsize_agents)
 target_include_directories(midsize_agents PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(midsize_agents PUBLIC midsize::proto Eigen3::Eigen)
+target_link_libraries(midsize_agents PUBLIC midsize::proto midsize::client midsize::sim Eigen3::Eigen
+  PRIVATE midsize::server)
+
+if(NOT MIDSIZE_FUZZ)
+  add_executable(midsize-agilo app/midsize_agilo_main.cpp)
+  target_link_libraries(midsize-agilo PRIVATE midsize::agents CLI11::CLI11)
+  add_executable(midsize-sparrow app/midsize_sparrow_main.cpp)
+  target_link_libraries(midsize-sparrow PRIVATE midsize::agents CLI11::CLI11)
+  add_executable(midsize-match app/midsize_match_main.cpp)
+  target_link_libraries(midsize-match PRIVATE midsize::agents midsize::replay CLI11::CLI11)
+  add_dependencies(midsize-match midsize-server midsize-agilo midsize-sparrow)
+endif()

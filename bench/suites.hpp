@@ -35,4 +35,14 @@ struct GroundTruthSuiteSettings {
 /// Rendering and detecting each camera cycle's images.
 nlohmann::json run_groundtruth_suite(const GroundTruthSuiteSettings& settings);
 
+struct BotsSuiteSettings {
+  std::string match_file;  // mixed-vs-agilo: 4 v 4
+  double half_s = 0;       // 0: the match file's halves
+  int runs = 3;
+  std::string bin_dir;  // where midsize-match is ("" skips the loopback runs)
+};
+
+/// Whole matches of the real bots: in-process and over loopback.
+nlohmann::json run_bots_suite(const BotsSuiteSettings& settings);
+
 }  // namespace midsize::bench

@@ -24,9 +24,23 @@ if(NOT MIDSIZE_FUZZ)
     GTest::gtest_main)
   gtest_discover_tests(midsize_referee_tests DISCOVERY_TIMEOUT 60)
 
-  add_executable(midsize_agents_tests agents/time_model_test.cpp agents/kalman_test.cpp)
-  target_link_libraries(midsize_agents_tests PRIVATE midsize::agents GTest::gtest_main)
-  gtest_discover_tests(midsize_agents_tests DISCOVERY_TIMEOUT 60)
+  add_executable(midsize_agents_tests agents/time_model_test.cpp agents/kalman_test.cpp
+    agents/team_test.cpp agents/time_model_check_test.cpp)
+  target_link_libraries(midsize_agents_tests PRIVATE midsize::agents midsize::server midsize_test_support
+    GTest::gtest_main)
+  gtest_discover_tests(midsize_agents_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+  # the README's minimal bot, compiled and run against a real server
+  add_executable(midsize-minimal-bot ${PROJECT_SOURCE_DIR}/agents/examples/minimal_bot.cpp)
+  target_link_libraries(midsize-minimal-bot PRIVATE midsize::agents)
+  add_executable(midsize_bots_scenario_tests agents/bots_scenario_test.cpp)
+  target_link_libraries(midsize_bots_scenario_tests PRIVATE midsize::replay midsize::proto
+    midsize_test_support GTest::gtest_main)
+  target_compile_definitions(midsize_bots_scenario_tests PRIVATE
+    MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  add_dependencies(midsize_bots_scenario_tests midsize-server midsize-agilo midsize-sparrow midsize-match
+    midsize-minimal-bot)
+  gtest_discover_tests(midsize_bots_scenario_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400)
 
   add_executable(midsize_groundtruth_tests groundtruth/groundtruth_test.cpp)
   target_link_libraries(midsize_groundtruth_tests PRIVATE midsize::groundtruth midsize_test_support

@@ -101,6 +101,8 @@ std::optional<std::string> AgentSession::join(const std::string& host, std::uint
                                               const AgentIdentity& who,
                                               std::chrono::milliseconds timeout) {
   if (conn_.is_open()) conn_.close();
+  last_error_.reset();
+  match_ended_ = false;
   host_ = host;
   port_ = port;
   if (auto err = conn_.connect(host, port)) return err;
@@ -125,7 +127,10 @@ std::optional<std::string> AgentSession::join(const std::string& host, std::uint
     case Received::kBadFrame:
       return "server sent a bad frame";
   }
-  if (reply.has_error()) return reply.error().message();
+  if (reply.has_error()) {
+    last_error_ = reply.error();
+    return reply.error().message();
+  }
   if (!reply.has_welcome()) return "server answered Hello with something other than Welcome";
   welcome_ = reply.welcome();
   return std::nullopt;
@@ -141,6 +146,10 @@ Received AgentSession::next_percept(v1::Percept& out, std::chrono::milliseconds 
       return Received::kEnvelope;
     }
     if (e.has_error()) last_error_ = e.error();
+    if (e.has_event() && e.event().kind() == v1::EVENT_KIND_MATCH_ENDED) {
+      match_ended_ = true;
+      return Received::kClosed;
+    }
   }
 }
 

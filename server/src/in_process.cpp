@@ -210,6 +210,7 @@ class InProcessMatch::Impl::Link : public client::Transport {
   }
 
   const std::optional<v1::Error>& last_error() const override { return last_error_; }
+  bool match_ended() const override { return m_->ended(); }
 
  private:
   std::optional<std::string> refuse(v1::ErrorCode code, const std::string& message) {

@@ -1002,6 +1002,13 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     join_timer.cancel();
     emit(v1::EVENT_KIND_MATCH_ENDED, -1,
          "match over after " + std::to_string(world.state().time_s) + " s");
+    // agents hear of the end too, so a bot can tell it from a dropped connection
+    v1::Envelope over;
+    wire::to_event(model, world.state(), v1::EVENT_KIND_MATCH_ENDED, -1, "match over",
+                   *over.mutable_event());
+    for (const SessionPtr& s : sessions) {
+      if (s->role == v1::ROLE_AGENT) s->send(over);
+    }
     const v1::Envelope frame = world_frame();
     for (const SessionPtr& s : sessions) {
       if (watches(*s)) s->send(frame);

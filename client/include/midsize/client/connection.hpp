@@ -62,7 +62,10 @@ class Transport {
   /// The next percept; kTimeout when none is ready within the timeout.
   virtual Received next_percept(v1::Percept& out, std::chrono::milliseconds timeout) = 0;
   virtual bool send(const v1::Command& command) = 0;
-  /// The latest Error the match sent this robot (refused command, rate limit, ...).
+  /// True once the match said it is over (next_percept() then returns kClosed).
+  virtual bool match_ended() const = 0;
+  /// The latest Error the match sent this robot (refused command, rate limit,
+  /// ...); after a failed join, set when the match refused (unset when it was not reached).
   virtual const std::optional<v1::Error>& last_error() const = 0;
 };
 
@@ -85,6 +88,7 @@ class AgentSession : public Transport {
   Received next_percept(v1::Percept& out, std::chrono::milliseconds timeout) override;
   bool send(const v1::Command& command) override;
   const std::optional<v1::Error>& last_error() const override { return last_error_; }
+  bool match_ended() const override { return match_ended_; }
   Connection& connection() { return conn_; }
 
  private:
@@ -93,6 +97,7 @@ class AgentSession : public Transport {
   Connection conn_;
   v1::Welcome welcome_;
   std::optional<v1::Error> last_error_;
+  bool match_ended_ = false;
 };
 
 }  // namespace midsize::client

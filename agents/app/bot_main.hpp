@@ -1,0 +1,98 @@
+#pragma once
+// The command line both bot programs share: where the server is, which
+// robot to claim, radio on or off, and a fixed goal for calibration runs.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "midsize/agents/bot.hpp"
+
+namespace midsize::agents::app {
+
+/// Parses "a,b[,c]" into numbers; empty when it is not that.
+inline std::vector<double> numbers(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  std::string part;
+  while (std::getline(in, part, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(part, &used));
+      if (used != part.size()) return {};
+    } catch (const std::exception&) {
+      return {};
+    }
+  }
+  return v;
+}
+
+/// `make_factory(goto_numbers)` gives the brain; it returns nothing when the goal is malformed.
+inline int bot_main(
+    int argc, char** argv, const std::string& program,
+    const std::function<std::optional<Bot::BrainFactory>(const std::vector<double>&)>& make_factory,
+    const std::string& goto_help) {
+  CLI::App app{program + ": a midsize bot that plays one robot of a match"};
+  std::string server = "127.0.0.1:28700", go_to;
+  RunOptions options;
+  options.who.client_name = program;
+  bool no_radio = false, no_telemetry = false;
+  app.add_option("--server", server, "HOST:PORT of midsize-server")->capture_default_str();
+  app.add_option("--team", options.who.team, "team name as in the match file")->required();
+  app.add_option("--number", options.who.number, "player number")
+      ->required()
+      ->check(CLI::Range(1, 99));
+  app.add_option("--token", options.who.token, "the team's token (midsize-server's ready line)");
+  app.add_option("--robot-type", options.who.robot_type, "refuse to play any other robot type");
+  app.add_flag("--no-radio", no_radio, "neither send nor hear the team radio");
+  app.add_flag("--no-telemetry", no_telemetry, "attach no telemetry to commands");
+  app.add_option("--radio-interval", options.bot.radio_interval_s, "seconds between radio messages")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  app.add_option("--attempts", options.max_connect_attempts, "connection attempts before giving up")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--goto", go_to, goto_help);
+  CLI11_PARSE(app, argc, argv);
+  options.bot.radio = !no_radio;
+  options.bot.telemetry = !no_telemetry;
+  const auto colon = server.rfind(':');
+  int port = -1;
+  if (colon != std::string::npos) {
+    try {
+      port = std::stoi(server.substr(colon + 1));
+    } catch (const std::exception&) {
+    }
+  }
+  if (port < 1 || port > 65535) {
+    std::cerr << program << ": --server must be HOST:PORT, not '" << server << "'\n";
+    return 2;
+  }
+  std::vector<double> goal;
+  if (!go_to.empty() && (goal = numbers(go_to)).empty()) {
+    std::cerr << program << ": --goto must be numbers separated by commas, not '" << go_to << "'\n";
+    return 2;
+  }
+  const auto factory = make_factory(goal);
+  if (!factory) {
+    std::cerr << program << ": --goto: " << goto_help << ", not '" << go_to << "'\n";
+    return 2;
+  }
+  client::AgentSession session(server.substr(0, colon), static_cast<std::uint16_t>(port));
+  const RunResult r = run(session, *factory, options);
+  std::fprintf(stderr,
+               "%s: %s #%u: %s (reconnects %llu, radio accepted %llu garbage %llu stale %llu)\n",
+               program.c_str(), options.who.team.c_str(), options.who.number, r.message.c_str(),
+               static_cast<unsigned long long>(r.reconnects),
+               static_cast<unsigned long long>(r.radio.accepted),
+               static_cast<unsigned long long>(r.radio.garbage),
+               static_cast<unsigned long long>(r.radio.stale));
+  return r.exit_code;
+}
+
+}  // namespace midsize::agents::app

@@ -1,0 +1,44 @@
+#pragma once
+/// Which bot program plays which robot type, and whole matches of bots in
+/// this process (server::InProcessMatch): for benchmarks, experiments and
+/// tests that need many matches fast.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "midsize/agents/bot.hpp"
+#include "midsize/sim/match_model.hpp"
+
+namespace midsize::agents {
+
+enum class BotKind { kAgilo, kSparrow };
+const char* bot_program(BotKind kind);  // "midsize-agilo" or "midsize-sparrow"
+
+/// The bot for a robot type: by its name (agilo…, sparrow…), else by its
+/// ball handler (guide rail: AGILO, front pocket: Sparrow).
+BotKind bot_for_type(const std::string& name, bool guide_rail);
+Bot::BrainFactory brain_factory(BotKind kind);
+/// Every robot of the model's bot, in robot-id order.
+std::vector<BotKind> bots_of(const sim::MatchModel& model);
+
+struct InProcessResult {
+  std::uint32_t score[2] = {0, 0};
+  double sim_time_s = 0;
+  std::uint64_t cycles = 0;
+  std::string log_path;  // "" when not recorded
+  std::uint64_t radio_bytes[2] = {0, 0};
+  RadioCounters radio[2];
+};
+
+struct InProcessOptions {
+  std::string record_dir;  // "" records nothing
+  BotOptions bot;
+};
+
+/// Plays the model's match to its end with the bots of bots_of(); throws
+/// std::runtime_error when the match cannot be set up (log, cameras).
+InProcessResult play_in_process(const sim::MatchModel& model, const InProcessOptions& options = {});
+
+}  // namespace midsize::agents

@@ -1,0 +1,152 @@
+#pragma once
+/// Team play shared by every midsize bot, whatever its type: who is on the
+/// team (from the Welcome), implicit coordination of ball interception
+/// (the seed's Ch. 7), roles, and what the referee allows.
+///
+/// Coordination decides on common ground: for every field player it uses
+/// that player's latest radio message sent before this cycle — its own
+/// included — and a team ball fused from those messages in player-number
+/// order. With a working radio every robot of a team computes from the
+/// same numbers and reaches the same verdict; without it each robot falls
+/// back on its own belief.
+///
+/// Tie-break (the team's locker-room agreement): within `margin_s` of the
+/// smallest predicted time, the current interceptor keeps the ball; when
+/// it is not among them, the higher player number goes.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "midsize/agents/belief.hpp"
+#include "midsize/agents/time_model.hpp"
+#include "midsize/v1/midsize.pb.h"
+#include "midsize/v1/team.pb.h"
+
+namespace midsize::agents {
+
+struct Teammate {
+  std::uint32_t number = 0;
+  v1::RobotTypeParams type;
+  MotionLimits limits;
+};
+
+/// The team as the Welcome describes it, and the field it plays on.
+struct Roster {
+  std::uint32_t team = 0, number = 0;
+  std::map<std::uint32_t, Teammate> members;  // by number, the robot itself included
+  std::uint32_t goalie = 0;                   // the lowest number, as in the default formation
+  v1::FieldGeometry field;
+  double ball_radius_m = 0.11;
+  double cycle_s = 0.05;
+
+  /// Throws std::invalid_argument when the Welcome names a type it does not describe.
+  static Roster of(const v1::Welcome& welcome);
+  const Teammate& me() const { return members.at(number); }
+  std::set<std::uint32_t> others() const;
+  std::vector<std::uint32_t> field_players() const;
+  /// +1 when the team attacks +x (team 0), -1 otherwise.
+  double attack_sign() const { return team == 0 ? 1.0 : -1.0; }
+  Eigen::Vector2d own_goal() const { return {-attack_sign() * field.length_m() / 2, 0.0}; }
+  Eigen::Vector2d opponent_goal() const { return {attack_sign() * field.length_m() / 2, 0.0}; }
+  bool in_own_penalty_area(const Eigen::Vector2d& p) const;
+  /// `p` moved inside the field lines by `margin_m`.
+  Eigen::Vector2d inside(const Eigen::Vector2d& p, double margin_m = 0.3) const;
+};
+
+struct Coordination {
+  bool ball_known = false;
+  Eigen::Vector2d ball = Eigen::Vector2d::Zero();  // the team ball, m
+  Eigen::Vector2d ball_velocity = Eigen::Vector2d::Zero();
+  std::vector<Candidate> times;   // every field player that could be judged, in number order
+  std::uint32_t interceptor = 0;  // 0: nobody (no ball known)
+  bool common_ground = false;     // every field player's time came from the radio
+};
+
+class Coordinator {
+ public:
+  explicit Coordinator(const Roster& roster, double margin_s = 0.15, double timeout_s = 1.0)
+      : roster_(roster), margin_s_(margin_s), timeout_s_(timeout_s) {}
+  /// The robot's own message, as it went out at `sent_s`.
+  void sent(const v1::SharedBelief& message, double sent_s) { remember(message, sent_s); }
+  /// A teammate's accepted message.
+  void heard(const v1::SharedBelief& message, double sent_s) { remember(message, sent_s); }
+  /// Who goes for the ball now; `excluded` players may not (a set piece's kicker after its kick).
+  /// `ball_at`: where the ball is known to be (the referee's spot at a set piece).
+  Coordination decide(const BeliefState& belief, const std::set<std::uint32_t>& excluded = {},
+                      const std::optional<Eigen::Vector2d>& ball_at = std::nullopt);
+  void forget_interceptor() { previous_ = 0; }
+
+ private:
+  struct Heard {
+    v1::SharedBelief message;
+    double sent_s = 0;
+  };
+  void remember(const v1::SharedBelief& message, double sent_s);
+  const Roster& roster_;
+  double margin_s_, timeout_s_;
+  std::map<std::uint32_t, std::vector<Heard>> heard_;  // the last few per sender
+  std::uint32_t previous_ = 0;
+};
+
+/// A way point round the robots on the straight way from `from` to `to`:
+/// `to` itself when nothing within `clearance_m` is in the way, else a point
+/// beside the nearest blocking robot, on the side nearer the straight line.
+Eigen::Vector2d way_point(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                          const std::vector<Eigen::Vector2d>& robots, double clearance_m = 0.6);
+/// Every other robot this one believes in (teammates and opponents), field frame.
+std::vector<Eigen::Vector2d> obstacles(const BeliefState& belief);
+
+enum class Role { kGoalie, kInterceptor, kDefender, kSupporter };
+const char* role_name(Role role);
+
+/// What the referee allows a robot of this team now.
+struct RefereeRules {
+  bool stand_still = false;                        // STOP, before the match, half time, after it
+  bool set_piece = false;                          // preparing or ready
+  bool ours = false;                               // the set piece is for this team (or for both)
+  bool may_kick = true;                            // this team may touch the ball now
+  Eigen::Vector2d spot = Eigen::Vector2d::Zero();  // where the ball is played from
+  double keep_away_m = 0;      // distance every robot but our kicker keeps from the spot
+  bool own_half_only = false;  // kick-off
+  v1::RefereeCommand command = v1::REFEREE_COMMAND_NONE;
+  static RefereeRules of(const v1::RefereeState& referee, const Roster& roster);
+};
+
+/// A robot's part in the team's play this cycle, from which each bot selects its own actions.
+struct Plan {
+  Role role = Role::kSupporter;
+  v1::Intention intention = v1::INTENTION_IDLE;
+  bool kicker = false;                               // this robot takes our set piece
+  Eigen::Vector2d target = Eigen::Vector2d::Zero();  // where the team wants it (field frame, m)
+  double target_heading_rad = 0;
+  Eigen::Vector2d kick_target = Eigen::Vector2d::Zero();  // where a kick should go
+  double kick_speed_mps = 0;                              // how hard (0: a shot at full strength)
+  RefereeRules rules;
+};
+
+/// Turns coordination and the referee's state into this robot's plan; keeps
+/// the few things a team must remember across cycles (who took a set piece).
+class TeamPlay {
+ public:
+  explicit TeamPlay(const Roster& roster) : roster_(roster), coordinator_(roster) {}
+  Coordinator& coordinator() { return coordinator_; }
+  /// One cycle: the coordination (for telemetry) and this robot's plan.
+  Plan plan(const BeliefState& belief, const v1::RefereeState& referee, Coordination& coordination);
+  /// `p` moved to where the rules allow this robot (outside the keep-away disc, own half).
+  Eigen::Vector2d legal(const Eigen::Vector2d& p, const RefereeRules& rules, bool goalie) const;
+
+ private:
+  const Roster& roster_;
+  Coordinator coordinator_;
+  std::uint32_t set_piece_kicker_ = 0;
+  Eigen::Vector2d set_piece_spot_ = Eigen::Vector2d::Zero();
+  double set_piece_started_s_ = -1e9;
+  bool was_ready_ = false;
+};
+
+}  // namespace midsize::agents

@@ -1,0 +1,191 @@
+#include "midsize/agents/agilo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "midsize/agents/detail/geometry.hpp"
+
+namespace midsize::agents::agilo {
+namespace {
+
+using detail::bearing;
+using detail::to_robot;
+using detail::unit;
+using detail::wrap_angle;
+
+constexpr double kArrivedM = 0.06;
+constexpr double kHoldM = 0.1;      // closer than this to a pose to stay at: there
+constexpr double kReleaseM = 0.35;  // pushed or wandered this far off it: drive again
+constexpr double kLeadGain = 0.5;   // lead = gain × distance ...
+constexpr double kMaxLeadM = 0.8;   // ... at most this far behind the goal pose
+constexpr double kHeadingBlendM = 0.25;
+constexpr double kTurnGain = 2.5;  // rad/s per rad of heading error
+constexpr double kShotRangeM = 6.0;
+constexpr double kAimToleranceRad = 0.25;
+
+class AgiloBrain final : public Brain {
+ public:
+  AgiloBrain(const Roster& roster, std::optional<PoseGoal> fixed)
+      : roster_(roster), fixed_(fixed) {}
+
+  Action act(const Situation& s) override {
+    const Eigen::Vector3d pose = s.belief.own_pose();
+    const MotionLimits& limits = s.roster.me().limits;
+    if (fixed_) return hold(limits, pose, *fixed_);
+    const Plan& plan = s.plan;
+    if (plan.rules.stand_still) return {};
+    // the referee holds the ball on its spot at a set piece
+    const bool ball_known =
+        plan.rules.set_piece || s.belief.ball_known() || s.coordination.ball_known;
+    const Eigen::Vector2d ball = plan.rules.set_piece    ? plan.rules.spot
+                                 : s.belief.ball_known() ? s.belief.ball().position
+                                                         : s.coordination.ball;
+    switch (plan.role) {
+      case Role::kGoalie:
+        return goalie(s, pose, ball, ball_known);
+      case Role::kInterceptor:
+        if (!ball_known) return search(pose);
+        if (plan.kicker && !plan.rules.may_kick)
+          return position(s, pose, plan.target, plan.target_heading_rad);
+        return play_ball(s, pose, ball);
+      case Role::kDefender:
+      case Role::kSupporter:
+        // the fixed camera must be turned to find a ball nobody knows of
+        if (!ball_known) return search(pose);
+        return position(s, pose, plan.target,
+                        ball_known ? bearing(plan.target, ball) : plan.target_heading_rad);
+    }
+    return {};
+  }
+
+ private:
+  Action search(const Eigen::Vector3d&) const { return {0.0, 1.2, 0, 0}; }
+
+  // positioning: goToPose onto the target, facing the ball
+  Action position(const Situation& s, const Eigen::Vector3d& pose, const Eigen::Vector2d& target,
+                  double heading) {
+    const Eigen::Vector2d via = way_point(pose.head<2>(), target, obstacles(s.belief));
+    if (via != target)
+      return go_to_pose(s.roster.me().limits, pose, {via, bearing(pose.head<2>(), via), 0.8});
+    return hold(s.roster.me().limits, pose, {target, heading, 0.0});
+  }
+
+  // goToPose onto a pose to stay at: once there, only turn — the own-pose
+  // belief wanders by its noise, and chasing it would be driving to and fro
+  Action hold(const MotionLimits& limits, const Eigen::Vector3d& pose, const PoseGoal& goal) {
+    const double d = (goal.position - pose.head<2>()).norm();
+    if (holding_ && (goal.position - *holding_).norm() > 0.05) holding_.reset();
+    if (holding_ && d > kReleaseM) holding_.reset();
+    if (!holding_ && d < kHoldM) holding_ = goal.position;
+    if (holding_) {
+      return {0.0,
+              std::clamp(kTurnGain * wrap_angle(goal.theta_rad - pose.z()), -limits.max_omega_radps,
+                         limits.max_omega_radps),
+              0, 0};
+    }
+    return go_to_pose(limits, pose, goal);
+  }
+
+  // approachBall, dribbleBall and kick
+  Action play_ball(const Situation& s, const Eigen::Vector3d& pose,
+                   const Eigen::Vector2d& ball) const {
+    const Plan& plan = s.plan;
+    const v1::RobotTypeParams& type = s.roster.me().type;
+    const double front = type.length_m() / 2 + s.roster.ball_radius_m;
+    const double shoot = bearing(ball, plan.kick_target);
+    const Eigen::Vector2d p = pose.head<2>();
+    const double to_ball = wrap_angle(bearing(p, ball) - pose.z());
+    // the ball close and ahead: it is in (or just before) the rail. The
+    // ball's belief is too noisy this close to chase it; trust the rail and
+    // drive for the target instead
+    const bool in_rail = (ball - p).norm() < front + 0.3 && std::abs(to_ball) < 0.5;
+    if (in_rail) {
+      const double err = wrap_angle(bearing(p, plan.kick_target) - pose.z());
+      const double range = (plan.kick_target - p).norm();
+      if (std::abs(err) < kAimToleranceRad && (plan.kick_speed_mps > 0 || range < kShotRangeM)) {
+        // kick: full strength at the goal, the plan's speed for a pass
+        const double speed =
+            plan.kick_speed_mps > 0 ? plan.kick_speed_mps : type.kick_max_speed_mps();
+        // a pass stops behind it (the kicker may not touch it again before it has travelled)
+        return {plan.kick_speed_mps > 0 ? 0.0 : 0.8, 0.0, speed, 0};
+      }
+      // dribbleBall: carry it in the rail, turning gently towards the target
+      return {std::abs(err) < 0.6 ? 1.0 : 0.5, std::clamp(1.5 * err, -1.2, 1.2), 0, 0};
+    }
+    // close, behind the ball and roughly facing it: drive through it along the shot
+    if ((ball - p).norm() < front + 0.5 && std::abs(to_ball) < 0.6 &&
+        std::abs(wrap_angle(bearing(p, ball) - shoot)) < 0.6)
+      return {1.0, std::clamp(2.0 * to_ball, -1.0, 1.0), 0, 0};
+    // approachBall: the goal pose is behind the ball, looking along the shot
+    const PoseGoal goal{ball - (front - 0.05) * unit(shoot), shoot, 0.6};
+    // on the wrong side of the ball: round it, not through it
+    std::vector<Eigen::Vector2d> around = obstacles(s.belief);
+    if (std::abs(wrap_angle(bearing(p, ball) - shoot)) > 0.6) around.push_back(ball);
+    const Eigen::Vector2d via = way_point(p, intermediate_point(pose, goal), around);
+    if (via != intermediate_point(pose, goal))
+      return go_to_pose(s.roster.me().limits, pose, {via, bearing(pose.head<2>(), via), 0.8});
+    return go_to_pose(s.roster.me().limits, pose, goal);
+  }
+
+  // the goalie faces along its goal line and drives back and forth on it
+  Action goalie(const Situation& s, const Eigen::Vector3d& pose, const Eigen::Vector2d& ball,
+                bool ball_known) {
+    const Eigen::Vector2d target = s.plan.target;
+    const double along = pose.z() >= 0 ? std::numbers::pi / 2 : -std::numbers::pi / 2;
+    if (std::abs(pose.x() - target.x()) > 0.3 || std::abs(pose.y() - target.y()) > 1.5)
+      return go_to_pose(s.roster.me().limits, pose, {target, along, 0.0});
+    Action a;
+    const double err = wrap_angle(along - pose.z());
+    a.omega_radps = std::clamp(kTurnGain * err, -2.0, 2.0);
+    const double dy = (target.y() - pose.y()) * (along > 0 ? 1.0 : -1.0);
+    a.v_mps = std::clamp(3.0 * dy, -0.8, 1.5) * std::max(0.0, std::cos(err));
+    // clear a ball that reaches it
+    if (ball_known && s.plan.rules.may_kick && (ball - pose.head<2>()).norm() < 0.45) {
+      a.kick_speed_mps = s.roster.me().type.kick_max_speed_mps();
+    }
+    return a;
+  }
+
+  const Roster& roster_;
+  std::optional<PoseGoal> fixed_;
+  std::optional<Eigen::Vector2d> holding_;  // the position it has reached and stays at
+};
+
+}  // namespace
+
+Eigen::Vector2d intermediate_point(const Eigen::Vector3d& pose, const PoseGoal& goal) {
+  const double d = (goal.position - pose.head<2>()).norm();
+  const double lead = std::clamp(kLeadGain * d, 0.0, kMaxLeadM);
+  return goal.position - lead * unit(goal.theta_rad);
+}
+
+Action go_to_pose(const MotionLimits& limits, const Eigen::Vector3d& pose, const PoseGoal& goal) {
+  Action a;
+  const Eigen::Vector2d p = pose.head<2>();
+  const double d = (goal.position - p).norm();
+  if (d < kArrivedM && goal.speed_mps <= 0) {
+    // there: turn on the spot onto the goal heading
+    a.omega_radps = std::clamp(kTurnGain * wrap_angle(goal.theta_rad - pose.z()),
+                               -limits.max_omega_radps, limits.max_omega_radps);
+    return a;
+  }
+  double aim = bearing(p, intermediate_point(pose, goal));
+  if (d < kHeadingBlendM)
+    aim = goal.theta_rad + wrap_angle(aim - goal.theta_rad) * (d / kHeadingBlendM);
+  const double err = wrap_angle(aim - pose.z());
+  // the speed from which the robot can still brake to the goal speed, and
+  // less of it the further it looks away from where it goes
+  const double brake =
+      std::sqrt(goal.speed_mps * goal.speed_mps + 2.0 * 0.7 * limits.max_accel_mps2 * d);
+  const double align = std::max(0.0, std::cos(err));
+  a.v_mps = std::min({limits.max_speed_mps, brake}) * align * align * align;
+  a.omega_radps = std::clamp(kTurnGain * err, -limits.max_omega_radps, limits.max_omega_radps);
+  return a;
+}
+
+std::unique_ptr<Brain> make_brain(const Roster& roster, std::optional<PoseGoal> fixed_goal) {
+  return std::make_unique<AgiloBrain>(roster, fixed_goal);
+}
+
+}  // namespace midsize::agents::agilo

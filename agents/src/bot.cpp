@@ -1,0 +1,140 @@
+#include "midsize/agents/bot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+#include <tuple>
+#include <vector>
+
+namespace midsize::agents {
+
+Bot::Bot(const v1::Welcome& welcome, const BrainFactory& brain, BotOptions options)
+    : roster_(Roster::of(welcome)),
+      options_(options),
+      belief_(welcome, options.sensors),
+      inbox_(roster_.others(), options.sensors.radio_timeout_s),
+      team_(roster_),
+      brain_(brain(roster_)) {}
+
+v1::Command Bot::step(const v1::Percept& p) {
+  belief_.update(p);
+  if (options_.radio) {
+    // in send-time and sender order, whatever order they arrived in: the
+    // belief fuses them one by one, and must come out the same every run
+    std::vector<const v1::RadioMessage*> inbox;
+    for (const v1::RadioMessage& m : p.radio()) inbox.push_back(&m);
+    std::sort(inbox.begin(), inbox.end(), [](const v1::RadioMessage* a, const v1::RadioMessage* b) {
+      return std::make_tuple(a->send_time_s(), a->sender_number(), a->sequence()) <
+             std::make_tuple(b->send_time_s(), b->sender_number(), b->sequence());
+    });
+    for (const v1::RadioMessage* mp : inbox) {
+      const v1::RadioMessage& m = *mp;
+      if (auto heard = inbox_.accept(m, p.sim_time_s())) {
+        belief_.hear(*heard, m.send_time_s());
+        team_.coordinator().heard(*heard, m.send_time_s());
+      }
+    }
+  }
+  plan_ = team_.plan(belief_, p.referee(), coordination_);
+  const Situation situation{belief_, roster_, coordination_, plan_, p};
+  Action a = brain_->act(situation);
+  // the referee's word over the brain's
+  if (plan_.rules.stand_still) a.v_mps = a.omega_radps = 0;
+  if (!plan_.rules.may_kick) a.kick_speed_mps = 0;
+  const v1::RobotTypeParams& type = roster_.me().type;
+  auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
+
+  v1::Command c;
+  c.set_cycle(p.cycle());
+  c.set_v_mps(std::clamp(finite(a.v_mps), -type.max_reverse_speed_mps(), type.max_speed_mps()));
+  c.set_omega_radps(
+      std::clamp(finite(a.omega_radps), -type.max_omega_radps(), type.max_omega_radps()));
+  c.set_kick_speed_mps(std::clamp(finite(a.kick_speed_mps), 0.0, type.kick_max_speed_mps()));
+  c.set_pan_rad(std::clamp(finite(a.pan_rad), -type.pan_limit_rad(), type.pan_limit_rad()));
+  if (options_.radio && p.sim_time_s() - last_sent_s_ >= options_.radio_interval_s - 1e-6) {
+    v1::SharedBelief m = belief_.to_shared();
+    m.set_sequence(++sequence_);
+    m.set_intention(plan_.intention);
+    std::string payload = encode(m);
+    radio_bytes_ += payload.size();
+    c.set_radio_payload(std::move(payload));
+    team_.coordinator().sent(m, p.sim_time_s());
+    last_sent_s_ = p.sim_time_s();
+  }
+  if (options_.telemetry) {
+    v1::Telemetry t;
+    belief_.fill(t);
+    t.set_intention(plan_.intention);
+    for (const Candidate& k : coordination_.times) {
+      v1::TeammateTime* tt = t.add_times();
+      tt->set_number(k.number);
+      tt->set_time_s(k.time_s);
+    }
+    t.set_interceptor(coordination_.interceptor);
+    c.set_telemetry(t.SerializeAsString());
+  }
+  return c;
+}
+
+RunResult run(client::Transport& transport, const Bot::BrainFactory& brain,
+              const RunOptions& options) {
+  RunResult result;
+  std::unique_ptr<Bot> bot;
+  bool ended = false;
+  // joins (again), with doubling back-off while the server cannot be reached
+  auto join = [&]() -> bool {
+    auto backoff = options.first_backoff;
+    for (int attempt = 1;; ++attempt) {
+      const auto err = transport.join(options.who);
+      if (!err) return true;
+      if (transport.last_error()) {
+        result.exit_code = 1;
+        result.message = "refused by the server: " + *err;
+        return false;
+      }
+      if (attempt >= options.max_connect_attempts) {
+        result.exit_code = 3;
+        result.message =
+            "cannot reach the server after " + std::to_string(attempt) + " attempts: " + *err;
+        return false;
+      }
+      std::this_thread::sleep_for(backoff);
+      backoff = std::min(backoff * 2, std::chrono::milliseconds(2000));
+    }
+  };
+  if (!join()) return result;
+  try {
+    bot = std::make_unique<Bot>(transport.welcome(), brain, options.bot);
+  } catch (const std::exception& e) {
+    result.exit_code = 1;
+    result.message = e.what();
+    return result;
+  }
+  v1::Percept percept;
+  for (;;) {
+    const client::Received r = transport.next_percept(percept, options.percept_timeout);
+    if (r == client::Received::kEnvelope) {
+      const v1::RefereeState& ref = percept.referee();
+      // the server closes every session once the match is over; the last
+      // percept may come just before the referee says so
+      ended = ref.phase() == v1::MATCH_PHASE_ENDED || ref.state() == v1::GAME_STATE_ENDED ||
+              ref.command() == v1::REFEREE_COMMAND_END_GAME ||
+              ref.command() == v1::REFEREE_COMMAND_GAMEOVER ||
+              (ref.phase() == v1::MATCH_PHASE_SECOND_HALF && ref.half_time_left_s() <= 0.25);
+      transport.send(bot->step(percept));
+      ++result.cycles;
+      continue;
+    }
+    if (r == client::Received::kTimeout && result.cycles == 0) continue;  // before the kick-off
+    if (ended || transport.match_ended())
+      break;  // the server closes the match's sessions at its end
+    // the connection dropped (or went silent): claim the robot again
+    ++result.reconnects;
+    if (!join()) break;
+  }
+  result.radio = bot->radio();
+  if (result.exit_code == 0) result.message = "played " + std::to_string(result.cycles) + " cycles";
+  return result;
+}
+
+}  // namespace midsize::agents

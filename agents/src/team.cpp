@@ -1,0 +1,409 @@
+#include "midsize/agents/team.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "midsize/agents/detail/geometry.hpp"
+
+namespace midsize::agents {
+namespace {
+
+using detail::bearing;
+using detail::unit;
+
+constexpr double kBallDecelMps2 = 0.34;
+constexpr double kBallTimeoutS = 8.0;      // as SensorModel::ball_timeout_s
+constexpr double kDistanceMarginM = 0.35;  // kept beyond the referee's distances
+constexpr double kKickerStandoffM = 0.55;  // our set-piece kicker waits this far behind the ball
+constexpr double kSetPiecePassMps = 2.2;
+constexpr double kKickerLockoutTravelM = 0.6;  // the referee's double touch: 0.5 m
+constexpr double kKickerLockoutS = 3.0;
+
+Eigen::Vector2d roll(const Eigen::Vector2d& p, const Eigen::Vector2d& v, double dt) {
+  const double speed = v.norm();
+  if (speed < 1e-6 || dt <= 0) return p;
+  const double t = std::min(dt, speed / kBallDecelMps2);
+  return p + v / speed * (speed * t - 0.5 * kBallDecelMps2 * t * t);
+}
+
+}  // namespace
+
+Roster Roster::of(const v1::Welcome& welcome) {
+  Roster r;
+  r.team = welcome.team();
+  r.number = welcome.number();
+  r.field = welcome.match().field();
+  r.ball_radius_m = welcome.match().ball_radius_m();
+  r.cycle_s = welcome.match().cycle_s() > 0 ? welcome.match().cycle_s() : 0.05;
+  for (const v1::RobotInfo& info : welcome.match().robots()) {
+    if (info.team() != r.team) continue;
+    Teammate t;
+    t.number = info.number();
+    const auto& types = welcome.match().robot_types();
+    const auto type = std::find_if(types.begin(), types.end(), [&](const v1::RobotTypeParams& p) {
+      return p.name() == info.type();
+    });
+    if (type == types.end())
+      throw std::invalid_argument("the Welcome names robot type '" + info.type() + "' of player " +
+                                  std::to_string(info.number()) + " but does not describe it");
+    t.type = *type;
+    t.limits = MotionLimits::of(*type, r.ball_radius_m);
+    r.members[t.number] = t;
+  }
+  if (!r.members.contains(r.number))
+    throw std::invalid_argument("the Welcome's match has no robot " + std::to_string(r.number) +
+                                " in team " + std::to_string(r.team));
+  r.goalie = r.members.size() >= 2 ? r.members.begin()->first : 0;
+  return r;
+}
+
+std::set<std::uint32_t> Roster::others() const {
+  std::set<std::uint32_t> s;
+  for (const auto& [n, m] : members)
+    if (n != number) s.insert(n);
+  return s;
+}
+
+std::vector<std::uint32_t> Roster::field_players() const {
+  std::vector<std::uint32_t> v;
+  for (const auto& [n, m] : members)
+    if (n != goalie) v.push_back(n);
+  return v;
+}
+
+bool Roster::in_own_penalty_area(const Eigen::Vector2d& p) const {
+  const double goal_line = -attack_sign() * field.length_m() / 2;
+  return std::abs(p.x() - goal_line) <= field.penalty_area_depth_m() &&
+         std::abs(p.y()) <= field.penalty_area_width_m() / 2 &&
+         std::abs(p.x()) <= field.length_m() / 2;
+}
+
+Eigen::Vector2d Roster::inside(const Eigen::Vector2d& p, double margin_m) const {
+  const double hx = field.length_m() / 2 - margin_m, hy = field.width_m() / 2 - margin_m;
+  return {std::clamp(p.x(), -hx, hx), std::clamp(p.y(), -hy, hy)};
+}
+
+// ---- coordination ----------------------------------------------------------
+
+void Coordinator::remember(const v1::SharedBelief& message, double sent_s) {
+  auto& list = heard_[message.sender()];
+  list.push_back({message, sent_s});
+  if (list.size() > 4) list.erase(list.begin());
+}
+
+Coordination Coordinator::decide(const BeliefState& belief, const std::set<std::uint32_t>& excluded,
+                                 const std::optional<Eigen::Vector2d>& ball_at) {
+  const double now = belief.now_s();
+  Coordination c;
+  // the common ground: each field player's latest message sent before this cycle
+  std::map<std::uint32_t, const v1::SharedBelief*> ground;
+  for (std::uint32_t n : roster_.field_players()) {
+    const auto it = heard_.find(n);
+    if (it == heard_.end()) continue;
+    const v1::SharedBelief* best = nullptr;
+    double best_sent = -1e9;
+    for (const Heard& h : it->second) {
+      if (h.sent_s < now - 1e-6 && now - h.sent_s <= timeout_s_ && h.sent_s > best_sent) {
+        best = &h.message;
+        best_sent = h.sent_s;
+      }
+    }
+    if (best) ground[n] = best;
+  }
+  // the team ball: every fresh ball in the ground, rolled to now, weighted by
+  // its certainty, in player-number order (so every robot sums alike)
+  double weight = 0;
+  Eigen::Vector2d sum_p = Eigen::Vector2d::Zero(), sum_v = Eigen::Vector2d::Zero();
+  for (const auto& [n, m] : ground) {
+    if (!m->has_ball()) continue;
+    const double stamp = m->stamp_ms() / 1000.0;
+    const double age = m->ball().age_ms() / 1000.0 + (now - stamp);
+    if (age > kBallTimeoutS) continue;
+    const Eigen::Vector2d p(m->ball().x_mm() / 1000.0, m->ball().y_mm() / 1000.0);
+    const Eigen::Vector2d v(m->ball().vx_mmps() / 1000.0, m->ball().vy_mmps() / 1000.0);
+    const double sx = m->ball().sigma_x_mm() / 1000.0, sy = m->ball().sigma_y_mm() / 1000.0;
+    const double var = sx * sx + sy * sy + 0.1 * age * age + 1e-4;
+    sum_p += roll(p, v, now - stamp) / var;
+    sum_v += v / var;
+    weight += 1.0 / var;
+  }
+  if (ball_at) {
+    c.ball_known = true;
+    c.ball = *ball_at;
+    c.ball_velocity.setZero();
+  } else if (weight > 0) {
+    c.ball_known = true;
+    c.ball = sum_p / weight;
+    c.ball_velocity = sum_v / weight;
+  } else if (belief.ball_known()) {
+    const PointEstimate b = belief.ball();
+    c.ball_known = true;
+    c.ball = b.position;
+    c.ball_velocity = b.velocity;
+  }
+  if (!c.ball_known) {
+    previous_ = 0;
+    return c;
+  }
+  const BallMotion ball{c.ball.x(), c.ball.y(), c.ball_velocity.x(), c.ball_velocity.y(),
+                        kBallDecelMps2};
+  const auto seen = belief.teammates();
+  c.common_ground = true;
+  for (std::uint32_t n : roster_.field_players()) {
+    if (excluded.contains(n)) continue;
+    RobotMotion r;
+    if (const auto g = ground.find(n); g != ground.end()) {
+      const v1::SharedBelief& m = *g->second;
+      const double dt = std::max(0.0, now - m.stamp_ms() / 1000.0);
+      r.vx_mps = m.pose().vx_mmps() / 1000.0;
+      r.vy_mps = m.pose().vy_mmps() / 1000.0;
+      r.x_m = m.pose().x_mm() / 1000.0 + r.vx_mps * dt;
+      r.y_m = m.pose().y_mm() / 1000.0 + r.vy_mps * dt;
+      r.theta_rad = m.pose().theta_mrad() / 1000.0;
+    } else if (n == roster_.number) {
+      c.common_ground = false;
+      const Eigen::Vector3d pose = belief.own_pose();
+      r = {pose.x(), pose.y(), pose.z(), belief.own_velocity().x(), belief.own_velocity().y()};
+    } else {
+      c.common_ground = false;
+      const auto s = std::find_if(seen.begin(), seen.end(),
+                                  [&](const TeammateEstimate& t) { return t.number == n; });
+      if (s == seen.end()) continue;  // neither heard nor seen: it cannot be counted on
+      r.x_m = s->point.position.x();
+      r.y_m = s->point.position.y();
+      r.theta_rad = s->heading_known ? s->theta_rad : bearing(s->point.position, c.ball);
+    }
+    c.times.push_back({n, time_to_ball(roster_.members.at(n).limits, r, ball)});
+  }
+  if (c.times.empty()) {
+    previous_ = 0;
+    return c;
+  }
+  double best = c.times.front().time_s;
+  for (const Candidate& t : c.times) best = std::min(best, t.time_s);
+  const auto keep = std::find_if(c.times.begin(), c.times.end(), [&](const Candidate& t) {
+    return t.number == previous_ && t.time_s <= best + margin_s_;
+  });
+  c.interceptor = keep != c.times.end() ? previous_ : choose_interceptor(c.times, margin_s_);
+  previous_ = c.interceptor;
+  return c;
+}
+
+Eigen::Vector2d way_point(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                          const std::vector<Eigen::Vector2d>& robots, double clearance_m) {
+  const Eigen::Vector2d d = to - from;
+  const double length = d.norm();
+  if (length < 1e-6) return to;
+  const Eigen::Vector2d u = d / length;
+  const Eigen::Vector2d n(-u.y(), u.x());
+  const Eigen::Vector2d* block = nullptr;
+  double block_at = length;
+  for (const Eigen::Vector2d& r : robots) {
+    const double along = (r - from).dot(u);
+    // only what lies between here and there (not the target's own surroundings)
+    if (along <= 0.05 || along >= length - 0.25) continue;
+    if (std::abs((r - from).dot(n)) < clearance_m && along < block_at) {
+      block_at = along;
+      block = &r;
+    }
+  }
+  if (!block) return to;
+  const double side = (*block - from).dot(n) > 0 ? -1.0 : 1.0;  // pass on the side it leaves free
+  return *block + side * (clearance_m + 0.1) * n;
+}
+
+std::vector<Eigen::Vector2d> obstacles(const BeliefState& belief) {
+  std::vector<Eigen::Vector2d> v;
+  for (const TeammateEstimate& t : belief.teammates()) v.push_back(t.point.position);
+  for (const PointEstimate& o : belief.opponents()) v.push_back(o.position);
+  return v;
+}
+
+// ---- roles and the referee ---------------------------------------------------
+
+const char* role_name(Role role) {
+  switch (role) {
+    case Role::kGoalie:
+      return "goalie";
+    case Role::kInterceptor:
+      return "interceptor";
+    case Role::kDefender:
+      return "defender";
+    case Role::kSupporter:
+      return "supporter";
+  }
+  return "?";
+}
+
+RefereeRules RefereeRules::of(const v1::RefereeState& referee, const Roster& roster) {
+  RefereeRules r;
+  r.command = referee.command();
+  const bool in_half = referee.phase() == v1::MATCH_PHASE_FIRST_HALF ||
+                       referee.phase() == v1::MATCH_PHASE_SECOND_HALF;
+  if (referee.state() != v1::GAME_STATE_RUNNING || !in_half ||
+      referee.play() == v1::PLAY_STATE_STOPPED || referee.play() == v1::PLAY_STATE_UNSPECIFIED) {
+    r.stand_still = true;
+    r.may_kick = false;
+    return r;
+  }
+  if (referee.play() == v1::PLAY_STATE_RUNNING) return r;
+  r.set_piece = true;
+  r.ours = referee.for_both_teams() || referee.target_team() == roster.team;
+  r.spot = {referee.designated_position().x(), referee.designated_position().y()};
+  r.may_kick = referee.play() == v1::PLAY_STATE_READY && r.ours;
+  if (referee.command() == v1::REFEREE_COMMAND_DROP_BALL)
+    r.keep_away_m = 1.0 + kDistanceMarginM;
+  else
+    r.keep_away_m = (r.ours ? 2.0 : 3.0) + kDistanceMarginM;
+  r.own_half_only = referee.command() == v1::REFEREE_COMMAND_KICKOFF;
+  return r;
+}
+
+Eigen::Vector2d TeamPlay::legal(const Eigen::Vector2d& p, const RefereeRules& rules,
+                                bool goalie) const {
+  const double s = roster_.attack_sign();
+  auto allowed = [&](Eigen::Vector2d q) {
+    q = roster_.inside(q);
+    if (rules.own_half_only && s * q.x() > -0.25) q.x() = -s * 0.25;
+    return q;
+  };
+  Eigen::Vector2d q = allowed(p);
+  if (rules.keep_away_m <= 0 || (q - rules.spot).norm() >= rules.keep_away_m) return q;
+  if (goalie && !rules.ours && roster_.in_own_penalty_area(q)) return q;
+  // out of the disc: radially if that is allowed, else around it, from the own goal's side
+  const double away = (q - rules.spot).norm() > 1e-3 ? bearing(rules.spot, q)
+                                                     : bearing(rules.spot, roster_.own_goal());
+  for (int k = 0; k <= 18; ++k) {
+    const double a = away + (k % 2 ? 1 : -1) * ((k + 1) / 2) * std::numbers::pi / 9;
+    const Eigen::Vector2d c = allowed(rules.spot + (rules.keep_away_m + 0.05) * unit(a));
+    if ((c - rules.spot).norm() >= rules.keep_away_m) return c;
+  }
+  return allowed(rules.spot +
+                 (rules.keep_away_m + 0.05) * unit(bearing(rules.spot, roster_.own_goal())));
+}
+
+Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, Coordination& c) {
+  const double now = belief.now_s();
+  const double s = roster_.attack_sign();
+  Plan plan;
+  plan.rules = RefereeRules::of(referee, roster_);
+  const RefereeRules& rules = plan.rules;
+  const Eigen::Vector3d pose = belief.own_pose();
+
+  // a set-piece kicker may not touch the ball again until it has travelled
+  std::set<std::uint32_t> excluded;
+  const bool ready = referee.play() == v1::PLAY_STATE_READY && rules.ours;
+  if (!ready && was_ready_ && referee.play() == v1::PLAY_STATE_RUNNING) set_piece_started_s_ = now;
+  was_ready_ = ready;
+  // at a set piece the referee holds the ball on its spot
+  const std::optional<Eigen::Vector2d> held =
+      rules.set_piece ? std::optional<Eigen::Vector2d>(rules.spot) : std::nullopt;
+  c = coordinator_.decide(belief, {}, held);
+  if (referee.play() == v1::PLAY_STATE_RUNNING && set_piece_kicker_ != 0 &&
+      now - set_piece_started_s_ < kKickerLockoutS && c.ball_known &&
+      (c.ball - set_piece_spot_).norm() < kKickerLockoutTravelM) {
+    excluded.insert(set_piece_kicker_);
+    c = coordinator_.decide(belief, excluded);
+  } else if (referee.play() == v1::PLAY_STATE_RUNNING) {
+    set_piece_kicker_ = 0;
+  }
+
+  const Eigen::Vector2d ball = c.ball_known ? c.ball : Eigen::Vector2d(0, 0);
+  // roles: the goalie, the interceptor, then defender and supporters by number
+  std::vector<std::uint32_t> rest;
+  for (std::uint32_t n : roster_.field_players())
+    if (n != c.interceptor) rest.push_back(n);
+  const auto rank = std::find(rest.begin(), rest.end(), roster_.number) - rest.begin();
+  if (roster_.number == roster_.goalie)
+    plan.role = Role::kGoalie;
+  else if (roster_.number == c.interceptor)
+    plan.role = Role::kInterceptor;
+  else
+    plan.role = rank == 0 && rest.size() > 1 ? Role::kDefender : Role::kSupporter;
+
+  plan.kick_target = roster_.opponent_goal();
+  plan.target_heading_rad = bearing(pose.head<2>(), ball);
+  switch (plan.role) {
+    case Role::kGoalie: {
+      const double half_goal = roster_.field.goal_width_m() / 2 - 0.2;
+      plan.intention = v1::INTENTION_GOALIE;
+      plan.target = {roster_.own_goal().x() + s * 0.45,
+                     std::clamp(ball.y(), -half_goal, half_goal)};
+      plan.target_heading_rad = s > 0 ? 0.0 : std::numbers::pi;
+      break;
+    }
+    case Role::kInterceptor:
+      plan.intention = v1::INTENTION_APPROACH_BALL;
+      plan.target = ball;
+      plan.target_heading_rad = bearing(ball, roster_.opponent_goal());
+      break;
+    case Role::kDefender: {
+      plan.intention = v1::INTENTION_DEFEND;
+      Eigen::Vector2d d = roster_.own_goal() + 0.4 * (ball - roster_.own_goal());
+      if ((d - ball).norm() < 1.2) d = ball + 1.2 * unit(bearing(ball, roster_.own_goal()));
+      if (roster_.in_own_penalty_area(d))
+        d.x() = roster_.own_goal().x() + s * (roster_.field.penalty_area_depth_m() + 0.3);
+      plan.target = roster_.inside(d);
+      break;
+    }
+    case Role::kSupporter: {
+      plan.intention = v1::INTENTION_SUPPORT;
+      const double side = ((rank % 2) == 1 ? 1.0 : -1.0) * (ball.y() > 0 ? -1.0 : 1.0);
+      const double limit =
+          roster_.field.length_m() / 2 - roster_.field.penalty_area_depth_m() - 0.3;
+      plan.target = roster_.inside({std::clamp(ball.x() + s * 2.0, -limit, limit),
+                                    side * std::min(1.6, roster_.field.width_m() / 2 - 0.6)});
+      break;
+    }
+  }
+
+  if (rules.stand_still) {
+    plan.intention = v1::INTENTION_IDLE;
+    plan.target = pose.head<2>();
+    plan.target_heading_rad = pose.z();
+    return plan;
+  }
+  if (rules.set_piece) {
+    const bool kicker = rules.ours && plan.role == Role::kInterceptor;
+    plan.intention = plan.role == Role::kGoalie ? v1::INTENTION_GOALIE : v1::INTENTION_SET_PIECE;
+    if (kicker) {
+      plan.kicker = true;
+      set_piece_kicker_ = roster_.number;
+      set_piece_spot_ = rules.spot;
+      // pass to a teammate (a goal straight from a set piece does not count)
+      Eigen::Vector2d to = roster_.opponent_goal();
+      double best = 1e9;
+      for (const TeammateEstimate& t : belief.teammates()) {
+        if (t.number == roster_.goalie) continue;
+        const double d = (t.point.position - rules.spot).norm();
+        if (d > 1.0 && d < best) {
+          best = d;
+          to = t.point.position;
+        }
+      }
+      // at a kick-off every robot stays in its own half: play the ball forward
+      if (rules.own_half_only)
+        to = rules.spot + Eigen::Vector2d(s * 1.5, ball.y() >= 0 ? -1.0 : 1.0);
+      plan.kick_target = to;
+      plan.kick_speed_mps = kSetPiecePassMps;
+      plan.target_heading_rad = bearing(rules.spot, to);
+      plan.target =
+          roster_.inside(rules.spot - kKickerStandoffM * unit(plan.target_heading_rad), 0.0);
+      if (rules.may_kick) {
+        plan.intention = v1::INTENTION_APPROACH_BALL;
+        plan.target = rules.spot;
+      }
+    } else {
+      if (rules.ours && c.interceptor != 0) set_piece_kicker_ = c.interceptor;
+      if (plan.role == Role::kInterceptor) plan.role = Role::kSupporter;
+      plan.target = legal(plan.target, rules, plan.role == Role::kGoalie);
+      plan.target_heading_rad = bearing(plan.target, rules.spot);
+    }
+    if (rules.ours) set_piece_spot_ = rules.spot;
+  }
+  return plan;
+}
+
+}  // namespace midsize::agents

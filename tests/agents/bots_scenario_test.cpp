@@ -1,0 +1,232 @@
+// The bot programs over loopback against a real midsize-server: reaching
+// poses, scoring on an empty goal, coordination over the radio in a whole
+// midsize-match, play without the radio, and refusals.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+
+#include "child_process.hpp"
+#include "midsize/replay/eval.hpp"
+#include "midsize/replay/log.hpp"
+#include "server_process.hpp"
+
+namespace mt = midsize::test;
+namespace mr = midsize::replay;
+namespace v1 = midsize::v1;
+
+namespace {
+
+const std::string kBin = MIDSIZE_BIN_DIR;
+
+/// One robot of team 0 at `start` against a parked opponent in a far corner, no referee.
+std::string lone_robot(const std::string& type, const std::string& start, double seconds) {
+  return "match: {name: lone, seed: 7, mode: sync, duration_s: " + std::to_string(seconds) +
+         "}\nreferee: {mode: off}\nperception: {ball_sigma_m: 0.08}\nteams:\n"
+         "  - name: Solo\n    robots:\n      - {number: 2, type: " +
+         type + ", start: [" + start +
+         "]}\n"
+         "  - name: Parked\n    robots:\n      - {number: 1, type: sparrow, start: [4.9, -2.9, "
+         "180]}\n";
+}
+
+std::string temp_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("midsize_bots_" + std::to_string(::getpid()) + name);
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+/// Runs one bot process to its end against `server`; its exit status.
+int run_bot(const std::string& program, mt::ServerProcess& server, std::vector<std::string> extra,
+            std::string* err = nullptr, const std::string& team = "Solo", int number = 2,
+            const std::string& token = "") {
+  std::vector<std::string> args = {kBin + "/" + program,
+                                   "--server",
+                                   "127.0.0.1:" + std::to_string(server.port()),
+                                   "--team",
+                                   team,
+                                   "--number",
+                                   std::to_string(number),
+                                   "--token",
+                                   token.empty() ? server.token(0) : token};
+  args.insert(args.end(), extra.begin(), extra.end());
+  mt::ChildProcess bot(args, temp_dir("bot") + "/" + program + ".err");
+  const int status = bot.wait_exit(std::chrono::seconds(120));
+  if (err) *err = bot.stderr_text();
+  return status;
+}
+
+/// The last world frame of the server's log.
+v1::WorldFrame last_world(mt::ServerProcess& server) {
+  server.wait_exit(std::chrono::seconds(30));
+  std::string path = server.rest_of_stdout();
+  path = path.substr(path.find("midsize-server: log ") + 20);
+  path = path.substr(0, path.find('\n'));
+  std::string error;
+  auto log = mr::LogReader::open(path, &error);
+  EXPECT_TRUE(log) << error;
+  v1::WorldFrame last;
+  v1::LogRecord rec;
+  while (log && log->next(rec))
+    if (rec.has_world()) last = rec.world().frame();
+  return last;
+}
+
+}  // namespace
+
+TEST(BotScenario, AnAgiloBotReachesPosesWithTheRightHeading) {
+  for (const auto& [x, y, deg] : {std::tuple{1.5, 1.0, 90.0}, std::tuple{-2.0, -1.5, 180.0}}) {
+    mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 12), {"--join-timeout", "1"});
+    ASSERT_TRUE(server.ready());
+    const std::string goal =
+        std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(deg);
+    EXPECT_EQ(run_bot("midsize-agilo", server, {"--goto", goal}), 0);
+    const v1::WorldFrame w = last_world(server);
+    ASSERT_EQ(w.robots_size(), 2);
+    const v1::Pose2& p = w.robots(0).pose();
+    EXPECT_LT(std::hypot(p.x() - x, p.y() - y), 0.2) << goal;
+    EXPECT_LT(
+        std::abs(std::remainder(p.theta() - deg * std::numbers::pi / 180, 2 * std::numbers::pi)),
+        0.2)
+        << goal;
+  }
+}
+
+TEST(BotScenario, ASparrowBotReachesPositions) {
+  for (const auto& [x, y] : {std::pair{2.0, -1.0}, std::pair{-3.0, 2.0}}) {
+    mt::ServerProcess server(lone_robot("sparrow", "0, 0, 0", 10), {"--join-timeout", "1"});
+    ASSERT_TRUE(server.ready());
+    EXPECT_EQ(
+        run_bot("midsize-sparrow", server, {"--goto", std::to_string(x) + "," + std::to_string(y)}),
+        0);
+    const v1::Pose2& p = last_world(server).robots(0).pose();
+    EXPECT_LT(std::hypot(p.x() - x, p.y() - y), 0.2);
+  }
+}
+
+TEST(BotScenario, AnAgiloBotScoresOnAnEmptyGoalFromSeveralStarts) {
+  for (const std::string start : {"-1.0, 1.5, 90", "-3, -2, 0", "2, 2, 180"}) {
+    mt::ServerProcess server(lone_robot("agilo", start, 25), {"--join-timeout", "1"});
+    ASSERT_TRUE(server.ready());
+    EXPECT_EQ(run_bot("midsize-agilo", server, {}), 0);
+    server.wait_exit(std::chrono::seconds(30));
+    std::string path = server.rest_of_stdout();
+    path = path.substr(path.find("midsize-server: log ") + 20);
+    path = path.substr(0, path.find('\n'));
+    std::string error;
+    auto log = mr::LogReader::open(path, &error);
+    ASSERT_TRUE(log) << error;
+    double goal_at = -1;
+    v1::LogRecord rec;
+    while (goal_at < 0 && log->next(rec)) {
+      if (!rec.has_world()) continue;
+      const v1::Vec2& b = rec.world().frame().ball().position();
+      if (b.x() > 5.2 + 0.11 && std::abs(b.y()) < 1.0) goal_at = rec.world().frame().sim_time_s();
+    }
+    EXPECT_GT(goal_at, 0) << "no goal from " << start;
+  }
+}
+
+// The default match over loopback, eight bot processes: exactly one field
+// player per team goes for a free ball, and the printed summary is the log's.
+TEST(BotScenario, AWholeMatchCoordinatesInterceptionAndReportsTheLogsResult) {
+  const std::string dir = temp_dir("match");
+  mt::ChildProcess match({kBin + "/midsize-match", "--half", "40", "--record-dir", dir},
+                         dir + "/match.err");
+  ASSERT_EQ(match.wait_exit(std::chrono::seconds(300)), 0) << match.stderr_text();
+  const std::string out = match.first_line() + match.rest_of_stdout();
+  const auto at = out.find("log: ");
+  ASSERT_NE(at, std::string::npos) << out;
+  const std::string path = out.substr(at + 5, out.find('\n', at) - at - 5);
+  std::string error;
+  auto log = mr::LogReader::open(path, &error);
+  ASSERT_TRUE(log) << error;
+  const mr::MatchEvaluation e = mr::evaluate(*log);
+  const std::string score = "score: Mixed " + std::to_string(e.summary.score[0]) + " : " +
+                            std::to_string(e.summary.score[1]) + " AGILO";
+  EXPECT_NE(out.find(score), std::string::npos) << out;
+  EXPECT_EQ(e.summary.phase, "ENDED");
+  for (const mr::TeamEvaluation& t : e.teams) {
+    EXPECT_GT(t.free_ball_cycles, 300u) << t.name;
+    EXPECT_GE(t.single_interceptor_rate, 0.95) << t.name;
+    EXPECT_GT(t.radio_bytes_per_s, 1000.0) << t.name;
+    EXPECT_EQ(t.radio_delivery_rate, 1.0) << t.name;
+  }
+  for (const mr::RobotEvaluation& r : e.robots) EXPECT_GT(r.telemetry_cycles, 1000u) << r.number;
+}
+
+TEST(BotScenario, WithoutTheRadioRobotsStillPlayOnTheirOwnSensors) {
+  const std::string dir = temp_dir("noradio");
+  mt::ChildProcess match(
+      {kBin + "/midsize-match", "--half", "25", "--no-radio", "--record-dir", dir},
+      dir + "/match.err");
+  ASSERT_EQ(match.wait_exit(std::chrono::seconds(300)), 0) << match.stderr_text();
+  const std::string out = match.first_line() + match.rest_of_stdout();
+  const auto at = out.find("log: ");
+  ASSERT_NE(at, std::string::npos);
+  std::string error;
+  auto log = mr::LogReader::open(out.substr(at + 5, out.find('\n', at) - at - 5), &error);
+  ASSERT_TRUE(log) << error;
+  const mr::MatchEvaluation e = mr::evaluate(*log);
+  for (const mr::TeamEvaluation& t : e.teams) {
+    EXPECT_EQ(t.radio_messages, 0u);
+    EXPECT_GT(t.free_ball_cycles, 100u);
+    EXPECT_GT(t.single_interceptor_rate + t.interceptors_2plus_rate, 0.5)
+        << t.name;  // someone goes
+  }
+  double possession = 0;
+  for (const mr::RobotEvaluation& r : e.robots) possession += r.possession_s;
+  EXPECT_GT(possession, 1.0);  // they reach the ball
+}
+
+TEST(BotScenario, ARefusedBotExitsWithTheServersReason) {
+  mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 5), {"--join-timeout", "3"});
+  ASSERT_TRUE(server.ready());
+  std::string err;
+  EXPECT_EQ(run_bot("midsize-agilo", server, {}, &err, "Solo", 2, "wrong"), 1);
+  EXPECT_NE(err.find("refused by the server"), std::string::npos) << err;
+  EXPECT_NE(err.find("token"), std::string::npos) << err;
+  EXPECT_EQ(run_bot("midsize-agilo", server, {}, &err, "Solo", 9), 1);  // no such robot
+  EXPECT_NE(err.find("refused by the server"), std::string::npos) << err;
+  EXPECT_EQ(run_bot("midsize-agilo", server, {"--robot-type", "sparrow"}, &err), 1);
+  EXPECT_NE(err.find("refused by the server"), std::string::npos) << err;
+}
+
+TEST(BotScenario, ABotRetriesWithBackOffUntilTheServerListensAndGivesUpAfterItsAttempts) {
+  std::string err;
+  mt::ChildProcess lost({kBin + "/midsize-agilo", "--server", "127.0.0.1:1", "--team", "Solo",
+                         "--number", "2", "--attempts", "3"},
+                        temp_dir("lost") + "/err");
+  EXPECT_EQ(lost.wait_exit(std::chrono::seconds(20)), 3);
+  EXPECT_NE(lost.stderr_text().find("cannot reach the server after 3 attempts"), std::string::npos)
+      << lost.stderr_text();
+}
+
+TEST(BotScenario, MidsizeMatchRefusesABadMatchFileBeforeAnythingStarts) {
+  const std::string dir = temp_dir("badfile");
+  std::ofstream(dir + "/bad.yaml")
+      << "teams:\n  - name: A\n    robots:\n      - {number: 1, type: hovercraft}\n"
+         "  - name: B\n    robots:\n      - {number: 1, type: agilo}\n";
+  mt::ChildProcess match(
+      {kBin + "/midsize-match", "--config", dir + "/bad.yaml", "--record-dir", dir + "/m"},
+      dir + "/match.err");
+  EXPECT_EQ(match.wait_exit(std::chrono::seconds(20)), 2);
+  EXPECT_NE(match.stderr_text().find("hovercraft"), std::string::npos) << match.stderr_text();
+  EXPECT_FALSE(std::filesystem::exists(dir + "/m"));  // nothing started, nothing written
+}
+
+TEST(BotScenario, TheMinimalExampleBotPlays) {
+  mt::ServerProcess server(lone_robot("agilo", "-2, 0, 0", 8), {"--join-timeout", "1"});
+  ASSERT_TRUE(server.ready());
+  mt::ChildProcess bot({kBin + "/midsize-minimal-bot", "127.0.0.1", std::to_string(server.port()),
+                        "Solo", "2", server.token(0)},
+                       temp_dir("minimal") + "/err");
+  EXPECT_EQ(bot.wait_exit(std::chrono::seconds(60)), 0) << bot.stderr_text();
+  const v1::WorldFrame w = last_world(server);
+  EXPECT_GT(std::hypot(w.ball().position().x(), w.ball().position().y()),
+            0.2);  // it reached the ball
+}

@@ -1,0 +1,209 @@
+// The radio payload, the belief state's use of it, and implicit
+// coordination on common ground: unit tests on hand-made percepts.
+#include <gtest/gtest.h>
+
+#include "midsize/agents/belief.hpp"
+#include "midsize/agents/radio.hpp"
+#include "midsize/agents/team.hpp"
+
+namespace ag = midsize::agents;
+namespace v1 = midsize::v1;
+
+namespace {
+
+v1::Welcome welcome(std::uint32_t number) {
+  v1::Welcome w;
+  w.set_team(0);
+  w.set_number(number);
+  v1::MatchInfo& m = *w.mutable_match();
+  m.set_cycle_s(0.05);
+  m.set_ball_radius_m(0.11);
+  m.mutable_field()->set_length_m(10.4);
+  m.mutable_field()->set_width_m(6.4);
+  m.mutable_field()->set_goal_width_m(2.0);
+  m.mutable_field()->set_penalty_area_depth_m(1.5);
+  m.mutable_field()->set_penalty_area_width_m(5.0);
+  v1::RobotTypeParams& t = *m.add_robot_types();
+  t.set_name("agilo");
+  t.set_length_m(0.45);
+  t.set_max_speed_mps(1.6);
+  t.set_max_accel_mps2(1.2);
+  t.set_max_omega_radps(3.0);
+  t.set_max_alpha_radps2(6.0);
+  t.set_fov_deg(90);
+  t.set_range_m(6);
+  for (std::uint32_t n = 1; n <= 4; ++n) {
+    v1::RobotInfo& r = *m.add_robots();
+    r.set_team(0);
+    r.set_number(n);
+    r.set_type("agilo");
+    r.mutable_start()->set_x(-1.0 * n);
+  }
+  return w;
+}
+
+v1::Percept percept(double t, double x, double y, bool ball, double bx = 0, double by = 0) {
+  v1::Percept p;
+  p.set_sim_time_s(t);
+  p.set_observed_time_s(t);
+  p.mutable_own_pose()->set_x(x);
+  p.mutable_own_pose()->set_y(y);
+  p.set_ball_seen(ball);
+  p.mutable_ball_position()->set_x(bx);
+  p.mutable_ball_position()->set_y(by);
+  return p;
+}
+
+v1::RadioMessage radio(const v1::SharedBelief& m, double sent) {
+  v1::RadioMessage r;
+  r.set_sender_number(m.sender());
+  r.set_sequence(m.sequence());
+  r.set_send_time_s(sent);
+  r.set_payload(ag::encode(m));
+  return r;
+}
+
+}  // namespace
+
+TEST(Radio, AFullMessageFitsTheBudget) {
+  ag::BeliefState b(welcome(2));
+  v1::Percept p = percept(123.456, -4.987, 3.111, true, 4.9, -3.1);
+  for (int k = 0; k < 5; ++k) {
+    v1::SeenRobot* o = p.add_opponents();
+    o->mutable_position()->set_x(-4.5 + 2.1 * k);
+    o->mutable_position()->set_y(k % 2 ? 2.9 : -2.9);
+  }
+  p.set_odometry_v_mps(-1.6);
+  b.update(p);
+  v1::SharedBelief m = b.to_shared();
+  m.set_sequence(4000000);
+  m.set_intention(v1::INTENTION_APPROACH_BALL);
+  ASSERT_TRUE(m.has_ball());
+  ASSERT_EQ(m.opponents_size(), 4);
+  EXPECT_LE(ag::encode(m).size(), ag::kSharedBeliefBudgetBytes);
+}
+
+TEST(Radio, GarbageWrongSendersAndStaleMessagesAreIgnoredAndCounted) {
+  ag::RadioInbox inbox({1, 3, 4}, 1.0);
+  ag::BeliefState b(welcome(3));
+  b.update(percept(10.0, -3, 0, false));
+  v1::SharedBelief m = b.to_shared();
+  m.set_sequence(7);
+  v1::RadioMessage garbage = radio(m, 10.0);
+  garbage.set_payload("\xff\xff\xff not a belief");
+  EXPECT_FALSE(inbox.accept(garbage, 10.0));
+  v1::RadioMessage impostor = radio(m, 10.0);
+  impostor.set_sender_number(4);  // the payload says 3
+  EXPECT_FALSE(inbox.accept(impostor, 10.0));
+  v1::SharedBelief far = m;
+  far.mutable_pose()->set_x_mm(9'000'000);
+  EXPECT_FALSE(inbox.accept(radio(far, 10.0), 10.0));
+  EXPECT_EQ(inbox.counters().garbage, 3u);
+  EXPECT_TRUE(inbox.accept(radio(m, 10.0), 10.0));
+  EXPECT_FALSE(inbox.accept(radio(m, 10.0), 10.05));  // repeated sequence
+  v1::SharedBelief old = m;
+  old.set_sequence(8);
+  EXPECT_FALSE(inbox.accept(radio(old, 10.0), 12.0));  // stamp 2 s old
+  EXPECT_EQ(inbox.counters().stale, 2u);
+  EXPECT_EQ(inbox.counters().accepted, 1u);
+}
+
+TEST(Belief, ATeammateHeardIsKnownUntilItsMessagesStop) {
+  ag::BeliefState me(welcome(1)), mate(welcome(2));
+  mate.update(percept(5.0, 2.0, 1.0, true, 3.0, 1.0));
+  v1::SharedBelief m = mate.to_shared();
+  m.set_sequence(1);
+  me.update(percept(5.05, -4.0, 0.0, false));
+  EXPECT_TRUE(me.teammates().empty());
+  EXPECT_FALSE(me.ball_known());
+  me.hear(m, 5.0);
+  ASSERT_EQ(me.teammates().size(), 1u);
+  EXPECT_NEAR(me.teammates()[0].point.position.x(), 2.0, 0.05);
+  EXPECT_TRUE(me.ball_known());  // the teammate's fresh sight of the ball
+  EXPECT_NEAR(me.ball().position.x(), 3.0, 0.1);
+  me.update(percept(6.5, -4.0, 0.0, false));  // radio silent for 1.5 s
+  EXPECT_TRUE(me.teammates().empty());
+}
+
+TEST(Belief, OwnSensorsAloneGiveThePoseAndTheBall) {
+  ag::BeliefState me(welcome(2));
+  for (int k = 0; k < 40; ++k) me.update(percept(k * 0.05, 1.0, -1.0, true, 2.0, 0.5));
+  EXPECT_NEAR(me.own_pose().x(), 1.0, 0.01);
+  EXPECT_NEAR(me.own_pose().y(), -1.0, 0.01);
+  ASSERT_TRUE(me.ball_known());
+  EXPECT_NEAR(me.ball().position.x(), 2.0, 0.02);
+  EXPECT_NEAR(me.ball().position.y(), 0.5, 0.02);
+}
+
+TEST(Belief, ABallThatShouldBeInViewButIsNotSeenIsForgotten) {
+  ag::BeliefState me(welcome(2));
+  me.update(percept(0.0, 0.0, 0.0, true, 2.0, 0.0));  // ahead, 2 m
+  EXPECT_TRUE(me.ball_known());
+  for (int k = 1; k <= 4; ++k) me.update(percept(k * 0.05, 0.0, 0.0, false));
+  EXPECT_FALSE(me.ball_known());
+}
+
+// Two robots of a team hear the same messages: they name the same interceptor.
+TEST(Coordination, TeammatesOnCommonGroundAgreeAndTheFastestGoes) {
+  const v1::Welcome w2 = welcome(2), w3 = welcome(3);
+  const ag::Roster r2 = ag::Roster::of(w2), r3 = ag::Roster::of(w3);
+  EXPECT_EQ(r2.goalie, 1u);
+  ag::BeliefState b2(w2), b3(w3);
+  ag::Coordinator c2(r2), c3(r3);
+  b2.update(percept(1.0, 1.0, 0.0, true, 2.0, 0.0));  // 1 m from the ball
+  b3.update(percept(1.0, -2.0, 1.0, true, 2.0, 0.0));
+  std::vector<v1::SharedBelief> sent;
+  for (ag::BeliefState* b : {&b2, &b3}) {
+    v1::SharedBelief m = b->to_shared();
+    m.set_sequence(1);
+    sent.push_back(m);
+  }
+  c2.sent(sent[0], 1.0);
+  c2.heard(sent[1], 1.0);
+  c3.heard(sent[0], 1.0);
+  c3.sent(sent[1], 1.0);
+  b2.update(percept(1.05, 1.0, 0.0, true, 2.0, 0.0));
+  b3.update(percept(1.05, -2.0, 1.0, false));  // robot 3 has lost sight of the ball
+  const ag::Coordination k2 = c2.decide(b2), k3 = c3.decide(b3);
+  EXPECT_FALSE(k2.common_ground);  // robot 4 is neither heard nor seen: not counted
+  EXPECT_EQ(k2.interceptor, 2u);
+  EXPECT_EQ(k3.interceptor, 2u);
+  ASSERT_EQ(k2.times.size(), 2u);
+  ASSERT_EQ(k3.times.size(), 2u);
+  EXPECT_DOUBLE_EQ(k2.times[0].time_s, k3.times[0].time_s);
+}
+
+TEST(Coordination, TheTieBreakKeepsTheCurrentInterceptorThenPrefersTheHigherNumber) {
+  EXPECT_EQ(ag::choose_interceptor({{2, 1.00}, {3, 1.10}, {4, 2.0}}, 0.15), 3u);
+  EXPECT_EQ(ag::choose_interceptor({{2, 1.00}, {3, 1.20}}, 0.15), 2u);
+  EXPECT_EQ(ag::choose_interceptor({}, 0.15), 0u);
+}
+
+TEST(TeamPlay, RobotsKeepTheRefereesDistancesAndStandStillOnStop) {
+  const v1::Welcome w = welcome(3);
+  const ag::Roster roster = ag::Roster::of(w);
+  ag::TeamPlay play(roster);
+  v1::RefereeState ref;
+  ref.set_state(v1::GAME_STATE_RUNNING);
+  ref.set_phase(v1::MATCH_PHASE_FIRST_HALF);
+  ref.set_play(v1::PLAY_STATE_PREPARING);
+  ref.set_command(v1::REFEREE_COMMAND_FREEKICK);
+  ref.set_target_team(1);  // the opponents' free kick
+  ref.mutable_designated_position()->set_x(-2.0);
+  ref.mutable_designated_position()->set_y(0.5);
+  const ag::RefereeRules rules = ag::RefereeRules::of(ref, roster);
+  EXPECT_FALSE(rules.may_kick);
+  for (double x : {-2.0, -1.0, 0.5, -4.9}) {
+    const Eigen::Vector2d p = play.legal({x, 0.5}, rules, false);
+    EXPECT_GE((p - rules.spot).norm(), 3.0) << x;
+    EXPECT_LE(std::abs(p.x()), 5.2);
+    EXPECT_LE(std::abs(p.y()), 3.2);
+  }
+  ref.set_play(v1::PLAY_STATE_STOPPED);
+  ag::BeliefState b(w);
+  b.update(percept(3.0, -1.0, 0.0, true, 0.0, 0.0));
+  ag::Coordination c;
+  const ag::Plan plan = play.plan(b, ref, c);
+  EXPECT_TRUE(plan.rules.stand_still);
+  EXPECT_EQ(plan.intention, v1::INTENTION_IDLE);
+}
