@@ -21,8 +21,8 @@ constexpr double kLeadGain = 0.5;   // lead = gain × distance ...
 constexpr double kMaxLeadM = 0.8;   // ... at most this far behind the goal pose
 constexpr double kHeadingBlendM = 0.25;
 constexpr double kTurnGain = 2.5;  // rad/s per rad of heading error
-constexpr double kShotRangeM = 6.0;
-constexpr double kAimToleranceRad = 0.25;
+constexpr double kShotRangeM = 4.5;
+constexpr double kAimToleranceRad = 0.2;
 
 class AgiloBrain final : public Brain {
  public:
