@@ -82,10 +82,10 @@ if(NOT MIDSIZE_FUZZ)
   endif()
 
   # each fuzz target's body, run over its seed corpus with a plain driver
-  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader)
+  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload)
     add_executable(midsize_fuzz_corpus_${target} fuzz/${target}_fuzz.cpp fuzz/corpus_driver.cpp)
     target_link_libraries(midsize_fuzz_corpus_${target} PRIVATE midsize::sim midsize::server
-      midsize::replay)
+      midsize::replay midsize::agents)
     add_test(NAME fuzz_corpus.${target}
       COMMAND midsize_fuzz_corpus_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target})
   endforeach()
@@ -93,12 +93,12 @@ endif()
 
 if(MIDSIZE_FUZZ)
   set(MIDSIZE_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs in the test suite")
-  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader)
+  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload)
     add_executable(midsize_fuzz_${target} fuzz/${target}_fuzz.cpp)
     target_compile_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(midsize_fuzz_${target} PRIVATE midsize::sim midsize::server
-      midsize::replay)
+      midsize::replay midsize::agents)
     # new inputs go to a scratch corpus in the build tree; the seeds stay untouched
     add_test(NAME fuzz.${target}
       COMMAND sh -c "mkdir -p corpus_${target} && exec $<TARGET_FILE:midsize_fuzz_${target}> -max_total_time=${MIDSIZE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=4096 corpus_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}"

@@ -21,8 +21,10 @@ constexpr double kLeadGain = 0.5;   // lead = gain × distance ...
 constexpr double kMaxLeadM = 0.8;   // ... at most this far behind the goal pose
 constexpr double kHeadingBlendM = 0.25;
 constexpr double kTurnGain = 2.5;  // rad/s per rad of heading error
-constexpr double kShotRangeM = 4.5;
-constexpr double kAimToleranceRad = 0.2;
+constexpr double kShotRangeM = 6.5;
+constexpr double kJamS = 1.5;
+constexpr double kShotCommitS = 0.8;  // a shot keeps the kicker armed this long  // pushing the
+                                      // ball this long without moving: kick it free
 
 class AgiloBrain final : public Brain {
  public:
@@ -88,8 +90,7 @@ class AgiloBrain final : public Brain {
   }
 
   // approachBall, dribbleBall and kick
-  Action play_ball(const Situation& s, const Eigen::Vector3d& pose,
-                   const Eigen::Vector2d& ball) const {
+  Action play_ball(const Situation& s, const Eigen::Vector3d& pose, const Eigen::Vector2d& ball) {
     const Plan& plan = s.plan;
     const v1::RobotTypeParams& type = s.roster.me().type;
     const double front = type.length_m() / 2 + s.roster.ball_radius_m;
@@ -100,23 +101,43 @@ class AgiloBrain final : public Brain {
     // ball's belief is too noisy this close to chase it; trust the rail and
     // drive for the target instead
     const bool in_rail = (ball - p).norm() < front + 0.3 && std::abs(to_ball) < 0.5;
+    const bool pass = plan.kick_speed_mps > 0;
+    const double err = wrap_angle(bearing(p, plan.kick_target) - pose.z());
+    const bool aimed = std::abs(err) < aim_tolerance_rad((plan.kick_target - p).norm(), pass) &&
+                       (pass || (plan.kick_target - p).norm() < kShotRangeM);
+    // kick: the kicker is armed while the robot looks at the target with the
+    // ball just ahead, and fires as the ball reaches the plate — the kick is
+    // the touch (full strength at the goal, the plan's speed for a pass)
+    const double kick = aimed && (ball - p).norm() < front + 0.8 && std::abs(to_ball) < 0.6
+                            ? (pass ? plan.kick_speed_mps : type.kick_max_speed_mps())
+                            : 0.0;
+    // our set piece, from the place behind the ball: walk straight up to it
+    // with the kicker armed, so the first touch is the kick
+    if (plan.kicker) return {0.4, std::clamp(1.5 * err, -0.3, 0.3), plan.kick_speed_mps, 0};
+    // a shot once begun goes on for a moment with the kicker armed: the ball's
+    // belief is too noisy this close to say when it reaches the plate
+    const double now = s.belief.now_s();
+    if (kick > 0 && !pass) shot_until_s_ = now + kShotCommitS;
+    if (!pass && now < shot_until_s_ &&
+        std::abs(err) < 2.0 * aim_tolerance_rad((plan.kick_target - p).norm(), false))
+      return {0.9, std::clamp(2.0 * err, -0.5, 0.5), type.kick_max_speed_mps(), 0};
+    // jammed against robots with the ball in the rail: kick it out of there
+    const bool jammed = in_rail && !pass && std::abs(s.belief.own_speed_mps()) < 0.1;
+    if (!jammed) jam_since_s_.reset();
+    if (jammed && !jam_since_s_) jam_since_s_ = s.belief.now_s();
+    if (jammed && s.belief.now_s() - *jam_since_s_ > kJamS)
+      return {0.3, 0.0, type.kick_max_speed_mps(), 0};
     if (in_rail) {
-      const double err = wrap_angle(bearing(p, plan.kick_target) - pose.z());
-      const double range = (plan.kick_target - p).norm();
-      if (std::abs(err) < kAimToleranceRad && (plan.kick_speed_mps > 0 || range < kShotRangeM)) {
-        // kick: full strength at the goal, the plan's speed for a pass
-        const double speed =
-            plan.kick_speed_mps > 0 ? plan.kick_speed_mps : type.kick_max_speed_mps();
-        // a pass stops behind it (the kicker may not touch it again before it has travelled)
-        return {plan.kick_speed_mps > 0 ? 0.0 : 0.8, 0.0, speed, 0};
-      }
+      // a set piece's ball may be touched once: turn onto the target before touching it
+      if (pass && !aimed) return {0.0, std::clamp(2.0 * err, -1.5, 1.5), 0, 0};
+      if (aimed) return {pass ? 0.3 : 0.8, 0.0, kick, 0};
       // dribbleBall: carry it in the rail, turning gently towards the target
       return {std::abs(err) < 0.6 ? 1.0 : 0.5, std::clamp(1.5 * err, -1.2, 1.2), 0, 0};
     }
     // close, behind the ball and roughly facing it: drive through it along the shot
     if ((ball - p).norm() < front + 0.5 && std::abs(to_ball) < 0.6 &&
         std::abs(wrap_angle(bearing(p, ball) - shoot)) < 0.6)
-      return {1.0, std::clamp(2.0 * to_ball, -1.0, 1.0), 0, 0};
+      return {pass ? 0.5 : 1.0, std::clamp(2.0 * to_ball, -1.0, 1.0), kick, 0};
     // approachBall: the goal pose is behind the ball, looking along the shot
     const PoseGoal goal{ball - (front - 0.05) * unit(shoot), shoot, 0.6};
     // on the wrong side of the ball: round it, not through it
@@ -150,6 +171,8 @@ class AgiloBrain final : public Brain {
   const Roster& roster_;
   std::optional<PoseGoal> fixed_;
   std::optional<Eigen::Vector2d> holding_;  // the position it has reached and stays at
+  std::optional<double> jam_since_s_;       // since when it pushes the ball without moving
+  double shot_until_s_ = -1e9;              // a shot under way: kicker armed until then
 };
 
 }  // namespace

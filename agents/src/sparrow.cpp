@@ -119,33 +119,49 @@ class SparrowBrain final : public Brain {
     return a;
   }
 
-  Action play_ball(const Situation& s, const Eigen::Vector3d& pose,
-                   const Eigen::Vector2d& ball) const {
+  Action play_ball(const Situation& s, const Eigen::Vector3d& pose, const Eigen::Vector2d& ball) {
     const Plan& plan = s.plan;
     const MotionLimits& limits = s.roster.me().limits;
     const v1::RobotTypeParams& type = s.roster.me().type;
     const double front = type.length_m() / 2 + s.roster.ball_radius_m;
     const double shoot = bearing(ball, plan.kick_target);
+    const Eigen::Vector2d p = pose.head<2>();
+    const bool pass = plan.kick_speed_mps > 0;
+    const double to_ball = wrap_angle(bearing(p, ball) - pose.z());
+    const double err = wrap_angle(bearing(p, plan.kick_target) - pose.z());
+    bool pressed = false;
+    for (const PointEstimate& o : s.belief.opponents())
+      pressed = pressed || (o.position - p).norm() < kPressedM;
+    // shoot on target, or early when pressed; armed while the ball is just
+    // ahead, the kicker fires as it reaches the plate
+    const double range = (plan.kick_target - p).norm();
+    const bool shoot_now =
+        (std::abs(err) < aim_tolerance_rad(range, pass) && (pass || range < kShotRangeM)) ||
+        (!pass && pressed && std::abs(err) < 0.6);
+    const double kick = shoot_now && (ball - p).norm() < front + 0.8 && std::abs(to_ball) < 0.6
+                            ? (pass ? plan.kick_speed_mps : type.kick_max_speed_mps())
+                            : 0.0;
+    // our set piece, from the place behind the ball: straight up to it, kicker armed
+    if (plan.kicker) return {0.4, std::clamp(1.5 * err, -0.3, 0.3), plan.kick_speed_mps, 0};
+    // a shot once begun goes on for a moment with the kicker armed
+    const double now = s.belief.now_s();
+    if (kick > 0 && !pass) shot_until_s_ = now + 0.6;
+    if (!pass && now < shot_until_s_ && std::abs(err) < 0.6)
+      return {1.0, std::clamp(2.0 * err, -0.6, 0.6), type.kick_max_speed_mps(), 0};
     // close and ahead: the ball is at the pocket (its belief is too noisy this close to chase)
-    const bool in_pocket = (ball - pose.head<2>()).norm() < front + 0.25 &&
-                           std::abs(wrap_angle(bearing(pose.head<2>(), ball) - pose.z())) < 0.45;
-    if (in_pocket) {
-      const double err = wrap_angle(bearing(pose.head<2>(), plan.kick_target) - pose.z());
-      const double range = (plan.kick_target - pose.head<2>()).norm();
-      bool pressed = false;
-      for (const PointEstimate& o : s.belief.opponents())
-        pressed = pressed || (o.position - pose.head<2>()).norm() < kPressedM;
-      const bool pass = plan.kick_speed_mps > 0;
-      if ((std::abs(err) < 0.25 && (pass || range < kShotRangeM)) ||
-          (pressed && std::abs(err) < 0.6)) {
-        return {pass ? 0.0 : 0.5, 0, pass ? plan.kick_speed_mps : type.kick_max_speed_mps(), 0};
-      }
+    if ((ball - p).norm() < front + 0.25 && std::abs(to_ball) < 0.45) {
+      if (shoot_now) return {pass ? 0.3 : 0.5, 0, kick, 0};
+      if (pass)
+        return {0, std::clamp(2.5 * err, -2.0, 2.0), 0, 0};   // one touch only at a set piece
       return {0.35, std::clamp(2.5 * err, -1.6, 1.6), 0, 0};  // turn with the ball
     }
     // behind the ball, looking at the target: then drive through it
-    const Eigen::Vector2d p = pose.head<2>();
     const double off_line = std::abs(wrap_angle(bearing(p, ball) - shoot));
-    if (off_line < 0.45 || (ball - p).norm() < 0.5) return go_to_position(limits, pose, ball, 1.0);
+    if (off_line < 0.45 || (ball - p).norm() < 0.5) {
+      Action a = go_to_position(limits, pose, ball, pass ? 0.5 : 1.0);
+      a.kick_speed_mps = kick;
+      return a;
+    }
     const Eigen::Vector2d behind = ball - kBehindBallM * unit(shoot);
     // a straight way to the point behind would hit the ball: go round it on the nearer side
     const Eigen::Vector2d to = behind - p;
@@ -177,6 +193,7 @@ class SparrowBrain final : public Brain {
 
   const Roster& roster_;
   std::optional<Eigen::Vector2d> fixed_;
+  double shot_until_s_ = -1e9;  // a shot under way: kicker armed until then
 };
 
 }  // namespace

@@ -15,9 +15,10 @@ using detail::unit;
 
 constexpr double kBallDecelMps2 = 0.34;
 constexpr double kBallTimeoutS = 8.0;      // as SensorModel::ball_timeout_s
+constexpr double kLostBallS = 10.0;        // a lost ball is looked for where it was, this long
 constexpr double kDistanceMarginM = 0.35;  // kept beyond the referee's distances
-constexpr double kKickerStandoffM = 0.55;  // our set-piece kicker waits this far behind the ball
-constexpr double kSetPiecePassMps = 2.2;
+constexpr double kKickerStandoffM = 0.8;   // our set-piece kicker waits this far behind the ball
+constexpr double kSetPiecePassMps = 1.6;   // rolls about 3.8 m
 constexpr double kKickerLockoutTravelM = 0.6;  // the referee's double touch: 0.5 m
 constexpr double kKickerLockoutS = 3.0;
 
@@ -143,7 +144,14 @@ Coordination Coordinator::decide(const BeliefState& belief, const std::set<std::
     c.ball = b.position;
     c.ball_velocity = b.velocity;
   }
-  if (!c.ball_known) {
+  if (c.ball_known) {
+    last_ball_ = c.ball;
+    last_ball_s_ = now;
+  } else if (last_ball_ && now - last_ball_s_ < kLostBallS) {
+    // nobody sees it: the interceptor goes where the team last knew it and looks there
+    c.ball_known = c.ball_lost = true;
+    c.ball = *last_ball_;
+  } else {
     previous_ = 0;
     return c;
   }
@@ -221,6 +229,12 @@ std::vector<Eigen::Vector2d> obstacles(const BeliefState& belief) {
   return v;
 }
 
+double aim_tolerance_rad(double range_m, bool pass) {
+  if (pass) return 0.2;
+  // the ball must pass within 0.3 m of the target point (0.35 m inside a post)
+  return std::clamp(std::atan2(0.3, std::max(range_m, 0.1)), 0.06, 0.3);
+}
+
 // ---- roles and the referee ---------------------------------------------------
 
 const char* role_name(Role role) {
@@ -242,6 +256,13 @@ RefereeRules RefereeRules::of(const v1::RefereeState& referee, const Roster& ros
   r.command = referee.command();
   const bool in_half = referee.phase() == v1::MATCH_PHASE_FIRST_HALF ||
                        referee.phase() == v1::MATCH_PHASE_SECOND_HALF;
+  if (referee.state() == v1::GAME_STATE_RUNNING && referee.phase() == v1::MATCH_PHASE_HALF_TIME) {
+    // the break: take kick-off positions, whoever kicks off
+    r.set_piece = r.own_half_only = true;
+    r.may_kick = false;
+    r.keep_away_m = 3.0 + kDistanceMarginM;
+    return r;
+  }
   if (referee.state() != v1::GAME_STATE_RUNNING || !in_half ||
       referee.play() == v1::PLAY_STATE_STOPPED || referee.play() == v1::PLAY_STATE_UNSPECIFIED) {
     r.stand_still = true;
@@ -289,6 +310,14 @@ Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, 
   const double s = roster_.attack_sign();
   Plan plan;
   plan.rules = RefereeRules::of(referee, roster_);
+  // START replaces the set piece's command in the referee's state: the set
+  // piece being taken is the one announced while preparing
+  if (referee.play() == v1::PLAY_STATE_PREPARING) announced_ = referee.command();
+  if (referee.play() == v1::PLAY_STATE_READY && referee.command() == v1::REFEREE_COMMAND_START) {
+    v1::RefereeState as_announced = referee;
+    as_announced.set_command(announced_);
+    plan.rules = RefereeRules::of(as_announced, roster_);
+  }
   const RefereeRules& rules = plan.rules;
   const Eigen::Vector3d pose = belief.own_pose();
 
@@ -325,6 +354,7 @@ Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, 
 
   plan.kick_target = roster_.opponent_goal();
   plan.target_heading_rad = bearing(pose.head<2>(), ball);
+  // (an interceptor's heading and kick target are set below)
   switch (plan.role) {
     case Role::kGoalie: {
       const double half_goal = roster_.field.goal_width_m() / 2 - 0.2;
@@ -334,11 +364,23 @@ Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, 
       plan.target_heading_rad = s > 0 ? 0.0 : std::numbers::pi;
       break;
     }
-    case Role::kInterceptor:
+    case Role::kInterceptor: {
       plan.intention = v1::INTENTION_APPROACH_BALL;
       plan.target = ball;
-      plan.target_heading_rad = bearing(ball, roster_.opponent_goal());
+      // shoot at the inside of the post farther from the opponent nearest the goal (its goalie)
+      const Eigen::Vector2d goal = roster_.opponent_goal();
+      const double inside = roster_.field.goal_width_m() / 2 - 0.35;
+      double keeper_y = 0, nearest = 1e9;
+      for (const PointEstimate& o : belief.opponents()) {
+        if ((o.position - goal).norm() < nearest) {
+          nearest = (o.position - goal).norm();
+          keeper_y = o.position.y();
+        }
+      }
+      plan.kick_target = {goal.x(), nearest < 2.0 ? (keeper_y > 0 ? -inside : inside) : 0.0};
+      plan.target_heading_rad = bearing(ball, plan.kick_target);
       break;
+    }
     case Role::kDefender: {
       plan.intention = v1::INTENTION_DEFEND;
       Eigen::Vector2d d = roster_.own_goal() + 0.4 * (ball - roster_.own_goal());
@@ -368,10 +410,16 @@ Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, 
   if (rules.set_piece) {
     const bool kicker = rules.ours && plan.role == Role::kInterceptor;
     plan.intention = plan.role == Role::kGoalie ? v1::INTENTION_GOALIE : v1::INTENTION_SET_PIECE;
+    // a new set piece: the pass target is chosen once, and the kicker is not yet in place
+    if (rules.command != set_piece_command_ || (rules.spot - set_piece_spot_).norm() > 0.05) {
+      set_piece_command_ = rules.command;
+      set_piece_spot_ = rules.spot;
+      kick_to_.reset();
+      kicker_in_place_ = false;
+    }
     if (kicker) {
       plan.kicker = true;
       set_piece_kicker_ = roster_.number;
-      set_piece_spot_ = rules.spot;
       // pass to a teammate (a goal straight from a set piece does not count)
       Eigen::Vector2d to = roster_.opponent_goal();
       double best = 1e9;
@@ -386,14 +434,23 @@ Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, 
       // at a kick-off every robot stays in its own half: play the ball forward
       if (rules.own_half_only)
         to = rules.spot + Eigen::Vector2d(s * 1.5, ball.y() >= 0 ? -1.0 : 1.0);
+      if (!kick_to_) kick_to_ = to;
+      to = *kick_to_;
       plan.kick_target = to;
       plan.kick_speed_mps = kSetPiecePassMps;
       plan.target_heading_rad = bearing(rules.spot, to);
-      plan.target =
-          roster_.inside(rules.spot - kKickerStandoffM * unit(plan.target_heading_rad), 0.0);
-      if (rules.may_kick) {
+      plan.target = roster_.inside(rules.spot - kKickerStandoffM * unit(plan.target_heading_rad),
+                                   -0.4);  // may stand beyond a line
+      // the ball may be touched once: the kicker walks up only from its place
+      // behind the ball, looking at the target
+      if (rules.may_kick && !kicker_in_place_)
+        kicker_in_place_ = (pose.head<2>() - plan.target).norm() < 0.2 &&
+                           std::abs(detail::wrap_angle(plan.target_heading_rad - pose.z())) < 0.2;
+      if (rules.may_kick && kicker_in_place_) {
         plan.intention = v1::INTENTION_APPROACH_BALL;
         plan.target = rules.spot;
+      } else {
+        plan.rules.may_kick = false;
       }
     } else {
       if (rules.ours && c.interceptor != 0) set_piece_kicker_ = c.interceptor;
@@ -401,7 +458,6 @@ Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, 
       plan.target = legal(plan.target, rules, plan.role == Role::kGoalie);
       plan.target_heading_rad = bearing(plan.target, rules.spot);
     }
-    if (rules.ours) set_piece_spot_ = rules.spot;
   }
   return plan;
 }

@@ -3,11 +3,20 @@
 // midsize-match, play without the radio, and refusals.
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <string>
+#include <thread>
 
 #include "child_process.hpp"
 #include "midsize/replay/eval.hpp"
@@ -60,8 +69,8 @@ int run_bot(const std::string& program, mt::ServerProcess& server, std::vector<s
   return status;
 }
 
-/// The last world frame of the server's log.
-v1::WorldFrame last_world(mt::ServerProcess& server) {
+/// The server's match log, once it has ended.
+std::optional<mr::LogReader> log_of(mt::ServerProcess& server) {
   server.wait_exit(std::chrono::seconds(30));
   std::string path = server.rest_of_stdout();
   path = path.substr(path.find("midsize-server: log ") + 20);
@@ -69,6 +78,12 @@ v1::WorldFrame last_world(mt::ServerProcess& server) {
   std::string error;
   auto log = mr::LogReader::open(path, &error);
   EXPECT_TRUE(log) << error;
+  return log;
+}
+
+/// The last world frame of the server's log.
+v1::WorldFrame last_world(mt::ServerProcess& server) {
+  auto log = log_of(server);
   v1::WorldFrame last;
   v1::LogRecord rec;
   while (log && log->next(rec))
@@ -103,23 +118,22 @@ TEST(BotScenario, ASparrowBotReachesPositions) {
     EXPECT_EQ(
         run_bot("midsize-sparrow", server, {"--goto", std::to_string(x) + "," + std::to_string(y)}),
         0);
-    const v1::Pose2& p = last_world(server).robots(0).pose();
+    const v1::WorldFrame w = last_world(server);
+    const v1::Pose2& p = w.robots(0).pose();
     EXPECT_LT(std::hypot(p.x() - x, p.y() - y), 0.2);
   }
 }
 
-TEST(BotScenario, AnAgiloBotScoresOnAnEmptyGoalFromSeveralStarts) {
-  for (const std::string start : {"-1.0, 1.5, 90", "-3, -2, 0", "2, 2, 180"}) {
-    mt::ServerProcess server(lone_robot("agilo", start, 25), {"--join-timeout", "1"});
+TEST(BotScenario, EitherBotScoresOnAnEmptyGoalFromSeveralStarts) {
+  const std::pair<std::string, std::string> runs[] = {
+      {"agilo", "-1.0, 1.5, 90"}, {"agilo", "-3, -2, 0"}, {"agilo", "2, 2, 180"},
+      {"agilo", "0, -2.5, -90"},  {"sparrow", "1, 0, 0"}, {"sparrow", "2, 2, 180"}};
+  for (const auto& [type, start] : runs) {
+    mt::ServerProcess server(lone_robot(type, start, 40), {"--join-timeout", "1"});
     ASSERT_TRUE(server.ready());
-    EXPECT_EQ(run_bot("midsize-agilo", server, {}), 0);
-    server.wait_exit(std::chrono::seconds(30));
-    std::string path = server.rest_of_stdout();
-    path = path.substr(path.find("midsize-server: log ") + 20);
-    path = path.substr(0, path.find('\n'));
-    std::string error;
-    auto log = mr::LogReader::open(path, &error);
-    ASSERT_TRUE(log) << error;
+    EXPECT_EQ(run_bot("midsize-" + type, server, {}), 0);
+    auto log = log_of(server);
+    ASSERT_TRUE(log);
     double goal_at = -1;
     v1::LogRecord rec;
     while (goal_at < 0 && log->next(rec)) {
@@ -127,7 +141,7 @@ TEST(BotScenario, AnAgiloBotScoresOnAnEmptyGoalFromSeveralStarts) {
       const v1::Vec2& b = rec.world().frame().ball().position();
       if (b.x() > 5.2 + 0.11 && std::abs(b.y()) < 1.0) goal_at = rec.world().frame().sim_time_s();
     }
-    EXPECT_GT(goal_at, 0) << "no goal from " << start;
+    EXPECT_GT(goal_at, 0) << type << ": no goal from " << start;
   }
 }
 
@@ -196,8 +210,126 @@ TEST(BotScenario, ARefusedBotExitsWithTheServersReason) {
   EXPECT_NE(err.find("refused by the server"), std::string::npos) << err;
 }
 
-TEST(BotScenario, ABotRetriesWithBackOffUntilTheServerListensAndGivesUpAfterItsAttempts) {
-  std::string err;
+TEST(BotScenario, ABotRetriesWithBackOffUntilTheServerListens) {
+  const std::string dir = temp_dir("retry");
+  std::ofstream(dir + "/match.yaml") << lone_robot("agilo", "0, 0, 0", 3);
+  const std::string port = std::to_string(20000 + ::getpid() % 20000);
+  // the server comes up 0.8 s after the bot first tries it
+  std::thread late([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    mt::ChildProcess server(
+        {kBin + "/midsize-server", "--config", dir + "/match.yaml", "--port", port, "--token0",
+         "t0", "--join-timeout", "1", "--no-refbox", "--no-ssl-vision", "--record-dir", dir + "/m"},
+        dir + "/server.err");
+    EXPECT_EQ(server.wait_exit(std::chrono::seconds(60)), 0) << server.stderr_text();
+  });
+  mt::ChildProcess bot({kBin + "/midsize-agilo", "--server", "127.0.0.1:" + port, "--team", "Solo",
+                        "--number", "2", "--token", "t0"},
+                       dir + "/bot.err");
+  EXPECT_EQ(bot.wait_exit(std::chrono::seconds(60)), 0) << bot.stderr_text();
+  late.join();
+  EXPECT_NE(bot.stderr_text().find("played 60 cycles"), std::string::npos) << bot.stderr_text();
+}
+
+namespace {
+
+/// A loopback TCP relay that can cut its connections: what a flaky link does to a bot.
+class CuttableRelay {
+ public:
+  explicit CuttableRelay(std::uint16_t target) : target_(target) {
+    listen_fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ::bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    ::listen(listen_fd_, 4);
+    socklen_t len = sizeof a;
+    ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
+    port_ = ntohs(a.sin_port);
+    thread_ = std::thread([this] { serve(); });
+  }
+  ~CuttableRelay() {
+    stop_ = true;
+    ::shutdown(listen_fd_, SHUT_RDWR);
+    ::close(listen_fd_);
+    thread_.join();
+  }
+  std::uint16_t port() const { return port_; }
+  void cut() { cut_ = true; }
+  int connections() const { return connections_; }
+
+ private:
+  void serve() {
+    while (!stop_) {
+      pollfd l{listen_fd_, POLLIN, 0};
+      if (::poll(&l, 1, 50) <= 0) continue;
+      const int client = ::accept(listen_fd_, nullptr, nullptr);
+      if (client < 0) continue;
+      ++connections_;
+      const int server = ::socket(AF_INET, SOCK_STREAM, 0);
+      sockaddr_in a{};
+      a.sin_family = AF_INET;
+      a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      a.sin_port = htons(target_);
+      if (::connect(server, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) relay(client, server);
+      ::close(server);
+      ::close(client);
+    }
+  }
+  void relay(int a, int b) {
+    char buf[65536];
+    while (!stop_) {
+      if (cut_.exchange(false)) return;
+      pollfd p[2] = {{a, POLLIN, 0}, {b, POLLIN, 0}};
+      if (::poll(p, 2, 20) <= 0) continue;
+      for (int k = 0; k < 2; ++k) {
+        if (!(p[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+        const ssize_t n = ::read(p[k].fd, buf, sizeof buf);
+        if (n <= 0 || ::write(k == 0 ? b : a, buf, static_cast<std::size_t>(n)) != n) return;
+      }
+    }
+  }
+  std::uint16_t target_, port_ = 0;
+  int listen_fd_ = -1;
+  std::atomic<bool> stop_{false}, cut_{false};
+  std::atomic<int> connections_{0};
+  std::thread thread_;
+};
+
+}  // namespace
+
+TEST(BotScenario, ABotWhoseConnectionDropsRejoinsAndPlaysOn) {
+  // realtime at 4x, so the match goes on while the link is down
+  mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 8),
+                           {"--join-timeout", "5", "--mode", "realtime", "--speed", "4"});
+  ASSERT_TRUE(server.ready());
+  CuttableRelay relay(server.port());
+  std::thread cutter([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    relay.cut();
+  });
+  mt::ChildProcess bot(
+      {kBin + "/midsize-agilo", "--server", "127.0.0.1:" + std::to_string(relay.port()), "--team",
+       "Solo", "--number", "2", "--token", server.token(0)},
+      temp_dir("drop") + "/bot.err");
+  EXPECT_EQ(bot.wait_exit(std::chrono::seconds(60)), 0) << bot.stderr_text();
+  cutter.join();
+  EXPECT_EQ(relay.connections(), 2);
+  EXPECT_NE(bot.stderr_text().find("reconnects 1"), std::string::npos) << bot.stderr_text();
+  auto log = log_of(server);
+  ASSERT_TRUE(log);
+  int released = 0, claimed = 0;
+  v1::LogRecord rec;
+  while (log->next(rec)) {
+    if (!rec.has_event()) continue;
+    released += rec.event().kind() == v1::EVENT_KIND_ROBOT_RELEASED;
+    claimed += rec.event().kind() == v1::EVENT_KIND_ROBOT_CLAIMED;
+  }
+  EXPECT_EQ(claimed, 2);  // claimed again after the drop
+  EXPECT_GE(released, 1);
+}
+
+TEST(BotScenario, ABotGivesUpOnAnUnreachableServerAfterItsAttempts) {
   mt::ChildProcess lost({kBin + "/midsize-agilo", "--server", "127.0.0.1:1", "--team", "Solo",
                          "--number", "2", "--attempts", "3"},
                         temp_dir("lost") + "/err");

@@ -65,6 +65,7 @@ struct Coordination {
   std::vector<Candidate> times;   // every field player that could be judged, in number order
   std::uint32_t interceptor = 0;  // 0: nobody (no ball known)
   bool common_ground = false;     // every field player's time came from the radio
+  bool ball_lost = false;  // nobody knows the ball now: `ball` is where the team last knew it
 };
 
 class Coordinator {
@@ -91,6 +92,8 @@ class Coordinator {
   double margin_s_, timeout_s_;
   std::map<std::uint32_t, std::vector<Heard>> heard_;  // the last few per sender
   std::uint32_t previous_ = 0;
+  std::optional<Eigen::Vector2d> last_ball_;  // the team ball when it was last known
+  double last_ball_s_ = -1e9;
 };
 
 /// A way point round the robots on the straight way from `from` to `to`:
@@ -100,6 +103,10 @@ Eigen::Vector2d way_point(const Eigen::Vector2d& from, const Eigen::Vector2d& to
                           const std::vector<Eigen::Vector2d>& robots, double clearance_m = 0.6);
 /// Every other robot this one believes in (teammates and opponents), field frame.
 std::vector<Eigen::Vector2d> obstacles(const BeliefState& belief);
+
+/// How far off its target a kick may point: a pass 0.2 rad, a shot as much
+/// as keeps it within 0.3 m of the target point at `range_m`.
+double aim_tolerance_rad(double range_m, bool pass);
 
 enum class Role { kGoalie, kInterceptor, kDefender, kSupporter };
 const char* role_name(Role role);
@@ -147,6 +154,10 @@ class TeamPlay {
   Eigen::Vector2d set_piece_spot_ = Eigen::Vector2d::Zero();
   double set_piece_started_s_ = -1e9;
   bool was_ready_ = false;
+  v1::RefereeCommand set_piece_command_ = v1::REFEREE_COMMAND_NONE;
+  v1::RefereeCommand announced_ = v1::REFEREE_COMMAND_NONE;  // the set piece being prepared
+  std::optional<Eigen::Vector2d> kick_to_;  // where our set piece's pass goes, chosen once
+  bool kicker_in_place_ = false;
 };
 
 }  // namespace midsize::agents
