@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+
+#include <Eigen/Core>
 #include <cstdio>
 #include <cstdlib>
 #include <thread>
@@ -43,6 +45,18 @@ v1::Command Bot::step(const v1::Percept& p) {
   // the referee's word over the brain's
   if (plan_.rules.stand_still) a.v_mps = a.omega_radps = 0;
   if (!plan_.rules.may_kick) a.kick_speed_mps = 0;
+  // the referee holds a set piece's ball fixed on its spot: a robot with that
+  // ball in front cannot turn away near it (the handler hooks it), so it
+  // backs off first
+  if (plan_.rules.set_piece && !plan_.kicker) {
+    const Eigen::Vector3d pose = belief_.own_pose();
+    const Eigen::Vector2d to_spot = plan_.rules.spot - pose.head<2>();
+    const double off = std::remainder(std::atan2(to_spot.y(), to_spot.x()) - pose.z(), 2 * M_PI);
+    if (to_spot.norm() < 0.5 * roster_.me().type.length_m() + 0.7 && std::abs(off) < 1.0) {
+      a.v_mps = -0.6;
+      a.omega_radps = 0;
+    }
+  }
   const v1::RobotTypeParams& type = roster_.me().type;
   auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
 

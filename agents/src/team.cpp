@@ -455,8 +455,23 @@ Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, 
     } else {
       if (rules.ours && c.interceptor != 0) set_piece_kicker_ = c.interceptor;
       if (plan.role == Role::kInterceptor) plan.role = Role::kSupporter;
-      plan.target = legal(plan.target, rules, plan.role == Role::kGoalie);
+      const bool goalie = plan.role == Role::kGoalie;
+      plan.target = legal(plan.target, rules, goalie);
       plan.target_heading_rad = bearing(plan.target, rules.spot);
+      // never through the keep-away disc: leave it the shortest way, then go
+      // round it along its edge, at most 60° a step
+      const Eigen::Vector2d me = pose.head<2>();
+      const double r = rules.keep_away_m + 0.25;
+      if (rules.keep_away_m > 0 && !(goalie && !rules.ours && roster_.in_own_penalty_area(me))) {
+        const double at = bearing(rules.spot, me), to = bearing(rules.spot, plan.target);
+        const double turn = detail::wrap_angle(to - at);
+        if ((me - rules.spot).norm() < rules.keep_away_m) {
+          plan.target = legal(rules.spot + r * unit(at), rules, goalie);
+        } else if (std::abs(turn) > std::numbers::pi / 3) {
+          plan.target = legal(rules.spot + r * unit(at + std::copysign(std::numbers::pi / 3, turn)),
+                              rules, goalie);
+        }
+      }
     }
   }
   return plan;

@@ -43,6 +43,13 @@ class ContactCounter : public b2ContactListener {
     const std::uintptr_t other = a == kBallTag ? b : (b == kBallTag ? a : 0);
     if (other >= kRobotTagBase) --ball_contacts_[static_cast<std::size_t>(other - kRobotTagBase)];
   }
+  /// A kicker fired: the plate struck the ball, which is a touch even when
+  /// the ball lay within reach without a Box2D contact.
+  void kicked(std::size_t robot) {
+    state_.ball.last_touch_robot = static_cast<int>(robot);
+    state_.ball.last_touch_time_s = state_.time_s;
+    ball_touched_in_step_ |= 1u << robot;
+  }
   /// True when a contact touched at any time during the step just taken.
   bool finish_step() {
     const bool any = touched_this_step_ || touching_ > 0;
@@ -211,6 +218,7 @@ struct Simulation::Impl {
     control[i].kick_armed = false;
     state.robots[i].kick_ready_time_s = state.time_s + t.kick_reload_s;
     ++state.counters.kicks;
+    contacts.kicked(i);
   }
 
   void step() {

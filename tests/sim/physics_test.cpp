@@ -145,6 +145,27 @@ TEST_P(Kicker, KickerOnlyFiresWithTheBallInReach) {
   EXPECT_EQ(s.state().ball.velocity.norm(), 0.0);
 }
 
+// The referee judges touches: a kick is one even when the ball lay within
+// the kicker's reach, a few centimetres off the plate, with no contact.
+TEST_P(Kicker, AKickFromReachWithoutContactIsATouch) {
+  const ms::MatchModel m = one_robot(GetParam(), -4.0, 0.0);
+  const ms::RobotTypeDef& t = m.type_of(kFirst);
+  ms::Simulation s(m);
+  const ms::RobotState& r = s.state().robots[0];
+  s.place_ball(r.pose.position() + (0.5 * t.length_m + m.ball.radius_m + 0.5 * t.kick_reach_m) *
+                                       ms::heading_vector(r.pose.theta));
+  s.step();
+  ASSERT_EQ(s.state().ball.touching_robots, 0u);
+  ASSERT_NE(s.state().ball.last_touch_robot, 0);
+  ms::Command c;
+  c.kick_speed_mps = 2.0;
+  s.submit(kFirst, c);
+  s.step();
+  EXPECT_EQ(s.state().counters.kicks, 1u);
+  EXPECT_EQ(s.state().ball.touching_robots & 1u, 1u);
+  EXPECT_EQ(s.state().ball.last_touch_robot, 0);
+}
+
 INSTANTIATE_TEST_SUITE_P(BothTypes, Kicker, ::testing::Values("agilo", "sparrow"));
 
 TEST(Physics, HardestKickDoesNotTunnelThroughAPost) {
