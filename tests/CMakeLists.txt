@@ -85,7 +85,7 @@ if(NOT MIDSIZE_FUZZ)
   foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload)
     add_executable(midsize_fuzz_corpus_${target} fuzz/${target}_fuzz.cpp fuzz/corpus_driver.cpp)
     target_link_libraries(midsize_fuzz_corpus_${target} PRIVATE midsize::sim midsize::server
-      midsize::replay midsize::agents)
+      midsize::replay midsize::agents midsize_test_support)
     add_test(NAME fuzz_corpus.${target}
       COMMAND midsize_fuzz_corpus_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target})
   endforeach()
@@ -98,7 +98,7 @@ if(MIDSIZE_FUZZ)
     target_compile_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(midsize_fuzz_${target} PRIVATE midsize::sim midsize::server
-      midsize::replay midsize::agents)
+      midsize::replay midsize::agents midsize_test_support)
     # new inputs go to a scratch corpus in the build tree; the seeds stay untouched
     add_test(NAME fuzz.${target}
       COMMAND sh -c "mkdir -p corpus_${target} && exec $<TARGET_FILE:midsize_fuzz_${target}> -max_total_time=${MIDSIZE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=4096 corpus_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}"
