@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   std::optional<double> half;
   std::optional<std::uint64_t> seed;
   bool no_radio = false, eval = false;
+  double join_timeout_s = 20;
   app.add_option("--config", config, "match file (YAML)")->capture_default_str();
   app.add_option("--record-dir", record_dir, "folder for the match log")->capture_default_str();
   app.add_option("--half", half, "sim seconds per half (default: the match file's)")
@@ -61,6 +62,10 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "master seed (default: the match file's)");
   app.add_flag("--no-radio", no_radio, "bots neither send nor hear the team radio");
   app.add_flag("--eval", eval, "print the midsize-replay eval report of the match");
+  app.add_option("--join-timeout", join_timeout_s,
+                 "wall seconds the server waits for every bot to join")
+      ->check(CLI::Range(0.1, 600.0))
+      ->capture_default_str();
   app.add_option("--bin-dir", bin_dir,
                  "folder of midsize-server and the bots (default: this program's)");
   CLI11_PARSE(app, argc, argv);
@@ -101,7 +106,7 @@ int main(int argc, char** argv) {
                                           record_dir,
                                           "--no-ssl-vision",
                                           "--join-timeout",
-                                          "20"};
+                                          std::to_string(join_timeout_s)};
   if (half) server_args.insert(server_args.end(), {"--half", std::to_string(*half)});
   if (seed) server_args.insert(server_args.end(), {"--seed", std::to_string(*seed)});
   const auto t0 = std::chrono::steady_clock::now();

@@ -338,6 +338,30 @@ TEST(BotScenario, ABotGivesUpOnAnUnreachableServerAfterItsAttempts) {
       << lost.stderr_text();
 }
 
+// A bot process that fails: the match goes on without it, and midsize-match
+// says which one failed and exits 1.
+TEST(BotScenario, MidsizeMatchNamesAFailedBotAndExitsNonZero) {
+  const std::string dir = temp_dir("failing");
+  const std::string bin = dir + "/bin";
+  std::filesystem::create_directories(bin);
+  for (const char* exe : {"midsize-server", "midsize-sparrow"})
+    std::filesystem::create_symlink(kBin + "/" + exe, bin + "/" + exe);
+  std::ofstream(bin + "/midsize-agilo")
+      << "#!/bin/sh\necho 'midsize-agilo: broken on purpose' >&2\nexit 7\n";
+  std::filesystem::permissions(bin + "/midsize-agilo", std::filesystem::perms::owner_all);
+  std::ofstream(dir + "/match.yaml") << lone_robot("agilo", "0, 0, 0", 3);  // Parked is a Sparrow
+  mt::ChildProcess match({kBin + "/midsize-match", "--config", dir + "/match.yaml", "--bin-dir",
+                          bin, "--join-timeout", "1", "--record-dir", dir + "/m"},
+                         dir + "/match.err");
+  EXPECT_EQ(match.wait_exit(std::chrono::seconds(60)), 1);
+  const std::string err = match.stderr_text();
+  EXPECT_NE(err.find("midsize-agilo Solo #2 failed (exit 7)"), std::string::npos) << err;
+  EXPECT_NE(err.find("broken on purpose"), std::string::npos) << err;
+  const std::string out = match.first_line() + match.rest_of_stdout();
+  EXPECT_NE(out.find("score: Solo 0 : 0 Parked"), std::string::npos)
+      << out;  // the match was played
+}
+
 TEST(BotScenario, MidsizeMatchRefusesABadMatchFileBeforeAnythingStarts) {
   const std::string dir = temp_dir("badfile");
   std::ofstream(dir + "/bad.yaml")

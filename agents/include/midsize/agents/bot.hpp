@@ -58,6 +58,9 @@ class Bot {
  public:
   using BrainFactory = std::function<std::unique_ptr<Brain>(const Roster&)>;
   Bot(const v1::Welcome& welcome, const BrainFactory& brain, BotOptions options = {});
+  // its parts refer to its roster: a Bot stays where it was made
+  Bot(const Bot&) = delete;
+  Bot& operator=(const Bot&) = delete;
   /// The answer to one percept.
   v1::Command step(const v1::Percept& percept);
 
