@@ -12,8 +12,6 @@ namespace {
 
 using detail::wrap_angle;
 
-// The sim's ball rolls to a stop (rolling resistance c_rr 0.035 by default).
-constexpr double kBallDecelMps2 = 0.34;
 // A ball observation this far from the prediction is a new motion (a kick,
 // a bounce): the filter starts again from it.
 constexpr double kBallResetM = 0.9;
@@ -52,20 +50,6 @@ void split(const Eigen::Matrix2d& c, std::uint32_t& sx, std::uint32_t& sy, std::
   rho = a > 0 && b > 0 ? static_cast<std::int32_t>(
                              std::lround(std::clamp(c(0, 1) / (a * b), -1.0, 1.0) * 1000.0))
                        : 0;
-}
-
-/// A ball rolling from `p` with `v` for `dt`, slowing to a stop.
-Eigen::Vector2d roll(const Eigen::Vector2d& p, const Eigen::Vector2d& v, double dt,
-                     Eigen::Vector2d* v_out) {
-  const double speed = v.norm();
-  if (speed < 1e-6 || dt <= 0) {
-    if (v_out) *v_out = dt > 0 ? Eigen::Vector2d::Zero() : v;
-    return p;
-  }
-  const double t = std::min(dt, speed / kBallDecelMps2);
-  const Eigen::Vector2d u = v / speed;
-  if (v_out) *v_out = u * (speed - kBallDecelMps2 * t);
-  return p + u * (speed * t - 0.5 * kBallDecelMps2 * t * t);
 }
 
 void set_point(v1::PointBelief& out, const PointEstimate& e, double now_s) {
@@ -251,7 +235,7 @@ void BeliefState::hear(const v1::SharedBelief& m, double sent_s) {
     const double sigma = std::max(m.ball().sigma_x_mm(), m.ball().sigma_y_mm()) / 1000.0;
     double t = stamp;
     if (ball_.initialized() && t < ball_.time_s()) {
-      z = roll(z, bv, ball_.time_s() - t, nullptr);
+      z = detail::roll_ball(z, bv, ball_.time_s() - t, nullptr);
       t = ball_.time_s();
     }
     if (ball_.initialized()) {
@@ -282,7 +266,8 @@ PointEstimate BeliefState::ball() const {
   if (!ball_.initialized()) return e;
   PointFilter f = ball_;
   f.predict(now_s_);
-  e.position = roll(ball_.position(), ball_.velocity(), now_s_ - ball_.time_s(), &e.velocity);
+  e.position =
+      detail::roll_ball(ball_.position(), ball_.velocity(), now_s_ - ball_.time_s(), &e.velocity);
   e.covariance = f.position_covariance();
   e.last_seen_s = ball_seen_s_;
   return e;

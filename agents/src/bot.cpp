@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstdio>
 #include <cstdlib>
+#include <numbers>
 #include <thread>
 #include <tuple>
 #include <vector>
@@ -51,7 +52,8 @@ v1::Command Bot::step(const v1::Percept& p) {
   if (plan_.rules.set_piece && !plan_.kicker) {
     const Eigen::Vector3d pose = belief_.own_pose();
     const Eigen::Vector2d to_spot = plan_.rules.spot - pose.head<2>();
-    const double off = std::remainder(std::atan2(to_spot.y(), to_spot.x()) - pose.z(), 2 * M_PI);
+    const double off =
+        std::remainder(std::atan2(to_spot.y(), to_spot.x()) - pose.z(), 2 * std::numbers::pi);
     if (to_spot.norm() < 0.5 * roster_.me().type.length_m() + 0.7 && std::abs(off) < 1.0) {
       a.v_mps = -0.6;
       a.omega_radps = 0;

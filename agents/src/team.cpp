@@ -13,7 +13,6 @@ namespace {
 using detail::bearing;
 using detail::unit;
 
-constexpr double kBallDecelMps2 = 0.34;
 constexpr double kBallTimeoutS = 8.0;      // as SensorModel::ball_timeout_s
 constexpr double kLostBallS = 10.0;        // a lost ball is looked for where it was, this long
 constexpr double kDistanceMarginM = 0.35;  // kept beyond the referee's distances
@@ -21,13 +20,6 @@ constexpr double kKickerStandoffM = 0.8;   // our set-piece kicker waits this fa
 constexpr double kSetPiecePassMps = 1.6;   // rolls about 3.8 m
 constexpr double kKickerLockoutTravelM = 0.6;  // the referee's double touch: 0.5 m
 constexpr double kKickerLockoutS = 3.0;
-
-Eigen::Vector2d roll(const Eigen::Vector2d& p, const Eigen::Vector2d& v, double dt) {
-  const double speed = v.norm();
-  if (speed < 1e-6 || dt <= 0) return p;
-  const double t = std::min(dt, speed / kBallDecelMps2);
-  return p + v / speed * (speed * t - 0.5 * kBallDecelMps2 * t * t);
-}
 
 }  // namespace
 
@@ -126,7 +118,7 @@ Coordination Coordinator::decide(const BeliefState& belief, const std::set<std::
     const Eigen::Vector2d v(m->ball().vx_mmps() / 1000.0, m->ball().vy_mmps() / 1000.0);
     const double sx = m->ball().sigma_x_mm() / 1000.0, sy = m->ball().sigma_y_mm() / 1000.0;
     const double var = sx * sx + sy * sy + 0.1 * age * age + 1e-4;
-    sum_p += roll(p, v, now - stamp) / var;
+    sum_p += detail::roll_ball(p, v, now - stamp) / var;
     sum_v += v / var;
     weight += 1.0 / var;
   }
@@ -156,7 +148,7 @@ Coordination Coordinator::decide(const BeliefState& belief, const std::set<std::
     return c;
   }
   const BallMotion ball{c.ball.x(), c.ball.y(), c.ball_velocity.x(), c.ball_velocity.y(),
-                        kBallDecelMps2};
+                        detail::kBallDecelMps2};
   const auto seen = belief.teammates();
   c.common_ground = true;
   for (std::uint32_t n : roster_.field_players()) {

@@ -81,6 +81,16 @@ std::optional<mr::LogReader> log_of(mt::ServerProcess& server) {
   return log;
 }
 
+/// The match log named on midsize-match's "log: PATH" line.
+std::optional<mr::LogReader> log_named_in(const std::string& out) {
+  const auto at = out.find("log: ");
+  if (at == std::string::npos) return std::nullopt;
+  std::string error;
+  auto log = mr::LogReader::open(out.substr(at + 5, out.find('\n', at) - at - 5), &error);
+  EXPECT_TRUE(log) << error;
+  return log;
+}
+
 /// The last world frame of the server's log.
 v1::WorldFrame last_world(mt::ServerProcess& server) {
   auto log = log_of(server);
@@ -153,12 +163,8 @@ TEST(BotScenario, AWholeMatchCoordinatesInterceptionAndReportsTheLogsResult) {
                          dir + "/match.err");
   ASSERT_EQ(match.wait_exit(std::chrono::seconds(300)), 0) << match.stderr_text();
   const std::string out = match.first_line() + match.rest_of_stdout();
-  const auto at = out.find("log: ");
-  ASSERT_NE(at, std::string::npos) << out;
-  const std::string path = out.substr(at + 5, out.find('\n', at) - at - 5);
-  std::string error;
-  auto log = mr::LogReader::open(path, &error);
-  ASSERT_TRUE(log) << error;
+  auto log = log_named_in(out);
+  ASSERT_TRUE(log) << out;
   const mr::MatchEvaluation e = mr::evaluate(*log);
   const std::string score = "score: Mixed " + std::to_string(e.summary.score[0]) + " : " +
                             std::to_string(e.summary.score[1]) + " AGILO";
@@ -180,11 +186,8 @@ TEST(BotScenario, WithoutTheRadioRobotsStillPlayOnTheirOwnSensors) {
       dir + "/match.err");
   ASSERT_EQ(match.wait_exit(std::chrono::seconds(300)), 0) << match.stderr_text();
   const std::string out = match.first_line() + match.rest_of_stdout();
-  const auto at = out.find("log: ");
-  ASSERT_NE(at, std::string::npos);
-  std::string error;
-  auto log = mr::LogReader::open(out.substr(at + 5, out.find('\n', at) - at - 5), &error);
-  ASSERT_TRUE(log) << error;
+  auto log = log_named_in(out);
+  ASSERT_TRUE(log) << out;
   const mr::MatchEvaluation e = mr::evaluate(*log);
   for (const mr::TeamEvaluation& t : e.teams) {
     EXPECT_EQ(t.radio_messages, 0u);
