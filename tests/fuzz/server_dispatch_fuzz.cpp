@@ -47,15 +47,28 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     __builtin_trap();  // a run that cannot listen must not pass silently
   }
   const tcp::endpoint ep(asio::ip::address_v4::loopback(), server.port());
+  // libFuzzer's timer signal can interrupt a blocking connect: try again then
+  auto connect = [&](tcp::socket& s) {
+    boost::system::error_code ec;
+    for (int attempt = 0; attempt < 10; ++attempt) {
+      s.close(ec);
+      s.connect(ep, ec);
+      if (ec != asio::error::interrupted) break;
+    }
+    if (ec) {
+      std::fprintf(stderr, "server_dispatch fuzz: connect: %s\n", ec.message().c_str());
+      __builtin_trap();
+    }
+  };
 
   tcp::socket bad(io);
-  bad.connect(ep);
+  connect(bad);
   asio::write(bad, asio::buffer(data, size));
   io.run_for(std::chrono::milliseconds(5));
 
   // the server still serves a proper observer
   tcp::socket good(io);
-  good.connect(ep);
+  connect(good);
   midsize::v1::Envelope hello;
   hello.mutable_hello()->set_protocol_version(1);
   hello.mutable_hello()->set_role(midsize::v1::ROLE_OBSERVER);
