@@ -31,15 +31,21 @@ namespace {
 
 const std::string kBin = MIDSIZE_BIN_DIR;
 
-/// One robot of team 0 at `start` against a parked opponent in a far corner, no referee.
-std::string lone_robot(const std::string& type, const std::string& start, double seconds) {
+/// One robot of team 0 at `start`, no referee. The other team has no robots, so
+/// the server starts the match the moment the bot claims its robot: a join
+/// timeout (wall clock) would let a slow start decide the outcome. With
+/// `parked_opponent` team 1 has a Sparrow in a far corner that no bot claims.
+/// `perception` is the match file's perception section.
+std::string lone_robot(const std::string& type, const std::string& start, double seconds,
+                       bool parked_opponent = false,
+                       const std::string& perception = "{ball_sigma_m: 0.08}") {
   return "match: {name: lone, seed: 7, mode: sync, duration_s: " + std::to_string(seconds) +
-         "}\nreferee: {mode: off}\nperception: {ball_sigma_m: 0.08}\nteams:\n"
+         "}\nreferee: {mode: off}\nperception: " + perception +
+         "\nteams:\n"
          "  - name: Solo\n    robots:\n      - {number: 2, type: " +
-         type + ", start: [" + start +
-         "]}\n"
-         "  - name: Parked\n    robots:\n      - {number: 1, type: sparrow, start: [4.9, -2.9, "
-         "180]}\n";
+         type + ", start: [" + start + "]}\n  - name: Parked\n    robots:" +
+         (parked_opponent ? "\n      - {number: 1, type: sparrow, start: [4.9, -2.9, 180]}\n"
+                          : " []\n");
 }
 
 std::string temp_dir(const std::string& name) {
@@ -103,34 +109,40 @@ v1::WorldFrame last_world(mt::ServerProcess& server) {
 
 }  // namespace
 
+// These two check the motion control, not the self-localization: the own pose
+// is nearly exact here (with the default 0.09 m per axis the true pose is
+// more than 0.2 m from the believed one in about one cycle in twelve).
+const std::string kPreciseOwnPose =
+    "{ball_sigma_m: 0.08, own_position_sigma_m: 0.01, own_heading_sigma_rad: 0.005}";
+
 TEST(BotScenario, AnAgiloBotReachesPosesWithTheRightHeading) {
   for (const auto& [x, y, deg] : {std::tuple{1.5, 1.0, 90.0}, std::tuple{-2.0, -1.5, 180.0}}) {
-    mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 12), {"--join-timeout", "1"});
+    mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 12, false, kPreciseOwnPose));
     ASSERT_TRUE(server.ready());
     const std::string goal =
         std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(deg);
     EXPECT_EQ(run_bot("midsize-agilo", server, {"--goto", goal}), 0);
     const v1::WorldFrame w = last_world(server);
-    ASSERT_EQ(w.robots_size(), 2);
+    ASSERT_EQ(w.robots_size(), 1);
     const v1::Pose2& p = w.robots(0).pose();
-    EXPECT_LT(std::hypot(p.x() - x, p.y() - y), 0.2) << goal;
+    EXPECT_LT(std::hypot(p.x() - x, p.y() - y), 0.1) << goal;
     EXPECT_LT(
         std::abs(std::remainder(p.theta() - deg * std::numbers::pi / 180, 2 * std::numbers::pi)),
-        0.2)
+        0.1)
         << goal;
   }
 }
 
 TEST(BotScenario, ASparrowBotReachesPositions) {
   for (const auto& [x, y] : {std::pair{2.0, -1.0}, std::pair{-3.0, 2.0}}) {
-    mt::ServerProcess server(lone_robot("sparrow", "0, 0, 0", 10), {"--join-timeout", "1"});
+    mt::ServerProcess server(lone_robot("sparrow", "0, 0, 0", 10, false, kPreciseOwnPose));
     ASSERT_TRUE(server.ready());
     EXPECT_EQ(
         run_bot("midsize-sparrow", server, {"--goto", std::to_string(x) + "," + std::to_string(y)}),
         0);
     const v1::WorldFrame w = last_world(server);
     const v1::Pose2& p = w.robots(0).pose();
-    EXPECT_LT(std::hypot(p.x() - x, p.y() - y), 0.2);
+    EXPECT_LT(std::hypot(p.x() - x, p.y() - y), 0.1);
   }
 }
 
@@ -139,7 +151,7 @@ TEST(BotScenario, EitherBotScoresOnAnEmptyGoalFromSeveralStarts) {
       {"agilo", "-1.0, 1.5, 90"}, {"agilo", "-3, -2, 0"}, {"agilo", "2, 2, 180"},
       {"agilo", "0, -2.5, -90"},  {"sparrow", "1, 0, 0"}, {"sparrow", "2, 2, 180"}};
   for (const auto& [type, start] : runs) {
-    mt::ServerProcess server(lone_robot(type, start, 40), {"--join-timeout", "1"});
+    mt::ServerProcess server(lone_robot(type, start, 40));
     ASSERT_TRUE(server.ready());
     EXPECT_EQ(run_bot("midsize-" + type, server, {}), 0);
     auto log = log_of(server);
@@ -222,7 +234,7 @@ TEST(BotScenario, ABotRetriesWithBackOffUntilTheServerListens) {
     std::this_thread::sleep_for(std::chrono::milliseconds(800));
     mt::ChildProcess server(
         {kBin + "/midsize-server", "--config", dir + "/match.yaml", "--port", port, "--token0",
-         "t0", "--join-timeout", "1", "--no-refbox", "--no-ssl-vision", "--record-dir", dir + "/m"},
+         "t0", "--no-refbox", "--no-ssl-vision", "--record-dir", dir + "/m"},
         dir + "/server.err");
     EXPECT_EQ(server.wait_exit(std::chrono::seconds(60)), 0) << server.stderr_text();
   });
@@ -304,7 +316,7 @@ class CuttableRelay {
 TEST(BotScenario, ABotWhoseConnectionDropsRejoinsAndPlaysOn) {
   // realtime at 4x, so the match goes on while the link is down
   mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 8),
-                           {"--join-timeout", "5", "--mode", "realtime", "--speed", "4"});
+                           {"--mode", "realtime", "--speed", "4"});
   ASSERT_TRUE(server.ready());
   CuttableRelay relay(server.port());
   std::thread cutter([&] {
@@ -352,7 +364,8 @@ TEST(BotScenario, MidsizeMatchNamesAFailedBotAndExitsNonZero) {
   std::ofstream(bin + "/midsize-agilo")
       << "#!/bin/sh\necho 'midsize-agilo: broken on purpose' >&2\nexit 7\n";
   std::filesystem::permissions(bin + "/midsize-agilo", std::filesystem::perms::owner_all);
-  std::ofstream(dir + "/match.yaml") << lone_robot("agilo", "0, 0, 0", 3);  // Parked is a Sparrow
+  std::ofstream(dir + "/match.yaml")
+      << lone_robot("agilo", "0, 0, 0", 3, true);  // a Sparrow bot plays Parked
   mt::ChildProcess match({kBin + "/midsize-match", "--config", dir + "/match.yaml", "--bin-dir",
                           bin, "--join-timeout", "1", "--record-dir", dir + "/m"},
                          dir + "/match.err");
@@ -379,7 +392,7 @@ TEST(BotScenario, MidsizeMatchRefusesABadMatchFileBeforeAnythingStarts) {
 }
 
 TEST(BotScenario, TheMinimalExampleBotPlays) {
-  mt::ServerProcess server(lone_robot("agilo", "-2, 0, 0", 8), {"--join-timeout", "1"});
+  mt::ServerProcess server(lone_robot("agilo", "-2, 0, 0", 8));
   ASSERT_TRUE(server.ready());
   mt::ChildProcess bot({kBin + "/midsize-minimal-bot", "127.0.0.1", std::to_string(server.port()),
                         "Solo", "2", server.token(0)},

@@ -17,7 +17,7 @@ namespace midsize::test {
 class ServerProcess {
  public:
   /// `match_yaml` is written to a temporary file and passed as --config.
-  ServerProcess(const std::string& match_yaml, std::vector<std::string> args) {
+  explicit ServerProcess(const std::string& match_yaml, std::vector<std::string> args = {}) {
     static int counter = 0;
     const auto dir =
         std::filesystem::temp_directory_path() /
