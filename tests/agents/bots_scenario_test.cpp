@@ -213,7 +213,8 @@ TEST(BotScenario, WithoutTheRadioRobotsStillPlayOnTheirOwnSensors) {
 }
 
 TEST(BotScenario, ARefusedBotExitsWithTheServersReason) {
-  mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 5), {"--join-timeout", "3"});
+  // no join timeout: refused bots claim nothing, so the server waits for the next
+  mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 5));
   ASSERT_TRUE(server.ready());
   std::string err;
   EXPECT_EQ(run_bot("midsize-agilo", server, {}, &err, "Solo", 2, "wrong"), 1);
@@ -248,10 +249,13 @@ TEST(BotScenario, ABotRetriesWithBackOffUntilTheServerListens) {
 
 namespace {
 
-/// A loopback TCP relay that can cut its connections: what a flaky link does to a bot.
+/// A loopback TCP relay that cuts its first connection once it has passed a
+/// number of bytes from the server to the bot: what a flaky link does to a
+/// bot, at a point of the match that does not depend on how fast the bot starts.
 class CuttableRelay {
  public:
-  explicit CuttableRelay(std::uint16_t target) : target_(target) {
+  CuttableRelay(std::uint16_t target, std::size_t cut_after_bytes)
+      : target_(target), cut_after_bytes_(cut_after_bytes) {
     listen_fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
     sockaddr_in a{};
     a.sin_family = AF_INET;
@@ -270,8 +274,9 @@ class CuttableRelay {
     thread_.join();
   }
   std::uint16_t port() const { return port_; }
-  void cut() { cut_ = true; }
   int connections() const { return connections_; }
+  /// Bytes passed from the server to the bot over the first connection.
+  std::size_t first_connection_bytes() const { return first_bytes_; }
 
  private:
   void serve() {
@@ -286,27 +291,33 @@ class CuttableRelay {
       a.sin_family = AF_INET;
       a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
       a.sin_port = htons(target_);
-      if (::connect(server, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) relay(client, server);
+      if (::connect(server, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0)
+        relay(client, server, connections_ == 1);
       ::close(server);
       ::close(client);
     }
   }
-  void relay(int a, int b) {
+  void relay(int bot, int server, bool cut) {
     char buf[65536];
     while (!stop_) {
-      if (cut_.exchange(false)) return;
-      pollfd p[2] = {{a, POLLIN, 0}, {b, POLLIN, 0}};
+      pollfd p[2] = {{bot, POLLIN, 0}, {server, POLLIN, 0}};
       if (::poll(p, 2, 20) <= 0) continue;
       for (int k = 0; k < 2; ++k) {
         if (!(p[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
         const ssize_t n = ::read(p[k].fd, buf, sizeof buf);
-        if (n <= 0 || ::write(k == 0 ? b : a, buf, static_cast<std::size_t>(n)) != n) return;
+        if (n <= 0 || ::write(k == 0 ? server : bot, buf, static_cast<std::size_t>(n)) != n) return;
+        if (k == 1 && cut) {
+          first_bytes_ += static_cast<std::size_t>(n);
+          if (first_bytes_ >= cut_after_bytes_) return;
+        }
       }
     }
   }
   std::uint16_t target_, port_ = 0;
+  std::size_t cut_after_bytes_;
+  std::atomic<std::size_t> first_bytes_{0};
   int listen_fd_ = -1;
-  std::atomic<bool> stop_{false}, cut_{false};
+  std::atomic<bool> stop_{false};
   std::atomic<int> connections_{0};
   std::thread thread_;
 };
@@ -318,17 +329,12 @@ TEST(BotScenario, ABotWhoseConnectionDropsRejoinsAndPlaysOn) {
   mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 8),
                            {"--mode", "realtime", "--speed", "4"});
   ASSERT_TRUE(server.ready());
-  CuttableRelay relay(server.port());
-  std::thread cutter([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(800));
-    relay.cut();
-  });
+  CuttableRelay relay(server.port(), 4000);  // about 2 s into the match
   mt::ChildProcess bot(
       {kBin + "/midsize-agilo", "--server", "127.0.0.1:" + std::to_string(relay.port()), "--team",
        "Solo", "--number", "2", "--token", server.token(0)},
       temp_dir("drop") + "/bot.err");
   EXPECT_EQ(bot.wait_exit(std::chrono::seconds(60)), 0) << bot.stderr_text();
-  cutter.join();
   EXPECT_EQ(relay.connections(), 2);
   EXPECT_NE(bot.stderr_text().find("reconnects 1"), std::string::npos) << bot.stderr_text();
   auto log = log_of(server);
