@@ -4,7 +4,7 @@ include(GoogleTest)
 add_library(midsize_test_support INTERFACE)
 target_include_directories(midsize_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(midsize_test_support INTERFACE
-  MIDSIZE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  MIDSIZE_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus"
   MIDSIZE_CONFIG_DIR="${MIDSIZE_CONFIG_DIR}")
 
 if(NOT MIDSIZE_FUZZ)

@@ -232,8 +232,8 @@ void validate_field(const Source& src, const YAML::Node& where, const FieldDef& 
 
 void read_perception(const Section& s, PerceptionDef& p) {
   s.allow_only({"fov_deg", "range_m", "own_position_sigma_m", "own_heading_sigma_rad",
-                "teammate_sigma_m", "opponent_sigma_m", "ball_sigma_m", "correlation_time_s",
-                "false_negative_rate", "delay_s", "odometry_sigma_rel"});
+                "teammate_sigma_m", "opponent_sigma_m", "ball_sigma_m", "ball_sigma_per_m",
+                "correlation_time_s", "false_negative_rate", "delay_s", "odometry_sigma_rel"});
   s.number("fov_deg", p.fov_deg, 0.0, 360.0);
   s.non_negative("range_m", p.range_m);
   s.non_negative("own_position_sigma_m", p.own_position_sigma_m);
@@ -241,6 +241,7 @@ void read_perception(const Section& s, PerceptionDef& p) {
   s.non_negative("teammate_sigma_m", p.teammate_sigma_m);
   s.non_negative("opponent_sigma_m", p.opponent_sigma_m);
   s.non_negative("ball_sigma_m", p.ball_sigma_m);
+  s.number("ball_sigma_per_m", p.ball_sigma_per_m, 0.0, 1.0);
   s.non_negative("correlation_time_s", p.correlation_time_s);
   s.number("false_negative_rate", p.false_negative_rate, 0.0, 1.0);
   s.number("delay_s", p.delay_s, 0.0, 2.0);

@@ -13,9 +13,10 @@
 namespace midsize::sim {
 namespace {
 
-// bumped whenever a field is added, removed or reordered below; version 1
-// (before the ground-truth cameras) is still read
-constexpr std::uint32_t kModelCodecVersion = 2;
+// bumped whenever a field is added, removed or reordered below; versions 1
+// (before the ground-truth cameras) and 2 (before the distance-dependent
+// ball error) are still read
+constexpr std::uint32_t kModelCodecVersion = 3;
 constexpr std::size_t kMaxString = 4096;
 constexpr std::size_t kMaxList = 256;
 
@@ -107,21 +108,22 @@ struct Reader {
 };
 
 template <typename V>
-void visit(V& v, PerceptionDef& p) {
+void visit(V& v, PerceptionDef& p, std::uint32_t version) {
   v(p.fov_deg), v(p.range_m), v(p.own_position_sigma_m), v(p.own_heading_sigma_rad);
   v(p.teammate_sigma_m), v(p.opponent_sigma_m), v(p.ball_sigma_m), v(p.correlation_time_s);
   v(p.false_negative_rate), v(p.delay_s), v(p.odometry_sigma_rel);
+  if (version >= 3) v(p.ball_sigma_per_m);
 }
 
 template <typename V>
-void visit(V& v, RobotTypeDef& t) {
+void visit(V& v, RobotTypeDef& t, std::uint32_t version) {
   v(t.name), v(t.length_m), v(t.width_m), v(t.chamfer_m), v(t.height_m), v(t.mass_kg);
   v(t.handler), v(t.handler_depth_m), v(t.handler_mouth_m), v(t.handler_throat_m);
   v(t.max_speed_mps), v(t.max_reverse_speed_mps), v(t.max_accel_mps2), v(t.max_decel_mps2);
   v(t.max_omega_radps), v(t.max_alpha_radps2), v(t.response_lag_s), v(t.lateral_grip_mps2);
   v(t.command_noise_rel), v(t.kick_max_speed_mps), v(t.kick_reload_s), v(t.kick_reach_m);
   v(t.pan_limit_rad), v(t.pan_speed_radps);
-  visit(v, t.perception);
+  visit(v, t.perception, version);
   v(t.range_sensors.ray_count), v(t.range_sensors.range_m), v(t.range_sensors.spread_deg);
   v(t.range_sensors.sigma_m);
 }
@@ -144,7 +146,7 @@ void visit(V& v, MatchModel& m, std::uint32_t version) {
   RadioDef& r = m.radio;
   v(r.latency_s), v(r.latency_jitter_s), v(r.quality), v(r.burstiness), v(r.mean_outage_s);
   v(r.max_payload_bytes), v(r.min_interval_s), v(r.inbox_capacity);
-  v.list(m.robot_types, [&](RobotTypeDef& t) { visit(v, t); });
+  v.list(m.robot_types, [&](RobotTypeDef& t) { visit(v, t, version); });
   for (TeamDef& t : m.teams) {
     v(t.name), v(t.color);
     v.list(t.robots, [&](RobotId& id) { v(id.value); });
@@ -152,7 +154,7 @@ void visit(V& v, MatchModel& m, std::uint32_t version) {
   v.list(m.robots, [&](RobotDef& rd) {
     v(rd.id.value), v(rd.team.value), v(rd.number), v(rd.type_index);
     v(rd.start.x), v(rd.start.y), v(rd.start.theta);
-    visit(v, rd.perception);
+    visit(v, rd.perception, version);
   });
   RefereeDef& ref = m.referee;
   v(ref.mode), v(ref.half_duration_s), v(ref.half_time_break_s), v(ref.restart_delay_s);
@@ -218,10 +220,11 @@ std::optional<std::string> check(const MatchModel& m) {
         !in_range(r.start.theta, -10.0, 10.0)) {
       return "a robot's start pose is outside the barrier or not finite";
     }
-    for (double v : {r.perception.range_m, r.perception.own_position_sigma_m,
-                     r.perception.own_heading_sigma_rad, r.perception.teammate_sigma_m,
-                     r.perception.opponent_sigma_m, r.perception.ball_sigma_m,
-                     r.perception.correlation_time_s, r.perception.odometry_sigma_rel}) {
+    for (double v :
+         {r.perception.range_m, r.perception.own_position_sigma_m,
+          r.perception.own_heading_sigma_rad, r.perception.teammate_sigma_m,
+          r.perception.opponent_sigma_m, r.perception.ball_sigma_m, r.perception.ball_sigma_per_m,
+          r.perception.correlation_time_s, r.perception.odometry_sigma_rel}) {
       if (!in_range(v, 0.0, 1e3)) return "a robot's perception parameter is out of range";
     }
     if (!in_range(r.perception.fov_deg, 0.0, 360.0) ||

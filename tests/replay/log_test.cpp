@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "match_fixtures.hpp"
+#include "midsize/replay/analysis.hpp"
 #include "midsize/sim/model_codec.hpp"
 #include "midsize/sim/scripts.hpp"
 #include "midsize/sim/simulation.hpp"
@@ -163,7 +164,8 @@ TEST(LogFormat, FilesThatAreNotLogsAreRefusedWithTheReason) {
 
 TEST(ModelCodec, ADecodedModelSimulatesBitForBitLikeTheOriginal) {
   const ms::MatchModel model = midsize::test::load_or_fail(
-      "match: {seed: 31}\nfield: {preset: seed-lab}\nteams:\n"
+      "match: {seed: 31}\nfield: {preset: seed-lab}\nperception: {ball_sigma_per_m: 0.03}\n"
+      "teams:\n"
       "  - {name: a, robots: [{number: 1, type: agilo}, {number: 2, type: sparrow}]}\n"
       "  - {name: b, robots: [{number: 1, type: sparrow}, {number: 2, type: agilo}]}\n");
   std::string error;
@@ -187,4 +189,16 @@ TEST(ModelCodec, ADecodedModelSimulatesBitForBitLikeTheOriginal) {
   other[0] = 9;
   EXPECT_FALSE(ms::decode_model(other, &error));
   EXPECT_EQ(error, "match model codec version 9 unknown");
+}
+
+// A log written before the distance-dependent ball error (model codec 2)
+// still opens, and its match re-simulates cycle for cycle.
+TEST(ModelCodec, ALogOfTheEarlierCodecStillReadsAndReSimulates) {
+  std::string error;
+  auto log = mr::LogReader::open(
+      std::string(MIDSIZE_FUZZ_CORPUS_DIR) + "/log_reader/short_match.mslog", &error);
+  ASSERT_TRUE(log) << error;
+  const mr::ValidationResult v = mr::validate(*log);
+  EXPECT_TRUE(v.identical) << v.message;
+  EXPECT_GT(v.cycles_checked, 100u);
 }

@@ -129,6 +129,13 @@ TEST(MatchLoader, FieldOfViewOver360IsRefused) {
   EXPECT_NE(e.reason.find("fov_deg' is 361"), std::string::npos) << e.reason;
 }
 
+TEST(MatchLoader, ABallErrorGrowingOverAMetrePerMetreIsRefused) {
+  const ms::LoadError e = expect_refused(
+      match_yaml("[{number: 1, type: agilo}]", "[]", "perception:\n  ball_sigma_per_m: 1.5\n"));
+  EXPECT_EQ(e.line, 4);
+  EXPECT_NE(e.reason.find("ball_sigma_per_m' is 1.5"), std::string::npos) << e.reason;
+}
+
 TEST(MatchLoader, TwoRobotsWithOneNumberAreRefused) {
   const ms::LoadError e = expect_refused(
       "teams:\n  - name: a\n    robots:\n      - {number: 2, type: agilo}\n      - {number: 2, "

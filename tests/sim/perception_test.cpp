@@ -31,15 +31,17 @@ bool sees_ball_at(ms::Simulation& s, ms::Vec2 ball) {
   return s.percept(kObserver).ball_seen;
 }
 
-std::vector<double> ball_error_x(const std::string& perception, int cycles) {
+/// The x error of every reported ball lying `distance_m` ahead of the observer.
+std::vector<double> ball_error_x(const std::string& perception, int cycles,
+                                 double distance_m = 2.0) {
   const ms::MatchModel m = observer_match("", "[]", perception);
   ms::Simulation s(m);
-  s.place_ball({2.0, 0.0});
+  s.place_ball({distance_m, 0.0});
   std::vector<double> err;
   for (int k = 0; k < cycles; ++k) {
     s.advance_cycle();
     const ms::Percept& p = s.percept(kObserver);
-    if (p.ball_seen) err.push_back(p.ball_position.x - 2.0);
+    if (p.ball_seen) err.push_back(p.ball_position.x - distance_m);
   }
   return err;
 }
@@ -124,6 +126,17 @@ TEST(Perception, BallErrorHasTheConfiguredSigmaAndCorrelationTime) {
   EXPECT_NEAR(autocorrelation(err, 20), std::exp(-1.0), 0.07);  // lag 1 s
   EXPECT_NEAR(autocorrelation(err, 1), std::exp(-0.05), 0.02);  // lag one cycle
   EXPECT_NEAR(autocorrelation(err, 60), std::exp(-3.0), 0.07);  // lag 3 s
+}
+
+TEST(Perception, BallErrorGrowsWithTheDistanceWhenConfigured) {
+  const std::string growing =
+      "fov_deg: 360, false_negative_rate: 0, ball_sigma_m: 0.03, ball_sigma_per_m: 0.04";
+  for (const double d : {0.5, 1.5, 4.5}) {
+    const std::vector<double> err = ball_error_x(growing, 20000, d);
+    ASSERT_EQ(err.size(), 20000u);
+    EXPECT_NEAR(stddev(err), 0.03 + 0.04 * d, 0.1 * (0.03 + 0.04 * d)) << d;
+    EXPECT_NEAR(autocorrelation(err, 20), std::exp(-1.0), 0.08) << d;  // still τ = 1 s
+  }
 }
 
 TEST(Perception, OwnPositionErrorHasTheConfiguredSigma) {

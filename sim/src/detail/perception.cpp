@@ -117,8 +117,17 @@ void Perception::make(RobotId self, const Snapshot& seen, const WorldState& now,
       rng.uniform() >= p.false_negative_rate) {
     const double dt = now_s - noise.ball_last_s;
     noise.ball_last_s = now_s;
-    const double ex = noise.ball[0].advance(rng, p.ball_sigma_m, tau, dt);
-    const double ey = noise.ball[1].advance(rng, p.ball_sigma_m, tau, dt);
+    double ex, ey;
+    if (p.ball_sigma_per_m > 0.0) {
+      // a camera's error grows with the distance: a unit process scaled by
+      // the sigma at the ball's distance, so its correlation is unchanged
+      const double sigma = p.ball_sigma_m + p.ball_sigma_per_m * (seen.ball - eye).norm();
+      ex = sigma * noise.ball[0].advance(rng, 1.0, tau, dt);
+      ey = sigma * noise.ball[1].advance(rng, 1.0, tau, dt);
+    } else {
+      ex = noise.ball[0].advance(rng, p.ball_sigma_m, tau, dt);
+      ey = noise.ball[1].advance(rng, p.ball_sigma_m, tau, dt);
+    }
     out.ball_seen = true;
     out.ball_position = {seen.ball.x + ex, seen.ball.y + ey};
   }

@@ -61,6 +61,7 @@ struct PerceptionDef {
   double teammate_sigma_m = 0.25;       // stationary sigma, per axis
   double opponent_sigma_m = 0.25;       // stationary sigma, per axis
   double ball_sigma_m = 0.22;           // stationary sigma, per axis
+  double ball_sigma_per_m = 0.0;        // added to ball_sigma_m per metre from the camera
   double correlation_time_s = 1.0;      // Gauss-Markov correlation time of every error
   double false_negative_rate = 0.02;    // chance that a visible object is not reported
   double delay_s = 0.0;                 // percepts describe the world this long ago
