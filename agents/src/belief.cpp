@@ -23,7 +23,8 @@ constexpr double kSeenTeammateTimeoutS = 1.0;
 // The ball believed well inside the camera's view but not reported this
 // many cycles in a row (false negatives are a few per cent): it is not there.
 constexpr int kBallMissesToForget = 4;
-constexpr double kBallAccelSigma = 1.0;  // m/s²: rolling; kicks reset the filter
+constexpr double kPlacedBallSigmaM = 0.02;  // the referee's spot: where the ball is held
+constexpr double kBallAccelSigma = 1.0;     // m/s²: rolling; kicks reset the filter
 
 Eigen::Matrix2d isotropic(double sigma_m) {
   return sigma_m * sigma_m * Eigen::Matrix2d::Identity();
@@ -67,6 +68,11 @@ void set_point(v1::PointBelief& out, const PointEstimate& e, double now_s) {
 
 BeliefState::BeliefState(const v1::Welcome& welcome, SensorModel sensors)
     : sensors_(sensors), team_(welcome.team()), number_(welcome.number()) {
+  const v1::FieldGeometry& f = welcome.match().field();
+  const double ball_r = welcome.match().ball_radius_m();
+  if (f.length_m() > 0 && f.width_m() > 0)
+    ball_bound_m_ = {f.length_m() / 2 + f.boundary_m() - ball_r,
+                     f.width_m() / 2 + f.boundary_m() - ball_r};
   for (const v1::RobotInfo& r : welcome.match().robots()) {
     if (r.team() == team_ && r.number() == number_) {
       pose_ << r.start().x(), r.start().y(), r.start().theta();
@@ -93,8 +99,9 @@ void BeliefState::update(const v1::Percept& p) {
       if ((probe.position() - z).norm() > kBallResetM) ball_ = PointFilter(kBallAccelSigma);
     }
     ball_misses_ = 0;
+    const double distance = (z - own_pose().head<2>()).norm();
     ball_.observe(std::max(t_obs, ball_.initialized() ? ball_.time_s() : t_obs), z,
-                  sensors_.ball_sigma_m);
+                  sensors_.ball_sigma_m + sensors_.ball_sigma_per_m * distance);
     ball_seen_by_me_s_ = ball_seen_s_ = t_obs;
   } else if (ball_known() && fov_rad_ > 0) {
     // negative information: where we believe the ball, we should see it
@@ -111,6 +118,17 @@ void BeliefState::update(const v1::Percept& p) {
     } else {
       ball_misses_ = 0;
     }
+  }
+  // the referee's word: while a set piece is prepared the ball is held on
+  // its spot, whether seen or not (a ball that went out is placed there)
+  const v1::RefereeState& ref = p.referee();
+  if (ref.state() == v1::GAME_STATE_RUNNING && ref.play() == v1::PLAY_STATE_PREPARING &&
+      ref.has_designated_position()) {
+    const Eigen::Vector2d spot(ref.designated_position().x(), ref.designated_position().y());
+    ball_ = PointFilter(kBallAccelSigma);
+    ball_.observe(now_s_, spot, kPlacedBallSigmaM);
+    ball_seen_s_ = now_s_;
+    ball_misses_ = 0;
   }
   for (const v1::SeenRobot& r : p.teammates()) {
     if (r.number() == 0 || r.number() == number_) continue;
@@ -268,6 +286,13 @@ PointEstimate BeliefState::ball() const {
   f.predict(now_s_);
   e.position =
       detail::roll_ball(ball_.position(), ball_.velocity(), now_s_ - ball_.time_s(), &e.velocity);
+  // the barrier stops a ball believed to roll on (it is dead, and
+  // the referee will place it)
+  const Eigen::Vector2d inside = e.position.cwiseMax(-ball_bound_m_).cwiseMin(ball_bound_m_);
+  if (inside != e.position) {
+    e.position = inside;
+    e.velocity.setZero();
+  }
   e.covariance = f.position_covariance();
   e.last_seen_s = ball_seen_s_;
   return e;

@@ -86,7 +86,7 @@ void Coordinator::remember(const v1::SharedBelief& message, double sent_s) {
   if (list.size() > 4) list.erase(list.begin());
 }
 
-Coordination Coordinator::decide(const BeliefState& belief, const std::set<std::uint32_t>& excluded,
+Coordination Coordinator::assess(const BeliefState& belief,
                                  const std::optional<Eigen::Vector2d>& ball_at) {
   const double now = belief.now_s();
   Coordination c;
@@ -144,15 +144,13 @@ Coordination Coordinator::decide(const BeliefState& belief, const std::set<std::
     c.ball_known = c.ball_lost = true;
     c.ball = *last_ball_;
   } else {
-    previous_ = 0;
-    return c;
+    return c;  // no ball: nobody to choose
   }
   const BallMotion ball{c.ball.x(), c.ball.y(), c.ball_velocity.x(), c.ball_velocity.y(),
                         detail::kBallDecelMps2};
   const auto seen = belief.teammates();
   c.common_ground = true;
   for (std::uint32_t n : roster_.field_players()) {
-    if (excluded.contains(n)) continue;
     RobotMotion r;
     if (const auto g = ground.find(n); g != ground.end()) {
       const v1::SharedBelief& m = *g->second;
@@ -177,18 +175,24 @@ Coordination Coordinator::decide(const BeliefState& belief, const std::set<std::
     }
     c.times.push_back({n, time_to_ball(roster_.members.at(n).limits, r, ball)});
   }
-  if (c.times.empty()) {
-    previous_ = 0;
-    return c;
+  return c;
+}
+
+void Coordinator::choose(Coordination& c, const std::set<std::uint32_t>& excluded) {
+  std::vector<Candidate> eligible;
+  for (const Candidate& t : c.times)
+    if (!excluded.contains(t.number)) eligible.push_back(t);
+  if (eligible.empty()) {
+    c.interceptor = previous_ = 0;
+    return;
   }
-  double best = c.times.front().time_s;
-  for (const Candidate& t : c.times) best = std::min(best, t.time_s);
-  const auto keep = std::find_if(c.times.begin(), c.times.end(), [&](const Candidate& t) {
+  double best = eligible.front().time_s;
+  for (const Candidate& t : eligible) best = std::min(best, t.time_s);
+  const auto keep = std::find_if(eligible.begin(), eligible.end(), [&](const Candidate& t) {
     return t.number == previous_ && t.time_s <= best + margin_s_;
   });
-  c.interceptor = keep != c.times.end() ? previous_ : choose_interceptor(c.times, margin_s_);
+  c.interceptor = keep != eligible.end() ? previous_ : choose_interceptor(eligible, margin_s_);
   previous_ = c.interceptor;
-  return c;
 }
 
 Eigen::Vector2d way_point(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
@@ -321,15 +325,15 @@ Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, 
   // at a set piece the referee holds the ball on its spot
   const std::optional<Eigen::Vector2d> held =
       rules.set_piece ? std::optional<Eigen::Vector2d>(rules.spot) : std::nullopt;
-  c = coordinator_.decide(belief, {}, held);
+  c = coordinator_.assess(belief, held);
   if (referee.play() == v1::PLAY_STATE_RUNNING && set_piece_kicker_ != 0 &&
       now - set_piece_started_s_ < kKickerLockoutS && c.ball_known &&
       (c.ball - set_piece_spot_).norm() < kKickerLockoutTravelM) {
     excluded.insert(set_piece_kicker_);
-    c = coordinator_.decide(belief, excluded);
   } else if (referee.play() == v1::PLAY_STATE_RUNNING) {
     set_piece_kicker_ = 0;
   }
+  coordinator_.choose(c, excluded);
 
   const Eigen::Vector2d ball = c.ball_known ? c.ball : Eigen::Vector2d(0, 0);
   // roles: the goalie, the interceptor, then defender and supporters by number

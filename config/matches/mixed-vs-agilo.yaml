@@ -16,12 +16,14 @@ referee:
 radio:
   latency_s: 0.02
   quality: 1.0
-# [assumed] the labs' ball detectors: the seed's 0.22 m (Ch. 7.4.1) is the
-# error of its whole state estimate at a distance; close to the robot the
-# ball is seen much better, and at 0.22 m no bot can take a ball into its
-# handler. Every other error keeps the robot types' seed figures.
+# [assumed] the labs' ball detectors: a camera's error grows with the
+# distance. 3 cm + 4 cm per metre is the seed's 0.22 m (Ch. 7.4.1, the error
+# of its whole state estimate) at 4.75 m; with a flat 0.22 m no bot could take
+# a ball into its handler. Every other error keeps the robot types' seed
+# figures.
 perception:
-  ball_sigma_m: 0.08
+  ball_sigma_m: 0.03
+  ball_sigma_per_m: 0.04
 teams:
   - name: Mixed
     color: cyan

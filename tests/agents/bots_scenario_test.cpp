@@ -36,9 +36,9 @@ const std::string kBin = MIDSIZE_BIN_DIR;
 /// timeout (wall clock) would let a slow start decide the outcome. With
 /// `parked_opponent` team 1 has a Sparrow in a far corner that no bot claims.
 /// `perception` is the match file's perception section.
-std::string lone_robot(const std::string& type, const std::string& start, double seconds,
-                       bool parked_opponent = false,
-                       const std::string& perception = "{ball_sigma_m: 0.08}") {
+std::string lone_robot(
+    const std::string& type, const std::string& start, double seconds, bool parked_opponent = false,
+    const std::string& perception = "{ball_sigma_m: 0.03, ball_sigma_per_m: 0.04}") {
   return "match: {name: lone, seed: 7, mode: sync, duration_s: " + std::to_string(seconds) +
          "}\nreferee: {mode: off}\nperception: " + perception +
          "\nteams:\n"
@@ -113,7 +113,8 @@ v1::WorldFrame last_world(mt::ServerProcess& server) {
 // is nearly exact here (with the default 0.09 m per axis the true pose is
 // more than 0.2 m from the believed one in about one cycle in twelve).
 const std::string kPreciseOwnPose =
-    "{ball_sigma_m: 0.08, own_position_sigma_m: 0.01, own_heading_sigma_rad: 0.005}";
+    "{ball_sigma_m: 0.03, ball_sigma_per_m: 0.04, own_position_sigma_m: 0.01, "
+    "own_heading_sigma_rad: 0.005}";
 
 TEST(BotScenario, AnAgiloBotReachesPosesWithTheRightHeading) {
   for (const auto& [x, y, deg] : {std::tuple{1.5, 1.0, 90.0}, std::tuple{-2.0, -1.5, 180.0}}) {

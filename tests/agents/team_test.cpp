@@ -115,6 +115,27 @@ TEST(Belief, ABallThatShouldBeInViewButIsNotSeenIsForgotten) {
   EXPECT_FALSE(me.ball_known());
 }
 
+// A ball believed to roll on out of sight stops at the barrier; while the
+// referee prepares a set piece the ball is where the referee holds it.
+TEST(Belief, TheBarrierStopsABallAndTheRefereesSpotPlacesIt) {
+  ag::BeliefState me(welcome(2));
+  for (int k = 0; k < 10; ++k)  // rolling towards +y at 2 m/s
+    me.update(percept(k * 0.05, 0.0, 0.0, true, 1.5, 2.0 + 0.1 * k));
+  for (int k = 10; k < 80; ++k) me.update(percept(k * 0.05, 0.0, 0.0, false));
+  ASSERT_TRUE(me.ball_known());
+  EXPECT_NEAR(me.ball().position.y(), 3.2 - 0.11, 1e-9);  // the fixture's field has no boundary
+  EXPECT_EQ(me.ball().velocity.norm(), 0.0);
+  v1::Percept p = percept(4.0, 0.0, 0.0, false);
+  p.mutable_referee()->set_state(v1::GAME_STATE_RUNNING);
+  p.mutable_referee()->set_play(v1::PLAY_STATE_PREPARING);
+  p.mutable_referee()->mutable_designated_position()->set_x(-1.0);
+  p.mutable_referee()->mutable_designated_position()->set_y(2.9);
+  me.update(p);
+  EXPECT_NEAR(me.ball().position.x(), -1.0, 1e-6);
+  EXPECT_NEAR(me.ball().position.y(), 2.9, 1e-6);
+  EXPECT_LT(me.ball().covariance.trace(), 0.01);
+}
+
 // Two robots of a team hear the same messages: they name the same interceptor.
 TEST(Coordination, TeammatesOnCommonGroundAgreeAndTheFastestGoes) {
   const v1::Welcome w2 = welcome(2), w3 = welcome(3);
@@ -149,6 +170,30 @@ TEST(Coordination, TheTieBreakKeepsTheCurrentInterceptorThenPrefersTheHigherNumb
   EXPECT_EQ(ag::choose_interceptor({{2, 1.00}, {3, 1.10}, {4, 2.0}}, 0.15), 3u);
   EXPECT_EQ(ag::choose_interceptor({{2, 1.00}, {3, 1.20}}, 0.15), 2u);
   EXPECT_EQ(ag::choose_interceptor({}, 0.15), 0u);
+}
+
+// A set piece's kicker may not go again at once: the next fastest goes, the
+// kicker's time is still reported, and once it is free again the current
+// interceptor keeps the ball while it is within the margin.
+TEST(Coordination, AnExcludedPlayerIsJudgedButNotChosen) {
+  const v1::Welcome w2 = welcome(2);
+  const ag::Roster r2 = ag::Roster::of(w2);
+  ag::Coordinator coordinator(r2);
+  ag::Coordination c;
+  c.ball_known = true;
+  c.times = {{2, 1.0}, {3, 1.5}, {4, 3.0}};
+  coordinator.choose(c, {2});
+  EXPECT_EQ(c.interceptor, 3u);
+  EXPECT_EQ(c.times.size(), 3u);
+  c.times = {{2, 1.40}, {3, 1.50}, {4, 3.0}};  // 3 is within 0.15 s of 2: it keeps the ball
+  coordinator.choose(c);
+  EXPECT_EQ(c.interceptor, 3u);
+  c.times = {{2, 1.0}, {3, 1.5}, {4, 3.0}};
+  coordinator.choose(c);
+  EXPECT_EQ(c.interceptor, 2u);
+  c.times = {{2, 1.0}};
+  coordinator.choose(c, {2});  // nobody may go
+  EXPECT_EQ(c.interceptor, 0u);
 }
 
 TEST(TeamPlay, RobotsKeepTheRefereesDistancesAndStandStillOnStop) {

@@ -29,7 +29,7 @@ double measured_time(const std::string& type, const Start& s, ag::RobotMotion& s
                      ag::MotionLimits& limits, double& ball_radius) {
   const std::string yaml =
       "match: {name: approach, seed: 3, mode: sync, duration_s: 12}\nreferee: {mode: off}\n"
-      "perception: {ball_sigma_m: 0.08}\nteams:\n  - name: A\n    robots:\n"
+      "perception: {ball_sigma_m: 0.03, ball_sigma_per_m: 0.04}\nteams:\n  - name: A\n    robots:\n"
       "      - {number: 2, type: " +
       type + ", start: [" + std::to_string(s.x) + ", " + std::to_string(s.y) + ", " +
       std::to_string(s.deg) +

@@ -19,11 +19,13 @@
 namespace midsize::agents {
 
 /// What a bot knows of its own sensors (the seed's Ch. 7.4.1 figures by
-/// default), and how long unconfirmed knowledge is trusted.
+/// default, but for the ball: an error growing with the distance, 0.22 m at
+/// 4.75 m), and how long unconfirmed knowledge is trusted.
 struct SensorModel {
   double own_position_sigma_m = 0.09;
   double own_heading_sigma_rad = 0.05;
-  double ball_sigma_m = 0.22;
+  double ball_sigma_m = 0.03;
+  double ball_sigma_per_m = 0.04;  // added to ball_sigma_m per metre of distance
   double teammate_sigma_m = 0.25;
   double opponent_sigma_m = 0.25;
   double radio_timeout_s = 1.0;     // a teammate's message older than this is forgotten
@@ -118,6 +120,7 @@ class BeliefState {
   PointFilter ball_{1.0};
   int ball_misses_ = 0;  // cycles in a row the ball should have been in view and was not
   double fov_rad_ = 0, range_m_ = 0;
+  Eigen::Vector2d ball_bound_m_{1e9, 1e9};  // the barrier, less the ball's radius: |x|, |y| limits
   double ball_seen_by_me_s_ = -1e9;
   double ball_seen_s_ = -1e9;
   std::map<std::uint32_t, PointFilter> seen_teammates_;

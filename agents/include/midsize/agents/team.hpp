@@ -76,10 +76,22 @@ class Coordinator {
   void sent(const v1::SharedBelief& message, double sent_s) { remember(message, sent_s); }
   /// A teammate's accepted message.
   void heard(const v1::SharedBelief& message, double sent_s) { remember(message, sent_s); }
-  /// Who goes for the ball now; `excluded` players may not (a set piece's kicker after its kick).
-  /// `ball_at`: where the ball is known to be (the referee's spot at a set piece).
-  Coordination decide(const BeliefState& belief, const std::set<std::uint32_t>& excluded = {},
+  /// The team ball and every field player's predicted time to it, on common
+  /// ground; nobody chosen yet. `ball_at`: where the ball is known to be (the
+  /// referee's spot at a set piece).
+  Coordination assess(const BeliefState& belief,
                       const std::optional<Eigen::Vector2d>& ball_at = std::nullopt);
+  /// Chooses the interceptor among the assessed players not `excluded` (a set
+  /// piece's kicker after its kick): the fastest, the current one while it is
+  /// within the margin of the fastest, ties to the higher number.
+  void choose(Coordination& c, const std::set<std::uint32_t>& excluded = {});
+  /// assess, then choose.
+  Coordination decide(const BeliefState& belief, const std::set<std::uint32_t>& excluded = {},
+                      const std::optional<Eigen::Vector2d>& ball_at = std::nullopt) {
+    Coordination c = assess(belief, ball_at);
+    choose(c, excluded);
+    return c;
+  }
   void forget_interceptor() { previous_ = 0; }
 
  private:
