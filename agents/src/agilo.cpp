@@ -20,7 +20,9 @@ constexpr double kReleaseM = 0.35;  // pushed or wandered this far off it: drive
 constexpr double kLeadGain = 0.5;   // lead = gain × distance ...
 constexpr double kMaxLeadM = 0.8;   // ... at most this far behind the goal pose
 constexpr double kHeadingBlendM = 0.25;
-constexpr double kTurnGain = 2.5;  // rad/s per rad of heading error
+constexpr double kTurnGain = 2.5;       // rad/s per rad of heading error
+constexpr double kGoalieWatchM = 0.12;  // the goalie this close to its spot on the line: watch
+constexpr double kGoalieDriveM = 0.35;  // this far off it: turn along the line and drive
 constexpr double kShotRangeM = 6.5;
 constexpr double kJamS = 1.5;
 constexpr double kShotCommitS = 0.8;  // a shot keeps the kicker armed this long  // pushing the
@@ -157,10 +159,20 @@ class AgiloBrain final : public Brain {
     if (std::abs(pose.x() - target.x()) > 0.3 || std::abs(pose.y() - target.y()) > 1.5)
       return go_to_pose(s.roster.me().limits, pose, {target, along, 0.0});
     Action a;
-    const double err = wrap_angle(along - pose.z());
-    a.omega_radps = std::clamp(kTurnGain * err, -2.0, 2.0);
-    const double dy = (target.y() - pose.y()) * (along > 0 ? 1.0 : -1.0);
-    a.v_mps = std::clamp(3.0 * dy, -0.8, 1.5) * std::max(0.0, std::cos(err));
+    // on its spot it looks at the ball (its fixed camera sees along its
+    // heading only); it turns along the line again to drive
+    const double off = std::abs(target.y() - pose.y());
+    if (off > kGoalieDriveM) watching_ = false;
+    if (off < kGoalieWatchM) watching_ = true;
+    if (watching_ && ball_known) {
+      a.omega_radps =
+          std::clamp(kTurnGain * wrap_angle(bearing(pose.head<2>(), ball) - pose.z()), -2.0, 2.0);
+    } else {
+      const double err = wrap_angle(along - pose.z());
+      a.omega_radps = std::clamp(kTurnGain * err, -2.0, 2.0);
+      const double dy = (target.y() - pose.y()) * (along > 0 ? 1.0 : -1.0);
+      a.v_mps = std::clamp(3.0 * dy, -0.8, 1.5) * std::max(0.0, std::cos(err));
+    }
     // clear a ball that reaches it
     if (ball_known && s.plan.rules.may_kick && (ball - pose.head<2>()).norm() < 0.45) {
       a.kick_speed_mps = s.roster.me().type.kick_max_speed_mps();
@@ -173,6 +185,7 @@ class AgiloBrain final : public Brain {
   std::optional<Eigen::Vector2d> holding_;  // the position it has reached and stays at
   std::optional<double> jam_since_s_;       // since when it pushes the ball without moving
   double shot_until_s_ = -1e9;              // a shot under way: kicker armed until then
+  bool watching_ = false;                   // the goalie is on its spot, facing the ball
 };
 
 }  // namespace
