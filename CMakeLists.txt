@@ -25,13 +25,16 @@ find_package(Protobuf 3.21 REQUIRED)
 # falls back to it when a match file names a preset.
 set(MIDSIZE_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config")
 
+# in layer order (docs/architecture.md): each folder uses only those above it here
 add_subdirectory(sim)
 add_subdirectory(proto)
 add_subdirectory(referee)
 add_subdirectory(groundtruth)
-add_subdirectory(replay)
-add_subdirectory(server)
+add_subdirectory(wire)
+add_subdirectory(match)
 add_subdirectory(client)
+add_subdirectory(server)
+add_subdirectory(replay)
 add_subdirectory(agents)
 
 if(MIDSIZE_BUILD_BENCH AND NOT MIDSIZE_FUZZ)

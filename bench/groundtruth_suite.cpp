@@ -9,7 +9,7 @@
 
 #include "midsize/groundtruth/groundtruth.hpp"
 #include "midsize/sim/match_loader.hpp"
-#include "midsize/sim/scripts.hpp"
+#include "midsize/sim/testing/scripts.hpp"
 #include "midsize/sim/simulation.hpp"
 #include "suites.hpp"
 

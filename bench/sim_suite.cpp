@@ -10,8 +10,8 @@
 #include "detail/perception.hpp"
 #include "detail/random.hpp"
 #include "midsize/sim/match_loader.hpp"
-#include "midsize/sim/physics_replay.hpp"
-#include "midsize/sim/scripts.hpp"
+#include "midsize/sim/testing/physics_replay.hpp"
+#include "midsize/sim/testing/scripts.hpp"
 #include "midsize/sim/simulation.hpp"
 #include "suites.hpp"
 

@@ -17,9 +17,10 @@ target_include_directories(midsize_groundtruth
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_groundtruth
   PUBLIC midsize::sim Eigen3::Eigen nlohmann_json::nlohmann_json protobuf::libprotobuf ${OpenCV_LIBS}
-  PRIVATE Boost::headers)
+  PRIVATE midsize::sim_testing Boost::headers)
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-groundtruth app/midsize_groundtruth_main.cpp)
-  target_link_libraries(midsize-groundtruth PRIVATE midsize::groundtruth CLI11::CLI11)
+  target_link_libraries(midsize-groundtruth PRIVATE midsize::groundtruth midsize::sim_testing
+    CLI11::CLI11)
 endif()

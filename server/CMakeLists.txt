@@ -1,13 +1,12 @@
 # midsize::server — the networked match server.
 find_package(Boost 1.74 REQUIRED)
-add_library(midsize_server src/match_server.cpp src/in_process.cpp src/wire.cpp
-  src/detail/refbox_port.cpp src/detail/recorder.cpp src/detail/groundtruth_tap.cpp)
+add_library(midsize_server src/match_server.cpp src/in_process.cpp src/detail/refbox_port.cpp)
 add_library(midsize::server ALIAS midsize_server)
 target_include_directories(midsize_server
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_server
-  PUBLIC midsize::sim midsize::referee midsize::replay_log midsize::proto midsize::client
+  PUBLIC midsize::sim midsize::referee midsize::wire midsize::match midsize::proto midsize::client
     midsize::groundtruth
     Boost::headers
   PRIVATE spdlog::spdlog)

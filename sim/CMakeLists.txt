@@ -5,8 +5,6 @@ add_library(midsize_sim
   src/model_codec.cpp
   src/detail/model_checks.cpp
   src/simulation.cpp
-  src/physics_replay.cpp
-  src/scripts.cpp
   src/detail/physics_world.cpp
   src/detail/perception.cpp
   src/detail/radio_channel.cpp)
@@ -19,7 +17,11 @@ target_link_libraries(midsize_sim
   PUBLIC midsize::options
   PRIVATE box2d::box2d yaml-cpp)
 
-if(NOT MIDSIZE_FUZZ)
-  add_executable(midsize-sim app/midsize_sim_main.cpp)
-  target_link_libraries(midsize-sim PRIVATE midsize::sim midsize::referee CLI11::CLI11)
-endif()
+# midsize::sim_testing — fixtures on the core for tests, benchmarks and the
+# cameras' dynamic evaluation: scripted players, the bare-physics replay.
+add_library(midsize_sim_testing testing/src/scripts.cpp testing/src/physics_replay.cpp)
+add_library(midsize::sim_testing ALIAS midsize_sim_testing)
+target_include_directories(midsize_sim_testing
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testing/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(midsize_sim_testing PUBLIC midsize::sim PRIVATE box2d::box2d)

@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_library(midsize_test_support INTERFACE)
 target_include_directories(midsize_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(midsize_test_support INTERFACE midsize::sim_testing)
 target_compile_definitions(midsize_test_support INTERFACE
   MIDSIZE_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus"
   MIDSIZE_CONFIG_DIR="${MIDSIZE_CONFIG_DIR}")

@@ -18,7 +18,7 @@
 
 #include "midsize/agents/match.hpp"
 #include "midsize/replay/eval.hpp"
-#include "midsize/replay/log.hpp"
+#include "midsize/wire/log.hpp"
 #include "midsize/sim/match_loader.hpp"
 
 namespace bp = boost::process;
@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
 
   // the result as the log has it
   std::string error;
-  auto reader = midsize::replay::LogReader::open(log_path, &error);
+  auto reader = midsize::wire::LogReader::open(log_path, &error);
   if (!reader) {
     std::cerr << "midsize-match: cannot read the match log " << log_path << ": " << error << "\n";
     return 1;

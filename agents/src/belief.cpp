@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "midsize/agents/detail/geometry.hpp"
+#include "detail/geometry.hpp"
 
 namespace midsize::agents {
 namespace {

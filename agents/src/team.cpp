@@ -5,7 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "midsize/agents/detail/geometry.hpp"
+#include "detail/geometry.hpp"
 
 namespace midsize::agents {
 namespace {

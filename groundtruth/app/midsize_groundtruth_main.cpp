@@ -18,7 +18,7 @@
 #include "midsize/groundtruth/calibration.hpp"
 #include "midsize/groundtruth/evaluation.hpp"
 #include "midsize/sim/match_loader.hpp"
-#include "midsize/sim/scripts.hpp"
+#include "midsize/sim/testing/scripts.hpp"
 #include "midsize/sim/simulation.hpp"
 
 namespace gt = midsize::groundtruth;

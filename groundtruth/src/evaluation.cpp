@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "midsize/sim/scripts.hpp"
+#include "midsize/sim/testing/scripts.hpp"
 #include "midsize/sim/simulation.hpp"
 
 namespace midsize::groundtruth {
@@ -278,11 +278,15 @@ Accuracy evaluate_dynamic(System& system, const sim::MatchModel& model, double s
   FrameTrigger trigger(system, [&](const sim::WorldState& w, std::uint64_t frame) {
     acc.add(system.capture(w, frame), model, w, system.cameras());
   });
-  sim.set_step_observer(&trigger);
   const auto cycles = static_cast<std::uint64_t>(seconds / model.rates.control_cycle_s);
   for (std::uint64_t c = 0; c < cycles; ++c) {
     players.command_all(sim);
-    sim.advance_cycle();
+    // the cameras watch every physics step, as match::MatchCore has them do
+    for (int k = 0; k < model.rates.steps_per_cycle(); ++k) {
+      sim.step();
+      trigger.after_step(sim.state());
+    }
+    sim.close_cycle();
   }
   return acc;
 }

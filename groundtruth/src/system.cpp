@@ -575,9 +575,9 @@ std::unique_ptr<System> System::create(const sim::MatchModel& model, std::string
 const std::vector<Camera>& System::cameras() const { return impl_->cameras; }
 const sim::FieldDef& System::field() const { return impl_->model->field; }
 
-void FrameTrigger::after_step(sim::Simulation& sim) {
-  if (sim.state().time_s + 1e-9 < system_.capture_time(next_)) return;
-  take_(sim.state(), next_);
+void FrameTrigger::after_step(const sim::WorldState& w) {
+  if (w.time_s + 1e-9 < system_.capture_time(next_)) return;
+  take_(w, next_);
   ++next_;
 }
 

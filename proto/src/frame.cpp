@@ -4,22 +4,11 @@
 
 namespace midsize::proto {
 
-void append_varint(std::uint64_t v, std::string& out) {
-  do {
-    auto byte = static_cast<unsigned char>(v & 0x7f);
-    v >>= 7;
-    if (v != 0) byte |= 0x80;
-    out.push_back(static_cast<char>(byte));
-  } while (v != 0);
-}
-
 void append_envelope_field(int field, std::string_view message_bytes, std::string& out) {
-  std::string head;  // the field's tag and length, inside the envelope
-  append_varint(static_cast<std::uint64_t>(field) << 3 | 2u, head);
-  append_varint(message_bytes.size(), head);
-  append_varint(head.size() + message_bytes.size(), out);
-  out += head;
-  out.append(message_bytes);
+  // the frame's length: the field's tag, its length and the message
+  const std::size_t tag_bytes = varint_size(static_cast<std::uint64_t>(field) << 3);
+  append_varint(tag_bytes + varint_size(message_bytes.size()) + message_bytes.size(), out);
+  append_bytes_field(field, message_bytes, out);
 }
 
 void append_frame(const v1::Envelope& envelope, std::string& out) {
@@ -47,13 +36,15 @@ FrameDecoder::Status FrameDecoder::next() {
   const std::size_t avail = buffer_.size() - read_;
   std::uint64_t length = 0;
   std::size_t prefix = 0;
-  for (;;) {
-    if (prefix == avail) return Status::kNeedMore;
-    if (prefix == 5) return Status::kBadPrefix;
-    const auto b = static_cast<std::uint8_t>(buffer_[read_ + prefix]);
-    length |= static_cast<std::uint64_t>(b & 0x7f) << (7 * prefix);
-    ++prefix;
-    if ((b & 0x80) == 0) break;
+  switch (read_length_prefix(
+      std::string_view(reinterpret_cast<const char*>(buffer_.data() + read_), avail), length,
+      prefix)) {
+    case Prefix::kNeedMore:
+      return Status::kNeedMore;
+    case Prefix::kBad:
+      return Status::kBadPrefix;
+    case Prefix::kOk:
+      break;
   }
   announced_ = length;
   if (length > max_frame_) return Status::kTooLarge;

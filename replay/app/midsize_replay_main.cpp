@@ -29,9 +29,9 @@ namespace mr = midsize::replay;
 
 namespace {
 
-std::optional<mr::LogReader> open_or_say(const std::string& file) {
+std::optional<midsize::wire::LogReader> open_or_say(const std::string& file) {
   std::string error;
-  auto log = mr::LogReader::open(file, &error);
+  auto log = midsize::wire::LogReader::open(file, &error);
   if (!log) std::cerr << "midsize-replay: " << error << "\n";
   return log;
 }

@@ -6,7 +6,6 @@
 #include <string_view>
 
 #include "midsize/referee/referee.hpp"
-#include "midsize/server/wire.hpp"
 #include "midsize/sim/model_codec.hpp"
 #include "midsize/sim/simulation.hpp"
 
@@ -106,7 +105,7 @@ std::string event_kind_name(v1::EventKind kind) {
   return name.empty() ? "UNKNOWN" : name.substr(std::string_view("EVENT_KIND_").size());
 }
 
-LogSummary summarize(LogReader& log) {
+LogSummary summarize(wire::LogReader& log) {
   LogSummary s = summary_of_header(log.header());
   log.rewind();
   v1::LogRecord r;
@@ -115,72 +114,34 @@ LogSummary summarize(LogReader& log) {
   return s;
 }
 
-Resimulation::Resimulation(const sim::MatchModel& model) : model_(model), sim_(model), ref_(model) {
-  observers_.add(&ref_);
-  sim_.set_step_observer(&observers_);
-}
-
-void Resimulation::watch_steps(sim::StepObserver* observer) { observers_.add(observer); }
+Resimulation::Resimulation(const sim::MatchModel& model) : core_(model) {}
 
 std::optional<Resimulation::Divergence> Resimulation::feed(const v1::LogRecord& r) {
-  auto robot_of = [&](std::uint32_t team, std::uint32_t number) {
-    return server::wire::find_robot(model_, static_cast<int>(team), number);
-  };
   if (r.has_event() && r.event().kind() == v1::EVENT_KIND_MATCH_STARTED) {
-    ref_.start(sim_);
+    core_.start();
   } else if (r.has_input()) {
     const v1::InputRecord& in = r.input();
-    if (in.effective_cycle() != sim_.state().cycle) {
-      return Divergence{sim_.state().cycle, "an input recorded for cycle " +
-                                                std::to_string(in.effective_cycle()) +
-                                                " comes while re-simulating cycle " +
-                                                std::to_string(sim_.state().cycle)};
+    if (in.effective_cycle() != core_.state().cycle) {
+      return Divergence{core_.state().cycle, "an input recorded for cycle " +
+                                                 std::to_string(in.effective_cycle()) +
+                                                 " comes while re-simulating cycle " +
+                                                 std::to_string(core_.state().cycle)};
     }
-    const int robot = robot_of(in.team(), in.number());
-    const sim::RobotId id{static_cast<std::uint8_t>(robot < 0 ? 0 : robot)};
-    switch (in.input_case()) {
-      case v1::InputRecord::kCommand:
-        if (robot >= 0) sim_.submit(id, server::wire::from_wire(in.command()));
-        break;
-      case v1::InputRecord::kStopped:
-        if (robot >= 0) sim_.submit(id, sim::Command{});
-        break;
-      case v1::InputRecord::kPlaceBall:
-        sim_.place_ball({in.place_ball().position().x(), in.place_ball().position().y()},
-                        {in.place_ball().velocity().x(), in.place_ball().velocity().y()});
-        break;
-      case v1::InputRecord::kPlaceRobot:
-        if (robot >= 0) {
-          sim_.place_robot(id,
-                           {in.place_robot().x(), in.place_robot().y(), in.place_robot().theta()});
-        }
-        break;
-      case v1::InputRecord::kReferee: {
-        const auto c = server::wire::from_wire(in.referee().command());
-        if (c) {
-          ref_.manual(sim_, *c,
-                      in.referee().for_both_teams() ? referee::kBothTeams
-                                                    : static_cast<int>(in.referee().team()));
-        }
-        break;
-      }
-      default:
-        break;  // speed changes do not touch the world
-    }
+    core_.apply(in);  // recorded inputs were taken: a refusal here shows as a divergence
   } else if (r.has_world()) {
     const std::uint64_t cycle = r.world().frame().cycle();
-    if (cycle > sim_.state().cycle + 1 || cycle < sim_.state().cycle) {
+    if (cycle > core_.state().cycle + 1 || cycle < core_.state().cycle) {
       // every cycle is recorded: a gap means lost records, and their inputs with them
-      return Divergence{sim_.state().cycle + 1,
-                        "the recording jumps from cycle " + std::to_string(sim_.state().cycle) +
+      return Divergence{core_.state().cycle + 1,
+                        "the recording jumps from cycle " + std::to_string(core_.state().cycle) +
                             " to " + std::to_string(cycle) +
                             " (records lost to damage): cannot re-simulate past it"};
     }
-    while (sim_.state().cycle < cycle) {
-      sim_.advance_cycle();
-      ref_.take_events();
+    while (core_.state().cycle < cycle) {
+      core_.advance_cycle();
+      core_.take_referee_events();
     }
-    if (auto diff = compare(r.world(), sim_)) {
+    if (auto diff = compare(r.world(), core_.simulation())) {
       return Divergence{cycle, "first divergence at cycle " + std::to_string(cycle) + ": " + *diff};
     }
     ++cycles_checked_;
@@ -188,7 +149,7 @@ std::optional<Resimulation::Divergence> Resimulation::feed(const v1::LogRecord& 
   return std::nullopt;
 }
 
-ValidationResult validate(LogReader& log) {
+ValidationResult validate(wire::LogReader& log) {
   ValidationResult out;
   std::string error;
   const std::optional<sim::MatchModel> model =
@@ -257,7 +218,7 @@ std::string input_kind(const v1::InputRecord& in) {
 
 }  // namespace
 
-ExportResult export_csv(LogReader& log, const std::string& dir) {
+ExportResult export_csv(wire::LogReader& log, const std::string& dir) {
   ExportResult out;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

@@ -127,7 +127,7 @@ class Evaluator {
     }
   }
 
-  MatchEvaluation finish(const ReadReport& report) {
+  MatchEvaluation finish(const wire::ReadReport& report) {
     out_.summary.read = report;
     for (std::size_t k = 0; k < n_; ++k) {
       RobotEvaluation& e = out_.robots[k];
@@ -294,7 +294,7 @@ class Evaluator {
 
 }  // namespace
 
-MatchEvaluation evaluate(LogReader& log) {
+MatchEvaluation evaluate(wire::LogReader& log) {
   Evaluator ev(log.header());
   log.rewind();
   v1::LogRecord r;

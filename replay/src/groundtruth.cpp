@@ -1,24 +1,12 @@
 #include "midsize/replay/groundtruth.hpp"
 
-#include <deque>
-
 #include "midsize/replay/analysis.hpp"
-#include "midsize/server/wire.hpp"
+#include "midsize/wire/convert.hpp"
 #include "midsize/sim/model_codec.hpp"
 
 namespace midsize::replay {
-namespace {
 
-/// A frame taken while re-simulating, waiting to be written after the world
-/// record of its cycle.
-struct Taken {
-  double time_s;
-  v1::GroundTruthRecord record;
-};
-
-}  // namespace
-
-GroundTruthReplay compute_groundtruth(LogReader& log, const std::string& out_path) {
+GroundTruthReplay compute_groundtruth(wire::LogReader& log, const std::string& out_path) {
   GroundTruthReplay out;
   std::string error;
   const std::optional<sim::MatchModel> model =
@@ -27,29 +15,25 @@ GroundTruthReplay compute_groundtruth(LogReader& log, const std::string& out_pat
     out.error = "cannot re-simulate: " + error;
     return out;
   }
-  auto system = groundtruth::System::create(*model, &error);
-  if (!system) {
-    out.error = "no ground truth for this match: " + error;
+  Resimulation resim(*model);
+  const groundtruth::System* system = nullptr;
+  match::CameraOptions cameras;  // inline, no SSL-Vision datagrams
+  cameras.on_frame = [&](const groundtruth::Frame& f, const sim::WorldState& w) {
+    out.accuracy.add(f, *model, w, system->cameras());
+  };
+  if (auto err = resim.core().enable_cameras(cameras)) {
+    out.error = "no ground truth for this match: " + *err;
     return out;
   }
-  std::unique_ptr<LogWriter> writer;
+  system = &resim.core().cameras()->system();
+  std::unique_ptr<wire::LogWriter> writer;
   if (!out_path.empty()) {
-    writer = LogWriter::create(out_path, log.header(), &error);
+    writer = wire::LogWriter::create(out_path, log.header(), &error);
     if (!writer) {
       out.error = error;
       return out;
     }
   }
-  Resimulation resim(*model);
-  std::deque<Taken> taken;
-  groundtruth::FrameTrigger trigger(*system, [&](const sim::WorldState& w, std::uint64_t frame) {
-    const groundtruth::Frame f = system->capture(w, frame);
-    out.accuracy.add(f, *model, w, system->cameras());
-    Taken t{w.time_s, {}};
-    server::wire::to_record(*model, f, w, t.record);
-    taken.push_back(std::move(t));
-  });
-  resim.watch_steps(&trigger);
   log.rewind();
   v1::LogRecord r;
   while (log.next(r)) {
@@ -58,20 +42,18 @@ GroundTruthReplay compute_groundtruth(LogReader& log, const std::string& out_pat
       out.error = "the recording does not re-simulate: " + d->message;
       return out;
     }
-    if (!writer) {
-      taken.clear();
-      continue;
-    }
+    // the frames taken while stepping to this record, rendered and detected now
+    std::vector<v1::GroundTruthRecord> taken = resim.core().cameras()->process();
+    if (!writer) continue;
     writer->write(r);
     if (!r.has_world()) continue;
-    for (Taken& t : taken) {
+    for (v1::GroundTruthRecord& t : taken) {
       v1::LogRecord g;
-      g.set_sim_time_s(t.time_s);
+      g.set_sim_time_s(t.frame().capture_time_s());
       g.set_cycle(r.cycle());
-      *g.mutable_groundtruth() = std::move(t.record);
+      *g.mutable_groundtruth() = std::move(t);
       writer->write(g);
     }
-    taken.clear();
   }
   out.frames = out.accuracy.frames;
   if (writer) {
@@ -114,7 +96,7 @@ void from_record(const v1::GroundTruthRecord& rec, const sim::MatchModel& model,
   truth.time_s = g.capture_time_s();
   truth.robots.resize(model.robots.size());
   for (const v1::RobotStateMsg& r : rec.true_robots()) {
-    const int k = server::wire::find_robot(model, static_cast<int>(r.team()), r.number());
+    const int k = wire::find_robot(model, static_cast<int>(r.team()), r.number());
     if (k < 0) continue;
     truth.robots[static_cast<std::size_t>(k)].pose = {r.pose().x(), r.pose().y(), r.pose().theta()};
   }

@@ -72,7 +72,7 @@ std::string seconds(double t) {
 struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
   class Session;
 
-  Impl(LogReader log, PlayerOptions o)
+  Impl(wire::LogReader log, PlayerOptions o)
       : opt(std::move(o)), acceptor(io), timer(io), end_timer(io), signals(io, SIGINT, SIGTERM) {
     if (!(opt.speed >= kMinSpeed && opt.speed <= kMaxSpeed)) {
       throw std::runtime_error("--speed must be between 0.1 and 100, not " +
@@ -500,7 +500,7 @@ void Player::Impl::shutdown() {
   end_timer.async_wait([self = shared_from_this()](boost::system::error_code) { self->io.stop(); });
 }
 
-Player::Player(LogReader log, PlayerOptions options)
+Player::Player(wire::LogReader log, PlayerOptions options)
     : impl_(std::make_shared<Impl>(std::move(log), std::move(options))) {}
 Player::~Player() = default;
 std::uint16_t Player::listen() { return impl_->listen(); }

@@ -205,7 +205,7 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
   return img;
 }
 
-FrameWalker::FrameWalker(LogReader& log) : log_(log) { log_.rewind(); }
+FrameWalker::FrameWalker(wire::LogReader& log) : log_(log) { log_.rewind(); }
 
 bool FrameWalker::next(v1::WorldFrame& frame, Reports& reports) {
   // a frame is handed out once the next world record shows its cycle's
@@ -255,7 +255,7 @@ const v1::GroundTruthFrame* FrameWalker::detections() const {
   return &*detections_;
 }
 
-std::optional<std::string> render_png(LogReader& log, double at_s, const std::string& png_path,
+std::optional<std::string> render_png(wire::LogReader& log, double at_s, const std::string& png_path,
                                       int width_px) {
   if (width_px < 100 || width_px > 8000) return "the picture width must be 100 to 8000 pixels";
   FrameWalker walker(log);
@@ -277,7 +277,7 @@ std::optional<std::string> render_png(LogReader& log, double at_s, const std::st
   return std::string(buf);
 }
 
-VideoResult render_video(LogReader& log, double from_s, double to_s, const std::string& video_path,
+VideoResult render_video(wire::LogReader& log, double from_s, double to_s, const std::string& video_path,
                          int width_px) {
   VideoResult out;
   if (width_px < 100 || width_px > 4000) {

@@ -4,37 +4,36 @@
 #include <stdexcept>
 #include <vector>
 
-#include "detail/groundtruth_tap.hpp"
-#include "detail/recorder.hpp"
+#include "midsize/match/match_core.hpp"
 #include "midsize/proto/frame.hpp"
-#include "midsize/server/wire.hpp"
-#include "midsize/sim/simulation.hpp"
+#include "midsize/wire/convert.hpp"
+#include "midsize/wire/recorder.hpp"
 
 namespace midsize::server {
 
 struct InProcessMatch::Impl {
   Impl(const sim::MatchModel& m, const std::string& record_dir)
       : model(m),
-        world(m),
-        ref(m),
+        core(m),
         info(wire::match_info(m, sim::MatchMode::kSync)),
         owner(m.robots.size(), nullptr),
         answered(m.robots.size(), ~0ULL),
         total_cycles(
             static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s))) {
-    observers.add(&ref);
-    world.set_step_observer(&observers);
-    wire::to_wire(ref.state(), v1::GAME_STATE_PRE_GAME, referee_wire);
+    core.set_input_log([this](const sim::WorldState& w, const v1::InputRecord& in) {
+      if (recorder) recorder->input(w, in);
+    });
+    core.set_command_results([this](sim::RobotId robot, const sim::CommandResult& r) {
+      if (auto refusal = wire::command_refusal(r)) refuse_command(robot, *refusal);
+    });
+    wire::to_wire(core.referee().state(), v1::GAME_STATE_PRE_GAME, referee_wire);
     if (m.groundtruth.live) {
-      // as in the server; no SSL-Vision datagrams from an in-process match
-      std::string error;
-      gt = detail::GroundTruthTap::create(m, std::nullopt, /*worker=*/false, &error);
-      if (!gt) throw std::runtime_error("ground truth: " + error);
-      observers.add(&gt->trigger());
+      // as in the server, inline; no SSL-Vision datagrams from an in-process match
+      if (auto err = core.enable_cameras({})) throw std::runtime_error("ground truth: " + *err);
     }
     if (!record_dir.empty()) {
       std::string error;
-      recorder = detail::Recorder::open(record_dir, m, info, sim::MatchMode::kSync, 1.0,
+      recorder = wire::Recorder::open(record_dir, m, info, sim::MatchMode::kSync, 1.0,
                                         "in-process match", &error);
       if (!recorder) throw std::runtime_error(error);
       record_path = recorder->path();
@@ -43,48 +42,50 @@ struct InProcessMatch::Impl {
   ~Impl() { finish_recording(); }
 
   class Link;
+  /// Tells the robot's transport what the core refused of its command.
+  void refuse_command(sim::RobotId robot, const std::string& refusal);
 
   /// Sync: the cycle advances once every claimed robot has answered it.
   void maybe_advance() {
     if (!started || ended()) return;
     for (std::size_t r = 0; r < owner.size(); ++r) {
-      if (owner[r] != nullptr && answered[r] != world.state().cycle) return;
+      if (owner[r] != nullptr && answered[r] != core.state().cycle) return;
     }
-    world.advance_cycle();
+    core.advance_cycle();
     after_referee();
     record_world();
-    if (gt) {
+    if (match::Cameras* gt = core.cameras()) {
       for (const v1::GroundTruthRecord& rec : gt->process()) {
-        if (recorder) recorder->groundtruth(world.state(), rec);
+        if (recorder) recorder->groundtruth(core.state(), rec);
       }
     }
     if (ended()) {
       emit(v1::EVENT_KIND_MATCH_ENDED, -1,
-           "match over after " + std::to_string(world.state().time_s) + " s");
+           "match over after " + std::to_string(core.state().time_s) + " s");
       finish_recording();
     }
   }
-  bool ended() const { return world.state().cycle >= total_cycles || ref.game_over(); }
+  bool ended() const { return core.state().cycle >= total_cycles || core.game_over(); }
 
   void start() {
     started = true;
     emit(v1::EVENT_KIND_MATCH_STARTED, -1, "every robot claimed");
-    ref.start(world);
+    core.start();
     after_referee();
     record_world();
   }
 
   /// Keeps the referee's decisions and the state the next percepts carry.
   void after_referee() {
-    for (referee::Event& e : ref.take_events()) {
+    for (referee::Event& e : core.take_referee_events()) {
       if (recorder) {
         v1::MatchEvent ev;
-        wire::to_wire(e, world.state(), ev);
-        recorder->event(world.state(), ev);
+        wire::to_wire(e, core.state(), ev);
+        recorder->event(core.state(), ev);
       }
       referee_log.push_back(std::move(e));
     }
-    wire::to_wire(ref.state(), ended() ? v1::GAME_STATE_ENDED : v1::GAME_STATE_RUNNING,
+    wire::to_wire(core.referee().state(), ended() ? v1::GAME_STATE_ENDED : v1::GAME_STATE_RUNNING,
                   referee_wire);
   }
 
@@ -93,43 +94,32 @@ struct InProcessMatch::Impl {
   void emit(v1::EventKind kind, int robot, const std::string& text) {
     if (!recorder) return;
     v1::MatchEvent ev;
-    wire::to_event(model, world.state(), kind, robot, text, ev);
-    recorder->event(world.state(), ev);
+    wire::to_event(model, core.state(), kind, robot, text, ev);
+    recorder->event(core.state(), ev);
   }
 
   void record_world() {
     if (!recorder) return;
     frame.Clear();
-    wire::to_wire(model, world.state(), referee_wire, frame);
+    wire::to_wire(model, core.state(), referee_wire, frame);
     frame.SerializeToString(&bytes);
-    recorder->world(world, bytes);
+    recorder->world(core.simulation(), bytes);
   }
 
   void record_percept(int robot, const v1::Percept& p) {
     if (!recorder) return;
     p.SerializeToString(&bytes);
-    recorder->percept(world.state(), static_cast<std::size_t>(robot), bytes);
-  }
-
-  void record_command(int robot, const v1::Command& c) {
-    if (recorder) recorder->command(world.state(), robot, c);
-  }
-  void record_stop(int robot) {
-    if (!recorder) return;
-    v1::InputRecord in;
-    in.set_stopped(true);
-    recorder->input(world.state(), robot, in);
+    recorder->percept(core.state(), static_cast<std::size_t>(robot), bytes);
   }
 
   void finish_recording() {
     if (!recorder) return;
-    record_path = recorder->finish(ref.state().score[0], ref.state().score[1]);
+    record_path = recorder->finish(core.referee().state().score[0], core.referee().state().score[1]);
     recorder.reset();
   }
 
   const sim::MatchModel& model;
-  sim::Simulation world;
-  referee::Referee ref;
+  match::MatchCore core;  // the match: simulation, referee, cameras
   v1::RefereeState referee_wire;
   std::vector<referee::Event> referee_log;
   v1::MatchInfo info;
@@ -137,11 +127,10 @@ struct InProcessMatch::Impl {
   std::vector<std::uint64_t> answered;  // last cycle each robot answered
   std::uint64_t total_cycles;
   bool started = false;
-  sim::StepObserverList observers;             // the referee, then the ground truth
-  std::unique_ptr<detail::GroundTruthTap> gt;  // with groundtruth.live
-  std::unique_ptr<detail::Recorder> recorder;
+  std::unique_ptr<wire::Recorder> recorder;
   std::string record_path;
-  v1::WorldFrame frame;  // scratch for the world records
+  v1::WorldFrame frame;           // scratch for the world records
+  v1::InputRecord command_input;  // scratch: a transport's command as the core's input
   std::string bytes;
 };
 
@@ -172,7 +161,7 @@ class InProcessMatch::Impl::Link : public client::Transport {
     welcome_.set_team(static_cast<std::uint32_t>(team));
     welcome_.set_number(who.number);
     *welcome_.mutable_match() = m_->info;
-    welcome_.mutable_match()->set_sim_time_s(m_->world.state().time_s);
+    welcome_.mutable_match()->set_sim_time_s(m_->core.state().time_s);
     bool all = true;
     for (const Link* o : m_->owner) all = all && o != nullptr;
     if (all && !m_->started) m_->start();
@@ -183,13 +172,14 @@ class InProcessMatch::Impl::Link : public client::Transport {
 
   client::Received next_percept(v1::Percept& out, std::chrono::milliseconds) override {
     if (robot_ < 0 || m_->ended()) return client::Received::kClosed;
-    const std::uint64_t cycle = m_->world.state().cycle;
+    const std::uint64_t cycle = m_->core.state().cycle;
     if (!m_->started || delivered_ == cycle) return client::Received::kTimeout;
     out.Clear();
-    wire::to_wire(m_->world.percept(sim::RobotId{static_cast<std::uint8_t>(robot_)}),
+    wire::to_wire(m_->core.percept(sim::RobotId{static_cast<std::uint8_t>(robot_)}),
                   m_->referee_wire, out);
-    if (m_->gt && m_->model.groundtruth.global_state && m_->gt->latest()) {
-      *out.mutable_global_state() = *m_->gt->latest();
+    const match::Cameras* gt = m_->core.cameras();
+    if (gt && m_->model.groundtruth.global_state && gt->latest()) {
+      *out.mutable_global_state() = *gt->latest();
     }
     m_->record_percept(robot_, out);
     delivered_ = cycle;
@@ -198,11 +188,12 @@ class InProcessMatch::Impl::Link : public client::Transport {
 
   bool send(const v1::Command& c) override {
     if (robot_ < 0 || !m_->started || m_->ended()) return false;
-    m_->record_command(robot_, c);
-    const sim::CommandResult r =
-        m_->world.submit(sim::RobotId{static_cast<std::uint8_t>(robot_)}, wire::from_wire(c));
-    if (auto refusal = wire::command_refusal(r)) refuse(v1::ERROR_CODE_BAD_COMMAND, *refusal);
-    if (c.cycle() == m_->world.state().cycle) {
+    v1::InputRecord& in = m_->command_input;
+    in.Clear();
+    wire::to_input(m_->model, sim::RobotId{static_cast<std::uint8_t>(robot_)}, in);
+    *in.mutable_command() = c;
+    m_->core.apply(in);  // staged: takes effect at the cycle boundary, in robot-id order
+    if (c.cycle() == m_->core.state().cycle) {
       m_->answered[static_cast<std::size_t>(robot_)] = c.cycle();
       m_->maybe_advance();
     }
@@ -212,7 +203,6 @@ class InProcessMatch::Impl::Link : public client::Transport {
   const std::optional<v1::Error>& last_error() const override { return last_error_; }
   bool match_ended() const override { return m_->ended(); }
 
- private:
   std::optional<std::string> refuse(v1::ErrorCode code, const std::string& message) {
     v1::Error e;
     e.set_code(code);
@@ -221,12 +211,12 @@ class InProcessMatch::Impl::Link : public client::Transport {
     return message;
   }
 
+ private:
   void release() {
     if (robot_ < 0) return;
     const auto r = static_cast<std::size_t>(robot_);
     m_->owner[r] = nullptr;
-    if (m_->started && !m_->ended()) m_->record_stop(robot_);
-    m_->world.submit(m_->model.robots[r].id, sim::Command{});  // it stops
+    m_->core.apply_stop(m_->model.robots[r].id);  // it stops
     robot_ = -1;
     m_->maybe_advance();  // no longer waited for
   }
@@ -238,6 +228,10 @@ class InProcessMatch::Impl::Link : public client::Transport {
   std::optional<v1::Error> last_error_;
 };
 
+void InProcessMatch::Impl::refuse_command(sim::RobotId robot, const std::string& refusal) {
+  if (Link* link = owner[robot.value]) link->refuse(v1::ERROR_CODE_BAD_COMMAND, refusal);
+}
+
 InProcessMatch::InProcessMatch(const sim::MatchModel& model, const std::string& record_dir)
     : impl_(std::make_shared<Impl>(model, record_dir)) {}
 InProcessMatch::~InProcessMatch() { impl_->finish_recording(); }
@@ -246,8 +240,10 @@ std::unique_ptr<client::Transport> InProcessMatch::transport() {
   return std::make_unique<Impl::Link>(impl_);
 }
 
-const sim::WorldState& InProcessMatch::state() const { return impl_->world.state(); }
-const referee::State& InProcessMatch::referee_state() const { return impl_->ref.state(); }
+const sim::WorldState& InProcessMatch::state() const { return impl_->core.state(); }
+const referee::State& InProcessMatch::referee_state() const {
+  return impl_->core.referee().state();
+}
 const std::vector<referee::Event>& InProcessMatch::referee_events() const {
   return impl_->referee_log;
 }

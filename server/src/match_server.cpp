@@ -6,17 +6,17 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <functional>
 #include <random>
 #include <set>
 #include <sstream>
 
-#include "detail/groundtruth_tap.hpp"
-#include "detail/recorder.hpp"
 #include "detail/refbox_port.hpp"
+#include "midsize/match/match_core.hpp"
 #include "midsize/proto/frame.hpp"
 #include "midsize/referee/refbox.hpp"
-#include "midsize/server/wire.hpp"
-#include "midsize/sim/simulation.hpp"
+#include "midsize/wire/convert.hpp"
+#include "midsize/wire/recorder.hpp"
 
 namespace midsize::server {
 namespace {
@@ -49,8 +49,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         model(m),
         opt(std::move(o)),
         acceptor(io_),
-        world(m),
-        ref(m),
+        core(m),
         cycle_timer(io_),
         timeout_timer(io_),
         join_timer(io_),
@@ -63,8 +62,16 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (opt.control_token.empty()) opt.control_token = random_token();
     if (opt.referee_token.empty()) opt.referee_token = m.referee_token;
     if (opt.referee_token.empty()) opt.referee_token = random_token();
-    observers.add(&ref);
-    world.set_step_observer(&observers);
+    // what the core applied goes to the log; what it refused of a command, to the robot
+    core.set_input_log([this](const sim::WorldState& w, const v1::InputRecord& in) {
+      if (recorder) recorder->input(w, in);
+    });
+    core.set_command_results([this](sim::RobotId robot, const sim::CommandResult& r) {
+      const SessionPtr s = owner[robot.value].lock();
+      if (auto refusal = wire::command_refusal(r); refusal && s) {
+        s->fail(v1::ERROR_CODE_BAD_COMMAND, *refusal, false);
+      }
+    });
     refresh_referee_state();
     const std::size_t n = m.robots.size();
     owner.resize(n);
@@ -297,10 +304,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
                          (opt.groundtruth == ServerOptions::GroundTruth::kAuto &&
                           (opt.mode == sim::MatchMode::kRealtime || model.groundtruth.live));
     if (want_gt) {
-      std::string error;
-      gt = detail::GroundTruthTap::create(model, opt.ssl_vision,
-                                          /*worker=*/opt.mode == sim::MatchMode::kRealtime, &error);
-      if (!gt) {
+      match::CameraOptions cameras;
+      cameras.ssl_vision = opt.ssl_vision;
+      cameras.worker = opt.mode == sim::MatchMode::kRealtime;
+      if (auto err = core.enable_cameras(cameras)) {
+        const std::string& error = *err;
         // asked for by name: the match cannot start without it; implied by realtime: it runs
         // without
         if (opt.groundtruth == ServerOptions::GroundTruth::kOn || model.groundtruth.live) {
@@ -308,7 +316,6 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         }
         spdlog::warn("ground truth off: {}", error);
       } else {
-        observers.add(&gt->trigger());
         spdlog::info("ground truth on: {} cameras at {} Hz{}", model.groundtruth.cameras.size(),
                      model.groundtruth.rate_hz,
                      opt.ssl_vision ? ", SSL-Vision datagrams to " +
@@ -326,7 +333,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
               << (opt.cycle_timeout_s ? std::to_string(*opt.cycle_timeout_s) : "off")
               << " max_missed=" << opt.max_missed_cycles << " join_timeout_s="
               << (opt.join_timeout_s ? std::to_string(*opt.join_timeout_s) : "off");
-      recorder = detail::Recorder::open(opt.record_dir, model, match_info, opt.mode, opt.speed,
+      recorder = wire::Recorder::open(opt.record_dir, model, match_info, opt.mode, opt.speed,
                                         options.str(), &error);
       if (!recorder) return error;
       spdlog::info("recording to {}", recorder->path());
@@ -377,7 +384,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   void on_frame(const SessionPtr& s, const v1::Envelope& e) {
     ++stats.frames_in;
-    const std::uint64_t cycle = world.state().cycle;
+    const std::uint64_t cycle = core.state().cycle;
     if (s->rate_cycle != cycle) {
       s->rate_cycle = cycle;
       s->frames_in_cycle = 0;
@@ -456,7 +463,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         welcome->set_team(static_cast<std::uint32_t>(team));
         welcome->set_number(h.player_number());
         *welcome->mutable_match() = match_info;
-        welcome->mutable_match()->set_sim_time_s(world.state().time_s);
+        welcome->mutable_match()->set_sim_time_s(core.state().time_s);
         s->send(w);
         emit(v1::EVENT_KIND_ROBOT_CLAIMED, robot,
              "claimed by " + (h.client_name().empty() ? s->peer : h.client_name()));
@@ -467,7 +474,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         } else if (state == v1::GAME_STATE_RUNNING || state == v1::GAME_STATE_PAUSED) {
           send_percept(static_cast<std::size_t>(robot));  // it can answer the current cycle
           if (recorder) {
-            recorder->percept(world.state(), static_cast<std::size_t>(robot),
+            recorder->percept(core.state(), static_cast<std::size_t>(robot),
                               percept_bytes[static_cast<std::size_t>(robot)]);
           }
         }
@@ -486,7 +493,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         s->role = h.role();
         s->welcomed = true;
         *welcome->mutable_match() = match_info;
-        welcome->mutable_match()->set_sim_time_s(world.state().time_s);
+        welcome->mutable_match()->set_sim_time_s(core.state().time_s);
         s->send(w);
         s->send(world_frame());
         return;
@@ -513,12 +520,14 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
     if (state != v1::GAME_STATE_RUNNING && state != v1::GAME_STATE_PAUSED) return;  // robots wait
     const auto r = static_cast<std::size_t>(s->robot);
-    if (auto refusal = command_refusal_for(mine.id, c)) {
-      s->fail(v1::ERROR_CODE_BAD_COMMAND, *refusal, false);
-    }
+    v1::InputRecord& in = command_input;  // reused: its command keeps its allocations
+    in.Clear();
+    wire::to_input(model, mine.id, in);
+    *in.mutable_command() = c;
+    core.apply(in);  // staged: takes effect at the cycle boundary, in robot-id order
     inactive[r] = false;
     missed[r] = 0;
-    if (c.cycle() == world.state().cycle) {
+    if (c.cycle() == core.state().cycle) {
       if (answered[r] != c.cycle() &&
           stats.percept_to_command_us.size() < ServerStats::kMaxSamples) {
         stats.percept_to_command_us.push_back(
@@ -537,40 +546,29 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
   }
 
-  /// Submits the command to the core; the refusal's words, if any part was refused.
-  std::optional<std::string> command_refusal_for(sim::RobotId robot, const v1::Command& c) {
-    if (recorder) recorder->command(world.state(), robot.value, c);
-    return wire::command_refusal(world.submit(robot, wire::from_wire(c)));
-  }
+  /// The robot stops: a zero command, staged like a robot's own (and logged when applied).
+  void stop_robot(std::size_t r) { core.apply_stop(model.robots[r].id); }
 
-  // --- recording ------------------------------------------------------------
-
-  /// Records a world mutation for robot r (or none) in the order it is applied.
-  template <typename Fill>
-  void record_input(int robot, Fill fill) {
-    if (!recorder) return;
+  /// An operator's input: applied by the core now, logged there; the refusal, if any.
+  std::optional<std::string> apply_operator(const std::function<void(v1::InputRecord&)>& fill,
+                                            int robot = -1) {
     v1::InputRecord in;
+    if (robot >= 0) wire::to_input(model, model.robots[static_cast<std::size_t>(robot)].id, in);
     fill(in);
-    recorder->input(world.state(), robot, in);
-  }
-
-  /// The robot stops: a zero command, recorded as the server's own input.
-  void stop_robot(std::size_t r) {
-    record_input(static_cast<int>(r), [](v1::InputRecord& in) { in.set_stopped(true); });
-    world.submit(model.robots[r].id, sim::Command{});
+    return core.apply(in);
   }
 
   /// `frame_ready`: frame_bytes already holds this moment's world frame.
   void record_world(bool frame_ready = false) {
-    if (!recorder || world_recorded_cycle == world.state().cycle) return;
-    world_recorded_cycle = world.state().cycle;
+    if (!recorder || world_recorded_cycle == core.state().cycle) return;
+    world_recorded_cycle = core.state().cycle;
     if (!frame_ready) serialize_world_frame();
-    recorder->world(world, frame_bytes);
+    recorder->world(core.simulation(), frame_bytes);
   }
 
   void on_refbox_worldstate(int team, const std::string& peer, const std::string& json,
                             const std::optional<std::string>& refusal) {
-    if (recorder) recorder->refbox(world.state(), team, peer, json, refusal);
+    if (recorder) recorder->refbox(core.state(), team, peer, json, refusal);
     if (!refusal) {
       ++stats.refbox_worldstates_accepted;
       return;
@@ -605,12 +603,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       s->fail(v1::ERROR_CODE_BAD_REQUEST, "team must be 0 or 1", false);
       return;
     }
-    if (auto refusal = ref.manual(world, *command, team)) {
+    if (auto refusal = apply_operator([&](v1::InputRecord& in) { *in.mutable_referee() = req; })) {
       s->fail(v1::ERROR_CODE_REFEREE_REFUSED, *refusal, false);
       return;
     }
-    // recorded after the referee took it: refused commands changed nothing
-    record_input(-1, [&](v1::InputRecord& in) { *in.mutable_referee() = req; });
     v1::Envelope reply;
     reply.mutable_control_reply()->set_ok(true);
     reply.mutable_control_reply()->set_message(std::string(referee::command_name(*command)) +
@@ -634,7 +630,6 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       s->fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE, "control requests need the control role", false);
       return;
     }
-    auto finite = [](double v) { return std::isfinite(v); };
     switch (req.request_case()) {
       case v1::ControlRequest::kPause:
         if (state != v1::GAME_STATE_RUNNING)
@@ -658,44 +653,30 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         for (std::uint32_t k = 0; k < req.step_cycles() && state == v1::GAME_STATE_PAUSED; ++k) {
           advance();
         }
-        return answer(true, "stepped to cycle " + std::to_string(world.state().cycle));
+        return answer(true, "stepped to cycle " + std::to_string(core.state().cycle));
       }
       case v1::ControlRequest::kSpeed:
-        if (!finite(req.speed()) || req.speed() < 0.1 || req.speed() > 100.0) {
-          return answer(false, "speed must be within 0.1 .. 100");
+        if (auto refusal = apply_operator([&](v1::InputRecord& in) { in.set_speed(req.speed()); })) {
+          return answer(false, *refusal);
         }
         opt.speed = req.speed();
-        record_input(-1, [&](v1::InputRecord& in) { in.set_speed(req.speed()); });
         if (state == v1::GAME_STATE_RUNNING) run_loop_from_now();
         return answer(true, "speed " + std::to_string(opt.speed));
-      case v1::ControlRequest::kPlaceBall: {
-        const auto& b = req.place_ball();
-        const double x = b.position().x(), y = b.position().y();
-        const double vx = b.velocity().x(), vy = b.velocity().y();
-        if (!finite(x) || !finite(y) || !finite(vx) || !finite(vy) || !inside_barrier(x, y)) {
-          return answer(false, "place_ball: position must be finite and inside the barrier");
+      case v1::ControlRequest::kPlaceBall:
+        if (auto refusal = apply_operator(
+                [&](v1::InputRecord& in) { *in.mutable_place_ball() = req.place_ball(); })) {
+          return answer(false, *refusal);
         }
-        record_input(-1, [&](v1::InputRecord& in) { *in.mutable_place_ball() = b; });
-        world.place_ball({x, y}, {vx, vy});
         emit(v1::EVENT_KIND_PLACED, -1, "ball placed by control");
         return answer(true, "ball placed");
-      }
       case v1::ControlRequest::kPlaceRobot: {
         const auto& r = req.place_robot();
         const int robot = wire::find_robot(model, static_cast<int>(r.team()), r.number());
         if (robot < 0) return answer(false, "place_robot: no such team and player");
-        const auto& p = r.pose();
-        if (!finite(p.x()) || !finite(p.y()) || !finite(p.theta()) ||
-            !inside_barrier(p.x(), p.y())) {
-          return answer(false, "place_robot: pose must be finite and inside the barrier");
+        if (auto refusal = apply_operator(
+                [&](v1::InputRecord& in) { *in.mutable_place_robot() = r.pose(); }, robot)) {
+          return answer(false, *refusal);
         }
-        const sim::Pose2 pose{p.x(), p.y(), sim::normalize_angle(p.theta())};
-        record_input(robot, [&](v1::InputRecord& in) {
-          in.mutable_place_robot()->set_x(pose.x);
-          in.mutable_place_robot()->set_y(pose.y);
-          in.mutable_place_robot()->set_theta(pose.theta);
-        });
-        world.place_robot(sim::RobotId{static_cast<std::uint8_t>(robot)}, pose);
         emit(v1::EVENT_KIND_PLACED, robot, "robot placed by control");
         return answer(true, "robot placed");
       }
@@ -704,11 +685,6 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       default:
         return answer(false, "empty control request");
     }
-  }
-
-  bool inside_barrier(double x, double y) const {
-    return std::abs(x) < model.field.half_length() + model.field.boundary_m - 0.2 &&
-           std::abs(y) < model.field.half_width() + model.field.boundary_m - 0.2;
   }
 
   // --- the match loop -----------------------------------------------------------
@@ -722,7 +698,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
     started_at = Clock::now();
     emit(v1::EVENT_KIND_MATCH_STARTED, -1, why);
-    ref.start(world);
+    core.start();
     publish_referee();
     send_cycle_outputs();
     run_loop_from_now();
@@ -733,7 +709,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   void run_loop_from_now() {
     if (opt.mode == sim::MatchMode::kRealtime) {
       rt_t0 = Clock::now();
-      rt_k0 = world.state().cycle;
+      rt_k0 = core.state().cycle;
       schedule_realtime();
     } else {
       arm_cycle_timeout();
@@ -756,7 +732,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   Clock::time_point realtime_due() const {
     const double period_s = model.rates.control_cycle_s / opt.speed;
-    const auto k = static_cast<double>(world.state().cycle - rt_k0 + 1);
+    const auto k = static_cast<double>(core.state().cycle - rt_k0 + 1);
     return rt_t0 +
            std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(k * period_s));
   }
@@ -784,16 +760,16 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (!opt.cycle_timeout_s || opt.mode != sim::MatchMode::kSync) return;
     timeout_timer.expires_after(std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(*opt.cycle_timeout_s)));
-    const std::uint64_t cycle = world.state().cycle;
+    const std::uint64_t cycle = core.state().cycle;
     timeout_timer.async_wait([self = shared_from_this(), cycle](boost::system::error_code ec) {
-      if (ec || self->state != v1::GAME_STATE_RUNNING || self->world.state().cycle != cycle) return;
+      if (ec || self->state != v1::GAME_STATE_RUNNING || self->core.state().cycle != cycle) return;
       self->on_cycle_timeout();
     });
   }
 
   void on_cycle_timeout() {
     for (std::size_t r = 0; r < owner.size(); ++r) {
-      if (!active(r) || answered[r] == world.state().cycle) continue;
+      if (!active(r) || answered[r] == core.state().cycle) continue;
       ++stats.cycle_timeouts;
       emit(v1::EVENT_KIND_CYCLE_TIMEOUT, static_cast<int>(r),
            "no command within " + std::to_string(*opt.cycle_timeout_s) + " s: last command kept");
@@ -835,7 +811,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   /// Sync: every active robot has answered the current cycle.
   bool all_answered() const {
     if (opt.mode != sim::MatchMode::kSync || state != v1::GAME_STATE_RUNNING) return false;
-    const std::uint64_t cycle = world.state().cycle;
+    const std::uint64_t cycle = core.state().cycle;
     for (std::size_t r = 0; r < owner.size(); ++r) {
       if (active(r) && answered[r] != cycle) return false;
     }
@@ -843,13 +819,13 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   }
 
   void advance(bool send = true) {
-    world.advance_cycle();
+    core.advance_cycle();
     ++stats.cycles;
     publish_referee();
     // realtime: recorded now, before commands that arrive in the lead take effect in this
     // cycle; sync: after the percepts are out, off the critical path (send_cycle_outputs)
     if (!send) record_world();
-    if (world.state().cycle >= total_cycles || ref.game_over()) {
+    if (core.state().cycle >= total_cycles || core.game_over()) {
       if (send) record_world();
       process_groundtruth(/*last=*/true);
       end_match();
@@ -862,10 +838,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   /// The camera frames of the cycle just stepped: rendered and detected now
   /// that the percepts are out, then to observers, the log and SSL-Vision.
   void process_groundtruth(bool last = false) {
+    match::Cameras* gt = core.cameras();
     if (!gt) return;
     for (v1::GroundTruthRecord& rec : last ? gt->finish() : gt->process()) {
       ++stats.groundtruth_frames;
-      if (recorder) recorder->groundtruth(world.state(), rec);
+      if (recorder) recorder->groundtruth(core.state(), rec);
       // framed once for every observer, as the world frames are
       gt_frame.clear();
       proto::append_envelope_field(v1::Envelope::kGroundtruthFieldNumber,
@@ -881,10 +858,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   /// The referee's decisions since the last call go to observers and both
   /// RefBox ports; its state is what the next percepts carry.
   void publish_referee() {
-    for (const referee::Event& e : ref.take_events()) {
+    for (const referee::Event& e : core.take_referee_events()) {
       v1::Envelope env;
-      wire::to_wire(e, world.state(), *env.mutable_event());
-      if (recorder) recorder->event(world.state(), env.event());
+      wire::to_wire(e, core.state(), *env.mutable_event());
+      if (recorder) recorder->event(core.state(), env.event());
       spdlog::info("referee t={:.2f} {}{}{}: {}", e.time_s, e.proposal ? "(proposal) " : "",
                    referee::command_name(e.command),
                    e.team >= 0 ? " " + model.teams[e.team].name : std::string(), e.reason);
@@ -903,7 +880,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     refresh_referee_state();
   }
 
-  void refresh_referee_state() { wire::to_wire(ref.state(), state, referee_wire); }
+  void refresh_referee_state() { wire::to_wire(core.referee().state(), state, referee_wire); }
 
   std::string refbox_team_id(int team) const {
     const std::string& id = model.referee.refbox_team_id[team];
@@ -932,8 +909,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       // recording waits until every robot has its percept: it is off the cycle's critical path
       record_world(/*frame_ready=*/true);
       for (std::size_t r = 0; r < owner.size(); ++r) {
-        if (percept_sent_cycle[r] == world.state().cycle) {
-          recorder->percept(world.state(), r, percept_bytes[r]);
+        if (percept_sent_cycle[r] == core.state().cycle) {
+          recorder->percept(core.state(), r, percept_bytes[r]);
         }
       }
     }
@@ -951,7 +928,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (!s) return;
     v1::Percept& p = percept_scratch;
     p.Clear();
-    wire::to_wire(world.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), referee_wire, p);
+    wire::to_wire(core.percept(sim::RobotId{static_cast<std::uint8_t>(r)}), referee_wire, p);
+    const match::Cameras* gt = core.cameras();
     if (gt && model.groundtruth.global_state && gt->latest())
       *p.mutable_global_state() = *gt->latest();
     // serialized once, for the robot (framed as Envelope.percept = 4) and the log alike
@@ -960,13 +938,13 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     percept_frame.clear();
     proto::append_envelope_field(v1::Envelope::kPerceptFieldNumber, bytes, percept_frame);
     s->send_frame(percept_frame);
-    percept_sent_cycle[r] = world.state().cycle;
+    percept_sent_cycle[r] = core.state().cycle;
     percept_sent_at[r] = Clock::now();
   }
 
   v1::Envelope world_frame() const {
     v1::Envelope e;
-    wire::to_wire(model, world.state(), referee_wire, *e.mutable_world());
+    wire::to_wire(model, core.state(), referee_wire, *e.mutable_world());
     for (int k = 0; k < e.world().robots_size(); ++k) {
       e.mutable_world()->mutable_robots(k)->set_active(active(static_cast<std::size_t>(k)));
     }
@@ -983,13 +961,13 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   void emit(v1::EventKind kind, int robot, const std::string& text) {
     v1::Envelope e;
     v1::MatchEvent* ev = e.mutable_event();
-    wire::to_event(model, world.state(), kind, robot, text, *ev);
+    wire::to_event(model, core.state(), kind, robot, text, *ev);
     spdlog::info("event t={:.2f} {} {}{}", ev->sim_time_s(), v1::EventKind_Name(kind),
                  robot >= 0 ? "robot " + std::to_string(robot) + ": " : "", text);
     for (const SessionPtr& s : sessions) {
       if (watches(*s)) s->send(e);
     }
-    if (recorder) recorder->event(world.state(), e.event());
+    if (recorder) recorder->event(core.state(), e.event());
   }
 
   void end_match() {
@@ -1001,10 +979,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     timeout_timer.cancel();
     join_timer.cancel();
     emit(v1::EVENT_KIND_MATCH_ENDED, -1,
-         "match over after " + std::to_string(world.state().time_s) + " s");
+         "match over after " + std::to_string(core.state().time_s) + " s");
     // agents hear of the end too, so a bot can tell it from a dropped connection
     v1::Envelope over;
-    wire::to_event(model, world.state(), v1::EVENT_KIND_MATCH_ENDED, -1, "match over",
+    wire::to_event(model, core.state(), v1::EVENT_KIND_MATCH_ENDED, -1, "match over",
                    *over.mutable_event());
     for (const SessionPtr& s : sessions) {
       if (s->role == v1::ROLE_AGENT) s->send(over);
@@ -1021,7 +999,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       if (port) port->close();
     }
     if (recorder) {
-      record_path = recorder->finish(ref.state().score[0], ref.state().score[1]);
+      record_path = recorder->finish(core.referee().state().score[0],
+                                     core.referee().state().score[1]);
       spdlog::info("recorded to {}", record_path);
       recorder.reset();
     }
@@ -1037,13 +1016,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   const sim::MatchModel& model;
   ServerOptions opt;
   tcp::acceptor acceptor;
-  sim::Simulation world;
-  referee::Referee ref;
+  match::MatchCore core;  // the match: simulation, referee, cameras
   v1::RefereeState referee_wire;  // the referee's state as the next percepts carry it
   std::unique_ptr<detail::RefBoxPort> refbox[2];
-  std::unique_ptr<detail::Recorder> recorder;  // null with --no-record
-  sim::StepObserverList observers;             // the referee, then the ground truth
-  std::unique_ptr<detail::GroundTruthTap> gt;  // null when the cameras do not run
+  std::unique_ptr<wire::Recorder> recorder;  // null with --no-record
   std::string gt_frame;                        // scratch: a framed GroundTruthFrame envelope
   std::string record_path;                     // the log's final path, once the match ended
   asio::steady_timer cycle_timer, timeout_timer, join_timer, end_timer;
@@ -1061,6 +1037,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   std::uint64_t rt_k0 = 0;
   v1::MatchInfo match_info;
   v1::Percept percept_scratch;
+  v1::InputRecord command_input;  // scratch: an agent's command as the core's input
   std::vector<std::string> percept_bytes;         // by RobotId: the last percept, serialized
   std::vector<std::uint64_t> percept_sent_cycle;  // by RobotId: the cycle it was sent in
   std::uint64_t world_recorded_cycle = ~0ULL;     // the last cycle with a world record
@@ -1098,7 +1075,7 @@ void MatchServer::stop() {
   if (impl_->state != v1::GAME_STATE_ENDED) impl_->end_match();
 }
 
-bool MatchServer::groundtruth_live() const { return impl_->gt != nullptr; }
+bool MatchServer::groundtruth_live() const { return impl_->core.cameras() != nullptr; }
 
 std::string MatchServer::record_path() const {
   if (impl_->recorder) return impl_->recorder->path();
@@ -1106,21 +1083,21 @@ std::string MatchServer::record_path() const {
 }
 
 std::string MatchServer::summary() const {
-  const sim::WorldState& w = impl_->world.state();
+  const sim::WorldState& w = impl_->core.state();
   std::ostringstream os;
   os << "midsize-server: match '" << impl_->model.name << "' ended at " << w.time_s
      << " s sim time, " << impl_->stats.cycles << " cycles, " << impl_->stats.connections
      << " connections, " << impl_->stats.client_errors << " client errors, "
      << impl_->stats.cycle_timeouts << " cycle timeouts, "
      << (impl_->stats.reproducible ? "reproducible" : "NOT reproducible") << ", score "
-     << impl_->model.teams[0].name << " " << impl_->ref.state().score[0] << ":"
-     << impl_->ref.state().score[1] << " " << impl_->model.teams[1].name;
-  if (impl_->gt) {
+     << impl_->model.teams[0].name << " " << impl_->core.referee().state().score[0] << ":"
+     << impl_->core.referee().state().score[1] << " " << impl_->model.teams[1].name;
+  if (impl_->core.cameras()) {
     os << ", ground truth " << impl_->stats.groundtruth_frames << " frames ("
        << impl_->stats.groundtruth_dropped << " dropped, " << impl_->stats.ssl_vision_datagrams
        << " SSL-Vision datagrams)";
   }
-  os << ", world hash " << std::hex << impl_->world.hash();
+  os << ", world hash " << std::hex << impl_->core.hash();
   return os.str();
 }
 

@@ -280,7 +280,6 @@ struct Simulation::Impl {
   std::vector<detail::Snapshot> history;  // ring, indexed by step
   std::vector<BodyInput> inputs;          // ball, then robots
   BodyInputSink* sink = nullptr;
-  StepObserver* observer = nullptr;
 };
 
 Simulation::Simulation(const MatchModel& model) : model_(model) {
@@ -358,16 +357,17 @@ CommandResult Simulation::submit(RobotId robot, const Command& c) {
   return result;
 }
 
-void Simulation::step() {
-  impl_->step();
-  if (impl_->observer != nullptr) impl_->observer->after_step(*this);
+void Simulation::step() { impl_->step(); }
+
+void Simulation::close_cycle() {
+  ++state_.cycle;
+  impl_->make_percepts();
 }
 
 void Simulation::advance_cycle() {
   const int n = model_.rates.steps_per_cycle();
   for (int k = 0; k < n; ++k) step();
-  ++state_.cycle;
-  impl_->make_percepts();
+  close_cycle();
 }
 
 const Percept& Simulation::percept(RobotId robot) const { return impl_->percepts[robot.value]; }
@@ -398,7 +398,6 @@ void Simulation::place_robot(RobotId robot, Pose2 pose) {
 
 void Simulation::set_body_input_sink(BodyInputSink* sink) { impl_->sink = sink; }
 
-void Simulation::set_step_observer(StepObserver* observer) { impl_->observer = observer; }
 
 namespace {
 struct Fnv {

@@ -20,7 +20,7 @@
 
 #include "child_process.hpp"
 #include "midsize/replay/eval.hpp"
-#include "midsize/replay/log.hpp"
+#include "midsize/wire/log.hpp"
 #include "server_process.hpp"
 
 namespace mt = midsize::test;
@@ -76,23 +76,23 @@ int run_bot(const std::string& program, mt::ServerProcess& server, std::vector<s
 }
 
 /// The server's match log, once it has ended.
-std::optional<mr::LogReader> log_of(mt::ServerProcess& server) {
+std::optional<midsize::wire::LogReader> log_of(mt::ServerProcess& server) {
   server.wait_exit(std::chrono::seconds(30));
   std::string path = server.rest_of_stdout();
   path = path.substr(path.find("midsize-server: log ") + 20);
   path = path.substr(0, path.find('\n'));
   std::string error;
-  auto log = mr::LogReader::open(path, &error);
+  auto log = midsize::wire::LogReader::open(path, &error);
   EXPECT_TRUE(log) << error;
   return log;
 }
 
 /// The match log named on midsize-match's "log: PATH" line.
-std::optional<mr::LogReader> log_named_in(const std::string& out) {
+std::optional<midsize::wire::LogReader> log_named_in(const std::string& out) {
   const auto at = out.find("log: ");
   if (at == std::string::npos) return std::nullopt;
   std::string error;
-  auto log = mr::LogReader::open(out.substr(at + 5, out.find('\n', at) - at - 5), &error);
+  auto log = midsize::wire::LogReader::open(out.substr(at + 5, out.find('\n', at) - at - 5), &error);
   EXPECT_TRUE(log) << error;
   return log;
 }

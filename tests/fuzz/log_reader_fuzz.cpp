@@ -15,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   namespace mr = midsize::replay;
   std::string error;
   auto log =
-      mr::LogReader::from_bytes(std::string(reinterpret_cast<const char*>(data), size), &error);
+      midsize::wire::LogReader::from_bytes(std::string(reinterpret_cast<const char*>(data), size), &error);
   if (!log) {
     if (error.empty()) __builtin_trap();  // a refusal always says why
     return 0;

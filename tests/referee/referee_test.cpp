@@ -24,6 +24,16 @@ const char* kTeamB =
 
 constexpr ms::RobotId kA1{0}, kA2{1}, kB1{2}, kB2{3};
 
+/// One control cycle with the referee judging every physics step, as
+/// match::MatchCore steps it (the referee is the unit under test here).
+void advance_refereed(ms::Simulation& sim, mr::Referee& ref) {
+  for (int k = 0; k < sim.model().rates.steps_per_cycle(); ++k) {
+    sim.step();
+    ref.after_step(sim);
+  }
+  sim.close_cycle();
+}
+
 /// A match stepped in-process with the referee watching every step.
 struct Refereed {
   explicit Refereed(const std::string& referee_yaml, const char* team_a = kTeamA,
@@ -32,9 +42,7 @@ struct Refereed {
             team_a, team_b,
             std::string(midsize::test::kExactPerception) + "referee: {" + referee_yaml + "}\n"))),
         sim(model),
-        ref(model) {
-    sim.set_step_observer(&ref);
-  }
+        ref(model) {}
 
   void run(double seconds) {
     const int cycles = static_cast<int>(seconds / model.rates.control_cycle_s + 0.5);
@@ -42,7 +50,7 @@ struct Refereed {
       for (std::size_t r = 0; r < model.robots.size(); ++r) {
         sim.submit(model.robots[r].id, commands[r]);
       }
-      sim.advance_cycle();
+      advance_refereed(sim, ref);
       for (mr::Event& e : ref.take_events()) log.push_back(std::move(e));
     }
   }
@@ -140,9 +148,8 @@ TEST(RefereeFlow, FirstHalfStartsWithASeededCoinTossKickoff) {
     model.seed = static_cast<std::uint64_t>(seed);
     ms::Simulation sim(model);
     mr::Referee ref(model);
-    sim.set_step_observer(&ref);
     ref.start(sim);
-    for (int k = 0; k < 40; ++k) sim.advance_cycle();
+    for (int k = 0; k < 40; ++k) advance_refereed(sim, ref);
     const std::vector<mr::Event> ev = ref.take_events();
     ASSERT_GE(ev.size(), 3u);
     EXPECT_EQ(ev[0].command, Command::kFirstHalf);
@@ -157,9 +164,8 @@ TEST(RefereeFlow, FirstHalfStartsWithASeededCoinTossKickoff) {
     // the same seed tosses the same way
     mr::Referee again(model);
     ms::Simulation sim2(model);
-    sim2.set_step_observer(&again);
     again.start(sim2);
-    for (int k = 0; k < 40; ++k) sim2.advance_cycle();
+    for (int k = 0; k < 40; ++k) advance_refereed(sim2, again);
     EXPECT_EQ(again.take_events()[1].team, ev[1].team);
   }
   EXPECT_GT(kicks[0], 0);

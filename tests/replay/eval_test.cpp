@@ -132,7 +132,7 @@ class Eval : public ::testing::Test {
   static void TearDownTestSuite() { fs::remove_all(dir_); }
   static mr::MatchEvaluation evaluate() {
     std::string error;
-    auto log = mr::LogReader::open(scripted_.log_path, &error);
+    auto log = midsize::wire::LogReader::open(scripted_.log_path, &error);
     EXPECT_TRUE(log) << error;
     return log ? mr::evaluate(*log) : mr::MatchEvaluation{};
   }
@@ -146,7 +146,7 @@ TEST_F(Eval, TheInProcessRecordingIsWholeAndReSimulatesExactly) {
   ASSERT_FALSE(scripted_.log_path.empty());
   EXPECT_NE(scripted_.log_path.find("_0-0.mslog"), std::string::npos) << scripted_.log_path;
   std::string error;
-  auto log = mr::LogReader::open(scripted_.log_path, &error);
+  auto log = midsize::wire::LogReader::open(scripted_.log_path, &error);
   ASSERT_TRUE(log) << error;
   const mr::ValidationResult v = mr::validate(*log);
   EXPECT_TRUE(v.identical) << v.message;
@@ -217,7 +217,7 @@ TEST_F(Eval, JsonAndTextCarryTheFigures) {
 
 TEST_F(Eval, TheRenderedPictureShowsBeliefsWhereTheTelemetryPutsThem) {
   std::string error;
-  auto log = mr::LogReader::open(scripted_.log_path, &error);
+  auto log = midsize::wire::LogReader::open(scripted_.log_path, &error);
   ASSERT_TRUE(log) << error;
   mr::FrameWalker walker(*log);
   v1::WorldFrame frame;
@@ -251,7 +251,7 @@ TEST_F(Eval, TheRenderedPictureShowsBeliefsWhereTheTelemetryPutsThem) {
 
 TEST_F(Eval, RenderVideoWritesOneFramePerRecordedCycle) {
   std::string error;
-  auto log = mr::LogReader::open(scripted_.log_path, &error);
+  auto log = midsize::wire::LogReader::open(scripted_.log_path, &error);
   ASSERT_TRUE(log) << error;
   const std::string video = (dir_ / "span.mp4").string();
   const mr::VideoResult v = mr::render_video(*log, 1.0, 3.0, video, 640);

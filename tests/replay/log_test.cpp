@@ -1,4 +1,4 @@
-#include "midsize/replay/log.hpp"
+#include "midsize/wire/log.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include "match_fixtures.hpp"
 #include "midsize/replay/analysis.hpp"
 #include "midsize/sim/model_codec.hpp"
-#include "midsize/sim/scripts.hpp"
+#include "midsize/sim/testing/scripts.hpp"
 #include "midsize/sim/simulation.hpp"
 
 namespace mr = midsize::replay;
@@ -63,7 +63,7 @@ std::vector<std::uint64_t> write_log(const std::string& path,
   h.set_seed(99);
   h.mutable_match()->set_name("log test");
   std::string error;
-  auto w = mr::LogWriter::create(path, h, &error);
+  auto w = midsize::wire::LogWriter::create(path, h, &error);
   EXPECT_TRUE(w) << error;
   std::vector<std::uint64_t> offsets;
   for (const auto& r : records) {
@@ -75,7 +75,7 @@ std::vector<std::uint64_t> write_log(const std::string& path,
   return offsets;
 }
 
-std::vector<v1::LogRecord> read_all(mr::LogReader& r) {
+std::vector<v1::LogRecord> read_all(midsize::wire::LogReader& r) {
   std::vector<v1::LogRecord> out;
   v1::LogRecord rec;
   while (r.next(rec)) out.push_back(rec);
@@ -89,7 +89,7 @@ TEST(LogFormat, EveryRecordKindRoundTrips) {
   const auto records = every_kind();
   write_log(path, records);
   std::string error;
-  auto reader = mr::LogReader::open(path, &error);
+  auto reader = midsize::wire::LogReader::open(path, &error);
   ASSERT_TRUE(reader) << error;
   EXPECT_EQ(reader->header().seed(), 99u);
   EXPECT_EQ(reader->header().match().name(), "log test");
@@ -112,7 +112,7 @@ TEST(LogFormat, ATruncatedTailKeepsEveryWholeRecordAndSaysWhereItStops) {
   // cut inside the last record
   const std::size_t cut = static_cast<std::size_t>(offsets[6] + 3);
   std::string error;
-  auto reader = mr::LogReader::from_bytes(bytes.substr(0, cut), &error);
+  auto reader = midsize::wire::LogReader::from_bytes(bytes.substr(0, cut), &error);
   ASSERT_TRUE(reader) << error;
   EXPECT_EQ(read_all(*reader).size(), 6u);
   EXPECT_TRUE(reader->report().truncated);
@@ -131,7 +131,7 @@ TEST(LogFormat, ACorruptedRecordInTheMiddleIsSkippedAndCounted) {
   // damage the body of record 3 (the CRC no longer matches)
   bytes[static_cast<std::size_t>(offsets[3] + 8)] ^= 0x5a;
   std::string error;
-  auto reader = mr::LogReader::from_bytes(bytes, &error);
+  auto reader = midsize::wire::LogReader::from_bytes(bytes, &error);
   ASSERT_TRUE(reader) << error;
   const auto back = read_all(*reader);
   ASSERT_EQ(back.size(), records.size() - 1);
@@ -142,7 +142,7 @@ TEST(LogFormat, ACorruptedRecordInTheMiddleIsSkippedAndCounted) {
   // garbage inserted between records is skipped the same way
   std::string inserted = slurp(path);
   inserted.insert(static_cast<std::size_t>(offsets[2]), "garbage bytes here");
-  auto again = mr::LogReader::from_bytes(inserted, &error);
+  auto again = midsize::wire::LogReader::from_bytes(inserted, &error);
   ASSERT_TRUE(again);
   EXPECT_EQ(read_all(*again).size(), records.size());
   EXPECT_EQ(again->report().skipped_bytes, 18u);
@@ -150,15 +150,15 @@ TEST(LogFormat, ACorruptedRecordInTheMiddleIsSkippedAndCounted) {
 
 TEST(LogFormat, FilesThatAreNotLogsAreRefusedWithTheReason) {
   std::string error;
-  EXPECT_FALSE(mr::LogReader::from_bytes("", &error));
+  EXPECT_FALSE(midsize::wire::LogReader::from_bytes("", &error));
   EXPECT_EQ(error, "empty file, not a midsize match log");
-  EXPECT_FALSE(mr::LogReader::from_bytes("match: {name: x}\n", &error));
+  EXPECT_FALSE(midsize::wire::LogReader::from_bytes("match: {name: x}\n", &error));
   EXPECT_EQ(error, "not a midsize match log (no MSZLOG magic)");
-  std::string future(mr::kLogMagic);
+  std::string future(midsize::wire::kLogMagic);
   future += std::string("\x07\x00\x00\x00", 4);
-  EXPECT_FALSE(mr::LogReader::from_bytes(future, &error));
+  EXPECT_FALSE(midsize::wire::LogReader::from_bytes(future, &error));
   EXPECT_EQ(error, "log format version 7 is not supported (this is 1)");
-  EXPECT_FALSE(mr::LogReader::open(temp_path("missing.mslog"), &error));
+  EXPECT_FALSE(midsize::wire::LogReader::open(temp_path("missing.mslog"), &error));
   EXPECT_NE(error.find("cannot open"), std::string::npos);
 }
 
@@ -195,7 +195,7 @@ TEST(ModelCodec, ADecodedModelSimulatesBitForBitLikeTheOriginal) {
 // still opens, and its match re-simulates cycle for cycle.
 TEST(ModelCodec, ALogOfTheEarlierCodecStillReadsAndReSimulates) {
   std::string error;
-  auto log = mr::LogReader::open(
+  auto log = midsize::wire::LogReader::open(
       std::string(MIDSIZE_FUZZ_CORPUS_DIR) + "/log_reader/short_match.mslog", &error);
   ASSERT_TRUE(log) << error;
   const mr::ValidationResult v = mr::validate(*log);

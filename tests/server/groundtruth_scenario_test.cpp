@@ -140,7 +140,7 @@ TEST(GroundTruthScenario, ALiveMatchSendsFramesEverywhereAndTheLogReproducesThem
   ASSERT_NE(at, std::string::npos) << out;
   const std::string path = out.substr(at + 20, out.find('\n', at) - at - 20);
   std::string error;
-  auto log = mr::LogReader::open(path, &error);
+  auto log = midsize::wire::LogReader::open(path, &error);
   ASSERT_TRUE(log) << error;
   std::map<std::uint64_t, std::string> live;
   v1::LogRecord r;
@@ -154,7 +154,7 @@ TEST(GroundTruthScenario, ALiveMatchSendsFramesEverywhereAndTheLogReproducesThem
   const mr::GroundTruthReplay g = mr::compute_groundtruth(*log, again);
   ASSERT_FALSE(g.error) << *g.error;
   EXPECT_EQ(g.accuracy.robot_fp, 0u);
-  auto copy = mr::LogReader::open(again, &error);
+  auto copy = midsize::wire::LogReader::open(again, &error);
   ASSERT_TRUE(copy) << error;
   std::size_t same = 0;
   while (copy->next(r)) {

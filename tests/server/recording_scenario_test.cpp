@@ -149,7 +149,7 @@ TEST(RecordingScenario, ASyncMatchIsRecordedAndReSimulatesIdentically) {
   ASSERT_FALSE(path.empty());
   EXPECT_NE(path.find("_blue_vs_red_0-0.mslog"), std::string::npos) << path;
   std::string error;
-  auto log = mr::LogReader::open(path, &error);
+  auto log = midsize::wire::LogReader::open(path, &error);
   ASSERT_TRUE(log) << error;
   const mr::LogSummary s = mr::summarize(*log);
   EXPECT_EQ(s.teams[0], "blue");
@@ -172,7 +172,7 @@ TEST(RecordingScenario, ARealtimeMatchReSimulatesIdentically) {
   const std::string path = record_a_match("realtime", {"--speed", "5"});
   ASSERT_FALSE(path.empty());
   std::string error;
-  auto log = mr::LogReader::open(path, &error);
+  auto log = midsize::wire::LogReader::open(path, &error);
   ASSERT_TRUE(log) << error;
   const mr::ValidationResult v = mr::validate(*log);
   EXPECT_TRUE(v.identical) << v.message;
@@ -183,12 +183,12 @@ TEST(RecordingScenario, ValidateNamesTheCycleWhereARecordedStateWasAltered) {
   const std::string path = record_a_match("sync");
   ASSERT_FALSE(path.empty());
   std::string error;
-  auto log = mr::LogReader::open(path, &error);
+  auto log = midsize::wire::LogReader::open(path, &error);
   ASSERT_TRUE(log) << error;
   // copy the log, moving the ball of the world record of cycle 120 by a millimetre
   const std::string altered = path + ".altered.mslog";
   {
-    auto w = mr::LogWriter::create(altered, log->header(), &error);
+    auto w = midsize::wire::LogWriter::create(altered, log->header(), &error);
     ASSERT_TRUE(w) << error;
     v1::LogRecord r;
     while (log->next(r)) {
@@ -199,7 +199,7 @@ TEST(RecordingScenario, ValidateNamesTheCycleWhereARecordedStateWasAltered) {
       w->write(r);
     }
   }
-  auto changed = mr::LogReader::open(altered, &error);
+  auto changed = midsize::wire::LogReader::open(altered, &error);
   ASSERT_TRUE(changed) << error;
   const mr::ValidationResult v = mr::validate(*changed);
   EXPECT_FALSE(v.identical);
@@ -219,7 +219,7 @@ TEST(RecordingScenario, AServerKilledMidMatchLeavesALogReadableToItsLastSecond) 
   ::kill(srv.pid(), SIGKILL);
   EXPECT_EQ(srv.wait_exit(5s), 128 + SIGKILL);
   std::string error;
-  auto log = mr::LogReader::open(path, &error);
+  auto log = midsize::wire::LogReader::open(path, &error);
   ASSERT_TRUE(log) << error;
   const mr::LogSummary s = mr::summarize(*log);
   // flushed once per simulated second: at most the last second is lost
@@ -313,7 +313,7 @@ TEST(ReplayTool, RendersTheFieldWithTheBallWhereTheLogHasIt) {
   const std::string path = record_a_match("sync");
   ASSERT_FALSE(path.empty());
   std::string error;
-  auto log = mr::LogReader::open(path, &error);
+  auto log = midsize::wire::LogReader::open(path, &error);
   ASSERT_TRUE(log) << error;
   // the world at 5 s, as recorded
   v1::LogRecord r;
@@ -408,7 +408,7 @@ v1::ControlReply control(Connection& c, const v1::ControlRequest& req,
 /// The recorded world frames by cycle.
 std::map<std::uint64_t, v1::WorldFrame> recorded_frames(const std::string& path) {
   std::string error;
-  auto log = mr::LogReader::open(path, &error);
+  auto log = midsize::wire::LogReader::open(path, &error);
   std::map<std::uint64_t, v1::WorldFrame> out;
   v1::LogRecord r;
   while (log && log->next(r)) {

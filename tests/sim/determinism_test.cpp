@@ -8,7 +8,7 @@
 
 #include "match_fixtures.hpp"
 #include "midsize/sim/match_loader.hpp"
-#include "midsize/sim/scripts.hpp"
+#include "midsize/sim/testing/scripts.hpp"
 #include "midsize/sim/simulation.hpp"
 
 namespace ms = midsize::sim;

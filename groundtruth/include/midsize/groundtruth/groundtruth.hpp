@@ -80,13 +80,13 @@ struct ImageOptions {
 
 class System;
 
-/// Watches the physics steps and calls `take` at the first step at or after
-/// each frame's capture time (frame k is due at k / rate_hz).
-class FrameTrigger : public sim::StepObserver {
+/// Called after every physics step; calls `take` at the first step at or
+/// after each frame's capture time (frame k is due at k / rate_hz).
+class FrameTrigger {
  public:
   using Take = std::function<void(const sim::WorldState& state, std::uint64_t frame)>;
   FrameTrigger(const System& system, Take take) : system_(system), take_(std::move(take)) {}
-  void after_step(sim::Simulation& sim) override;
+  void after_step(const sim::WorldState& w);
   std::uint64_t frames() const { return next_; }
 
  private:

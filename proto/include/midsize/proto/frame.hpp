@@ -10,15 +10,13 @@
 #include <string_view>
 #include <vector>
 
+#include "midsize/proto/encode.hpp"
 #include "midsize/v1/midsize.pb.h"
 
 namespace midsize::proto {
 
 inline constexpr std::size_t kMaxFrameBytes = 64 * 1024;
 inline constexpr std::uint32_t kProtocolVersion = 1;
-
-/// Appends a protobuf base-128 varint.
-void append_varint(std::uint64_t v, std::string& out);
 
 /// Appends the framed envelope to `out`.
 void append_frame(const v1::Envelope& envelope, std::string& out);

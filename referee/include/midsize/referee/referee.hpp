@@ -1,8 +1,8 @@
 #pragma once
 /// The automatic referee: MSL rules and game flow over the simulation core.
 ///
-/// The referee watches the world after every physics step (a
-/// sim::StepObserver), decides stoppages and restarts, places the ball for a
+/// The referee watches the world after every physics step (match::MatchCore
+/// calls after_step), decides stoppages and restarts, places the ball for a
 /// restart, and explains every decision in an Event. Manual commands from an
 /// operator go through manual(). Everything runs on simulation time.
 
@@ -93,7 +93,7 @@ struct State {
   double half_time_left_s = 0.0;
 };
 
-class Referee : public sim::StepObserver {
+class Referee {
  public:
   /// The model must outlive the referee. The coin toss is seeded from the match seed.
   explicit Referee(const sim::MatchModel& model);
@@ -101,7 +101,8 @@ class Referee : public sim::StepObserver {
   /// Pre-game ends: first half, kick-off by the team the coin toss picked.
   void start(sim::Simulation& sim);
 
-  void after_step(sim::Simulation& sim) override;
+  /// Judges the world after one physics step; may place the ball for a restart.
+  void after_step(sim::Simulation& sim);
 
   /// An operator's command; the refusal in words when it contradicts the
   /// state of play (it is then not applied).

@@ -8,9 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "midsize/referee/referee.hpp"
-#include "midsize/replay/log.hpp"
-#include "midsize/sim/simulation.hpp"
+#include "midsize/match/match_core.hpp"
+#include "midsize/wire/log.hpp"
 
 namespace midsize::replay {
 
@@ -28,10 +27,10 @@ struct LogSummary {
   std::map<std::string, int> referee_commands;  // referee command -> count
   std::map<std::string, int> records;           // record kind -> count
   bool reproducible = true;                     // no cycle time-out fired
-  ReadReport read;
+  wire::ReadReport read;
 };
 
-LogSummary summarize(LogReader& log);
+LogSummary summarize(wire::LogReader& log);
 /// The same built record by record, for passes that read the log for more:
 /// start from the header, add every record, then set `read`.
 LogSummary summary_of_header(const v1::LogHeader& header);
@@ -53,7 +52,7 @@ struct ExportResult {
   std::vector<std::string> files;
   std::optional<std::string> error;
 };
-ExportResult export_csv(LogReader& log, const std::string& dir);
+ExportResult export_csv(wire::LogReader& log, const std::string& dir);
 
 /// The match re-run from a recording, record by record: inputs are applied
 /// at their cycle, and each world record is stepped to and compared.
@@ -64,24 +63,21 @@ class Resimulation {
     std::string message;
   };
   explicit Resimulation(const sim::MatchModel& model);  // the model must outlive it
-  /// Also called after every physics step (after the referee).
-  void watch_steps(sim::StepObserver* observer);
   /// Applies one record; the divergence when the world differs from it.
   std::optional<Divergence> feed(const v1::LogRecord& record);
-  const sim::Simulation& simulation() const { return sim_; }
+  /// The match being re-run (e.g. to enable its cameras before the first record).
+  match::MatchCore& core() { return core_; }
+  const sim::Simulation& simulation() const { return core_.simulation(); }
   std::uint64_t cycles_checked() const { return cycles_checked_; }
 
  private:
-  const sim::MatchModel& model_;
-  sim::Simulation sim_;
-  referee::Referee ref_;
-  sim::StepObserverList observers_;
+  match::MatchCore core_;
   std::uint64_t cycles_checked_ = 0;
 };
 
 /// Re-simulates the match from the recorded model, seed and inputs, and
 /// compares the world after every recorded cycle (state hash, ball and robot
 /// poses) with the recording; the first cycle that differs, or none.
-ValidationResult validate(LogReader& log);
+ValidationResult validate(wire::LogReader& log);
 
 }  // namespace midsize::replay

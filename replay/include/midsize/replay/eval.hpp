@@ -10,7 +10,7 @@
 
 #include "midsize/groundtruth/evaluation.hpp"
 #include "midsize/replay/analysis.hpp"
-#include "midsize/replay/log.hpp"
+#include "midsize/wire/log.hpp"
 
 namespace midsize::replay {
 
@@ -64,7 +64,7 @@ struct MatchEvaluation {
 };
 
 /// One pass over the log.
-MatchEvaluation evaluate(LogReader& log);
+MatchEvaluation evaluate(wire::LogReader& log);
 
 /// The report as JSON (`eval --json`): the keys docs/recording.md lists.
 nlohmann::json to_json(const MatchEvaluation& e);

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "midsize/groundtruth/evaluation.hpp"
-#include "midsize/replay/log.hpp"
+#include "midsize/wire/log.hpp"
 
 namespace midsize::replay {
 
@@ -22,7 +22,7 @@ struct GroundTruthReplay {
 /// Re-simulates the recording with the match's cameras; with `out_path`,
 /// writes a copy of the log with a ground-truth record after the world
 /// record of each frame's cycle.
-GroundTruthReplay compute_groundtruth(LogReader& log, const std::string& out_path = "");
+GroundTruthReplay compute_groundtruth(wire::LogReader& log, const std::string& out_path = "");
 
 /// A recorded ground-truth record as the camera system's frame and the
 /// exact state it was taken at (for scoring).

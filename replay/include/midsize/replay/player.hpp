@@ -10,7 +10,7 @@
 #include <memory>
 #include <string>
 
-#include "midsize/replay/log.hpp"
+#include "midsize/wire/log.hpp"
 
 namespace midsize::replay {
 
@@ -35,7 +35,7 @@ class Player {
  public:
   /// Indexes the recording (kept in memory); throws std::runtime_error
   /// naming the problem when it holds no world record or a bad option.
-  Player(LogReader log, PlayerOptions options);
+  Player(wire::LogReader log, PlayerOptions options);
   ~Player();
   Player(const Player&) = delete;
   Player& operator=(const Player&) = delete;

@@ -8,7 +8,7 @@
 #include <string>
 #include <utility>
 
-#include "midsize/replay/log.hpp"
+#include "midsize/wire/log.hpp"
 #include "midsize/v1/team.pb.h"
 
 namespace midsize::replay {
@@ -39,7 +39,7 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
 /// sent in answer to its cycle (or at most two cycles before).
 class FrameWalker {
  public:
-  explicit FrameWalker(LogReader& log);
+  explicit FrameWalker(wire::LogReader& log);
   bool next(v1::WorldFrame& frame, Reports& reports);
   /// The ground-truth frame recorded last before the frame next() gave
   /// (within 0.2 s of it); nullptr when there is none.
@@ -48,7 +48,7 @@ class FrameWalker {
  private:
   std::optional<v1::GroundTruthFrame> detections_, pending_detections_;
   double frame_time_s_ = 0.0;
-  LogReader& log_;
+  wire::LogReader& log_;
   v1::LogRecord record_;
   std::optional<v1::WorldFrame> pending_;
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::pair<std::uint64_t, v1::Telemetry>>
@@ -57,7 +57,7 @@ class FrameWalker {
 
 /// The world record at sim time `at_s` (the first at or after it), drawn and
 /// written to `png_path`; the problem in words on failure.
-std::optional<std::string> render_png(LogReader& log, double at_s, const std::string& png_path,
+std::optional<std::string> render_png(wire::LogReader& log, double at_s, const std::string& png_path,
                                       int width_px);
 
 /// Every world record from `from_s` to `to_s` as one video frame (MPEG-4 at
@@ -67,7 +67,7 @@ struct VideoResult {
   std::uint64_t frames = 0;
   std::optional<std::string> error;
 };
-VideoResult render_video(LogReader& log, double from_s, double to_s, const std::string& video_path,
+VideoResult render_video(wire::LogReader& log, double from_s, double to_s, const std::string& video_path,
                          int width_px);
 
 }  // namespace midsize::replay

@@ -4,7 +4,10 @@
 ///
 /// A control cycle: read each robot's percept(), submit() its command, then
 /// advance_cycle(). Commands take effect at the next physics step; percepts
-/// are made at every cycle boundary.
+/// are made at every cycle boundary. Nothing runs inside a step but the
+/// physics: whatever judges or watches the steps (the referee, the cameras)
+/// is called between them by match::MatchCore, which steps a cycle as
+/// steps_per_cycle() step() calls and one close_cycle().
 
 #include <cstdint>
 #include <memory>
@@ -19,7 +22,7 @@
 namespace midsize::sim {
 
 /// Velocity set on one body before a physics step: the whole input the
-/// core gives Box2D. Recorded to replay the bare physics (physics_replay.hpp).
+/// core gives Box2D. Recorded to replay the bare physics (sim/testing/physics_replay.hpp).
 struct BodyInput {
   float vx = 0.0f;  // m/s, field frame
   float vy = 0.0f;
@@ -31,29 +34,6 @@ class BodyInputSink {
  public:
   virtual ~BodyInputSink() = default;
   virtual void on_step_inputs(std::uint64_t step, const std::vector<BodyInput>& inputs) = 0;
-};
-
-class Simulation;
-
-/// Called after every physics step (the referee watches the ball this way);
-/// it may place the ball or robots.
-class StepObserver {
- public:
-  virtual ~StepObserver() = default;
-  virtual void after_step(Simulation& sim) = 0;
-};
-
-/// Several observers of one simulation, called in the order they were added
-/// (the referee first, then whatever else watches the steps).
-class StepObserverList : public StepObserver {
- public:
-  void add(StepObserver* o) { observers_.push_back(o); }
-  void after_step(Simulation& sim) override {
-    for (StepObserver* o : observers_) o->after_step(sim);
-  }
-
- private:
-  std::vector<StepObserver*> observers_;
 };
 
 class Simulation {
@@ -74,6 +54,8 @@ class Simulation {
 
   /// One physics step of RatesDef::physics_step_s.
   void step();
+  /// After the cycle's last step: counts the cycle and makes the percepts.
+  void close_cycle();
   /// Steps to the next control-cycle boundary and makes the percepts.
   void advance_cycle();
 
@@ -88,8 +70,6 @@ class Simulation {
 
   /// Records every step's body inputs into the sink (nullptr: stop recording).
   void set_body_input_sink(BodyInputSink* sink);
-  /// Calls the observer after every step (nullptr: none).
-  void set_step_observer(StepObserver* observer);
 
   /// 64-bit FNV-1a hash over the exact bits of the world state, the latest
   /// percepts and the radio counters: equal hashes mean identical runs.

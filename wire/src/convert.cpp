@@ -1,6 +1,6 @@
-#include "midsize/server/wire.hpp"
+#include "midsize/wire/convert.hpp"
 
-namespace midsize::server::wire {
+namespace midsize::wire {
 namespace {
 
 void set(v1::Vec2* out, sim::Vec2 v) {
@@ -128,6 +128,21 @@ sim::Command from_wire(const v1::Command& c) {
   cmd.radio_payload = std::span<const std::byte>(
       reinterpret_cast<const std::byte*>(c.radio_payload().data()), c.radio_payload().size());
   return cmd;
+}
+
+void to_wire(const sim::Command& c, v1::Command& out) {
+  out.set_v_mps(c.v_mps);
+  out.set_omega_radps(c.omega_radps);
+  out.set_kick_speed_mps(c.kick_speed_mps);
+  out.set_pan_rad(c.pan_rad);
+  out.set_radio_payload(reinterpret_cast<const char*>(c.radio_payload.data()),
+                        c.radio_payload.size());
+}
+
+void to_input(const sim::MatchModel& model, sim::RobotId robot, v1::InputRecord& out) {
+  const sim::RobotDef& def = model.robots[robot.value];
+  out.set_team(def.team.value);
+  out.set_number(static_cast<std::uint32_t>(def.number));
 }
 
 std::optional<std::string> command_refusal(const sim::CommandResult& r) {
@@ -294,4 +309,4 @@ void to_wire(const sim::BallState& b, v1::BallState& out) {
   set(out.mutable_velocity(), b.velocity);
 }
 
-}  // namespace midsize::server::wire
+}  // namespace midsize::wire

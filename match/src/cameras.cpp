@@ -1,31 +1,30 @@
-#include "detail/groundtruth_tap.hpp"
+#include "midsize/match/cameras.hpp"
 
-#include "midsize/server/wire.hpp"
+#include "midsize/wire/convert.hpp"
 
-namespace midsize::server::detail {
+namespace midsize::match {
 
-std::unique_ptr<GroundTruthTap> GroundTruthTap::create(
-    const sim::MatchModel& model, const std::optional<groundtruth::SslVisionTarget>& ssl,
-    bool worker, std::string* error) {
-  std::unique_ptr<GroundTruthTap> t(new GroundTruthTap());
-  t->model_ = &model;
-  t->system_ = groundtruth::System::create(model, error);
-  if (!t->system_) return nullptr;
-  if (ssl) {
-    t->ssl_ = groundtruth::SslVisionSender::open(*ssl, error);
-    if (!t->ssl_) return nullptr;
+std::unique_ptr<Cameras> Cameras::create(const sim::MatchModel& model,
+                                         const CameraOptions& options, std::string* error) {
+  std::unique_ptr<Cameras> c(new Cameras());
+  c->model_ = &model;
+  c->options_ = options;
+  c->system_ = groundtruth::System::create(model, error);
+  if (!c->system_) return nullptr;
+  if (options.ssl_vision) {
+    c->ssl_ = groundtruth::SslVisionSender::open(*options.ssl_vision, error);
+    if (!c->ssl_) return nullptr;
   }
-  GroundTruthTap* self = t.get();
-  t->trigger_ = std::make_unique<groundtruth::FrameTrigger>(
-      *t->system_, [self](const sim::WorldState& w, std::uint64_t frame) {
+  Cameras* self = c.get();
+  c->trigger_ = std::make_unique<groundtruth::FrameTrigger>(
+      *c->system_, [self](const sim::WorldState& w, std::uint64_t frame) {
         self->pending_.push_back({frame, w});  // rendered later, off the cycle's critical path
       });
-  t->worker_ = worker;
-  if (worker) t->thread_ = std::thread([self] { self->work(); });
-  return t;
+  if (options.worker) c->thread_ = std::thread([self] { self->work(); });
+  return c;
 }
 
-GroundTruthTap::~GroundTruthTap() {
+Cameras::~Cameras() {
   if (!thread_.joinable()) return;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -35,15 +34,18 @@ GroundTruthTap::~GroundTruthTap() {
   thread_.join();
 }
 
-v1::GroundTruthRecord GroundTruthTap::render(const Pending& p) {
+void Cameras::after_step(const sim::WorldState& w) { trigger_->after_step(w); }
+
+v1::GroundTruthRecord Cameras::render(const Pending& p) {
   const groundtruth::Frame f = system_->capture(p.state, p.frame);
   if (ssl_) ssl_->send(f, *model_, system_->cameras());
+  if (options_.on_frame && !options_.worker) options_.on_frame(f, p.state);
   v1::GroundTruthRecord rec;
   wire::to_record(*model_, f, p.state, rec);
   return rec;
 }
 
-void GroundTruthTap::work() {
+void Cameras::work() {
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
     wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
@@ -60,14 +62,14 @@ void GroundTruthTap::work() {
   }
 }
 
-std::uint64_t GroundTruthTap::dropped() const {
+std::uint64_t Cameras::dropped() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return dropped_;
 }
 
-std::vector<v1::GroundTruthRecord> GroundTruthTap::process() {
+std::vector<v1::GroundTruthRecord> Cameras::process() {
   std::vector<v1::GroundTruthRecord> out;
-  if (!worker_) {
+  if (!options_.worker) {
     while (!pending_.empty()) {
       out.push_back(render(pending_.front()));
       pending_.pop_front();
@@ -91,9 +93,9 @@ std::vector<v1::GroundTruthRecord> GroundTruthTap::process() {
   return out;
 }
 
-std::vector<v1::GroundTruthRecord> GroundTruthTap::finish() {
+std::vector<v1::GroundTruthRecord> Cameras::finish() {
   std::vector<v1::GroundTruthRecord> out = process();
-  if (!worker_) return out;
+  if (!options_.worker) return out;
   std::unique_lock<std::mutex> lock(mutex_);
   idle_.wait(lock, [&] { return queue_.empty() && !busy_; });
   for (v1::GroundTruthRecord& r : done_) out.push_back(std::move(r));
@@ -102,4 +104,4 @@ std::vector<v1::GroundTruthRecord> GroundTruthTap::finish() {
   return out;
 }
 
-}  // namespace midsize::server::detail
+}  // namespace midsize::match

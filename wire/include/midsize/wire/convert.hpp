@@ -1,7 +1,7 @@
 #pragma once
-/// Conversions between the simulation core's and the referee's types and the
-/// wire messages, shared by the server, the in-process match and the replay
-/// tools (which re-apply recorded inputs exactly as the server did).
+/// Conversions between the simulation core's, the referee's and the cameras'
+/// types and the wire messages (proto/midsize/v1), for everything that
+/// serves, records or reads a match.
 
 #include <optional>
 #include <string>
@@ -15,7 +15,7 @@
 #include "midsize/v1/log.pb.h"
 #include "midsize/v1/midsize.pb.h"
 
-namespace midsize::server::wire {
+namespace midsize::wire {
 
 v1::MatchInfo match_info(const sim::MatchModel& model, sim::MatchMode mode);
 
@@ -36,6 +36,10 @@ AgentClaim resolve_agent(const sim::MatchModel& model, const std::string (&team_
 
 /// The core's command from the wire's; the payload span points into `c`.
 sim::Command from_wire(const v1::Command& c);
+/// The wire's command for the core's (scripted players, in-process).
+void to_wire(const sim::Command& c, v1::Command& out);
+/// Names a robot in an input record (its team and number).
+void to_input(const sim::MatchModel& model, sim::RobotId robot, v1::InputRecord& out);
 /// The words to refuse a submitted command with, when the core refused any part of it.
 std::optional<std::string> command_refusal(const sim::CommandResult& r);
 void to_wire(const sim::Percept& p, const v1::RefereeState& referee, v1::Percept& out);
@@ -58,4 +62,4 @@ void to_wire(const sim::BallState& b, v1::BallState& out);
 void to_event(const sim::MatchModel& m, const sim::WorldState& w, v1::EventKind kind, int robot,
               const std::string& text, v1::MatchEvent& out);
 
-}  // namespace midsize::server::wire
+}  // namespace midsize::wire

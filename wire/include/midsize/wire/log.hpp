@@ -14,7 +14,7 @@
 
 #include "midsize/v1/log.pb.h"
 
-namespace midsize::replay {
+namespace midsize::wire {
 
 constexpr std::uint32_t kLogFormatVersion = 1;
 constexpr std::string_view kLogMagic{"MSZLOG\r\n", 8};
@@ -88,4 +88,4 @@ class LogReader {
   std::size_t counted_to_ = 0;  // the report covers the bytes before this offset
 };
 
-}  // namespace midsize::replay
+}  // namespace midsize::wire

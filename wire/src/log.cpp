@@ -1,4 +1,4 @@
-#include "midsize/replay/log.hpp"
+#include "midsize/wire/log.hpp"
 
 #include <algorithm>
 #include <boost/crc.hpp>
@@ -7,9 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "midsize/proto/frame.hpp"
+#include "midsize/proto/encode.hpp"
 
-namespace midsize::replay {
+namespace midsize::wire {
 namespace {
 
 constexpr unsigned char kSync[4] = {0xA5, 0x5A, 0xC3, 0x3C};
@@ -29,23 +29,6 @@ std::uint32_t get_u32(const char* p) {
   for (int k = 0; k < 4; ++k)
     v |= static_cast<std::uint32_t>(static_cast<unsigned char>(p[k])) << (8 * k);
   return v;
-}
-
-enum class Varint { kOk, kNeedMore, kBad };
-
-/// A varint of at most 5 bytes (lengths) from p..end.
-Varint get_varint(const char* p, const char* end, std::uint64_t& v, std::size_t& used) {
-  v = 0;
-  for (std::size_t k = 0; k < 5; ++k) {
-    if (p + k >= end) return Varint::kNeedMore;
-    const auto b = static_cast<unsigned char>(p[k]);
-    v |= static_cast<std::uint64_t>(b & 0x7f) << (7 * k);
-    if ((b & 0x80) == 0) {
-      used = k + 1;
-      return Varint::kOk;
-    }
-  }
-  return Varint::kBad;
 }
 
 }  // namespace
@@ -172,7 +155,8 @@ std::optional<LogReader> LogReader::from_bytes(std::string bytes, std::string* e
   const char* end = bytes.data() + bytes.size();
   std::uint64_t len = 0;
   std::size_t used = 0;
-  if (get_varint(p, end, len, used) != Varint::kOk ||
+  if (proto::read_length_prefix(std::string_view(p, static_cast<std::size_t>(end - p)), len,
+                                used) != proto::Prefix::kOk ||
       len > static_cast<std::uint64_t>(end - p) - used) {
     return fail("the log header is truncated or damaged");
   }
@@ -223,9 +207,10 @@ bool LogReader::next(v1::LogRecord& out) {
     }
     std::uint64_t len = 0;
     std::size_t used = 0;
-    const Varint v = get_varint(p + 4, end, len, used);
-    if (v == Varint::kNeedMore) break;  // truncated inside the length
-    if (v == Varint::kBad || len > kMaxRecordBytes) {
+    const proto::Prefix v = proto::read_length_prefix(
+        std::string_view(p + 4, static_cast<std::size_t>(end - p - 4)), len, used);
+    if (v == proto::Prefix::kNeedMore) break;  // truncated inside the length
+    if (v == proto::Prefix::kBad || len > kMaxRecordBytes) {
       damage(1);
       continue;
     }
@@ -265,4 +250,4 @@ bool LogReader::next(v1::LogRecord& out) {
   return false;
 }
 
-}  // namespace midsize::replay
+}  // namespace midsize::wire

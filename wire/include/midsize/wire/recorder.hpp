@@ -1,5 +1,5 @@
 #pragma once
-// The server's recorder: every match into one log file (replay/log.hpp),
+// The recorder: a served or in-process match into one log file (log.hpp),
 // flushed to the kernel once per simulated second, so a server that is
 // killed loses at most the last second.
 
@@ -9,12 +9,12 @@
 #include <string>
 #include <string_view>
 
-#include "midsize/replay/log.hpp"
+#include "midsize/wire/log.hpp"
 #include "midsize/sim/match_model.hpp"
 #include "midsize/sim/simulation.hpp"
 #include "midsize/sim/world_state.hpp"
 
-namespace midsize::server::detail {
+namespace midsize::wire {
 
 class Recorder {
  public:
@@ -30,11 +30,9 @@ class Recorder {
   void world(const sim::Simulation& sim, std::string_view frame_bytes);
   /// A percept record from the serialized Percept, as it went to the robot.
   void percept(const sim::WorldState& w, std::size_t robot, std::string_view percept_bytes);
-  /// An input, with the cycle it takes effect in (the world's current cycle),
-  /// for robot index `robot` (its team and number are filled in) or none (-1).
-  void input(const sim::WorldState& w, int robot, const v1::InputRecord& in);
-  /// The same for an agent's command, the most frequent input (built as wire bytes).
-  void command(const sim::WorldState& w, int robot, const v1::Command& c);
+  /// An input as it took effect on world `w`: its effective cycle, team and
+  /// number are set (match::MatchCore's input log hands it over so).
+  void input(const sim::WorldState& w, const v1::InputRecord& in);
   void event(const sim::WorldState& w, const v1::MatchEvent& e);
   void groundtruth(const sim::WorldState& w, const v1::GroundTruthRecord& g);
   void refbox(const sim::WorldState& w, int team, const std::string& peer, const std::string& json,
@@ -50,11 +48,11 @@ class Recorder {
   void write(const sim::WorldState& w, v1::LogRecord& r);
 
   const sim::MatchModel* model_ = nullptr;
-  std::unique_ptr<replay::LogWriter> writer_;
+  std::unique_ptr<LogWriter> writer_;
   std::string dir_, stem_, path_;
   std::int64_t flushed_second_ = -1;
   v1::LogRecord scratch_;
-  std::string bytes_, inner_, command_;  // hand-built records of the hot paths
+  std::string bytes_, inner_;  // hand-built records of the hot paths
 };
 
-}  // namespace midsize::server::detail
+}  // namespace midsize::wire

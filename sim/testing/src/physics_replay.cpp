@@ -1,4 +1,4 @@
-#include "midsize/sim/physics_replay.hpp"
+#include "midsize/sim/testing/physics_replay.hpp"
 
 #include "detail/physics_world.hpp"
 

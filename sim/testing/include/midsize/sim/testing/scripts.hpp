@@ -4,6 +4,7 @@
 /// simplest percept-driven players for a demonstration match.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string_view>
 #include <vector>
@@ -25,11 +26,20 @@ bool parse_script_kind(std::string_view name, ScriptKind& out);
 /// contested read the true world state (they are test fixtures, not bots);
 /// chase reads only each robot's own percept. All of them send a radio
 /// message of `radio_payload_bytes` per robot at 10 Hz.
+/// Where the players' commands and start placements go.
+struct PlayerOutputs {
+  std::function<void(RobotId, const Command&)> command;  // the payload is valid during the call
+  std::function<void(RobotId, Pose2)> place;
+};
+
 class ScriptedPlayers {
  public:
   ScriptedPlayers(const MatchModel& model, ScriptKind kind, std::size_t radio_payload_bytes = 120);
   ~ScriptedPlayers();
+  /// Submits to the simulation directly.
   void command_all(Simulation& sim);
+  /// Reads the simulation, hands the commands to `out` (a match::MatchCore's apply).
+  void command_all(const Simulation& sim, const PlayerOutputs& out);
 
  private:
   struct Impl;

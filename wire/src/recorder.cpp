@@ -1,14 +1,14 @@
-#include "detail/recorder.hpp"
+#include "midsize/wire/recorder.hpp"
 
 #include <bit>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
 
-#include "midsize/proto/frame.hpp"
+#include "midsize/proto/encode.hpp"
 #include "midsize/sim/model_codec.hpp"
 
-namespace midsize::server::detail {
+namespace midsize::wire {
 namespace {
 
 /// A name as it may appear in a file name.
@@ -54,7 +54,7 @@ std::unique_ptr<Recorder> Recorder::open(const std::string& dir, const sim::Matc
         (std::filesystem::path(dir) / (r->stem_ + "_" + std::to_string(k) + ".mslog")).string();
   }
   v1::LogHeader h;
-  h.set_format_version(replay::kLogFormatVersion);
+  h.set_format_version(kLogFormatVersion);
   h.set_software_version(MIDSIZE_VERSION);
   h.set_seed(model.seed);
   h.set_match_model(sim::encode_model(model));
@@ -63,7 +63,7 @@ std::unique_ptr<Recorder> Recorder::open(const std::string& dir, const sim::Matc
   h.set_speed(speed);
   h.set_started_utc(utc_now("%Y-%m-%dT%H:%M:%SZ"));
   h.set_server_options(options);
-  r->writer_ = replay::LogWriter::create(r->path_, h, error);
+  r->writer_ = LogWriter::create(r->path_, h, error);
   if (!r->writer_) return nullptr;
   return r;
 }
@@ -76,33 +76,16 @@ void Recorder::write(const sim::WorldState& w, v1::LogRecord& r) {
 
 // The two records written for every cycle and robot are built as protobuf
 // wire bytes around payloads the server has serialized anyway, which keeps
-// recording cheap (bench: --suite replay). Field numbers are log.proto's.
+// recording cheap (bench: --suite replay).
 namespace {
 
-void put_fixed64(std::string& out, std::uint64_t v) {
-  for (int k = 0; k < 8; ++k) out.push_back(static_cast<char>((v >> (8 * k)) & 0xffu));
-}
-
-void put_tag(std::string& out, int field, int wire_type) {
-  proto::append_varint(
-      static_cast<std::uint64_t>(field) << 3 | static_cast<std::uint64_t>(wire_type), out);
-}
-
-void put_bytes(std::string& out, int field, std::string_view bytes) {
-  put_tag(out, field, 2);
-  proto::append_varint(bytes.size(), out);
-  out.append(bytes);
-}
-
-/// LogRecord{sim_time_s = 1, cycle = 2, <body field> = payload}.
+/// LogRecord{sim_time_s, cycle, <body field> = payload}.
 void record_bytes(std::string& out, const sim::WorldState& w, int body_field,
                   std::string_view payload) {
   out.clear();
-  put_tag(out, 1, 1);
-  put_fixed64(out, std::bit_cast<std::uint64_t>(w.time_s));
-  put_tag(out, 2, 0);
-  proto::append_varint(w.cycle, out);
-  put_bytes(out, body_field, payload);
+  proto::append_double_field(v1::LogRecord::kSimTimeSFieldNumber, w.time_s, out);
+  proto::append_varint_field(v1::LogRecord::kCycleFieldNumber, w.cycle, out);
+  proto::append_bytes_field(body_field, payload, out);
 }
 
 }  // namespace
@@ -111,10 +94,9 @@ void Recorder::world(const sim::Simulation& sim, std::string_view frame_bytes) {
   const sim::WorldState& w = sim.state();
   const std::uint64_t offset = writer_->offset();
   inner_.clear();
-  put_bytes(inner_, 1, frame_bytes);  // WorldRecord.frame
-  put_tag(inner_, 2, 1);              // WorldRecord.hash
-  put_fixed64(inner_, sim.hash());
-  record_bytes(bytes_, w, 10, inner_);  // LogRecord.world
+  proto::append_bytes_field(v1::WorldRecord::kFrameFieldNumber, frame_bytes, inner_);
+  proto::append_fixed64_field(v1::WorldRecord::kHashFieldNumber, sim.hash(), inner_);
+  record_bytes(bytes_, w, v1::LogRecord::kWorldFieldNumber, inner_);
   writer_->write_serialized(bytes_);
   // once per simulated second: an index entry, the radio counters, and
   // everything to the kernel
@@ -144,40 +126,18 @@ void Recorder::world(const sim::Simulation& sim, std::string_view frame_bytes) {
 void Recorder::percept(const sim::WorldState& w, std::size_t robot,
                        std::string_view percept_bytes) {
   inner_.clear();
-  put_tag(inner_, 1, 0);  // PerceptRecord.team
-  proto::append_varint(model_->robots[robot].team.value, inner_);
-  put_tag(inner_, 2, 0);  // PerceptRecord.number
-  proto::append_varint(static_cast<std::uint64_t>(model_->robots[robot].number), inner_);
-  put_bytes(inner_, 3, percept_bytes);  // PerceptRecord.percept
-  record_bytes(bytes_, w, 11, inner_);  // LogRecord.percept
+  proto::append_varint_field(v1::PerceptRecord::kTeamFieldNumber, model_->robots[robot].team.value,
+                             inner_);
+  proto::append_varint_field(v1::PerceptRecord::kNumberFieldNumber,
+                             static_cast<std::uint64_t>(model_->robots[robot].number), inner_);
+  proto::append_bytes_field(v1::PerceptRecord::kPerceptFieldNumber, percept_bytes, inner_);
+  record_bytes(bytes_, w, v1::LogRecord::kPerceptFieldNumber, inner_);
   writer_->write_serialized(bytes_);
 }
 
-void Recorder::input(const sim::WorldState& w, int robot, const v1::InputRecord& in) {
-  scratch_.Clear();
-  v1::InputRecord* r = scratch_.mutable_input();
-  *r = in;
-  r->set_effective_cycle(w.cycle);
-  if (robot >= 0) {
-    r->set_team(model_->robots[static_cast<std::size_t>(robot)].team.value);
-    r->set_number(
-        static_cast<std::uint32_t>(model_->robots[static_cast<std::size_t>(robot)].number));
-  }
-  write(w, scratch_);
-}
-
-void Recorder::command(const sim::WorldState& w, int robot, const v1::Command& c) {
-  const sim::RobotDef& def = model_->robots[static_cast<std::size_t>(robot)];
-  c.SerializeToString(&command_);
-  inner_.clear();
-  put_tag(inner_, 1, 0);  // InputRecord.effective_cycle
-  proto::append_varint(w.cycle, inner_);
-  put_tag(inner_, 2, 0);  // InputRecord.team
-  proto::append_varint(def.team.value, inner_);
-  put_tag(inner_, 3, 0);  // InputRecord.number
-  proto::append_varint(static_cast<std::uint64_t>(def.number), inner_);
-  put_bytes(inner_, 4, command_);       // InputRecord.command
-  record_bytes(bytes_, w, 12, inner_);  // LogRecord.input
+void Recorder::input(const sim::WorldState& w, const v1::InputRecord& in) {
+  in.SerializeToString(&inner_);
+  record_bytes(bytes_, w, v1::LogRecord::kInputFieldNumber, inner_);
   writer_->write_serialized(bytes_);
 }
 
@@ -218,4 +178,4 @@ std::string Recorder::finish(int score0, int score1) {
   return path_;
 }
 
-}  // namespace midsize::server::detail
+}  // namespace midsize::wire

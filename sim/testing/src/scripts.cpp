@@ -1,4 +1,4 @@
-#include "midsize/sim/scripts.hpp"
+#include "midsize/sim/testing/scripts.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -175,13 +175,18 @@ ScriptedPlayers::ScriptedPlayers(const MatchModel& model, ScriptKind kind,
 ScriptedPlayers::~ScriptedPlayers() = default;
 
 void ScriptedPlayers::command_all(Simulation& sim) {
+  command_all(sim, {[&](RobotId id, const Command& c) { sim.submit(id, c); },
+                    [&](RobotId id, Pose2 pose) { sim.place_robot(id, pose); }});
+}
+
+void ScriptedPlayers::command_all(const Simulation& sim, const PlayerOutputs& out) {
   Impl& m = *impl_;
   if (m.kind == ScriptKind::kSpread && !m.placed) {
     // start every robot inside its own zone, so the roaming never crosses paths
     for (std::size_t i = 0; i < m.model.robots.size(); ++i) {
       const Vec2 p = m.random_in_zone(i);
-      sim.place_robot(RobotId{static_cast<std::uint8_t>(i)},
-                      {p.x, p.y, normalize_angle(2.0 * kPi * m.rng.uniform())});
+      out.place(RobotId{static_cast<std::uint8_t>(i)},
+                {p.x, p.y, normalize_angle(2.0 * kPi * m.rng.uniform())});
     }
     m.placed = true;
   }
@@ -206,7 +211,7 @@ void ScriptedPlayers::command_all(Simulation& sim) {
       pack_payload(m.payload, p.own_pose, s.cycle);
       c.radio_payload = m.payload;
     }
-    sim.submit(id, c);
+    out.command(id, c);
   }
 }
 

@@ -1,6 +1,6 @@
-// midsize-sim: runs a match file in-process with scripted players and the
-// automatic referee, and says what happened. The networked server and the
-// bots come in their own programs; this is the core on its own.
+// midsize-sim: runs a match file in-process with scripted players on the
+// match core (simulation, referee, inputs in robot-id order), and says what
+// happened. The networked server and the bots come in their own programs.
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -10,12 +10,27 @@
 #include <map>
 #include <string>
 
-#include "midsize/referee/referee.hpp"
+#include "midsize/match/match_core.hpp"
 #include "midsize/sim/match_loader.hpp"
-#include "midsize/sim/scripts.hpp"
+#include "midsize/sim/testing/scripts.hpp"
+#include "midsize/wire/convert.hpp"
 #include "midsize/sim/simulation.hpp"
 
 namespace ms = midsize::sim;
+
+namespace {
+
+/// A scripted start placement as an operator's input.
+midsize::v1::InputRecord place_robot(const ms::MatchModel& model, ms::RobotId id, ms::Pose2 pose) {
+  midsize::v1::InputRecord in;
+  midsize::wire::to_input(model, id, in);
+  in.mutable_place_robot()->set_x(pose.x);
+  in.mutable_place_robot()->set_y(pose.y);
+  in.mutable_place_robot()->set_theta(pose.theta);
+  return in;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-sim: run a match in-process with scripted players"};
@@ -40,11 +55,13 @@ int main(int argc, char** argv) {
   const ms::MatchModel& model = *loaded.model;
   if (duration_s <= 0.0) duration_s = model.duration_s;
 
-  ms::Simulation sim(model);
-  midsize::referee::Referee referee(model);
-  sim.set_step_observer(&referee);
-  referee.start(sim);
+  midsize::match::MatchCore core(model);
+  core.start();
+  const ms::Simulation& sim = core.simulation();
   ms::ScriptedPlayers players(model, kind);
+  const ms::PlayerOutputs to_core{
+      [&](ms::RobotId id, const ms::Command& c) { core.apply_command(id, c); },
+      [&](ms::RobotId id, ms::Pose2 pose) { core.apply(place_robot(model, id, pose)); }};
   const auto cycles =
       static_cast<std::uint64_t>(std::llround(duration_s / model.rates.control_cycle_s));
   const ms::FieldDef& f = model.field;
@@ -53,18 +70,18 @@ int main(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint64_t c = 0; c < cycles; ++c) {
-    players.command_all(sim);
-    sim.advance_cycle();
+    players.command_all(sim, to_core);
+    core.advance_cycle();
     for (const ms::RobotDef& r : model.robots) {
       ++percepts;
       ball_seen += sim.percept(r.id).ball_seen ? 1 : 0;
     }
-    for (const midsize::referee::Event& e : referee.take_events()) {
+    for (const midsize::referee::Event& e : core.take_referee_events()) {
       if (e.command != midsize::referee::Command::kNone && !e.proposal) {
         ++decisions[std::string(midsize::referee::command_name(e.command))];
       }
     }
-    if (referee.game_over()) break;
+    if (core.game_over()) break;
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -76,7 +93,7 @@ int main(int argc, char** argv) {
   std::printf("  simulated %.1f s in %llu steps of %.0f ms (%.3f s wall, %.0fx real time)\n",
               s.time_s, static_cast<unsigned long long>(s.step),
               model.rates.physics_step_s * 1000.0, wall_s, s.time_s / wall_s);
-  const midsize::referee::State& rs = referee.state();
+  const midsize::referee::State& rs = core.referee().state();
   std::printf("  score %s %d:%d %s (%s)\n", model.teams[0].name.c_str(), rs.score[0], rs.score[1],
               model.teams[1].name.c_str(),
               std::string(midsize::referee::phase_name(rs.phase)).c_str());
