@@ -20,6 +20,29 @@ if(NOT MIDSIZE_FUZZ)
     GTest::gtest_main)
   gtest_discover_tests(midsize_sim_tests DISCOVERY_TIMEOUT 60)
 
+  # the match core, and the served, in-process and re-simulated match agreeing
+  add_executable(midsize_match_tests match/match_core_test.cpp match/consistency_scenario_test.cpp)
+  target_link_libraries(midsize_match_tests PRIVATE midsize::match midsize::agents midsize::replay
+    midsize_test_support GTest::gtest_main)
+  target_compile_definitions(midsize_match_tests PRIVATE
+    MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  add_dependencies(midsize_match_tests midsize-server midsize-agilo midsize-sparrow midsize-match)
+  gtest_discover_tests(midsize_match_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400)
+
+  # the layering check reads docs/architecture.md's table and every library's includes
+  add_executable(midsize_layering_tests layering_test.cpp)
+  target_link_libraries(midsize_layering_tests PRIVATE GTest::gtest)
+  target_compile_definitions(midsize_layering_tests PRIVATE
+    MIDSIZE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(midsize_layering_tests DISCOVERY_TIMEOUT 60)
+  # ... and fails, naming file and line, on a copy of sim/ given a wrong include
+  add_test(NAME Layering.AWrongIncludeIsFoundAndNamed
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/support/layering_wrong_include.sh
+      $<TARGET_FILE:midsize_layering_tests> ${PROJECT_SOURCE_DIR}
+      ${CMAKE_CURRENT_BINARY_DIR}/layering_wrong_include)
+  set_tests_properties(Layering.AWrongIncludeIsFoundAndNamed PROPERTIES PASS_REGULAR_EXPRESSION
+    "sim/src/simulation.cpp:[0-9]+: sim includes .midsize/server/match_server.hpp. of server, which the table does not allow")
+
   add_executable(midsize_referee_tests referee/referee_test.cpp)
   target_link_libraries(midsize_referee_tests PRIVATE midsize::referee midsize_test_support
     GTest::gtest_main)

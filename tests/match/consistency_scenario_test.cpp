@@ -1,0 +1,113 @@
+// The three ways of running a match give one match: a served match (a real
+// midsize-server and eight bot processes over loopback, sync mode, a lossy
+// radio with jitter), the same match in-process (the same bots on
+// server::InProcessMatch) and the re-simulation of each recording produce the
+// identical sequence of world hashes. They can only agree because all three
+// run a match::MatchCore that applies robot inputs in robot-id order: over
+// TCP the commands of a cycle arrive in any order, and the radio draws its
+// losses as the sends are applied.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "child_process.hpp"
+#include "midsize/agents/match.hpp"
+#include "midsize/replay/analysis.hpp"
+#include "midsize/sim/match_loader.hpp"
+#include "midsize/wire/log.hpp"
+
+namespace mt = midsize::test;
+namespace v1 = midsize::v1;
+
+namespace {
+
+const std::string kBin = MIDSIZE_BIN_DIR;
+
+std::string temp_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("midsize_consistency_" + std::to_string(::getpid()) + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+/// The default match with a lossy, jittery radio and short halves.
+std::string write_match_file(const std::string& dir) {
+  std::ifstream in(midsize::sim::default_config_dir() + "/matches/mixed-vs-agilo.yaml");
+  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto set = [&](const std::string& from, const std::string& to) {
+    const auto at = yaml.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    yaml.replace(at, from.size(), to);
+  };
+  set("quality: 1.0", "quality: 0.8\n  latency_jitter_s: 0.03");
+  set("half_duration_s: 120", "half_duration_s: 12");
+  set("half_time_break_s: 5", "half_time_break_s: 1");
+  const std::string path = dir + "/lossy.yaml";
+  std::ofstream(path) << yaml;
+  return path;
+}
+
+struct Recorded {
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> hashes;  // cycle, world hash
+  std::uint64_t radio_lost = 0;                                  // both teams, at the end
+  midsize::replay::ValidationResult resimulated;
+};
+
+Recorded read(const std::string& path) {
+  Recorded r;
+  std::string error;
+  auto log = midsize::wire::LogReader::open(path, &error);
+  EXPECT_TRUE(log) << error;
+  if (!log) return r;
+  v1::LogRecord rec;
+  std::uint64_t lost[2] = {0, 0};
+  while (log->next(rec)) {
+    if (rec.has_world()) r.hashes.emplace_back(rec.world().frame().cycle(), rec.world().hash());
+    if (rec.has_radio() && rec.radio().team() < 2) lost[rec.radio().team()] = rec.radio().lost();
+  }
+  r.radio_lost = lost[0] + lost[1];
+  r.resimulated = midsize::replay::validate(*log);
+  return r;
+}
+
+}  // namespace
+
+TEST(MatchCore, ServedInProcessAndResimulatedMatchesAgree) {
+  const std::string dir = temp_dir("agree");
+  const std::string match_file = write_match_file(dir);
+
+  mt::ChildProcess served({kBin + "/midsize-match", "--config", match_file, "--record-dir",
+                           dir + "/served"},
+                          dir + "/served.err");
+  ASSERT_EQ(served.wait_exit(std::chrono::seconds(300)), 0) << served.stderr_text();
+  const std::string out = served.first_line() + served.rest_of_stdout();
+  const auto at = out.find("log: ");
+  ASSERT_NE(at, std::string::npos) << out;
+  const Recorded a = read(out.substr(at + 5, out.find('\n', at) - at - 5));
+
+  const midsize::sim::LoadResult loaded = midsize::sim::load_match_file(match_file);
+  ASSERT_TRUE(loaded) << loaded.error->message();
+  midsize::agents::InProcessOptions options;
+  options.record_dir = dir + "/in_process";
+  const midsize::agents::InProcessResult in_process =
+      midsize::agents::play_in_process(*loaded.model, options);
+  const Recorded b = read(in_process.log_path);
+
+  ASSERT_GT(a.hashes.size(), 400u);  // the whole match: two halves of 12 s at 20 Hz
+  EXPECT_GT(a.radio_lost, 0u) << "the radio lost nothing: the test would not see its draws";
+  ASSERT_EQ(a.hashes.size(), b.hashes.size());
+  for (std::size_t k = 0; k < a.hashes.size(); ++k) {
+    ASSERT_EQ(a.hashes[k], b.hashes[k]) << "served and in-process differ at world record " << k;
+  }
+  EXPECT_EQ(a.radio_lost, b.radio_lost);
+  for (const Recorded* r : {&a, &b}) {
+    EXPECT_TRUE(r->resimulated.identical) << r->resimulated.message;
+    EXPECT_EQ(r->resimulated.cycles_checked, r->hashes.size());
+  }
+}
