@@ -111,7 +111,7 @@ double perception_ns_per_robot(const ms::MatchModel& model) {
   std::vector<ms::detail::PerceptionNoise> noise;
   std::vector<ms::Percept> out(model.robots.size());
   for (std::size_t i = 0; i < model.robots.size(); ++i) noise.push_back(perception.make_noise());
-  ms::detail::Rng rng(model.seed, 7);
+  ms::detail::Rng rng(model.seed, ms::Stream::kBenchmark);
   std::vector<double> samples;
   constexpr int kRepeats = 2000;
   for (int s = 0; s < 7; ++s) {

@@ -15,7 +15,8 @@ if(NOT MIDSIZE_FUZZ)
     sim/perception_test.cpp
     sim/radio_test.cpp
     sim/determinism_test.cpp
-    sim/command_test.cpp)
+    sim/command_test.cpp
+    sim/assert_test.cpp)
   target_link_libraries(midsize_sim_tests PRIVATE midsize::sim midsize_test_support
     GTest::gtest_main)
   gtest_discover_tests(midsize_sim_tests DISCOVERY_TIMEOUT 60)

@@ -92,7 +92,7 @@ std::vector<std::string> violations(const fs::path& root, const Table& table) {
           std::ostringstream why;
           why << fs::relative(entry.path(), root).string() << ":" << number << ": " << lib
               << " includes \"" << m[1] << "\" of " << used << ", which "
-              << (table.may.count(used) ? "the table does not allow it"
+              << (table.may.count(used) ? "the table does not allow"
                                         : "is no library in the table");
           out.push_back(why.str());
         }

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include <Eigen/Core>
-#include <cstdio>
 #include <cstdlib>
 #include <numbers>
 #include <thread>
@@ -78,13 +77,6 @@ v1::Command Bot::step(const v1::Percept& p) {
     c.set_radio_payload(std::move(payload));
     team_.coordinator().sent(m, p.sim_time_s());
     last_sent_s_ = p.sim_time_s();
-  }
-  if (std::getenv("MIDSIZE_COORD_DEBUG")) {
-    std::fprintf(stderr, "C %.2f %u %d %u %d %d |", p.sim_time_s(), roster_.number, plan_.intention,
-                 coordination_.interceptor, coordination_.common_ground, (int)p.referee().play());
-    for (const Candidate& k : coordination_.times)
-      std::fprintf(stderr, " %u:%.3f", k.number, k.time_s);
-    std::fprintf(stderr, " ball %.3f %.3f\n", coordination_.ball.x(), coordination_.ball.y());
   }
   if (options_.telemetry) {
     v1::Telemetry t;

@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <numbers>
 
+#include "midsize/sim/random_streams.hpp"
 #include "midsize/sim/testing/scripts.hpp"
-#include "midsize/sim/simulation.hpp"
 
 namespace midsize::groundtruth {
 namespace {
@@ -225,7 +225,7 @@ Accuracy evaluate_static(System& system, const sim::MatchModel& model, int frame
   Accuracy acc;
   sim::WorldState w;
   w.robots.resize(model.robots.size());
-  std::uint64_t s = model.seed * 0x9e3779b97f4a7c15ULL + 12345;
+  std::uint64_t s = sim::stream_state(model.seed, sim::Stream::kEvaluationPoses);
   auto next = [&]() {
     s ^= s << 13, s ^= s >> 7, s ^= s << 17;
     return static_cast<double>(s >> 11) / 9007199254740992.0;

@@ -11,20 +11,15 @@
 #include <cmath>
 #include <numbers>
 
+#include "midsize/sim/random_streams.hpp"
+
 namespace midsize::groundtruth::detail {
 namespace {
 
 constexpr std::size_t kNoiseTableSize = std::size_t{1} << 21;  // > one 780 x 580 BGR image
 
-std::uint64_t splitmix(std::uint64_t& s) {
-  std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
 double uniform01(std::uint64_t& s) {
-  return (static_cast<double>(splitmix(s) >> 11) + 0.5) / 9007199254740992.0;
+  return (static_cast<double>(sim::splitmix64(s) >> 11) + 0.5) / 9007199254740992.0;
 }
 
 /// Distance from p to the segment ab.
@@ -116,7 +111,8 @@ CameraRenderer::CameraRenderer(const sim::MatchModel& model, const Camera& camer
   // sensor noise: a table of Gaussian samples (σ of the model), read at a
   // different offset every frame
   noise_.resize(kNoiseTableSize);
-  std::uint64_t s = seed ^ (0x6a09e667f3bcc909ULL * static_cast<std::uint64_t>(camera.id() + 1));
+  std::uint64_t s =
+      sim::stream_state(seed, sim::Stream::kCameraNoise, static_cast<std::uint64_t>(camera.id()));
   const double sigma = model.groundtruth.noise_sigma;
   for (std::size_t k = 0; k < kNoiseTableSize; k += 2) {
     const double r = std::sqrt(-2.0 * std::log(uniform01(s)));
@@ -384,12 +380,11 @@ void CameraRenderer::render(const sim::WorldState& w, std::uint64_t frame_number
   if (cast) {
     cv::multiply(out, cv::Scalar(options.blue_gain, options.green_gain, options.red_gain), out);
   }
-  std::uint64_t s = noise_seed_ ^ (frame_number * 0x9e3779b97f4a7c15ULL) ^
-                    (static_cast<std::uint64_t>(camera_.id()) << 56);
+  std::uint64_t s = sim::camera_frame_state(noise_seed_, camera_.id(), frame_number);
   const std::size_t bytes = out.total() * 3;
   // a random offset into the table, wrapping around its end (images larger
   // than the table reuse it)
-  const std::size_t offset = splitmix(s) % kNoiseTableSize;
+  const std::size_t offset = sim::splitmix64(s) % kNoiseTableSize;
   std::uint8_t* p = out.ptr<std::uint8_t>(0);
   for (std::size_t k = 0, j = offset; k < bytes;) {
     const std::size_t run = std::min(bytes - k, kNoiseTableSize - j);

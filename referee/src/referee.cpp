@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "midsize/sim/random_streams.hpp"
+
 namespace midsize::referee {
 namespace {
 
@@ -48,13 +50,6 @@ double sign_of(double v) { return v < 0.0 ? -1.0 : 1.0; }
 
 /// +1 for the team that attacks the +x goal (team 0), -1 for the other.
 double attack_sign(int team) { return team == 0 ? 1.0 : -1.0; }
-
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
 
 std::string metres(double v) {
   char buf[32];
@@ -124,7 +119,8 @@ std::string_view play_name(Play p) {
 
 Referee::Referee(const sim::MatchModel& model) : model_(model) {
   // the coin toss: its own stream of the master seed
-  first_kickoff_team_ = static_cast<int>(splitmix64(model.seed ^ 0x636f696e746f7373ULL) & 1u);
+  std::uint64_t toss = sim::stream_state(model.seed, sim::Stream::kCoinToss);
+  first_kickoff_team_ = static_cast<int>(sim::splitmix64(toss) & 1u);
 }
 
 std::vector<Event> Referee::take_events() {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cassert>
 #include <cmath>
 #include <cstring>
 
@@ -10,6 +9,7 @@
 #include "detail/physics_world.hpp"
 #include "detail/radio_channel.hpp"
 #include "detail/random.hpp"
+#include "midsize/sim/assert.hpp"
 
 namespace midsize::sim {
 namespace {
@@ -96,8 +96,8 @@ struct Simulation::Impl {
     physics.world->SetContactListener(&contacts);
     const std::size_t n = m.robots.size();
     for (std::size_t i = 0; i < n; ++i) {
-      command_rng.emplace_back(m.seed, detail::kCommandNoiseStream + i);
-      perception_rng.emplace_back(m.seed, detail::kPerceptionStream + i);
+      command_rng.emplace_back(m.seed, Stream::kCommandNoise, i);
+      perception_rng.emplace_back(m.seed, Stream::kPerception, i);
       noise.push_back(perception.make_noise());
       const RobotTypeDef& t = m.type_of(RobotId{static_cast<std::uint8_t>(i)});
       lag_alpha.push_back(t.response_lag_s > 0.0
@@ -111,7 +111,7 @@ struct Simulation::Impl {
     }
     for (std::uint8_t team = 0; team < 2; ++team) {
       radio.emplace_back(m.radio, m.teams[team].robots,
-                         detail::Rng(m.seed, detail::kRadioStream + team));
+                         detail::Rng(m.seed, Stream::kRadio, team));
     }
     int max_delay_steps = 0;
     for (const RobotDef& r : m.robots) {
@@ -283,7 +283,7 @@ struct Simulation::Impl {
 };
 
 Simulation::Simulation(const MatchModel& model) : model_(model) {
-  assert(model.robots.size() <= static_cast<std::size_t>(detail::kMaxRobots));
+  MIDSIZE_ASSERT(model.robots.size() <= static_cast<std::size_t>(detail::kMaxRobots));
   state_.robots.resize(model.robots.size());
   impl_ = std::make_unique<Impl>(model, state_);
   impl_->read_back();
@@ -295,7 +295,7 @@ Simulation::Simulation(const MatchModel& model) : model_(model) {
 Simulation::~Simulation() = default;
 
 CommandResult Simulation::submit(RobotId robot, const Command& c) {
-  assert(robot.value < model_.robots.size());
+  MIDSIZE_ASSERT(robot.value < model_.robots.size());
   CommandResult result;
   const std::size_t i = robot.value;
   const RobotTypeDef& t = model_.type_of(robot);

@@ -1,28 +1,23 @@
 #pragma once
-// Deterministic random streams. Every stream is derived from the match's
-// master seed and a fixed stream id, so adding a stream never shifts another;
-// the generators and the normal transform are ours (not <random>'s
-// distributions) so that results do not depend on the standard library.
+// The generators of the random streams (midsize/sim/random_streams.hpp names
+// every stream and its derivation); ours, not <random>'s distributions, so
+// that results do not depend on the standard library.
 
 #include <cmath>
 #include <cstdint>
 #include <numbers>
 
-namespace midsize::sim::detail {
+#include "midsize/sim/random_streams.hpp"
 
-inline std::uint64_t splitmix64(std::uint64_t& x) {
-  std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
+namespace midsize::sim::detail {
 
 /// xoshiro256** with a Box-Muller normal transform.
 class Rng {
  public:
-  Rng() : Rng(0, 0) {}
-  Rng(std::uint64_t master_seed, std::uint64_t stream_id) {
-    std::uint64_t x = master_seed ^ (0xd1b54a32d192ed03ULL * (stream_id + 1));
+  Rng() : Rng(0, Stream::kBenchmark) {}
+  /// The generator of stream `s` (+ index) of the master seed (random_streams.hpp).
+  Rng(std::uint64_t master_seed, Stream s, std::uint64_t index = 0) {
+    std::uint64_t x = stream_state(master_seed, s, index);
     for (auto& w : s_) w = splitmix64(x);
   }
 
@@ -103,13 +98,6 @@ inline double Rng::normal() {
     if (y < std::exp(-0.5 * x * x)) return sign * x;
   }
 }
-
-/// Stream ids: one family per purpose, offset by the robot or team index.
-enum StreamFamily : std::uint64_t {
-  kCommandNoiseStream = 0x100,
-  kPerceptionStream = 0x200,
-  kRadioStream = 0x300,
-};
 
 /// A first-order Gauss-Markov (Ornstein-Uhlenbeck) error with stationary sigma
 /// and correlation time tau, advanced exactly over any time step, so it can be

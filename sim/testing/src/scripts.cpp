@@ -60,7 +60,7 @@ struct ScriptedPlayers::Impl {
   bool placed = false;  // spread: robots moved into their zones
 
   Impl(const MatchModel& m, ScriptKind k, std::size_t payload_bytes)
-      : model(m), kind(k), rng(m.seed, 0x900), payload(payload_bytes) {
+      : model(m), kind(k), rng(m.seed, Stream::kScriptedPlayers), payload(payload_bytes) {
     const std::size_t n = m.robots.size();
     // spread zones: a grid of columns x 2 rows over the field, one cell per robot
     const std::size_t cols = std::max<std::size_t>(1, (n + 1) / 2);
