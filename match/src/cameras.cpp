@@ -1,5 +1,7 @@
 #include "midsize/match/cameras.hpp"
 
+#include "midsize/groundtruth/groundtruth.hpp"
+#include "midsize/groundtruth/ssl_vision.hpp"
 #include "midsize/wire/convert.hpp"
 
 namespace midsize::match {
@@ -35,6 +37,10 @@ Cameras::~Cameras() {
 }
 
 void Cameras::after_step(const sim::WorldState& w) { trigger_->after_step(w); }
+
+std::uint64_t Cameras::frames() const { return trigger_->frames(); }
+
+std::uint64_t Cameras::ssl_datagrams() const { return ssl_ ? ssl_->datagrams_sent() : 0; }
 
 v1::GroundTruthRecord Cameras::render(const Pending& p) {
   const groundtruth::Frame f = system_->capture(p.state, p.frame);

@@ -20,12 +20,6 @@ SSL_DetectionFrame to_ssl(const CameraFrame& frame, std::uint64_t frame_number,
 /// The field and the cameras' calibration.
 SSL_GeometryData ssl_geometry(const sim::MatchModel& model, const std::vector<Camera>& cameras);
 
-struct SslVisionTarget {
-  std::string address = "127.0.0.1";  // unicast loopback by default
-  std::uint16_t port = 10006;
-  bool multicast = false;  // 224.5.23.2 on the loopback interface (address ignored)
-};
-
 class SslVisionSender {
  public:
   /// Opens the UDP socket; nullptr with `error` when it cannot.

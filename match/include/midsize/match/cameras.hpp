@@ -18,11 +18,16 @@
 #include <thread>
 #include <vector>
 
-#include "midsize/groundtruth/groundtruth.hpp"
-#include "midsize/groundtruth/ssl_vision.hpp"
+#include "midsize/groundtruth/frame.hpp"
 #include "midsize/sim/match_model.hpp"
 #include "midsize/sim/world_state.hpp"
 #include "midsize/v1/log.pb.h"
+
+namespace midsize::groundtruth {
+class System;
+class FrameTrigger;
+class SslVisionSender;
+}  // namespace midsize::groundtruth
 
 namespace midsize::match {
 
@@ -58,8 +63,8 @@ class Cameras {
   /// The latest frame, for percepts that carry the global state.
   const std::optional<v1::GroundTruthFrame>& latest() const { return latest_; }
   /// Frames noted so far.
-  std::uint64_t frames() const { return trigger_->frames(); }
-  std::uint64_t ssl_datagrams() const { return ssl_ ? ssl_->datagrams_sent() : 0; }
+  std::uint64_t frames() const;
+  std::uint64_t ssl_datagrams() const;
   const groundtruth::System& system() const { return *system_; }
 
  private:

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "midsize/groundtruth/ssl_vision.hpp"
+#include "midsize/groundtruth/frame.hpp"
 #include "midsize/sim/match_model.hpp"
 
 namespace midsize::server {

@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "midsize/groundtruth/groundtruth.hpp"
+#include "midsize/groundtruth/frame.hpp"
 #include "midsize/referee/referee.hpp"
 #include "midsize/sim/command.hpp"
 #include "midsize/sim/match_model.hpp"
