@@ -6,7 +6,7 @@ target_include_directories(midsize_server
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_server
-  PUBLIC midsize::sim midsize::referee midsize::wire midsize::match midsize::proto midsize::client
+  PUBLIC midsize::sim midsize::referee midsize::wire midsize::match midsize::net midsize::proto midsize::client
     midsize::groundtruth
     Boost::headers
   PRIVATE spdlog::spdlog)

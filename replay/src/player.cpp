@@ -13,6 +13,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "midsize/net/session.hpp"
 #include "midsize/proto/frame.hpp"
 
 namespace midsize::replay {
@@ -269,28 +270,29 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
   PlayerStats stats;
 };
 
+/// One observer or control connection; the bytes travel through a net::Session.
 class Player::Impl::Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(Impl& p, tcp::socket s) : p_(p), socket_(std::move(s)) {
-    boost::system::error_code ec;
-    socket_.set_option(tcp::no_delay(true), ec);
-  }
+  Session(Impl& p, tcp::socket s)
+      : p_(p), link_(net::Session::create(std::move(s), {p.opt.max_queue_bytes, 0})) {}
 
-  void start() { read(); }
+  void start() {
+    std::weak_ptr<Session> weak = shared_from_this();
+    link_->start(
+        [weak](std::string_view bytes) {
+          const auto self = weak.lock();
+          if (!self) return false;
+          self->decoder_.feed(bytes.data(), bytes.size());
+          return self->drain();
+        },
+        [weak] {
+          if (const auto self = weak.lock()) self->p_.sessions.erase(self);
+        });
+  }
   bool welcomed() const { return welcomed_; }
 
-  void send(const std::string& frame) {
-    if (closing_) return;
-    if (queued_ + frame.size() > p_.opt.max_queue_bytes) {
-      // a reader this slow would hold the whole recording in memory
-      closing_ = true;
-      close();
-      return;
-    }
-    queued_ += frame.size();
-    queue_.push_back(frame);
-    if (!writing_) write();
-  }
+  /// A reader too slow for the queue is dropped: it would hold the whole recording in memory.
+  void send(const std::string& frame) { link_->send(frame); }
 
   /// Sends the error, then closes once it is out.
   void fail(v1::ErrorCode code, const std::string& message) {
@@ -298,33 +300,9 @@ class Player::Impl::Session : public std::enable_shared_from_this<Session> {
     close_after_flush();
   }
 
-  void close_after_flush() {
-    if (closing_) return;
-    closing_ = true;
-    if (!writing_) close();
-  }
-
-  void close() {
-    boost::system::error_code ec;
-    socket_.shutdown(tcp::socket::shutdown_both, ec);
-    socket_.close(ec);
-    p_.sessions.erase(shared_from_this());
-  }
+  void close_after_flush() { link_->close_after_flush(); }
 
  private:
-  void read() {
-    socket_.async_read_some(
-        asio::buffer(buffer_),
-        [self = shared_from_this()](boost::system::error_code ec, std::size_t n) {
-          if (ec) {
-            if (!self->closing_) self->close();
-            return;
-          }
-          self->decoder_.feed(self->buffer_.data(), n);
-          if (self->drain()) self->read();
-        });
-  }
-
   /// Handles every whole frame buffered; false when the session is over.
   bool drain() {
     for (;;) {
@@ -419,34 +397,10 @@ class Player::Impl::Session : public std::enable_shared_from_this<Session> {
     return true;
   }
 
-  void write() {
-    writing_ = true;
-    asio::async_write(socket_, asio::buffer(queue_.front()),
-                      [self = shared_from_this()](boost::system::error_code ec, std::size_t) {
-                        self->queued_ -= self->queue_.front().size();
-                        self->queue_.pop_front();
-                        if (ec) {
-                          self->writing_ = false;
-                          self->closing_ = true;
-                          self->close();
-                          return;
-                        }
-                        if (self->queue_.empty()) {
-                          self->writing_ = false;
-                          if (self->closing_) self->close();
-                          return;
-                        }
-                        self->write();
-                      });
-  }
-
   Impl& p_;
-  tcp::socket socket_;
+  std::shared_ptr<net::Session> link_;
   proto::FrameDecoder decoder_;
-  std::array<char, 4096> buffer_{};
-  std::deque<std::string> queue_;
-  std::size_t queued_ = 0;
-  bool writing_ = false, closing_ = false, welcomed_ = false, control_ = false;
+  bool welcomed_ = false, control_ = false;
   Clock::time_point window_start_ = Clock::now();
   int frames_in_window_ = 0;
 };
@@ -455,12 +409,12 @@ void Player::Impl::accept() {
   acceptor.async_accept([self = shared_from_this()](boost::system::error_code ec, tcp::socket s) {
     if (ec) return;  // the acceptor was closed
     auto session = std::make_shared<Session>(*self, std::move(s));
-    self->sessions.insert(session);
-    if (self->sessions.size() > self->opt.max_sessions) {
-      ++self->stats.refused;
+    if (self->sessions.size() >= self->opt.max_sessions) {
+      ++self->stats.refused;  // told why, never read from, never counted among the sessions
       session->fail(v1::ERROR_CODE_SERVER_FULL,
                     "at most " + std::to_string(self->opt.max_sessions) + " sessions");
     } else {
+      self->sessions.insert(session);
       ++self->stats.sessions;
       session->start();
     }

@@ -13,6 +13,7 @@
 
 #include "detail/refbox_port.hpp"
 #include "midsize/match/match_core.hpp"
+#include "midsize/net/session.hpp"
 #include "midsize/proto/frame.hpp"
 #include "midsize/referee/refbox.hpp"
 #include "midsize/wire/convert.hpp"
@@ -87,27 +88,31 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   // --- sessions -------------------------------------------------------------
 
+  /// One connection and what the server knows of it: its role, its robot,
+  /// its frame rate. The bytes travel through a net::Session.
   class Session : public std::enable_shared_from_this<Session> {
    public:
     Session(tcp::socket s, std::shared_ptr<Impl> srv)
-        : socket_(std::move(s)), server_(std::move(srv)) {
-      boost::system::error_code ec;
-      const auto ep = socket_.remote_endpoint(ec);
-      peer = ec ? std::string("?") : ep.address().to_string() + ":" + std::to_string(ep.port());
-      socket_.set_option(tcp::no_delay(true), ec);
-      // a bounded kernel buffer too, so a reader that stops reading is noticed
-      socket_.set_option(asio::socket_base::send_buffer_size(server_->opt.socket_send_buffer_bytes),
-                         ec);
-    }
+        : link_(net::Session::create(std::move(s), {srv->opt.max_queue_bytes,
+                                                     srv->opt.socket_send_buffer_bytes})),
+          server_(std::move(srv)),
+          peer(link_->peer()) {}
 
     void start() {
-      boost::system::error_code ec;
-      socket_.non_blocking(true, ec);  // reads and writes below never block the match
-      wait_readable();
+      // weak: the link's handlers must not keep this session (and the server) alive
+      std::weak_ptr<Session> weak = shared_from_this();
+      link_->start(
+          [weak](std::string_view bytes) {
+            const auto self = weak.lock();
+            return self && self->on_bytes(bytes);
+          },
+          [weak] {
+            if (const auto self = weak.lock()) self->server_->on_closed(self);
+          });
     }
 
     void send(const v1::Envelope& e) {
-      if (closed_) return;
+      if (link_->closing()) return;
       frame_scratch_.clear();  // reused: no allocation per frame
       proto::append_frame(e, frame_scratch_);
       send_frame(frame_scratch_);
@@ -115,30 +120,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
     /// Sends one already framed Envelope.
     void send_frame(std::string_view frame) {
-      if (closed_) return;
-      if (queued_bytes_ + frame.size() > server_->opt.max_queue_bytes) {
+      if (!link_->send(frame)) {
         spdlog::warn("{}: outgoing queue over {} bytes: slow reader dropped", peer,
                      server_->opt.max_queue_bytes);
         ++server_->stats.client_errors;
-        close_now();
-        return;
       }
-      if (!writing_ && queue_.empty()) {
-        // the usual case: the kernel takes the whole frame at once, no handler needed
-        boost::system::error_code ec;
-        const std::size_t n = socket_.write_some(asio::buffer(frame), ec);
-        if (ec == asio::error::would_block) {
-          ec = {};
-        } else if (ec) {
-          close_now();
-          return;
-        }
-        if (n == frame.size()) return;
-        frame.remove_prefix(n);
-      }
-      queued_bytes_ += frame.size();
-      queue_.emplace_back(frame);
-      if (!writing_) do_write();
     }
 
     /// Sends an Error naming the problem; with `close`, ends the session once it is written.
@@ -146,28 +132,18 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       spdlog::warn("{}: {} ({})", peer, message, v1::ErrorCode_Name(code));
       ++server_->stats.client_errors;
       send(error_envelope(code, message));
-      if (close) {
-        closing_ = true;
-        if (!writing_) close_now();
-      }
+      if (close) link_->close_after_flush();
     }
 
-    void close_after_flush() {
-      closing_ = true;
-      if (!writing_) close_now();
-    }
+    void close_after_flush() { link_->close_after_flush(); }
+    void close_now() { link_->close_now(); }
 
-    void close_now() {
-      if (closed_) return;
-      closed_ = true;
-      boost::system::error_code ec;
-      socket_.shutdown(tcp::socket::shutdown_both, ec);
-      socket_.close(ec);
-      // posted: a session can close while the server iterates over its sessions
-      asio::post(server_->io, [self = shared_from_this()] { self->server_->on_closed(self); });
-    }
+   private:
+    std::shared_ptr<net::Session> link_;
+    std::shared_ptr<Impl> server_;
 
-    std::string peer;
+   public:
+    const std::string peer;
     v1::Role role = v1::ROLE_UNSPECIFIED;
     int robot = -1;  // agent: RobotId value
     bool welcomed = false;
@@ -176,42 +152,15 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     bool rate_error_sent = false;
 
    private:
-    // Readiness first, then a non-blocking read: an Asio read would try the
-    // socket once more after every frame and nearly always find it empty, one
-    // wasted system call per robot and cycle.
-    void wait_readable() {
-      socket_.async_wait(tcp::socket::wait_read,
-                         [self = shared_from_this()](boost::system::error_code ec) {
-                           if (self->closed_) return;
-                           if (ec) {
-                             self->close_now();
-                             return;
-                           }
-                           self->read_available();
-                         });
-    }
-
-    void read_available() {
-      for (;;) {
-        boost::system::error_code ec;
-        const std::size_t n = socket_.read_some(asio::buffer(read_buf_), ec);
-        if (ec == asio::error::would_block) break;
-        if (ec) {  // end of stream or a reset
-          close_now();
-          return;
-        }
-        decoder_.feed(read_buf_.data(), n);
-        if (!dispatch_frames()) return;
-        // less than a full buffer: the socket was drained, and new bytes raise a new edge
-        if (n < read_buf_.size()) break;
-      }
-      wait_readable();
+    bool on_bytes(std::string_view bytes) {
+      decoder_.feed(bytes.data(), bytes.size());
+      return dispatch_frames();
     }
 
     /// Hands every whole frame to the server; false once the session is closing.
     bool dispatch_frames() {
       for (;;) {
-        if (closing_ || closed_) return false;
+        if (link_->closing()) return false;
         const auto status = decoder_.next();
         if (status == proto::FrameDecoder::Status::kNeedMore) return true;
         if (status == proto::FrameDecoder::Status::kTooLarge) {
@@ -234,38 +183,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       }
     }
 
-    void do_write() {
-      writing_ = true;
-      auto self = shared_from_this();
-      asio::async_write(socket_, asio::buffer(queue_.front()),
-                        [self](boost::system::error_code ec, std::size_t) {
-                          self->writing_ = false;
-                          if (self->closed_) return;
-                          if (ec) {
-                            self->close_now();
-                            return;
-                          }
-                          self->queued_bytes_ -= self->queue_.front().size();
-                          self->queue_.pop_front();
-                          if (!self->queue_.empty()) {
-                            self->do_write();
-                          } else if (self->closing_) {
-                            self->close_now();
-                          }
-                        });
-    }
-
-    tcp::socket socket_;
-    std::shared_ptr<Impl> server_;
-    std::array<char, 16 * 1024> read_buf_{};
     proto::FrameDecoder decoder_;
-    std::deque<std::string> queue_;
     std::string frame_scratch_;
     v1::Envelope parsed_;
-    std::size_t queued_bytes_ = 0;
-    bool writing_ = false;
-    bool closing_ = false;
-    bool closed_ = false;
   };
   using SessionPtr = std::shared_ptr<Session>;
 

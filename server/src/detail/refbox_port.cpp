@@ -2,9 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include <array>
-#include <deque>
-
+#include "midsize/net/session.hpp"
 #include "midsize/referee/refbox.hpp"
 
 namespace midsize::server::detail {
@@ -18,113 +16,69 @@ namespace {
 constexpr std::size_t kMaxQueuedBytes = 1u << 20;
 }  // namespace
 
+/// One team client: NUL-delimited JSON in and out through a net::Session.
 class RefBoxPort::Client : public std::enable_shared_from_this<Client> {
  public:
   using Set = std::set<std::shared_ptr<Client>>;
   Client(tcp::socket s, std::weak_ptr<Set> owner, WorldStateHandler on_worldstate)
-      : socket_(std::move(s)), owner_(std::move(owner)), on_worldstate_(on_worldstate) {
-    boost::system::error_code ec;
-    const auto ep = socket_.remote_endpoint(ec);
-    peer = ec ? std::string("?") : ep.address().to_string() + ":" + std::to_string(ep.port());
-    socket_.set_option(tcp::no_delay(true), ec);
-  }
+      : link_(net::Session::create(std::move(s), {kMaxQueuedBytes, 0})),
+        owner_(std::move(owner)),
+        on_worldstate_(std::move(on_worldstate)),
+        peer(link_->peer()) {}
 
-  void start() { do_read(); }
+  void start() {
+    std::weak_ptr<Client> weak = shared_from_this();
+    link_->start(
+        [weak](std::string_view bytes) {
+          const auto self = weak.lock();
+          return self && self->on_bytes(bytes);
+        },
+        [weak] {
+          const auto self = weak.lock();
+          if (!self) return;
+          spdlog::info("refbox {}: disconnected", self->peer);
+          if (auto set = self->owner_.lock()) set->erase(self);
+        });
+  }
 
   void send(const std::string& message) {
-    if (closed_) return;
-    if (queued_ + message.size() > kMaxQueuedBytes) {
-      spdlog::warn("refbox {}: not reading, {} bytes queued: dropped", peer, queued_);
-      close_now();
-      return;
+    if (!link_->send(message)) {
+      spdlog::warn("refbox {}: not reading, over {} bytes queued: dropped", peer, kMaxQueuedBytes);
     }
-    queued_ += message.size();
-    queue_.push_back(message);
-    if (!writing_) do_write();
   }
 
-  void close_after_flush() {
-    closing_ = true;
-    if (!writing_) close_now();
-  }
-
-  std::string peer;
+  void close_after_flush() { link_->close_after_flush(); }
 
  private:
-  void do_read() {
-    socket_.async_read_some(asio::buffer(buf_), [self = shared_from_this()](
-                                                    boost::system::error_code ec, std::size_t n) {
-      if (self->closed_) return;
-      if (ec) {
-        spdlog::info("refbox {}: disconnected", self->peer);
-        self->close_now();
-        return;
-      }
-      self->splitter_.feed(self->buf_.data(), n);
-      std::string message;
-      for (;;) {
-        const auto status = self->splitter_.next(message);
-        if (status == refbox::MessageSplitter::Status::kNeedMore) break;
-        if (status == refbox::MessageSplitter::Status::kTooLong) {
-          spdlog::warn("refbox {}: over {} bytes without a NUL terminator: dropped", self->peer,
-                       refbox::kMaxMessageBytes);
-          self->send(refbox::error_message("message over " +
-                                           std::to_string(refbox::kMaxMessageBytes) +
-                                           " bytes without a NUL terminator: connection closed"));
-          self->close_after_flush();
-          return;
-        }
-        if (message.empty()) continue;  // a stray NUL
-        const std::optional<std::string> refusal = refbox::check_worldstate(message);
-        if (refusal) self->send(refbox::error_message("worldstate refused: " + *refusal));
-        self->on_worldstate_(self->peer, message, refusal);
-      }
-      self->do_read();
-    });
-  }
-
-  void do_write() {
-    writing_ = true;
-    asio::async_write(socket_, asio::buffer(queue_.front()),
-                      [self = shared_from_this()](boost::system::error_code ec, std::size_t) {
-                        self->writing_ = false;
-                        if (self->closed_) return;
-                        if (ec) {
-                          self->close_now();
-                          return;
-                        }
-                        self->queued_ -= self->queue_.front().size();
-                        self->queue_.pop_front();
-                        if (!self->queue_.empty()) {
-                          self->do_write();
-                        } else if (self->closing_) {
-                          self->close_now();
-                        }
-                      });
-  }
-
-  void close_now() {
-    if (closed_) return;
-    closed_ = true;
-    boost::system::error_code ec;
-    socket_.shutdown(tcp::socket::shutdown_both, ec);
-    socket_.close(ec);
-    // posted: broadcast() may be iterating over the set
-    asio::post(socket_.get_executor(), [self = shared_from_this()] {
-      if (auto set = self->owner_.lock()) set->erase(self);
-    });
-  }
-
-  tcp::socket socket_;
+  std::shared_ptr<net::Session> link_;
   std::weak_ptr<Set> owner_;
   WorldStateHandler on_worldstate_;
-  std::array<char, 8192> buf_{};
   refbox::MessageSplitter splitter_;
-  std::deque<std::string> queue_;
-  std::size_t queued_ = 0;
-  bool writing_ = false;
-  bool closing_ = false;
-  bool closed_ = false;
+
+ public:
+  const std::string peer;
+
+ private:
+  bool on_bytes(std::string_view bytes) {
+    splitter_.feed(bytes.data(), bytes.size());
+    std::string message;
+    for (;;) {
+      const auto status = splitter_.next(message);
+      if (status == refbox::MessageSplitter::Status::kNeedMore) return true;
+      if (status == refbox::MessageSplitter::Status::kTooLong) {
+        spdlog::warn("refbox {}: over {} bytes without a NUL terminator: dropped", peer,
+                     refbox::kMaxMessageBytes);
+        send(refbox::error_message("message over " + std::to_string(refbox::kMaxMessageBytes) +
+                                   " bytes without a NUL terminator: connection closed"));
+        close_after_flush();
+        return false;
+      }
+      if (message.empty()) continue;  // a stray NUL
+      const std::optional<std::string> refusal = refbox::check_worldstate(message);
+      if (refusal) send(refbox::error_message("worldstate refused: " + *refusal));
+      on_worldstate_(peer, message, refusal);
+    }
+  }
 };
 
 RefBoxPort::RefBoxPort(asio::io_context& io, std::string team_id, WorldStateHandler on_worldstate)
