@@ -38,8 +38,8 @@ std::string capture(const std::string& command) {
 
 nlohmann::json run_bots_suite(const BotsSuiteSettings& s) {
   const sim::LoadResult loaded = sim::load_match_file(s.match_file);
-  if (!loaded) throw std::runtime_error(loaded.error->message());
-  sim::MatchModel model = *loaded.model;
+  if (!loaded) throw std::runtime_error(loaded.error().message());
+  sim::MatchModel model = *loaded;
   if (s.half_s > 0) {
     model.referee.half_duration_s = s.half_s;
     model.duration_s = 2 * s.half_s + model.referee.half_time_break_s + 1.0;

@@ -27,8 +27,8 @@ double quantile(std::vector<double> v, double q) {
 
 nlohmann::json run_groundtruth_suite(const GroundTruthSuiteSettings& s) {
   const sim::LoadResult loaded = sim::load_match_file(s.match_file);
-  if (!loaded) throw std::runtime_error(loaded.error->message());
-  const sim::MatchModel& model = *loaded.model;
+  if (!loaded) throw std::runtime_error(loaded.error().message());
+  const sim::MatchModel& model = *loaded;
   std::string error;
   auto system = groundtruth::System::create(model, &error);
   if (!system) throw std::runtime_error(error);

@@ -263,8 +263,8 @@ std::vector<double> deadline_floor(int cycles, double period_s, double lead_s) {
 
 nlohmann::json run_replay_suite(const NetSuiteSettings& s) {
   const ms::LoadResult loaded = ms::load_match_file(s.match_file);
-  if (!loaded) throw std::runtime_error(loaded.error->message());
-  ms::MatchModel model = *loaded.model;
+  if (!loaded) throw std::runtime_error(loaded.error().message());
+  ms::MatchModel model = *loaded;
   model.duration_s = s.sim_seconds;
   model.referee.half_duration_s = s.sim_seconds;
   const std::string dir = (std::filesystem::temp_directory_path() /
@@ -333,8 +333,8 @@ nlohmann::json run_replay_suite(const NetSuiteSettings& s) {
 
 nlohmann::json run_net_suite(const NetSuiteSettings& s) {
   const ms::LoadResult loaded = ms::load_match_file(s.match_file);
-  if (!loaded) throw std::runtime_error(loaded.error->message());
-  ms::MatchModel model = *loaded.model;
+  if (!loaded) throw std::runtime_error(loaded.error().message());
+  ms::MatchModel model = *loaded;
   nlohmann::json out;
   out["suite"] = "net";
   out["settings"] = {{"match_file", s.match_file},

@@ -160,8 +160,8 @@ nlohmann::json script_result(const ms::MatchModel& model, ms::ScriptKind kind,
 
 nlohmann::json run_sim_suite(const SimSuiteSettings& s) {
   const ms::LoadResult loaded = ms::load_match_file(s.match_file);
-  if (!loaded) throw std::runtime_error(loaded.error->message());
-  const ms::MatchModel& m = *loaded.model;
+  if (!loaded) throw std::runtime_error(loaded.error().message());
+  const ms::MatchModel& m = *loaded;
   nlohmann::json settings = {{"match_file", s.match_file},
                              {"field", m.field.preset},
                              {"field_size_m", {m.field.length_m, m.field.width_m}},

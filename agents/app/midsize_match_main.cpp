@@ -73,10 +73,10 @@ int main(int argc, char** argv) {
   // the whole match file is checked before anything starts
   const midsize::sim::LoadResult loaded = midsize::sim::load_match_file(config);
   if (!loaded) {
-    std::cerr << "midsize-match: " << loaded.error->message() << "\n";
+    std::cerr << "midsize-match: " << loaded.error().message() << "\n";
     return 2;
   }
-  const midsize::sim::MatchModel& model = *loaded.model;
+  const midsize::sim::MatchModel& model = *loaded;
   const std::vector<ag::BotKind> kinds = ag::bots_of(model);
   if (bin_dir.empty()) bin_dir = fs::canonical("/proc/self/exe").parent_path().string();
   for (const char* exe : {"midsize-server", "midsize-agilo", "midsize-sparrow"}) {

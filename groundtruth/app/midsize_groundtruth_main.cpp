@@ -58,10 +58,10 @@ int main(int argc, char** argv) {
 
   const ms::LoadResult loaded = ms::load_match_file(config);
   if (!loaded) {
-    std::cerr << "midsize-groundtruth: " << loaded.error->message() << "\n";
+    std::cerr << "midsize-groundtruth: " << loaded.error().message() << "\n";
     return 2;
   }
-  const ms::MatchModel& model = *loaded.model;
+  const ms::MatchModel& model = *loaded;
   std::string error;
   auto system = gt::System::create(model, &error);
   if (!system) {

@@ -49,10 +49,10 @@ int main(int argc, char** argv) {
   }
   const ms::LoadResult loaded = ms::load_match_file(match_path);
   if (!loaded) {
-    std::cerr << "midsize-sim: " << loaded.error->message() << "\n";
+    std::cerr << "midsize-sim: " << loaded.error().message() << "\n";
     return 2;
   }
-  const ms::MatchModel& model = *loaded.model;
+  const ms::MatchModel& model = *loaded;
   if (duration_s <= 0.0) duration_s = model.duration_s;
 
   midsize::match::MatchCore core(model);

@@ -85,10 +85,10 @@ int main(int argc, char** argv) {
 
   ms::LoadResult loaded = ms::load_match_file(config);
   if (!loaded) {
-    std::cerr << "midsize-server: " << loaded.error->message() << "\n";
+    std::cerr << "midsize-server: " << loaded.error().message() << "\n";
     return 2;
   }
-  ms::MatchModel model = std::move(*loaded.model);
+  ms::MatchModel model = std::move(*loaded);
   if (seed) model.seed = *seed;
   if (!referee_mode.empty()) {
     model.referee.mode = referee_mode == "active"    ? ms::RefereeMode::kActive

@@ -31,7 +31,7 @@ namespace {
 // Internal failure carrier: thrown inside the loader, turned into a
 // LoadResult at the public boundary, never seen by callers.
 struct LoadFailure {
-  LoadError error;
+  Error error;
 };
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -41,7 +41,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 struct Source {
   std::string file;
   [[noreturn]] void fail(const YAML::Mark& mark, std::string reason) const {
-    LoadError e;
+    Error e;
     e.file = file;
     if (mark.line >= 0) {
       e.line = mark.line + 1;
@@ -173,13 +173,13 @@ bool file_exists(const std::string& path) {
 
 YAML::Node parse_yaml_file(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw LoadFailure{LoadError{path, 0, 0, "cannot open file"}};
+  if (!in) throw LoadFailure{Error{"cannot open file", path}};
   std::stringstream buf;
   buf << in.rdbuf();
   try {
     return YAML::Load(buf.str());
   } catch (const YAML::ParserException& e) {
-    throw LoadFailure{LoadError{path, e.mark.line + 1, e.mark.column + 1, "YAML syntax: " + e.msg}};
+    throw LoadFailure{Error{"YAML syntax: " + e.msg, path, e.mark.line + 1, e.mark.column + 1}};
   }
 }
 
@@ -782,30 +782,22 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
 
 LoadResult run_loader(const std::string& file, const std::function<YAML::Node()>& parse,
                       const LoadOptions& options) {
-  LoadResult result;
   try {
     const Source src{file};
     const std::string dir = options.config_dir.empty() ? default_config_dir() : options.config_dir;
-    result.model = build(src, parse(), dir);
+    return build(src, parse(), dir);
   } catch (const LoadFailure& f) {
-    result.error = f.error;
+    return f.error;
   } catch (const YAML::Exception& e) {
     // yaml-cpp reports structural problems (e.g. a scalar used as a map) this way.
-    result.error = LoadError{file, e.mark.line + 1, e.mark.column + 1, e.msg};
+    return Error{e.msg, file, e.mark.line + 1, e.mark.column + 1};
   }
-  return result;
 }
 
 }  // namespace
 
 int RatesDef::steps_per_cycle() const {
   return static_cast<int>(std::lround(control_cycle_s / physics_step_s));
-}
-
-std::string LoadError::message() const {
-  std::string out = file;
-  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
-  return out + ": " + reason;
 }
 
 std::string default_config_dir() {
@@ -828,7 +820,7 @@ LoadResult load_match_string(const std::string& yaml_text, const LoadOptions& op
           return YAML::Load(yaml_text);
         } catch (const YAML::ParserException& e) {
           throw LoadFailure{
-              LoadError{"<string>", e.mark.line + 1, e.mark.column + 1, "YAML syntax: " + e.msg}};
+              Error{"YAML syntax: " + e.msg, "<string>", e.mark.line + 1, e.mark.column + 1}};
         }
       },
       options);

@@ -36,12 +36,12 @@ double measured_time(const std::string& type, const Start& s, ag::RobotMotion& s
       "]}\n"
       "  - name: B\n    robots:\n      - {number: 1, type: sparrow, start: [4.9, -2.9, 180]}\n";
   const ms::LoadResult loaded = ms::load_match_string(yaml);
-  EXPECT_TRUE(loaded) << loaded.error->message();
-  midsize::server::InProcessMatch match(*loaded.model);
+  EXPECT_TRUE(loaded) << loaded.error().message();
+  midsize::server::InProcessMatch match(*loaded);
   auto mine = match.transport(), parked = match.transport();
   EXPECT_FALSE(mine->join({"A", 2, "", "check", ""}));
   EXPECT_FALSE(parked->join({"B", 1, "", "check", ""}));
-  const ms::RobotTypeDef& t = loaded.model->type_of(loaded.model->robots[0].id);
+  const ms::RobotTypeDef& t = loaded->type_of(loaded->robots[0].id);
   ag::Bot bot(mine->welcome(), ag::brain_factory(ag::bot_for_type(t.name, true)));
   limits = bot.roster().me().limits;
   ball_radius = bot.roster().ball_radius_m;

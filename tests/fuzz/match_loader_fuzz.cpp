@@ -9,7 +9,6 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   const midsize::sim::LoadResult r = midsize::sim::load_match_string(text);
-  if (!r.model && !r.error) __builtin_trap();  // one of the two, always
-  if (r.error && r.error->reason.empty()) __builtin_trap();
+  if (!r && r.error().reason.empty()) __builtin_trap();  // a refusal always says why
   return 0;
 }

@@ -27,8 +27,7 @@ const midsize::sim::MatchModel& model() {
            "teams:\n  - {name: blue, token: b, robots: [{number: 1, type: agilo, start: [-2, 0, "
            "0]}]}\n"
            "  - {name: red, token: r, robots: [{number: 1, type: sparrow, start: [2, 0, 0]}]}\n"
-           "server: {control_token: c}\n")
-           .model;
+           "server: {control_token: c}\n");
   return m;
 }
 

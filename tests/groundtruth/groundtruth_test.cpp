@@ -29,8 +29,8 @@ namespace {
 
 ms::MatchModel default_match() {
   const ms::LoadResult r = ms::load_match_file(ms::default_config_dir() + "/matches/default.yaml");
-  EXPECT_TRUE(r) << (r ? "" : r.error->message());
-  return *r.model;
+  EXPECT_TRUE(r) << (r ? "" : r.error().message());
+  return *r;
 }
 
 /// A world with the match's robots at the given poses, standing, and the ball.
@@ -63,7 +63,7 @@ TEST(Camera, ProjectionRoundTripsWithinAMillimetre) {
   for (const char* preset : {"default.yaml", "msl-5v5.yaml"}) {
     const ms::LoadResult r = ms::load_match_file(ms::default_config_dir() + "/matches/" + preset);
     ASSERT_TRUE(r);
-    for (const gt::Camera& c : gt::cameras_of(r.model->groundtruth)) {
+    for (const gt::Camera& c : gt::cameras_of(r->groundtruth)) {
       double worst = 0.0;
       for (double z : {0.0, 0.11, 0.6, 0.7}) {
         for (int u = 0; u <= c.width(); u += 39) {
@@ -110,27 +110,27 @@ TEST(GroundTruthConfig, TheMatchFileChoosesPresetsAndOverridesAndIsChecked) {
       "teams:\n  - {name: a, robots: [{number: 1, type: agilo}]}\n"
       "  - {name: b, color: magenta, robots: [{number: 1, type: sparrow}]}\n";
   ms::LoadResult r = ms::load_match_string("field: {preset: msl}\n" + teams);
-  ASSERT_TRUE(r) << r.error->message();
-  EXPECT_EQ(r.model->groundtruth.preset, "msl");
-  EXPECT_EQ(r.model->groundtruth.cameras.size(), 4u);
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->groundtruth.preset, "msl");
+  EXPECT_EQ(r->groundtruth.cameras.size(), 4u);
   r = ms::load_match_string(
       "groundtruth: {live: true, global_state: true, rate_hz: 30, realism: {noise_sigma: 6}}\n" +
       teams);
-  ASSERT_TRUE(r) << r.error->message();
-  EXPECT_TRUE(r.model->groundtruth.live);
-  EXPECT_TRUE(r.model->groundtruth.global_state);
-  EXPECT_EQ(r.model->groundtruth.rate_hz, 30.0);
-  EXPECT_EQ(r.model->groundtruth.noise_sigma, 6.0);
-  EXPECT_EQ(r.model->groundtruth.cameras.size(), 2u) << "the field's preset";
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_TRUE(r->groundtruth.live);
+  EXPECT_TRUE(r->groundtruth.global_state);
+  EXPECT_EQ(r->groundtruth.rate_hz, 30.0);
+  EXPECT_EQ(r->groundtruth.noise_sigma, 6.0);
+  EXPECT_EQ(r->groundtruth.cameras.size(), 2u) << "the field's preset";
   r = ms::load_match_string("groundtruth: {cameras: [{position: [0, 0, 0.5]}]}\n" + teams);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error->message().find("height must be 1 to 30 m"), std::string::npos);
+  EXPECT_NE(r.error().message().find("height must be 1 to 30 m"), std::string::npos);
   r = ms::load_match_string("groundtruth: {lens: wide}\n" + teams);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error->message().find("unknown key 'lens'"), std::string::npos);
+  EXPECT_NE(r.error().message().find("unknown key 'lens'"), std::string::npos);
   r = ms::load_match_string("groundtruth: {preset: attic}\n" + teams);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error->message().find("unknown groundtruth preset 'attic'"), std::string::npos);
+  EXPECT_NE(r.error().message().find("unknown groundtruth preset 'attic'"), std::string::npos);
 }
 
 TEST(GroundTruth, NumbersTheMarkerCannotEncodeAreRefused) {

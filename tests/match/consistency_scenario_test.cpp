@@ -92,11 +92,11 @@ TEST(MatchCore, ServedInProcessAndResimulatedMatchesAgree) {
   const Recorded a = read(out.substr(at + 5, out.find('\n', at) - at - 5));
 
   const midsize::sim::LoadResult loaded = midsize::sim::load_match_file(match_file);
-  ASSERT_TRUE(loaded) << loaded.error->message();
+  ASSERT_TRUE(loaded) << loaded.error().message();
   midsize::agents::InProcessOptions options;
   options.record_dir = dir + "/in_process";
   const midsize::agents::InProcessResult in_process =
-      midsize::agents::play_in_process(*loaded.model, options);
+      midsize::agents::play_in_process(*loaded, options);
   const Recorded b = read(in_process.log_path);
 
   ASSERT_GT(a.hashes.size(), 400u);  // the whole match: two halves of 12 s at 20 Hz

@@ -30,8 +30,8 @@ constexpr std::uint64_t kGoldenRefereedHash = 0x82f6073c295c8651ULL;
 
 ms::MatchModel load(const std::string& name) {
   ms::LoadResult r = ms::load_match_file(ms::default_config_dir() + "/matches/" + name);
-  EXPECT_TRUE(r) << r.error->message();
-  return *r.model;
+  EXPECT_TRUE(r) << r.error().message();
+  return *r;
 }
 
 std::string hex(std::uint64_t h) {

@@ -16,7 +16,7 @@ TEST(ProjectAssert, ABrokenInvariantStopsTheProgramWithTheCondition) {
 
 TEST(ProjectAssert, ACommandForARobotOutsideTheMatchIsCaughtInEveryBuild) {
   ms::LoadResult r = ms::load_match_file(ms::default_config_dir() + "/matches/default.yaml");
-  ASSERT_TRUE(r) << r.error->message();
-  ms::Simulation sim(*r.model);
+  ASSERT_TRUE(r) << r.error().message();
+  ms::Simulation sim(*r);
   EXPECT_DEATH(sim.submit(ms::RobotId{200}, ms::Command{}), "robot.value < model_.robots.size");
 }

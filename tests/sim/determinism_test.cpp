@@ -19,8 +19,8 @@ constexpr std::uint64_t kGoldenHash = 0x3de372ad64fe4c86ULL;
 
 ms::MatchModel default_match(std::uint64_t seed) {
   ms::LoadResult r = ms::load_match_file(ms::default_config_dir() + "/matches/default.yaml");
-  EXPECT_TRUE(r) << r.error->message();
-  ms::MatchModel m = *r.model;
+  EXPECT_TRUE(r) << r.error().message();
+  ms::MatchModel m = *r;
   m.seed = seed;
   m.radio.quality = 0.8;  // exercise the loss model too
   return m;

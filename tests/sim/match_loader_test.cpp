@@ -12,22 +12,21 @@ using midsize::test::match_yaml;
 
 namespace {
 
-ms::LoadError expect_refused(const std::string& yaml) {
+midsize::Error expect_refused(const std::string& yaml) {
   const ms::LoadResult r = ms::load_match_string(yaml);
-  EXPECT_FALSE(r.model.has_value());
-  if (!r.error) {
+  if (r) {
     ADD_FAILURE() << "expected an error";
     return {};
   }
-  return *r.error;
+  return r.error();
 }
 
 }  // namespace
 
 TEST(MatchLoader, LoadsTheShippedDefaultMatchOnTheSeedLabField) {
   const ms::LoadResult r = ms::load_match_file(ms::default_config_dir() + "/matches/default.yaml");
-  ASSERT_TRUE(r) << r.error->message();
-  const ms::MatchModel& m = *r.model;
+  ASSERT_TRUE(r) << r.error().message();
+  const ms::MatchModel& m = *r;
   EXPECT_EQ(m.field.preset, "seed-lab");
   EXPECT_DOUBLE_EQ(m.field.length_m, 10.4);
   EXPECT_DOUBLE_EQ(m.field.width_m, 6.4);
@@ -89,7 +88,7 @@ TEST(MatchLoader, RobotsAreIndexedTeamZeroFirstInNumberOrder) {
 }
 
 TEST(MatchLoader, UnknownKeyIsRefusedWithItsLine) {
-  const ms::LoadError e =
+  const midsize::Error e =
       expect_refused("match: {seed: 1}\nfield:\n  preset: msl\n  lenght_m: 3\n");
   EXPECT_EQ(e.file, "<string>");
   EXPECT_EQ(e.line, 4);
@@ -98,7 +97,7 @@ TEST(MatchLoader, UnknownKeyIsRefusedWithItsLine) {
 }
 
 TEST(MatchLoader, NegativeMassIsRefused) {
-  const ms::LoadError e =
+  const midsize::Error e =
       expect_refused("robot_types:\n  heavy:\n    base: agilo\n    body: {mass_kg: -3}\n" +
                      match_yaml("[{number: 1, type: heavy}]", "[]"));
   EXPECT_EQ(e.line, 4);
@@ -107,7 +106,7 @@ TEST(MatchLoader, NegativeMassIsRefused) {
 
 TEST(MatchLoader, AHandlerThatReachesNowhereIsRefused) {
   // a zero-depth guide rail would be a degenerate Box2D polygon (found by the log-reader fuzzer)
-  const ms::LoadError e =
+  const midsize::Error e =
       expect_refused("robot_types:\n  flat:\n    base: agilo\n    handler: {depth_m: 0}\n" +
                      match_yaml("[{number: 1, type: flat}]", "[]"));
   EXPECT_NE(e.reason.find("robot type 'flat': the handler reaches less than 1 cm"),
@@ -116,28 +115,28 @@ TEST(MatchLoader, AHandlerThatReachesNowhereIsRefused) {
 }
 
 TEST(MatchLoader, FieldSmallerThanItsGoalIsRefused) {
-  const ms::LoadError e =
+  const midsize::Error e =
       expect_refused("field: {preset: msl, width_m: 2.1}\nteams: [{robots: []}, {robots: []}]\n");
   EXPECT_EQ(e.line, 1);
   EXPECT_NE(e.reason.find("narrower than its goal"), std::string::npos) << e.reason;
 }
 
 TEST(MatchLoader, FieldOfViewOver360IsRefused) {
-  const ms::LoadError e = expect_refused(
+  const midsize::Error e = expect_refused(
       match_yaml("[{number: 1, type: agilo}]", "[]", "perception:\n  fov_deg: 361\n"));
   EXPECT_EQ(e.line, 4);
   EXPECT_NE(e.reason.find("fov_deg' is 361"), std::string::npos) << e.reason;
 }
 
 TEST(MatchLoader, ABallErrorGrowingOverAMetrePerMetreIsRefused) {
-  const ms::LoadError e = expect_refused(
+  const midsize::Error e = expect_refused(
       match_yaml("[{number: 1, type: agilo}]", "[]", "perception:\n  ball_sigma_per_m: 1.5\n"));
   EXPECT_EQ(e.line, 4);
   EXPECT_NE(e.reason.find("ball_sigma_per_m' is 1.5"), std::string::npos) << e.reason;
 }
 
 TEST(MatchLoader, TwoRobotsWithOneNumberAreRefused) {
-  const ms::LoadError e = expect_refused(
+  const midsize::Error e = expect_refused(
       "teams:\n  - name: a\n    robots:\n      - {number: 2, type: agilo}\n      - {number: 2, "
       "type: sparrow}\n  - {name: b, robots: []}\n");
   EXPECT_EQ(e.line, 5);
@@ -145,24 +144,24 @@ TEST(MatchLoader, TwoRobotsWithOneNumberAreRefused) {
 }
 
 TEST(MatchLoader, YamlSyntaxErrorNamesFileAndLine) {
-  const ms::LoadError e = expect_refused("match:\n  seed: [1, 2\nfield: {}\n");
+  const midsize::Error e = expect_refused("match:\n  seed: [1, 2\nfield: {}\n");
   EXPECT_GT(e.line, 0);
   EXPECT_NE(e.reason.find("YAML syntax"), std::string::npos) << e.reason;
 }
 
 TEST(MatchLoader, UnknownRobotTypeIsRefused) {
-  const ms::LoadError e = expect_refused(match_yaml("[{number: 1, type: hovercraft}]", "[]"));
+  const midsize::Error e = expect_refused(match_yaml("[{number: 1, type: hovercraft}]", "[]"));
   EXPECT_NE(e.reason.find("unknown robot type 'hovercraft'"), std::string::npos) << e.reason;
 }
 
 TEST(MatchLoader, ControlCycleMustBeAMultipleOfThePhysicsStep) {
-  const ms::LoadError e = expect_refused(
+  const midsize::Error e = expect_refused(
       match_yaml("[]", "[]", "physics: {step_s: 0.01}\ncontrol: {cycle_s: 0.055}\n"));
   EXPECT_NE(e.reason.find("whole multiple"), std::string::npos) << e.reason;
 }
 
 TEST(MatchLoader, PhysicsStepAbove10msIsRefused) {
-  const ms::LoadError e = expect_refused(match_yaml("[]", "[]", "physics: {step_s: 0.02}\n"));
+  const midsize::Error e = expect_refused(match_yaml("[]", "[]", "physics: {step_s: 0.02}\n"));
   EXPECT_NE(e.reason.find("step_s' is 0.02"), std::string::npos) << e.reason;
 }
 
@@ -178,38 +177,38 @@ TEST(MatchLoader, TypeFileErrorsNameTheTypeFile) {
   const ms::LoadResult r =
       ms::load_match_string(match_yaml("[{number: 1, type: broken}]", "[]"), opt);
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error->file, (dir / "robots/broken.yaml").string());
-  EXPECT_EQ(r.error->line, 3);
+  EXPECT_EQ(r.error().file, (dir / "robots/broken.yaml").string());
+  EXPECT_EQ(r.error().line, 3);
 }
 
 TEST(MatchLoader, MissingFileIsRefused) {
   const ms::LoadResult r = ms::load_match_file("/nonexistent/match.yaml");
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error->reason, "cannot open file");
+  EXPECT_EQ(r.error().reason, "cannot open file");
 }
 
 TEST(MatchLoader, NonFiniteNumberIsRefused) {
-  const ms::LoadError e = expect_refused(match_yaml("[]", "[]", "radio: {latency_s: .nan}\n"));
+  const midsize::Error e = expect_refused(match_yaml("[]", "[]", "radio: {latency_s: .nan}\n"));
   EXPECT_NE(e.reason.find("must be finite"), std::string::npos) << e.reason;
 }
 
 TEST(MatchLoader, ExactlyTwoTeamsAreNeeded) {
-  const ms::LoadError e = expect_refused("teams: [{robots: []}]\n");
+  const midsize::Error e = expect_refused("teams: [{robots: []}]\n");
   EXPECT_NE(e.reason.find("exactly two teams"), std::string::npos) << e.reason;
 }
 
 TEST(MatchLoader, PresetAndTypeNamesCannotReachOutsideTheConfigFolder) {
-  const ms::LoadError e1 =
+  const midsize::Error e1 =
       expect_refused("field: {preset: ../../etc/passwd}\nteams: [{robots: []}, {robots: []}]\n");
   EXPECT_NE(e1.reason.find("unknown field preset"), std::string::npos) << e1.reason;
   // a name far beyond any file-name limit (found by the fuzzer: it used to throw)
-  const ms::LoadError e2 =
+  const midsize::Error e2 =
       expect_refused(match_yaml("[{number: 1, type: " + std::string(5000, 'x') + "}]", "[]"));
   EXPECT_NE(e2.reason.find("unknown robot type"), std::string::npos);
 }
 
 TEST(MatchLoader, RobotsStartingInsideEachOtherAreRefused) {
-  const ms::LoadError e =
+  const midsize::Error e =
       expect_refused(match_yaml("[{number: 1, type: agilo, start: [1, 1, 0]}]",
                                 "[{number: 4, type: sparrow, start: [1.2, 1, 0]}]"));
   EXPECT_NE(e.reason.find("robots a 1 and b 4 start inside each other"), std::string::npos)

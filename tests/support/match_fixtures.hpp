@@ -14,10 +14,10 @@ namespace midsize::test {
 inline sim::MatchModel load_or_fail(const std::string& yaml) {
   sim::LoadResult r = sim::load_match_string(yaml);
   if (!r) {
-    ADD_FAILURE() << "match did not load: " << r.error->message();
+    ADD_FAILURE() << "match did not load: " << r.error().message();
     return {};
   }
-  return *r.model;
+  return *r;
 }
 
 /// A match on the msl field with the given team robot lists (YAML flow lists)

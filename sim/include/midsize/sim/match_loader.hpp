@@ -7,23 +7,12 @@
 #include <string>
 
 #include "midsize/sim/match_model.hpp"
+#include "midsize/sim/result.hpp"
 
 namespace midsize::sim {
 
-struct LoadError {
-  std::string file;  // file the problem is in ("<string>" for in-memory text)
-  int line = 0;      // 1-based; 0 when not tied to a line
-  int column = 0;    // 1-based; 0 when not tied to a line
-  std::string reason;
-  /// "file:line:column: reason"
-  std::string message() const;
-};
-
-struct LoadResult {
-  std::optional<MatchModel> model;  // set on success
-  std::optional<LoadError> error;   // set on failure
-  explicit operator bool() const { return model.has_value(); }
-};
+/// The model, or what is wrong and where ("<string>" is the file of in-memory text).
+using LoadResult = Result<MatchModel>;
 
 struct LoadOptions {
   /// Folder with fields/ and robots/ presets; empty: $MIDSIZE_CONFIG_DIR, else the shipped config/.
