@@ -39,12 +39,12 @@ std::optional<std::string> MatchCore::apply(const v1::InputRecord& input) {
     operator_input_.set_effective_cycle(sim_.state().cycle);
     return apply_operator(operator_input_);
   }
-  const int robot = wire::find_robot(model_, static_cast<int>(input.team()), input.number());
-  if (robot < 0) {
+  const std::optional<sim::RobotId> robot = wire::find_robot(model_, input.team(), input.number());
+  if (!robot) {
     return "no robot " + std::to_string(input.number()) + " in team " +
            std::to_string(input.team());
   }
-  staged_.push_back({sim::RobotId{static_cast<std::uint8_t>(robot)}, input});
+  staged_.push_back({*robot, input});
   staged_.back().input.set_effective_cycle(sim_.state().cycle);
   return std::nullopt;
 }
@@ -78,8 +78,8 @@ std::optional<std::string> MatchCore::apply_operator(const v1::InputRecord& in) 
       return std::nullopt;
     }
     case v1::InputRecord::kPlaceRobot: {
-      const int robot = wire::find_robot(model_, static_cast<int>(in.team()), in.number());
-      if (robot < 0) return "place_robot: no such team and player";
+      const std::optional<sim::RobotId> robot = wire::find_robot(model_, in.team(), in.number());
+      if (!robot) return "place_robot: no such team and player";
       const v1::Pose2& p = in.place_robot();
       if (!finite(p.x()) || !finite(p.y()) || !finite(p.theta()) || !inside_barrier(p.x(), p.y())) {
         return "place_robot: pose must be finite and inside the barrier";
@@ -87,8 +87,7 @@ std::optional<std::string> MatchCore::apply_operator(const v1::InputRecord& in) 
       v1::InputRecord logged = in;  // the pose as it is applied: heading normalised
       logged.mutable_place_robot()->set_theta(sim::normalize_angle(p.theta()));
       log_input(logged);
-      sim_.place_robot(sim::RobotId{static_cast<std::uint8_t>(robot)},
-                       {p.x(), p.y(), logged.place_robot().theta()});
+      sim_.place_robot(*robot, {p.x(), p.y(), logged.place_robot().theta()});
       return std::nullopt;
     }
     case v1::InputRecord::kReferee: {

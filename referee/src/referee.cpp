@@ -495,7 +495,8 @@ void Referee::watch_running(sim::Simulation& sim) {
   const bool over_goal_line = std::abs(b.x) > f.half_length() + r;
   const bool over_touch_line = std::abs(b.y) > f.half_width() + r;
   const bool both_touched = teams_touching[0] && teams_touching[1];
-  const int last_team = w.ball.last_touch_robot >= 0 ? team_of(w.ball.last_touch_robot) : -1;
+  const int last_toucher = w.ball.last_touch_robot ? w.ball.last_touch_robot->value : -1;
+  const int last_team = last_toucher >= 0 ? team_of(last_toucher) : -1;
 
   if (over_goal_line && std::abs(b.y) < 0.5 * f.goal_width_m) {
     const int scorer = b.x > 0.0 ? 0 : 1;
@@ -511,8 +512,7 @@ void Referee::watch_running(sim::Simulation& sim) {
       ++state_.score[scorer];
       decide_stop(sim, {Command::kKickoff, defender, {0.0, 0.0}},
                   "goal for " + model_.teams[scorer].name +
-                      (w.ball.last_touch_robot >= 0
-                           ? " (last touch " + robot_name(w.ball.last_touch_robot) + ")"
+                      (last_toucher >= 0 ? " (last touch " + robot_name(last_toucher) + ")"
                            : std::string()));
       const sim::Vec2 spot{0.0, 0.0};
       emit(Command::kGoal, scorer, &spot,
@@ -541,18 +541,18 @@ void Referee::watch_running(sim::Simulation& sim) {
       const int team = 1 - last_team;
       decide_stop(sim, {Command::kThrowin, team, {exit.x, sign_of(b.y) * f.half_width()}},
                   "ball over the touch line at " + where(exit) + ", last touched by " +
-                      robot_name(w.ball.last_touch_robot));
+                      robot_name(last_toucher));
       return;
     }
     const int defender = b.x > 0.0 ? 1 : 0;  // whose goal line it crossed
     if (last_team == defender) {
       decide_stop(sim, {Command::kCorner, 1 - defender, corner_spot(b)},
                   "ball over " + model_.teams[defender].name + "'s goal line at " + where(exit) +
-                      ", last touched by the defender " + robot_name(w.ball.last_touch_robot));
+                      ", last touched by the defender " + robot_name(last_toucher));
     } else {
       decide_stop(sim, {Command::kGoalkick, defender, restart_spot(b)},
                   "ball over " + model_.teams[defender].name + "'s goal line at " + where(exit) +
-                      ", last touched by the attacker " + robot_name(w.ball.last_touch_robot));
+                      ", last touched by the attacker " + robot_name(last_toucher));
     }
     return;
   }

@@ -96,9 +96,9 @@ void from_record(const v1::GroundTruthRecord& rec, const sim::MatchModel& model,
   truth.time_s = g.capture_time_s();
   truth.robots.resize(model.robots.size());
   for (const v1::RobotStateMsg& r : rec.true_robots()) {
-    const int k = wire::find_robot(model, static_cast<int>(r.team()), r.number());
-    if (k < 0) continue;
-    truth.robots[static_cast<std::size_t>(k)].pose = {r.pose().x(), r.pose().y(), r.pose().theta()};
+    const std::optional<sim::RobotId> k = wire::find_robot(model, r.team(), r.number());
+    if (!k) continue;
+    truth.robots[k->value].pose = {r.pose().x(), r.pose().y(), r.pose().theta()};
   }
   truth.ball.position = {rec.true_ball().position().x(), rec.true_ball().position().y()};
 }

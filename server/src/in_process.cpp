@@ -60,7 +60,7 @@ struct InProcessMatch::Impl {
       }
     }
     if (ended()) {
-      emit(v1::EVENT_KIND_MATCH_ENDED, -1,
+      emit(v1::EVENT_KIND_MATCH_ENDED, std::nullopt,
            "match over after " + std::to_string(core.state().time_s) + " s");
       finish_recording();
     }
@@ -69,7 +69,7 @@ struct InProcessMatch::Impl {
 
   void start() {
     started = true;
-    emit(v1::EVENT_KIND_MATCH_STARTED, -1, "every robot claimed");
+    emit(v1::EVENT_KIND_MATCH_STARTED, std::nullopt, "every robot claimed");
     core.start();
     after_referee();
     record_world();
@@ -91,7 +91,7 @@ struct InProcessMatch::Impl {
 
   // --- recording (as the server records: docs/recording.md) -------------------
 
-  void emit(v1::EventKind kind, int robot, const std::string& text) {
+  void emit(v1::EventKind kind, std::optional<sim::RobotId> robot, const std::string& text) {
     if (!recorder) return;
     v1::MatchEvent ev;
     wire::to_event(model, core.state(), kind, robot, text, ev);
@@ -145,9 +145,9 @@ class InProcessMatch::Impl::Link : public client::Transport {
     const std::string tokens[2] = {model.teams[0].token, model.teams[1].token};
     const wire::AgentClaim claim =
         wire::resolve_agent(model, tokens, who.team, who.number, who.token, who.robot_type);
-    if (claim.robot < 0) return refuse(claim.refusal, claim.message);
-    const int team = claim.team;
-    const int robot = claim.robot;
+    if (!claim.robot) return refuse(claim.refusal, claim.message);
+    const int team = claim.team->value;
+    const int robot = claim.robot->value;
     if (m_->owner[static_cast<std::size_t>(robot)] != nullptr) {
       return refuse(v1::ERROR_CODE_ROBOT_CLAIMED, "player " + std::to_string(who.number) + " of '" +
                                                       who.team +
@@ -155,7 +155,7 @@ class InProcessMatch::Impl::Link : public client::Transport {
     }
     robot_ = robot;
     m_->owner[static_cast<std::size_t>(robot)] = this;
-    m_->emit(v1::EVENT_KIND_ROBOT_CLAIMED, robot, "in-process transport");
+    m_->emit(v1::EVENT_KIND_ROBOT_CLAIMED, claim.robot, "in-process transport");
     welcome_.Clear();
     welcome_.set_protocol_version(proto::kProtocolVersion);
     welcome_.set_team(static_cast<std::uint32_t>(team));

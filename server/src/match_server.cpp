@@ -361,12 +361,12 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       case v1::ROLE_AGENT: {
         const wire::AgentClaim claim = wire::resolve_agent(
             model, opt.team_tokens, h.team(), h.player_number(), h.token(), h.robot_type());
-        if (claim.robot < 0) {
+        if (!claim.robot) {
           s->fail(claim.refusal, claim.message, true);
           return;
         }
-        const int team = claim.team;
-        const int robot = claim.robot;
+        const int team = claim.team->value;
+        const int robot = claim.robot->value;
         if (owner[static_cast<std::size_t>(robot)].lock()) {
           s->fail(v1::ERROR_CODE_ROBOT_CLAIMED,
                   "player " + std::to_string(h.player_number()) + " of '" + h.team() +
@@ -385,7 +385,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         *welcome->mutable_match() = match_info;
         welcome->mutable_match()->set_sim_time_s(core.state().time_s);
         s->send(w);
-        emit(v1::EVENT_KIND_ROBOT_CLAIMED, robot,
+        emit(v1::EVENT_KIND_ROBOT_CLAIMED, claim.robot,
              "claimed by " + (h.client_name().empty() ? s->peer : h.client_name()));
         if (state == v1::GAME_STATE_PRE_GAME) {
           bool all = true;
@@ -471,9 +471,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   /// An operator's input: applied by the core now, logged there; the refusal, if any.
   std::optional<std::string> apply_operator(const std::function<void(v1::InputRecord&)>& fill,
-                                            int robot = -1) {
+                                            std::optional<sim::RobotId> robot = std::nullopt) {
     v1::InputRecord in;
-    if (robot >= 0) wire::to_input(model, model.robots[static_cast<std::size_t>(robot)].id, in);
+    if (robot) wire::to_input(model, *robot, in);
     fill(in);
     return core.apply(in);
   }
@@ -496,7 +496,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     ++stats.refbox_worldstates_refused;
     ++stats.client_errors;
     spdlog::warn("refbox {} ({}): worldstate refused: {}", peer, model.teams[team].name, *refusal);
-    emit(v1::EVENT_KIND_CLIENT_ERROR, -1,
+    emit(v1::EVENT_KIND_CLIENT_ERROR, std::nullopt,
          "RefBox client " + peer + " of " + model.teams[team].name +
              ": worldstate refused: " + *refusal);
   }
@@ -557,12 +557,12 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         state = v1::GAME_STATE_PAUSED;
         cycle_timer.cancel();
         timeout_timer.cancel();
-        emit(v1::EVENT_KIND_PAUSED, -1, "paused by control");
+        emit(v1::EVENT_KIND_PAUSED, std::nullopt, "paused by control");
         return answer(true, "paused");
       case v1::ControlRequest::kResume:
         if (state != v1::GAME_STATE_PAUSED) return answer(false, "resume: the match is not paused");
         state = v1::GAME_STATE_RUNNING;
-        emit(v1::EVENT_KIND_RESUMED, -1, "resumed by control");
+        emit(v1::EVENT_KIND_RESUMED, std::nullopt, "resumed by control");
         run_loop_from_now();
         return answer(true, "resumed");
       case v1::ControlRequest::kStepCycles: {
@@ -587,12 +587,12 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
                 [&](v1::InputRecord& in) { *in.mutable_place_ball() = req.place_ball(); })) {
           return answer(false, *refusal);
         }
-        emit(v1::EVENT_KIND_PLACED, -1, "ball placed by control");
+        emit(v1::EVENT_KIND_PLACED, std::nullopt, "ball placed by control");
         return answer(true, "ball placed");
       case v1::ControlRequest::kPlaceRobot: {
         const auto& r = req.place_robot();
-        const int robot = wire::find_robot(model, static_cast<int>(r.team()), r.number());
-        if (robot < 0) return answer(false, "place_robot: no such team and player");
+        const std::optional<sim::RobotId> robot = wire::find_robot(model, r.team(), r.number());
+        if (!robot) return answer(false, "place_robot: no such team and player");
         if (auto refusal = apply_operator(
                 [&](v1::InputRecord& in) { *in.mutable_place_robot() = r.pose(); }, robot)) {
           return answer(false, *refusal);
@@ -617,7 +617,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       if (!owner[r].lock()) inactive[r] = true;  // unclaimed: stands still
     }
     started_at = Clock::now();
-    emit(v1::EVENT_KIND_MATCH_STARTED, -1, why);
+    emit(v1::EVENT_KIND_MATCH_STARTED, std::nullopt, why);
     core.start();
     publish_referee();
     send_cycle_outputs();
@@ -691,17 +691,17 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     for (std::size_t r = 0; r < owner.size(); ++r) {
       if (!active(r) || answered[r] == core.state().cycle) continue;
       ++stats.cycle_timeouts;
-      emit(v1::EVENT_KIND_CYCLE_TIMEOUT, static_cast<int>(r),
+      emit(v1::EVENT_KIND_CYCLE_TIMEOUT, model.robots[r].id,
            "no command within " + std::to_string(*opt.cycle_timeout_s) + " s: last command kept");
       if (stats.reproducible) {
         stats.reproducible = false;
-        emit(v1::EVENT_KIND_NOT_REPRODUCIBLE, -1,
+        emit(v1::EVENT_KIND_NOT_REPRODUCIBLE, std::nullopt,
              "a cycle timed out: this match is not reproducible");
       }
       if (++missed[r] >= opt.max_missed_cycles) {
         inactive[r] = true;
         stop_robot(r);
-        emit(v1::EVENT_KIND_ROBOT_INACTIVE, static_cast<int>(r),
+        emit(v1::EVENT_KIND_ROBOT_INACTIVE, model.robots[r].id,
              std::to_string(missed[r]) + " cycles missed: robot stopped");
       }
     }
@@ -874,16 +874,16 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   void release_robot(int robot, const std::string& why) {
     const auto r = static_cast<std::size_t>(robot);
     stop_robot(r);
-    emit(v1::EVENT_KIND_ROBOT_RELEASED, robot, why + ": robot stopped");
+    emit(v1::EVENT_KIND_ROBOT_RELEASED, model.robots[r].id, why + ": robot stopped");
     maybe_advance_sync();  // no longer waited for
   }
 
-  void emit(v1::EventKind kind, int robot, const std::string& text) {
+  void emit(v1::EventKind kind, std::optional<sim::RobotId> robot, const std::string& text) {
     v1::Envelope e;
     v1::MatchEvent* ev = e.mutable_event();
     wire::to_event(model, core.state(), kind, robot, text, *ev);
     spdlog::info("event t={:.2f} {} {}{}", ev->sim_time_s(), v1::EventKind_Name(kind),
-                 robot >= 0 ? "robot " + std::to_string(robot) + ": " : "", text);
+                 robot ? "robot " + std::to_string(robot->value) + ": " : "", text);
     for (const SessionPtr& s : sessions) {
       if (watches(*s)) s->send(e);
     }
@@ -898,11 +898,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     cycle_timer.cancel();
     timeout_timer.cancel();
     join_timer.cancel();
-    emit(v1::EVENT_KIND_MATCH_ENDED, -1,
+    emit(v1::EVENT_KIND_MATCH_ENDED, std::nullopt,
          "match over after " + std::to_string(core.state().time_s) + " s");
     // agents hear of the end too, so a bot can tell it from a dropped connection
     v1::Envelope over;
-    wire::to_event(model, core.state(), v1::EVENT_KIND_MATCH_ENDED, -1, "match over",
+    wire::to_event(model, core.state(), v1::EVENT_KIND_MATCH_ENDED, std::nullopt, "match over",
                    *over.mutable_event());
     for (const SessionPtr& s : sessions) {
       if (s->role == v1::ROLE_AGENT) s->send(over);

@@ -29,7 +29,7 @@ class ContactCounter : public b2ContactListener {
     const std::uintptr_t other = a == kBallTag ? b : (b == kBallTag ? a : 0);
     if (other >= kRobotTagBase) {
       const auto robot = static_cast<std::size_t>(other - kRobotTagBase);
-      state_.ball.last_touch_robot = static_cast<int>(robot);
+      state_.ball.last_touch_robot = RobotId{static_cast<std::uint8_t>(robot)};
       state_.ball.last_touch_time_s = state_.time_s;
       ++state_.counters.ball_touches;
       ++ball_contacts_[robot];
@@ -46,7 +46,7 @@ class ContactCounter : public b2ContactListener {
   /// A kicker fired: the plate struck the ball, which is a touch even when
   /// the ball lay within reach without a Box2D contact.
   void kicked(std::size_t robot) {
-    state_.ball.last_touch_robot = static_cast<int>(robot);
+    state_.ball.last_touch_robot = RobotId{static_cast<std::uint8_t>(robot)};
     state_.ball.last_touch_time_s = state_.time_s;
     ball_touched_in_step_ |= 1u << robot;
   }
@@ -433,7 +433,9 @@ std::uint64_t Simulation::hash() const {
   f.vec(state_.ball.position);
   f.vec(state_.ball.velocity);
   f.value(state_.ball.spin_radps);
-  f.value(state_.ball.last_touch_robot);
+  // hashed as the int it was before it became an optional id: golden hashes stay
+  const int last_touch = state_.ball.last_touch_robot ? state_.ball.last_touch_robot->value : -1;
+  f.value(last_touch);
   for (const RobotState& r : state_.robots) {
     f.pose(r.pose);
     f.vec(r.velocity);

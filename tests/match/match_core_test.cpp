@@ -167,11 +167,10 @@ TEST(MatchCore, TheInputLogReplaysToTheSameWorld) {
     EXPECT_FALSE(robot_prev && !robot_now) << "an operator input after a robot input, cycle "
                                            << log[k].cycle;
     if (robot_prev && robot_now) {
-      const int a = midsize::wire::find_robot(m, static_cast<int>(log[k - 1].input.team()),
-                                              log[k - 1].input.number());
-      const int b = midsize::wire::find_robot(m, static_cast<int>(log[k].input.team()),
-                                              log[k].input.number());
-      EXPECT_LE(a, b) << "cycle " << log[k].cycle;
+      const auto a = midsize::wire::find_robot(m, log[k - 1].input.team(), log[k - 1].input.number());
+      const auto b = midsize::wire::find_robot(m, log[k].input.team(), log[k].input.number());
+      ASSERT_TRUE(a && b);
+      EXPECT_LE(a->value, b->value) << "cycle " << log[k].cycle;
     }
   }
   // what the log holds, applied in its order, is the same match

@@ -519,7 +519,7 @@ TEST(RefereeGoals, AGoalCountsAfterASecondAttackerTouchedTheBall) {
   m.run(0.2);
   m.commands[0] = {};
   m.run(0.6);
-  ASSERT_EQ(m.sim.state().ball.last_touch_robot, kA2.value) << "the pass did not reach a 2";
+  ASSERT_EQ(m.sim.state().ball.last_touch_robot, kA2) << "the pass did not reach a 2";
   // the teammate touched it; then the ball goes over the line between the posts
   m.sim.place_ball({hl + r + 0.05, 0.0}, {1.0, 0.0});
   m.run(0.2);

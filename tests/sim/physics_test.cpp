@@ -156,14 +156,14 @@ TEST_P(Kicker, AKickFromReachWithoutContactIsATouch) {
                                        ms::heading_vector(r.pose.theta));
   s.step();
   ASSERT_EQ(s.state().ball.touching_robots, 0u);
-  ASSERT_NE(s.state().ball.last_touch_robot, 0);
+  ASSERT_NE(s.state().ball.last_touch_robot, ms::RobotId{0});
   ms::Command c;
   c.kick_speed_mps = 2.0;
   s.submit(kFirst, c);
   s.step();
   EXPECT_EQ(s.state().counters.kicks, 1u);
   EXPECT_EQ(s.state().ball.touching_robots & 1u, 1u);
-  EXPECT_EQ(s.state().ball.last_touch_robot, 0);
+  EXPECT_EQ(s.state().ball.last_touch_robot, ms::RobotId{0});
 }
 
 INSTANTIATE_TEST_SUITE_P(BothTypes, Kicker, ::testing::Values("agilo", "sparrow"));

@@ -77,45 +77,47 @@ v1::MatchInfo match_info(const sim::MatchModel& m, sim::MatchMode mode) {
   return info;
 }
 
-int find_robot(const sim::MatchModel& model, int team, std::uint32_t number) {
-  if (team < 0 || team > 1) return -1;
+std::optional<sim::RobotId> find_robot(const sim::MatchModel& model, std::uint32_t team,
+                                       std::uint32_t number) {
+  if (team > 1) return std::nullopt;
   for (sim::RobotId id : model.teams[team].robots) {
-    if (model.robots[id.value].number == static_cast<int>(number)) return id.value;
+    if (model.robots[id.value].number == static_cast<int>(number)) return id;
   }
-  return -1;
+  return std::nullopt;
 }
 
 AgentClaim resolve_agent(const sim::MatchModel& model, const std::string (&team_tokens)[2],
                          const std::string& team, std::uint32_t number, const std::string& token,
                          const std::string& robot_type) {
   AgentClaim c;
-  for (int t = 0; t < 2; ++t) {
-    if (model.teams[t].name == team) c.team = t;
+  for (std::uint8_t t = 0; t < 2; ++t) {
+    if (model.teams[t].name == team) c.team = sim::TeamId{t};
   }
-  if (c.team < 0) {
+  if (!c.team) {
     c.refusal = v1::ERROR_CODE_UNKNOWN_ROBOT;
     c.message = "no team named '" + team + "' (teams: '" + model.teams[0].name + "', '" +
                 model.teams[1].name + "')";
     return c;
   }
-  if (!team_tokens[c.team].empty() && token != team_tokens[c.team]) {
+  if (!team_tokens[c.team->value].empty() && token != team_tokens[c.team->value]) {
     c.refusal = v1::ERROR_CODE_BAD_TOKEN;
     c.message = "wrong token for team '" + team + "'";
     return c;
   }
-  c.robot = find_robot(model, c.team, number);
-  if (c.robot < 0) {
+  const std::optional<sim::RobotId> robot = find_robot(model, c.team->value, number);
+  if (!robot) {
     c.refusal = v1::ERROR_CODE_UNKNOWN_ROBOT;
     c.message = "team '" + team + "' has no player " + std::to_string(number);
     return c;
   }
-  const std::string& type = model.type_of(sim::RobotId{static_cast<std::uint8_t>(c.robot)}).name;
+  const std::string& type = model.type_of(*robot).name;
   if (!robot_type.empty() && robot_type != type) {
     c.refusal = v1::ERROR_CODE_TYPE_MISMATCH;
     c.message = "player " + std::to_string(number) + " of '" + team + "' is a '" + type +
                 "' in the match file, not a '" + robot_type + "'";
-    c.robot = -1;
+    return c;
   }
+  c.robot = robot;
   return c;
 }
 
@@ -292,14 +294,14 @@ void to_record(const sim::MatchModel& m, const groundtruth::Frame& f, const sim:
   for (std::size_t i = 0; i < w.robots.size(); ++i) robot_state(m, w, i, *out.add_true_robots());
 }
 
-void to_event(const sim::MatchModel& m, const sim::WorldState& w, v1::EventKind kind, int robot,
-              const std::string& text, v1::MatchEvent& out) {
+void to_event(const sim::MatchModel& m, const sim::WorldState& w, v1::EventKind kind,
+              std::optional<sim::RobotId> robot, const std::string& text, v1::MatchEvent& out) {
   out.set_sim_time_s(w.time_s);
   out.set_cycle(w.cycle);
   out.set_kind(kind);
-  if (robot >= 0) {
-    out.set_team(m.robots[static_cast<std::size_t>(robot)].team.value);
-    out.set_number(static_cast<std::uint32_t>(m.robots[static_cast<std::size_t>(robot)].number));
+  if (robot) {
+    out.set_team(m.robots[robot->value].team.value);
+    out.set_number(static_cast<std::uint32_t>(m.robots[robot->value].number));
   }
   out.set_text(text);
 }

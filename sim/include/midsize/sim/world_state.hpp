@@ -3,6 +3,7 @@
 /// after every step.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "midsize/sim/command.hpp"
@@ -14,7 +15,7 @@ struct BallState {
   Vec2 position;                    // field frame, m
   Vec2 velocity;                    // field frame, m/s
   double spin_radps = 0.0;          // about the vertical axis
-  int last_touch_robot = -1;        // RobotId value of the last robot that touched it; -1: none yet
+  std::optional<RobotId> last_touch_robot;  // the last robot that touched it; none yet
   double last_touch_time_s = -1.0;  // sim time of that touch
   // bit r set: robot r touched the ball during the last step (derived from the
   // contacts, so not part of the hash)

@@ -19,14 +19,15 @@ namespace midsize::wire {
 
 v1::MatchInfo match_info(const sim::MatchModel& model, sim::MatchMode mode);
 
-/// RobotId value of a team's player, or -1.
-int find_robot(const sim::MatchModel& model, int team, std::uint32_t number);
+/// The robot of a team (its wire value, 0 or 1) with that player number; none when there is none.
+std::optional<sim::RobotId> find_robot(const sim::MatchModel& model, std::uint32_t team,
+                                       std::uint32_t number);
 
 /// The robot an agent's Hello asks for, or the refusal (code and words).
 /// An empty expected token accepts any.
 struct AgentClaim {
-  int team = -1;
-  int robot = -1;
+  std::optional<sim::TeamId> team;    // set once the team is known
+  std::optional<sim::RobotId> robot;  // set when the claim is granted
   v1::ErrorCode refusal = v1::ERROR_CODE_UNSPECIFIED;
   std::string message;
 };
@@ -58,8 +59,8 @@ void to_wire(const groundtruth::Frame& f, const sim::WorldState& w, v1::GroundTr
 void to_record(const sim::MatchModel& m, const groundtruth::Frame& f, const sim::WorldState& w,
                v1::GroundTruthRecord& out);
 void to_wire(const sim::BallState& b, v1::BallState& out);
-/// A server event at world state `w`, about robot index `robot` (or none, -1).
-void to_event(const sim::MatchModel& m, const sim::WorldState& w, v1::EventKind kind, int robot,
-              const std::string& text, v1::MatchEvent& out);
+/// A server event at world state `w`, about `robot` (or none).
+void to_event(const sim::MatchModel& m, const sim::WorldState& w, v1::EventKind kind,
+              std::optional<sim::RobotId> robot, const std::string& text, v1::MatchEvent& out);
 
 }  // namespace midsize::wire
