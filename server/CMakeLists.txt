@@ -1,6 +1,7 @@
 # midsize::server — the networked match server.
 find_package(Boost 1.74 REQUIRED)
-add_library(midsize_server src/match_server.cpp src/in_process.cpp src/detail/refbox_port.cpp)
+add_library(midsize_server src/match_server.cpp src/in_process.cpp src/detail/pacing.cpp
+  src/detail/refbox_port.cpp)
 add_library(midsize::server ALIAS midsize_server)
 target_include_directories(midsize_server
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "detail/pacing.hpp"
 #include "detail/refbox_port.hpp"
 #include "midsize/match/match_core.hpp"
 #include "midsize/net/session.hpp"
@@ -51,8 +52,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         opt(std::move(o)),
         acceptor(io_),
         core(m),
-        cycle_timer(io_),
-        timeout_timer(io_),
+        pacing(io_, opt.mode, m.rates.control_cycle_s, opt.cycle_timeout_s, opt.speed, pacing_hooks()),
         join_timer(io_),
         end_timer(io_) {
     for (int t = 0; t < 2; ++t) {
@@ -192,6 +192,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   // --- accepting --------------------------------------------------------------
 
   std::optional<std::string> listen() {
+    pacing.bind_owner(shared_from_this());
     boost::system::error_code ec;
     const auto address = asio::ip::make_address(opt.bind_address, ec);
     if (ec) return "bad bind address '" + opt.bind_address + "': " + ec.message();
@@ -456,13 +457,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       answered[r] = c.cycle();
       // the last answer of a cycle starts the next one at once (the hot path of
       // a sync match); everywhere else the advance is posted
-      if (all_answered()) {
-        advance();
-        if (state == v1::GAME_STATE_RUNNING) {
-          arm_cycle_timeout();
-          maybe_advance_sync();
-        }
-      }
+      pacing.on_answer();
     }
   }
 
@@ -555,15 +550,14 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         if (state != v1::GAME_STATE_RUNNING)
           return answer(false, "pause: the match is not running");
         state = v1::GAME_STATE_PAUSED;
-        cycle_timer.cancel();
-        timeout_timer.cancel();
+        pacing.stop();
         emit(v1::EVENT_KIND_PAUSED, std::nullopt, "paused by control");
         return answer(true, "paused");
       case v1::ControlRequest::kResume:
         if (state != v1::GAME_STATE_PAUSED) return answer(false, "resume: the match is not paused");
         state = v1::GAME_STATE_RUNNING;
         emit(v1::EVENT_KIND_RESUMED, std::nullopt, "resumed by control");
-        run_loop_from_now();
+        pacing.start();
         return answer(true, "resumed");
       case v1::ControlRequest::kStepCycles: {
         if (state != v1::GAME_STATE_PAUSED) return answer(false, "step: pause the match first");
@@ -580,7 +574,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
           return answer(false, *refusal);
         }
         opt.speed = req.speed();
-        if (state == v1::GAME_STATE_RUNNING) run_loop_from_now();
+        pacing.set_speed(opt.speed);
+        if (state == v1::GAME_STATE_RUNNING) pacing.start();
         return answer(true, "speed " + std::to_string(opt.speed));
       case v1::ControlRequest::kPlaceBall:
         if (auto refusal = apply_operator(
@@ -621,70 +616,26 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     core.start();
     publish_referee();
     send_cycle_outputs();
-    run_loop_from_now();
+    pacing.start();
   }
 
   bool active(std::size_t r) const { return !inactive[r] && owner[r].lock() != nullptr; }
 
-  void run_loop_from_now() {
-    if (opt.mode == sim::MatchMode::kRealtime) {
-      rt_t0 = Clock::now();
-      rt_k0 = core.state().cycle;
-      schedule_realtime();
-    } else {
-      arm_cycle_timeout();
-      maybe_advance_sync();
-    }
-  }
-
-  /// Realtime: cycle k's percepts are due at t0 + k * cycle / speed. The
-  /// world is advanced realtime_lead() before that, with the commands that
-  /// arrived by then (later ones apply from the next cycle), and the
-  /// percepts are written at the due time, so the cost of stepping does not
-  /// show as jitter. The lead also absorbs a late timer wake-up (seen up to
-  /// about 3 ms on a loaded 2-core machine); it is at most a tenth of the
-  /// cycle, so a fast speed factor keeps most of the cycle for the clients.
-  Clock::duration realtime_lead() const {
-    const auto tenth = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(0.1 * model.rates.control_cycle_s / opt.speed));
-    return std::min<Clock::duration>(std::chrono::milliseconds(3), tenth);
-  }
-
-  Clock::time_point realtime_due() const {
-    const double period_s = model.rates.control_cycle_s / opt.speed;
-    const auto k = static_cast<double>(core.state().cycle - rt_k0 + 1);
-    return rt_t0 +
-           std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(k * period_s));
-  }
-
-  void schedule_realtime() {
-    const Clock::time_point due = realtime_due();
-    cycle_timer.expires_at(due - realtime_lead());
-    cycle_timer.async_wait([self = shared_from_this(), due](boost::system::error_code ec) {
-      if (ec || self->state != v1::GAME_STATE_RUNNING) return;
-      self->advance(/*send=*/false);
-      if (self->state != v1::GAME_STATE_RUNNING) return;
-      // the last stretch is waited out on the CPU: timer wake-ups are coarser than the goal
-      while (Clock::now() < due) {
+  /// What a cycle is, for the pacing (detail/pacing.hpp), which says when one runs.
+  detail::Pacing::Hooks pacing_hooks() {
+    detail::Pacing::Hooks h;
+    h.running = [this] { return state == v1::GAME_STATE_RUNNING; };
+    h.cycle = [this] { return core.state().cycle; };
+    h.all_answered = [this] { return all_answered(); };
+    h.advance = [this](bool send) { advance(send); };
+    h.send_outputs = [this] { send_cycle_outputs(); };
+    h.timed_out = [this] { on_cycle_timeout(); };
+    h.lateness = [this](double ms) {
+      if (stats.realtime_lateness_ms.size() < ServerStats::kMaxSamples) {
+        stats.realtime_lateness_ms.push_back(ms);
       }
-      self->send_cycle_outputs();
-      if (self->stats.realtime_lateness_ms.size() < ServerStats::kMaxSamples) {
-        self->stats.realtime_lateness_ms.push_back(
-            std::abs(std::chrono::duration<double, std::milli>(Clock::now() - due).count()));
-      }
-      self->schedule_realtime();
-    });
-  }
-
-  void arm_cycle_timeout() {
-    if (!opt.cycle_timeout_s || opt.mode != sim::MatchMode::kSync) return;
-    timeout_timer.expires_after(std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(*opt.cycle_timeout_s)));
-    const std::uint64_t cycle = core.state().cycle;
-    timeout_timer.async_wait([self = shared_from_this(), cycle](boost::system::error_code ec) {
-      if (ec || self->state != v1::GAME_STATE_RUNNING || self->core.state().cycle != cycle) return;
-      self->on_cycle_timeout();
-    });
+    };
+    return h;
   }
 
   void on_cycle_timeout() {
@@ -705,32 +656,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
              std::to_string(missed[r]) + " cycles missed: robot stopped");
       }
     }
-    advance();
-    if (state == v1::GAME_STATE_RUNNING) {
-      arm_cycle_timeout();
-      maybe_advance_sync();
-    }
-  }
-
-  /// Sync: once every active robot has answered this cycle, advance (posted,
-  /// so a handler never recurses into the loop).
-  void maybe_advance_sync() {
-    if (advance_posted || !all_answered()) return;
-    advance_posted = true;
-    asio::post(io, [self = shared_from_this()] {
-      self->advance_posted = false;
-      if (!self->all_answered()) return;  // a command may have advanced it meanwhile
-      self->advance();
-      if (self->state == v1::GAME_STATE_RUNNING) {
-        self->arm_cycle_timeout();
-        self->maybe_advance_sync();
-      }
-    });
   }
 
   /// Sync: every active robot has answered the current cycle.
   bool all_answered() const {
-    if (opt.mode != sim::MatchMode::kSync || state != v1::GAME_STATE_RUNNING) return false;
     const std::uint64_t cycle = core.state().cycle;
     for (std::size_t r = 0; r < owner.size(); ++r) {
       if (active(r) && answered[r] != cycle) return false;
@@ -875,7 +804,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     const auto r = static_cast<std::size_t>(robot);
     stop_robot(r);
     emit(v1::EVENT_KIND_ROBOT_RELEASED, model.robots[r].id, why + ": robot stopped");
-    maybe_advance_sync();  // no longer waited for
+    pacing.maybe_advance();  // no longer waited for
   }
 
   void emit(v1::EventKind kind, std::optional<sim::RobotId> robot, const std::string& text) {
@@ -895,8 +824,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     state = v1::GAME_STATE_ENDED;
     refresh_referee_state();
     stats.running_wall_s = std::chrono::duration<double>(Clock::now() - started_at).count();
-    cycle_timer.cancel();
-    timeout_timer.cancel();
+    pacing.stop();
     join_timer.cancel();
     emit(v1::EVENT_KIND_MATCH_ENDED, std::nullopt,
          "match over after " + std::to_string(core.state().time_s) + " s");
@@ -942,7 +870,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   std::unique_ptr<wire::Recorder> recorder;  // null with --no-record
   std::string gt_frame;                        // scratch: a framed GroundTruthFrame envelope
   std::string record_path;                     // the log's final path, once the match ended
-  asio::steady_timer cycle_timer, timeout_timer, join_timer, end_timer;
+  detail::Pacing pacing;  // when the next cycle runs
+  asio::steady_timer join_timer, end_timer;
   v1::GameState state = v1::GAME_STATE_PRE_GAME;
   std::vector<std::weak_ptr<Session>> owner;  // by RobotId
   std::vector<bool> inactive;           // claimed robots that stopped answering, unclaimed ones
@@ -951,10 +880,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   std::vector<Clock::time_point> percept_sent_at;  // when each robot's percept was written
   std::set<SessionPtr> sessions;
   std::uint64_t total_cycles = 0;
-  bool advance_posted = false;
   Clock::time_point started_at;
-  Clock::time_point rt_t0;
-  std::uint64_t rt_k0 = 0;
   v1::MatchInfo match_info;
   v1::Percept percept_scratch;
   v1::InputRecord command_input;  // scratch: an agent's command as the core's input
@@ -977,8 +903,7 @@ MatchServer::~MatchServer() {
   impl_->sessions.clear();
   boost::system::error_code ec;
   impl_->acceptor.close(ec);
-  impl_->cycle_timer.cancel();
-  impl_->timeout_timer.cancel();
+  impl_->pacing.stop();
   impl_->join_timer.cancel();
   impl_->end_timer.cancel();
 }
