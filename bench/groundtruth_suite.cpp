@@ -29,9 +29,9 @@ nlohmann::json run_groundtruth_suite(const GroundTruthSuiteSettings& s) {
   const sim::LoadResult loaded = sim::load_match_file(s.match_file);
   if (!loaded) throw std::runtime_error(loaded.error().message());
   const sim::MatchModel& model = *loaded;
-  std::string error;
-  auto system = groundtruth::System::create(model, &error);
-  if (!system) throw std::runtime_error(error);
+  Result<std::unique_ptr<groundtruth::System>> created = groundtruth::System::create(model);
+  if (!created) throw std::runtime_error(created.error().message());
+  std::unique_ptr<groundtruth::System>& system = *created;
   sim::Simulation sim(model);
   sim::ScriptedPlayers players(model, sim::ScriptKind::kChase);
   std::vector<double> pair_ms, render_ms, detect_ms;

@@ -304,9 +304,8 @@ nlohmann::json run_replay_suite(const NetSuiteSettings& s) {
   replay::MatchEvaluation evaluation;
   for (int k = 0; k < s.runs; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    std::string error;
-    auto log = wire::LogReader::open(full.log_path, &error);
-    if (!log) throw std::runtime_error(error);
+    auto log = wire::LogReader::open(full.log_path);
+    if (!log) throw std::runtime_error(log.error().message());
     evaluation = replay::evaluate(*log);
     eval_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }

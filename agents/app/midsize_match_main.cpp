@@ -186,10 +186,9 @@ int main(int argc, char** argv) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // the result as the log has it
-  std::string error;
-  auto reader = midsize::wire::LogReader::open(log_path, &error);
+  auto reader = midsize::wire::LogReader::open(log_path);
   if (!reader) {
-    std::cerr << "midsize-match: cannot read the match log " << log_path << ": " << error << "\n";
+    std::cerr << "midsize-match: cannot read the match log: " << reader.error().message() << "\n";
     return 1;
   }
   const midsize::replay::MatchEvaluation e = midsize::replay::evaluate(*reader);

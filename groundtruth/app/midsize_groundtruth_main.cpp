@@ -62,12 +62,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   const ms::MatchModel& model = *loaded;
-  std::string error;
-  auto system = gt::System::create(model, &error);
-  if (!system) {
-    std::cerr << "midsize-groundtruth: " << error << "\n";
+  midsize::Result<std::unique_ptr<gt::System>> created = gt::System::create(model);
+  if (!created) {
+    std::cerr << "midsize-groundtruth: " << created.error().message() << "\n";
     return 2;
   }
+  std::unique_ptr<gt::System>& system = *created;
   if (check->parsed()) {
     for (const gt::Camera& c : system->cameras()) {
       std::printf("camera %d at (%.2f, %.2f, %.2f) m, %dx%d px, f %.1f px, k1 %.3f k2 %.3f\n",
@@ -82,9 +82,9 @@ int main(int argc, char** argv) {
     nlohmann::json cams = nlohmann::json::array();
     std::vector<gt::Camera> estimates;
     for (const gt::Camera& c : system->cameras()) {
-      const auto r = gt::calibrate(*system, c.id(), gt::perturbed(c, offset_m, angle_deg), &error);
+      const auto r = gt::calibrate(*system, c.id(), gt::perturbed(c, offset_m, angle_deg));
       if (!r) {
-        std::cerr << "midsize-groundtruth: " << error << "\n";
+        std::cerr << "midsize-groundtruth: " << r.error().message() << "\n";
         return 1;
       }
       estimates.push_back(r->estimate);

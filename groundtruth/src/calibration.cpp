@@ -260,8 +260,7 @@ std::optional<CalibrationResult> solve(const cv::Mat& image, const sim::FieldDef
 
 }  // namespace
 
-std::optional<CalibrationResult> calibrate(System& system, int camera, const Camera& guess,
-                                           std::string* error) {
+Result<CalibrationResult> calibrate(System& system, int camera, const Camera& guess) {
   const Camera& exact = system.cameras()[static_cast<std::size_t>(camera)];
   // an image of the empty field: no robots, the ball far away
   sim::WorldState empty;
@@ -270,18 +269,20 @@ std::optional<CalibrationResult> calibrate(System& system, int camera, const Cam
   system.render(camera, empty, 0, image);
   // each round starts from the last estimate, with a tighter search window
   std::optional<CalibrationResult> best;
+  std::string error;
   Camera current = guess;
   ImageMove move = coarse_move(image, system.field(), guess);
   for (int window : {24, 16, 12, 10, 10}) {
-    auto r = solve(image, system.field(), exact, current, window, move, error);
+    auto r = solve(image, system.field(), exact, current, window, move, &error);
     move = ImageMove{};  // from the second round the estimate itself is close
-    if (!r) return best;
+    if (!r) break;  // the last round that worked is the estimate
     const double moved = (r->estimate.position() - current.position()).norm();
     current = r->estimate;
     best = std::move(r);
     if (moved < 1e-4 && window <= 14) break;
   }
-  return best;
+  if (!best) return Error{error};
+  return std::move(*best);
 }
 
 }  // namespace midsize::groundtruth

@@ -141,15 +141,13 @@ struct SslVisionSender::Impl {
 SslVisionSender::SslVisionSender() : impl_(std::make_unique<Impl>()) {}
 SslVisionSender::~SslVisionSender() = default;
 
-std::unique_ptr<SslVisionSender> SslVisionSender::open(const SslVisionTarget& target,
-                                                       std::string* error) {
+Result<std::unique_ptr<SslVisionSender>> SslVisionSender::open(const SslVisionTarget& target) {
   std::unique_ptr<SslVisionSender> s(new SslVisionSender());
   Impl& im = *s->impl_;
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(target.multicast ? "224.5.23.2" : target.address, ec);
   if (ec || !address.is_v4()) {
-    if (error) *error = "bad SSL-Vision address '" + target.address + "' (an IPv4 address)";
-    return nullptr;
+    return Error{"bad SSL-Vision address '" + target.address + "' (an IPv4 address)"};
   }
   im.to = asio::ip::udp::endpoint(address, target.port);
   im.socket.open(asio::ip::udp::v4(), ec);
@@ -162,8 +160,7 @@ std::unique_ptr<SslVisionSender> SslVisionSender::open(const SslVisionTarget& ta
   }
   if (!ec) im.socket.non_blocking(true, ec);
   if (ec) {
-    if (error) *error = "cannot open the SSL-Vision UDP socket: " + ec.message();
-    return nullptr;
+    return Error{"cannot open the SSL-Vision UDP socket: " + ec.message()};
   }
   return s;
 }

@@ -528,12 +528,9 @@ struct System::Impl {
 System::System() : impl_(std::make_unique<Impl>()) {}
 System::~System() = default;
 
-std::unique_ptr<System> System::create(const sim::MatchModel& model, std::string* error,
-                                       const ImageOptions& options) {
-  auto fail = [&](const std::string& why) {
-    if (error) *error = why;
-    return nullptr;
-  };
+Result<std::unique_ptr<System>> System::create(const sim::MatchModel& model,
+                                               const ImageOptions& options) {
+  auto fail = [](std::string why) { return Result<std::unique_ptr<System>>::failure(std::move(why)); };
   const sim::GroundTruthDef& g = model.groundtruth;
   if (g.cameras.empty()) {
     return fail("no ground-truth cameras: name a preset (groundtruth.preset) or list cameras");

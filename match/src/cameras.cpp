@@ -6,16 +6,19 @@
 
 namespace midsize::match {
 
-std::unique_ptr<Cameras> Cameras::create(const sim::MatchModel& model,
-                                         const CameraOptions& options, std::string* error) {
+Result<std::unique_ptr<Cameras>> Cameras::create(const sim::MatchModel& model,
+                                                 const CameraOptions& options) {
   std::unique_ptr<Cameras> c(new Cameras());
   c->model_ = &model;
   c->options_ = options;
-  c->system_ = groundtruth::System::create(model, error);
-  if (!c->system_) return nullptr;
+  Result<std::unique_ptr<groundtruth::System>> system = groundtruth::System::create(model);
+  if (!system) return system.error();
+  c->system_ = std::move(*system);
   if (options.ssl_vision) {
-    c->ssl_ = groundtruth::SslVisionSender::open(*options.ssl_vision, error);
-    if (!c->ssl_) return nullptr;
+    Result<std::unique_ptr<groundtruth::SslVisionSender>> ssl =
+        groundtruth::SslVisionSender::open(*options.ssl_vision);
+    if (!ssl) return ssl.error();
+    c->ssl_ = std::move(*ssl);
   }
   Cameras* self = c.get();
   c->trigger_ = std::make_unique<groundtruth::FrameTrigger>(

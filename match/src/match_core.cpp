@@ -15,9 +15,9 @@ MatchCore::MatchCore(const sim::MatchModel& model)
 MatchCore::~MatchCore() = default;
 
 std::optional<std::string> MatchCore::enable_cameras(const CameraOptions& options) {
-  std::string error;
-  cameras_ = Cameras::create(model_, options, &error);
-  if (!cameras_) return error;
+  Result<std::unique_ptr<Cameras>> cameras = Cameras::create(model_, options);
+  if (!cameras) return cameras.error().message();
+  cameras_ = std::move(*cameras);
   return std::nullopt;
 }
 

@@ -29,10 +29,9 @@ namespace mr = midsize::replay;
 
 namespace {
 
-std::optional<midsize::wire::LogReader> open_or_say(const std::string& file) {
-  std::string error;
-  auto log = midsize::wire::LogReader::open(file, &error);
-  if (!log) std::cerr << "midsize-replay: " << error << "\n";
+midsize::Result<midsize::wire::LogReader> open_or_say(const std::string& file) {
+  auto log = midsize::wire::LogReader::open(file);
+  if (!log) std::cerr << "midsize-replay: " << log.error().message() << "\n";
   return log;
 }
 

@@ -151,11 +151,9 @@ std::optional<Resimulation::Divergence> Resimulation::feed(const v1::LogRecord& 
 
 ValidationResult validate(wire::LogReader& log) {
   ValidationResult out;
-  std::string error;
-  const std::optional<sim::MatchModel> model =
-      sim::decode_model(log.header().match_model(), &error);
+  const Result<sim::MatchModel> model = sim::decode_model(log.header().match_model());
   if (!model) {
-    out.message = "cannot re-simulate: " + error;
+    out.message = "cannot re-simulate: " + model.error().message();
     return out;
   }
   Resimulation resim(*model);

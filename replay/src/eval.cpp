@@ -76,9 +76,8 @@ class Evaluator {
     loc_err_.resize(n_);
     heading_err_.resize(n_);
     ball_err_.resize(n_);
-    std::string error;
-    model_ = sim::decode_model(header.match_model(), &error);
-    if (model_) {
+    if (Result<sim::MatchModel> decoded = sim::decode_model(header.match_model())) {
+      model_ = std::move(*decoded);
       possession_gap_s_ = model_->referee.possession_gap_s;
       cycle_s_ = model_->rates.control_cycle_s;
       cameras_ = groundtruth::cameras_of(model_->groundtruth);

@@ -8,11 +8,9 @@ namespace midsize::replay {
 
 GroundTruthReplay compute_groundtruth(wire::LogReader& log, const std::string& out_path) {
   GroundTruthReplay out;
-  std::string error;
-  const std::optional<sim::MatchModel> model =
-      sim::decode_model(log.header().match_model(), &error);
+  const Result<sim::MatchModel> model = sim::decode_model(log.header().match_model());
   if (!model) {
-    out.error = "cannot re-simulate: " + error;
+    out.error = "cannot re-simulate: " + model.error().message();
     return out;
   }
   Resimulation resim(*model);
@@ -28,11 +26,12 @@ GroundTruthReplay compute_groundtruth(wire::LogReader& log, const std::string& o
   system = &resim.core().cameras()->system();
   std::unique_ptr<wire::LogWriter> writer;
   if (!out_path.empty()) {
-    writer = wire::LogWriter::create(out_path, log.header(), &error);
-    if (!writer) {
-      out.error = error;
+    Result<std::unique_ptr<wire::LogWriter>> created = wire::LogWriter::create(out_path, log.header());
+    if (!created) {
+      out.error = created.error().message();
       return out;
     }
+    writer = std::move(*created);
   }
   log.rewind();
   v1::LogRecord r;

@@ -32,10 +32,10 @@ struct InProcessMatch::Impl {
       if (auto err = core.enable_cameras({})) throw std::runtime_error("ground truth: " + *err);
     }
     if (!record_dir.empty()) {
-      std::string error;
-      recorder = wire::Recorder::open(record_dir, m, info, sim::MatchMode::kSync, 1.0,
-                                        "in-process match", &error);
-      if (!recorder) throw std::runtime_error(error);
+      Result<std::unique_ptr<wire::Recorder>> opened =
+          wire::Recorder::open(record_dir, m, info, sim::MatchMode::kSync, 1.0, "in-process match");
+      if (!opened) throw std::runtime_error(opened.error().message());
+      recorder = std::move(*opened);
       record_path = recorder->path();
     }
   }

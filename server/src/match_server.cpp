@@ -247,16 +247,16 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       }
     }
     if (opt.record) {
-      std::string error;
       std::ostringstream options;
       options << "mode=" << (opt.mode == sim::MatchMode::kSync ? "sync" : "realtime")
               << " speed=" << opt.speed << " cycle_timeout_s="
               << (opt.cycle_timeout_s ? std::to_string(*opt.cycle_timeout_s) : "off")
               << " max_missed=" << opt.max_missed_cycles << " join_timeout_s="
               << (opt.join_timeout_s ? std::to_string(*opt.join_timeout_s) : "off");
-      recorder = wire::Recorder::open(opt.record_dir, model, match_info, opt.mode, opt.speed,
-                                        options.str(), &error);
-      if (!recorder) return error;
+      Result<std::unique_ptr<wire::Recorder>> opened = wire::Recorder::open(
+          opt.record_dir, model, match_info, opt.mode, opt.speed, options.str());
+      if (!opened) return opened.error().message();
+      recorder = std::move(*opened);
       spdlog::info("recording to {}", recorder->path());
     }
     do_accept();

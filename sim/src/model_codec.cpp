@@ -304,26 +304,22 @@ std::string encode_model(const MatchModel& model) {
   return std::move(w.out);
 }
 
-std::optional<MatchModel> decode_model(std::string_view bytes, std::string* error) {
+Result<MatchModel> decode_model(std::string_view bytes) {
   Reader r{bytes};
   const auto version = r.raw<std::uint32_t>();
   if (!r.ok()) {
-    if (error) *error = "match model truncated";
-    return std::nullopt;
+    return Result<MatchModel>::failure("match model truncated");
   }
   if (version < 1 || version > kModelCodecVersion) {
-    if (error) *error = "match model codec version " + std::to_string(version) + " unknown";
-    return std::nullopt;
+    return Result<MatchModel>::failure("match model codec version " + std::to_string(version) + " unknown");
   }
   MatchModel m;
   visit(r, m, version);
   if (!r.ok()) {
-    if (error) *error = "match model truncated or malformed";
-    return std::nullopt;
+    return Result<MatchModel>::failure("match model truncated or malformed");
   }
   if (auto broken = check(m)) {
-    if (error) *error = "match model invalid: " + *broken;
-    return std::nullopt;
+    return Result<MatchModel>::failure("match model invalid: " + *broken);
   }
   return m;
 }

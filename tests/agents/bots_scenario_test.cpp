@@ -76,24 +76,24 @@ int run_bot(const std::string& program, mt::ServerProcess& server, std::vector<s
 }
 
 /// The server's match log, once it has ended.
-std::optional<midsize::wire::LogReader> log_of(mt::ServerProcess& server) {
+midsize::Result<midsize::wire::LogReader> log_of(mt::ServerProcess& server) {
   server.wait_exit(std::chrono::seconds(30));
   std::string path = server.rest_of_stdout();
   path = path.substr(path.find("midsize-server: log ") + 20);
   path = path.substr(0, path.find('\n'));
-  std::string error;
-  auto log = midsize::wire::LogReader::open(path, &error);
-  EXPECT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(path);
+  EXPECT_TRUE(log) << log.error().message();
   return log;
 }
 
 /// The match log named on midsize-match's "log: PATH" line.
-std::optional<midsize::wire::LogReader> log_named_in(const std::string& out) {
+midsize::Result<midsize::wire::LogReader> log_named_in(const std::string& out) {
   const auto at = out.find("log: ");
-  if (at == std::string::npos) return std::nullopt;
-  std::string error;
-  auto log = midsize::wire::LogReader::open(out.substr(at + 5, out.find('\n', at) - at - 5), &error);
-  EXPECT_TRUE(log) << error;
+  if (at == std::string::npos) {
+    return midsize::Error{"no 'log: PATH' line in midsize-match's output"};
+  }
+  auto log = midsize::wire::LogReader::open(out.substr(at + 5, out.find('\n', at) - at - 5));
+  EXPECT_TRUE(log) << log.error().message();
   return log;
 }
 

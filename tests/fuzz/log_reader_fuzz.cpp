@@ -13,11 +13,10 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   namespace mr = midsize::replay;
-  std::string error;
   auto log =
-      midsize::wire::LogReader::from_bytes(std::string(reinterpret_cast<const char*>(data), size), &error);
+      midsize::wire::LogReader::from_bytes(std::string(reinterpret_cast<const char*>(data), size));
   if (!log) {
-    if (error.empty()) __builtin_trap();  // a refusal always says why
+    if (log.error().message().empty()) __builtin_trap();  // a refusal always says why
     return 0;
   }
   midsize::v1::LogRecord r;
@@ -33,7 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   mr::Reports reports;
   while (walker.next(frame, reports)) walker.detections();
   // re-simulate only small worlds: the point is the reader, not Box2D's speed
-  const auto model = midsize::sim::decode_model(log->header().match_model(), &error);
+  const auto model = midsize::sim::decode_model(log->header().match_model());
   if (model && model->rates.steps_per_cycle() <= 10 && n < 200) mr::validate(*log);
   return 0;
 }

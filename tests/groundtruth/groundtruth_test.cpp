@@ -21,6 +21,7 @@
 #include "midsize/groundtruth/evaluation.hpp"
 #include "midsize/groundtruth/ssl_vision.hpp"
 #include "midsize/sim/match_loader.hpp"
+#include "result_fixtures.hpp"
 
 namespace gt = midsize::groundtruth;
 namespace ms = midsize::sim;
@@ -100,8 +101,9 @@ TEST(Camera, TheSetUpMustSeeTheWholeField) {
   for (ms::CameraDef& c : low.cameras) c.height_m = 3.0;
   ms::MatchModel lowm = m;
   lowm.groundtruth = low;
-  std::string error;
-  EXPECT_FALSE(gt::System::create(lowm, &error));
+  const auto refused = gt::System::create(lowm);
+  ASSERT_FALSE(refused);
+  const std::string error = refused.error().message();
   EXPECT_NE(error.find("leave part of the field unseen"), std::string::npos) << error;
 }
 
@@ -137,8 +139,9 @@ TEST(GroundTruth, NumbersTheMarkerCannotEncodeAreRefused) {
   ms::MatchModel m = midsize::test::load_or_fail(
       "teams:\n  - {name: a, robots: [{number: 16, type: agilo}]}\n"
       "  - {name: b, color: magenta, robots: [{number: 1, type: sparrow}]}\n");
-  std::string error;
-  EXPECT_FALSE(gt::System::create(m, &error));
+  const auto refused = gt::System::create(m);
+  ASSERT_FALSE(refused);
+  const std::string error = refused.error().message();
   EXPECT_NE(error.find("encodes numbers 1 to 15"), std::string::npos) << error;
 }
 
@@ -147,9 +150,8 @@ TEST(GroundTruth, EveryRobotAndTheBallAreFoundInACleanFrame) {
   m.groundtruth.noise_sigma = 0;
   m.groundtruth.illumination_variation = 0;
   m.groundtruth.exposure_s = 0;
-  std::string error;
-  auto system = gt::System::create(m, &error);
-  ASSERT_TRUE(system) << error;
+  auto system = midsize::test::created_or_fail(gt::System::create(m));
+  ASSERT_TRUE(system);
   const ms::WorldState w = world_with(m,
                                       {{-4.5, 0, 0},
                                        {-2, 1.5, 1},
@@ -176,9 +178,8 @@ TEST(GroundTruth, EveryRobotAndTheBallAreFoundInACleanFrame) {
 
 TEST(GroundTruth, TheAccuracyGoalsHoldAtDefaultRealism) {
   const ms::MatchModel m = default_match();
-  std::string error;
-  auto system = gt::System::create(m, &error);
-  ASSERT_TRUE(system) << error;
+  auto system = midsize::test::created_or_fail(gt::System::create(m));
+  ASSERT_TRUE(system);
   for (const gt::Accuracy& a :
        {gt::evaluate_static(*system, m, 40), gt::evaluate_dynamic(*system, m, 8.0)}) {
     const nlohmann::json j = a.to_json();
@@ -196,9 +197,8 @@ TEST(GroundTruth, TheAccuracyGoalsHoldAtDefaultRealism) {
 
 TEST(GroundTruth, TheImagesAreAFunctionOfTheStateTheSeedAndTheFrameNumber) {
   const ms::MatchModel m = default_match();
-  std::string error;
-  auto a = gt::System::create(m, &error);
-  auto b = gt::System::create(m, &error);
+  auto a = midsize::test::created_or_fail(gt::System::create(m));
+  auto b = midsize::test::created_or_fail(gt::System::create(m));
   ASSERT_TRUE(a && b);
   const ms::WorldState w = world_with(m, {{-2, 0, 0.3}}, {1, 1});
   cv::Mat x, y, z;
@@ -210,16 +210,15 @@ TEST(GroundTruth, TheImagesAreAFunctionOfTheStateTheSeedAndTheFrameNumber) {
       << "the sensor noise changes from frame to frame";
   ms::MatchModel other = m;
   other.seed = m.seed + 1;
-  auto c = gt::System::create(other, &error);
+  auto c = midsize::test::created_or_fail(gt::System::create(other));
   c->render(0, w, 7, z);
   EXPECT_GT(cv::norm(x, z, cv::NORM_L1), 0.0) << "another seed, other noise";
 }
 
 TEST(GroundTruthBadInput, TouchingRobotsAndRobotsAtTheEdgeGetNoFalseIdentity) {
   const ms::MatchModel m = default_match();
-  std::string error;
-  auto system = gt::System::create(m, &error);
-  ASSERT_TRUE(system) << error;
+  auto system = midsize::test::created_or_fail(gt::System::create(m));
+  ASSERT_TRUE(system);
   const double w0 = m.robot_types[0].width_m;
   // robots 0 and 1 side by side, touching; robot 2 where the last image ends:
   // its marker pattern is cut by the image border
@@ -243,9 +242,8 @@ TEST(GroundTruthBadInput, TouchingRobotsAndRobotsAtTheEdgeGetNoFalseIdentity) {
 
 TEST(GroundTruthBadInput, AHiddenCodeDiscNeverGivesAnotherRobotsNumber) {
   const ms::MatchModel m = default_match();
-  std::string error;
-  auto system = gt::System::create(m, &error);
-  ASSERT_TRUE(system) << error;
+  auto system = midsize::test::created_or_fail(gt::System::create(m));
+  ASSERT_TRUE(system);
   std::uint64_t partial = 0, rejected = 0, found = 0;
   for (int k = 0; k < 4; ++k) {
     // robot 0 (AGILO 1) under camera 0; one of its code discs painted over
@@ -277,10 +275,9 @@ TEST(GroundTruthBadInput, AHiddenCodeDiscNeverGivesAnotherRobotsNumber) {
 
 TEST(GroundTruthBadInput, AColourTableThatDoesNotFitTheLightGivesNoFalseIdentity) {
   const ms::MatchModel m = default_match();
-  std::string error;
   // a strong colour cast: the table's hue windows no longer fit every colour
-  auto system = gt::System::create(m, &error, gt::ImageOptions{1.5, 1.0, 0.55});
-  ASSERT_TRUE(system) << error;
+  auto system = midsize::test::created_or_fail(gt::System::create(m, gt::ImageOptions{1.5, 1.0, 0.55}));
+  ASSERT_TRUE(system);
   const gt::Accuracy a = gt::evaluate_static(*system, m, 20);
   EXPECT_EQ(a.robot_fp, 0u);
   EXPECT_EQ(a.identity_swaps, 0u);
@@ -290,15 +287,14 @@ TEST(GroundTruthBadInput, AColourTableThatDoesNotFitTheLightGivesNoFalseIdentity
 
 TEST(SslVision, DatagramsParseAndCarryMillimetresAndRadians) {
   const ms::MatchModel m = default_match();
-  std::string error;
-  auto system = gt::System::create(m, &error);
-  ASSERT_TRUE(system) << error;
+  auto system = midsize::test::created_or_fail(gt::System::create(m));
+  ASSERT_TRUE(system);
   boost::asio::io_context io;
   boost::asio::ip::udp::socket rx(io, {boost::asio::ip::address_v4::loopback(), 0});
   gt::SslVisionTarget target;
   target.port = rx.local_endpoint().port();
-  auto tx = gt::SslVisionSender::open(target, &error);
-  ASSERT_TRUE(tx) << error;
+  auto tx = midsize::test::created_or_fail(gt::SslVisionSender::open(target));
+  ASSERT_TRUE(tx);
   const ms::WorldState w = world_with(m, {{-2.25, 1.5, 0.5}}, {1.2, -0.4});
   const gt::Frame f = system->capture(w, 0);
   tx->send(f, m, system->cameras());
@@ -334,20 +330,20 @@ TEST(SslVision, DatagramsParseAndCarryMillimetresAndRadians) {
   EXPECT_TRUE(geometry && robot && ball);
   gt::SslVisionTarget bad;
   bad.address = "not-an-address";
-  EXPECT_FALSE(gt::SslVisionSender::open(bad, &error));
-  EXPECT_NE(error.find("bad SSL-Vision address"), std::string::npos);
+  const auto refused = gt::SslVisionSender::open(bad);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message().find("bad SSL-Vision address"), std::string::npos);
 }
 
 TEST(Calibration, ThePoseComesBackFromTheFieldLinesAndDetectionRunsWithIt) {
   const ms::MatchModel m = default_match();
-  std::string error;
-  auto system = gt::System::create(m, &error);
-  ASSERT_TRUE(system) << error;
+  auto system = midsize::test::created_or_fail(gt::System::create(m));
+  ASSERT_TRUE(system);
   std::vector<gt::Camera> estimates;
   for (const gt::Camera& c : system->cameras()) {
     // a guess 15 cm and 2° off, as a tape-measure installation might be
-    const auto r = gt::calibrate(*system, c.id(), gt::perturbed(c, 0.15, 2.0), &error);
-    ASSERT_TRUE(r) << error;
+    const auto r = gt::calibrate(*system, c.id(), gt::perturbed(c, 0.15, 2.0));
+    ASSERT_TRUE(r) << r.error().message();
     EXPECT_GE(r->junctions_found, 8);
     EXPECT_LT(r->reprojection_rms_px, 1.0);
     EXPECT_LT(r->position_error_cm, 10.0);
@@ -363,16 +359,17 @@ TEST(Calibration, ThePoseComesBackFromTheFieldLinesAndDetectionRunsWithIt) {
   EXPECT_EQ(a.robot_fn, 0u);
   EXPECT_LT(a.to_json()["pos_err_max_cm"].get<double>(), 5.0);
   // a guess far off finds too few junctions, and says so
-  EXPECT_FALSE(gt::calibrate(*system, 0, gt::perturbed(system->cameras()[0], 1.0, 10.0), &error));
-  EXPECT_NE(error.find("line junctions"), std::string::npos) << error;
+  const auto far_off = gt::calibrate(*system, 0, gt::perturbed(system->cameras()[0], 1.0, 10.0));
+  ASSERT_FALSE(far_off);
+  EXPECT_NE(far_off.error().message().find("line junctions"), std::string::npos)
+      << far_off.error().message();
 }
 
 TEST(SslVision, TheMulticastGroupIsReachedOnTheLoopbackInterface) {
   namespace asio = boost::asio;
   const ms::MatchModel m = default_match();
-  std::string error;
-  auto system = gt::System::create(m, &error);
-  ASSERT_TRUE(system) << error;
+  auto system = midsize::test::created_or_fail(gt::System::create(m));
+  ASSERT_TRUE(system);
   asio::io_context io;
   asio::ip::udp::socket rx(io);
   rx.open(asio::ip::udp::v4());
@@ -387,8 +384,8 @@ TEST(SslVision, TheMulticastGroupIsReachedOnTheLoopbackInterface) {
   gt::SslVisionTarget target;
   target.multicast = true;
   target.port = rx.local_endpoint().port();
-  auto tx = gt::SslVisionSender::open(target, &error);
-  ASSERT_TRUE(tx) << error;
+  auto tx = midsize::test::created_or_fail(gt::SslVisionSender::open(target));
+  ASSERT_TRUE(tx);
   tx->send(system->capture(world_with(m, {}, {0, 0}), 0), m, system->cameras());
   char buf[65536];
   rx.non_blocking(true);

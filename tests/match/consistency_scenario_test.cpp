@@ -61,9 +61,8 @@ struct Recorded {
 
 Recorded read(const std::string& path) {
   Recorded r;
-  std::string error;
-  auto log = midsize::wire::LogReader::open(path, &error);
-  EXPECT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(path);
+  EXPECT_TRUE(log) << log.error().message();
   if (!log) return r;
   v1::LogRecord rec;
   std::uint64_t lost[2] = {0, 0};

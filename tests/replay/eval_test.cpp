@@ -131,9 +131,8 @@ class Eval : public ::testing::Test {
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
   static mr::MatchEvaluation evaluate() {
-    std::string error;
-    auto log = midsize::wire::LogReader::open(scripted_.log_path, &error);
-    EXPECT_TRUE(log) << error;
+    auto log = midsize::wire::LogReader::open(scripted_.log_path);
+    EXPECT_TRUE(log) << log.error().message();
     return log ? mr::evaluate(*log) : mr::MatchEvaluation{};
   }
   static inline fs::path dir_;
@@ -145,9 +144,8 @@ class Eval : public ::testing::Test {
 TEST_F(Eval, TheInProcessRecordingIsWholeAndReSimulatesExactly) {
   ASSERT_FALSE(scripted_.log_path.empty());
   EXPECT_NE(scripted_.log_path.find("_0-0.mslog"), std::string::npos) << scripted_.log_path;
-  std::string error;
-  auto log = midsize::wire::LogReader::open(scripted_.log_path, &error);
-  ASSERT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(scripted_.log_path);
+  ASSERT_TRUE(log) << log.error().message();
   const mr::ValidationResult v = mr::validate(*log);
   EXPECT_TRUE(v.identical) << v.message;
   EXPECT_EQ(v.cycles_checked, 401u);  // cycle 0 and the 400 that followed
@@ -216,9 +214,8 @@ TEST_F(Eval, JsonAndTextCarryTheFigures) {
 }
 
 TEST_F(Eval, TheRenderedPictureShowsBeliefsWhereTheTelemetryPutsThem) {
-  std::string error;
-  auto log = midsize::wire::LogReader::open(scripted_.log_path, &error);
-  ASSERT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(scripted_.log_path);
+  ASSERT_TRUE(log) << log.error().message();
   mr::FrameWalker walker(*log);
   v1::WorldFrame frame;
   mr::Reports reports;
@@ -250,9 +247,8 @@ TEST_F(Eval, TheRenderedPictureShowsBeliefsWhereTheTelemetryPutsThem) {
 }
 
 TEST_F(Eval, RenderVideoWritesOneFramePerRecordedCycle) {
-  std::string error;
-  auto log = midsize::wire::LogReader::open(scripted_.log_path, &error);
-  ASSERT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(scripted_.log_path);
+  ASSERT_TRUE(log) << log.error().message();
   const std::string video = (dir_ / "span.mp4").string();
   const mr::VideoResult v = mr::render_video(*log, 1.0, 3.0, video, 640);
   ASSERT_FALSE(v.error) << *v.error;

@@ -12,6 +12,7 @@
 #include "midsize/sim/model_codec.hpp"
 #include "midsize/sim/testing/scripts.hpp"
 #include "midsize/sim/simulation.hpp"
+#include "result_fixtures.hpp"
 
 namespace mr = midsize::replay;
 namespace ms = midsize::sim;
@@ -62,9 +63,8 @@ std::vector<std::uint64_t> write_log(const std::string& path,
   v1::LogHeader h;
   h.set_seed(99);
   h.mutable_match()->set_name("log test");
-  std::string error;
-  auto w = midsize::wire::LogWriter::create(path, h, &error);
-  EXPECT_TRUE(w) << error;
+  auto w = midsize::test::created_or_fail(midsize::wire::LogWriter::create(path, h));
+  EXPECT_TRUE(w);
   std::vector<std::uint64_t> offsets;
   for (const auto& r : records) {
     offsets.push_back(w->offset());
@@ -88,9 +88,8 @@ TEST(LogFormat, EveryRecordKindRoundTrips) {
   const std::string path = temp_path("round_trip.mslog");
   const auto records = every_kind();
   write_log(path, records);
-  std::string error;
-  auto reader = midsize::wire::LogReader::open(path, &error);
-  ASSERT_TRUE(reader) << error;
+  auto reader = midsize::wire::LogReader::open(path);
+  ASSERT_TRUE(reader) << reader.error().message();
   EXPECT_EQ(reader->header().seed(), 99u);
   EXPECT_EQ(reader->header().match().name(), "log test");
   const auto back = read_all(*reader);
@@ -111,9 +110,8 @@ TEST(LogFormat, ATruncatedTailKeepsEveryWholeRecordAndSaysWhereItStops) {
   const std::string bytes = slurp(path);
   // cut inside the last record
   const std::size_t cut = static_cast<std::size_t>(offsets[6] + 3);
-  std::string error;
-  auto reader = midsize::wire::LogReader::from_bytes(bytes.substr(0, cut), &error);
-  ASSERT_TRUE(reader) << error;
+  auto reader = midsize::wire::LogReader::from_bytes(bytes.substr(0, cut));
+  ASSERT_TRUE(reader) << reader.error().message();
   EXPECT_EQ(read_all(*reader).size(), 6u);
   EXPECT_TRUE(reader->report().truncated);
   EXPECT_EQ(reader->report().end_offset, offsets[6]);
@@ -130,9 +128,8 @@ TEST(LogFormat, ACorruptedRecordInTheMiddleIsSkippedAndCounted) {
   std::string bytes = slurp(path);
   // damage the body of record 3 (the CRC no longer matches)
   bytes[static_cast<std::size_t>(offsets[3] + 8)] ^= 0x5a;
-  std::string error;
-  auto reader = midsize::wire::LogReader::from_bytes(bytes, &error);
-  ASSERT_TRUE(reader) << error;
+  auto reader = midsize::wire::LogReader::from_bytes(bytes);
+  ASSERT_TRUE(reader) << reader.error().message();
   const auto back = read_all(*reader);
   ASSERT_EQ(back.size(), records.size() - 1);
   EXPECT_EQ(back[3].SerializeAsString(), records[4].SerializeAsString());
@@ -142,24 +139,27 @@ TEST(LogFormat, ACorruptedRecordInTheMiddleIsSkippedAndCounted) {
   // garbage inserted between records is skipped the same way
   std::string inserted = slurp(path);
   inserted.insert(static_cast<std::size_t>(offsets[2]), "garbage bytes here");
-  auto again = midsize::wire::LogReader::from_bytes(inserted, &error);
+  auto again = midsize::wire::LogReader::from_bytes(inserted);
   ASSERT_TRUE(again);
   EXPECT_EQ(read_all(*again).size(), records.size());
   EXPECT_EQ(again->report().skipped_bytes, 18u);
 }
 
 TEST(LogFormat, FilesThatAreNotLogsAreRefusedWithTheReason) {
-  std::string error;
-  EXPECT_FALSE(midsize::wire::LogReader::from_bytes("", &error));
-  EXPECT_EQ(error, "empty file, not a midsize match log");
-  EXPECT_FALSE(midsize::wire::LogReader::from_bytes("match: {name: x}\n", &error));
-  EXPECT_EQ(error, "not a midsize match log (no MSZLOG magic)");
+  auto refusal = [](const midsize::Result<midsize::wire::LogReader>& r) {
+    EXPECT_FALSE(r);
+    return r ? std::string() : r.error().message();
+  };
+  EXPECT_EQ(refusal(midsize::wire::LogReader::from_bytes("")),
+            "empty file, not a midsize match log");
+  EXPECT_EQ(refusal(midsize::wire::LogReader::from_bytes("match: {name: x}\n")),
+            "not a midsize match log (no MSZLOG magic)");
   std::string future(midsize::wire::kLogMagic);
   future += std::string("\x07\x00\x00\x00", 4);
-  EXPECT_FALSE(midsize::wire::LogReader::from_bytes(future, &error));
-  EXPECT_EQ(error, "log format version 7 is not supported (this is 1)");
-  EXPECT_FALSE(midsize::wire::LogReader::open(temp_path("missing.mslog"), &error));
-  EXPECT_NE(error.find("cannot open"), std::string::npos);
+  EXPECT_EQ(refusal(midsize::wire::LogReader::from_bytes(future)),
+            "log format version 7 is not supported (this is 1)");
+  EXPECT_NE(refusal(midsize::wire::LogReader::open(temp_path("missing.mslog"))).find("cannot open"),
+            std::string::npos);
 }
 
 TEST(ModelCodec, ADecodedModelSimulatesBitForBitLikeTheOriginal) {
@@ -168,9 +168,8 @@ TEST(ModelCodec, ADecodedModelSimulatesBitForBitLikeTheOriginal) {
       "teams:\n"
       "  - {name: a, robots: [{number: 1, type: agilo}, {number: 2, type: sparrow}]}\n"
       "  - {name: b, robots: [{number: 1, type: sparrow}, {number: 2, type: agilo}]}\n");
-  std::string error;
-  const std::optional<ms::MatchModel> copy = ms::decode_model(ms::encode_model(model), &error);
-  ASSERT_TRUE(copy) << error;
+  const midsize::Result<ms::MatchModel> copy = ms::decode_model(ms::encode_model(model));
+  ASSERT_TRUE(copy) << copy.error().message();
   EXPECT_EQ(ms::encode_model(*copy), ms::encode_model(model));
   ms::Simulation a(model), b(*copy);
   ms::ScriptedPlayers pa(model, ms::ScriptKind::kChase), pb(*copy, ms::ScriptKind::kChase);
@@ -183,21 +182,22 @@ TEST(ModelCodec, ADecodedModelSimulatesBitForBitLikeTheOriginal) {
   EXPECT_EQ(a.hash(), b.hash());
   // cut short or from another version: refused with the reason
   const std::string bytes = ms::encode_model(model);
-  EXPECT_FALSE(ms::decode_model(bytes.substr(0, bytes.size() / 2), &error));
-  EXPECT_EQ(error, "match model truncated or malformed");
+  const midsize::Result<ms::MatchModel> cut = ms::decode_model(bytes.substr(0, bytes.size() / 2));
+  ASSERT_FALSE(cut);
+  EXPECT_EQ(cut.error().message(), "match model truncated or malformed");
   std::string other = bytes;
   other[0] = 9;
-  EXPECT_FALSE(ms::decode_model(other, &error));
-  EXPECT_EQ(error, "match model codec version 9 unknown");
+  const midsize::Result<ms::MatchModel> future = ms::decode_model(other);
+  ASSERT_FALSE(future);
+  EXPECT_EQ(future.error().message(), "match model codec version 9 unknown");
 }
 
 // A log written before the distance-dependent ball error (model codec 2)
 // still opens, and its match re-simulates cycle for cycle.
 TEST(ModelCodec, ALogOfTheEarlierCodecStillReadsAndReSimulates) {
-  std::string error;
-  auto log = midsize::wire::LogReader::open(
-      std::string(MIDSIZE_FUZZ_CORPUS_DIR) + "/log_reader/short_match.mslog", &error);
-  ASSERT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(std::string(MIDSIZE_FUZZ_CORPUS_DIR) +
+                                            "/log_reader/short_match.mslog");
+  ASSERT_TRUE(log) << log.error().message();
   const mr::ValidationResult v = mr::validate(*log);
   EXPECT_TRUE(v.identical) << v.message;
   EXPECT_GT(v.cycles_checked, 100u);

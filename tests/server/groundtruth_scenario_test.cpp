@@ -139,9 +139,8 @@ TEST(GroundTruthScenario, ALiveMatchSendsFramesEverywhereAndTheLogReproducesThem
   const auto at = out.find("midsize-server: log ");
   ASSERT_NE(at, std::string::npos) << out;
   const std::string path = out.substr(at + 20, out.find('\n', at) - at - 20);
-  std::string error;
-  auto log = midsize::wire::LogReader::open(path, &error);
-  ASSERT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(path);
+  ASSERT_TRUE(log) << log.error().message();
   std::map<std::uint64_t, std::string> live;
   v1::LogRecord r;
   while (log->next(r)) {
@@ -154,8 +153,8 @@ TEST(GroundTruthScenario, ALiveMatchSendsFramesEverywhereAndTheLogReproducesThem
   const mr::GroundTruthReplay g = mr::compute_groundtruth(*log, again);
   ASSERT_FALSE(g.error) << *g.error;
   EXPECT_EQ(g.accuracy.robot_fp, 0u);
-  auto copy = midsize::wire::LogReader::open(again, &error);
-  ASSERT_TRUE(copy) << error;
+  auto copy = midsize::wire::LogReader::open(again);
+  ASSERT_TRUE(copy) << copy.error().message();
   std::size_t same = 0;
   while (copy->next(r)) {
     if (!r.has_groundtruth()) continue;

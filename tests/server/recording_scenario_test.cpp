@@ -25,6 +25,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include "midsize/v1/team.pb.h"
 #include "server_process.hpp"
+#include "result_fixtures.hpp"
 
 namespace v1 = midsize::v1;
 namespace mr = midsize::replay;
@@ -148,9 +149,8 @@ TEST(RecordingScenario, ASyncMatchIsRecordedAndReSimulatesIdentically) {
   const std::string path = record_a_match("sync");
   ASSERT_FALSE(path.empty());
   EXPECT_NE(path.find("_blue_vs_red_0-0.mslog"), std::string::npos) << path;
-  std::string error;
-  auto log = midsize::wire::LogReader::open(path, &error);
-  ASSERT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(path);
+  ASSERT_TRUE(log) << log.error().message();
   const mr::LogSummary s = mr::summarize(*log);
   EXPECT_EQ(s.teams[0], "blue");
   EXPECT_EQ(s.robot_types.at("agilo"), 1);
@@ -171,9 +171,8 @@ TEST(RecordingScenario, ASyncMatchIsRecordedAndReSimulatesIdentically) {
 TEST(RecordingScenario, ARealtimeMatchReSimulatesIdentically) {
   const std::string path = record_a_match("realtime", {"--speed", "5"});
   ASSERT_FALSE(path.empty());
-  std::string error;
-  auto log = midsize::wire::LogReader::open(path, &error);
-  ASSERT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(path);
+  ASSERT_TRUE(log) << log.error().message();
   const mr::ValidationResult v = mr::validate(*log);
   EXPECT_TRUE(v.identical) << v.message;
   EXPECT_GT(v.cycles_checked, 100u);
@@ -182,14 +181,13 @@ TEST(RecordingScenario, ARealtimeMatchReSimulatesIdentically) {
 TEST(RecordingScenario, ValidateNamesTheCycleWhereARecordedStateWasAltered) {
   const std::string path = record_a_match("sync");
   ASSERT_FALSE(path.empty());
-  std::string error;
-  auto log = midsize::wire::LogReader::open(path, &error);
-  ASSERT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(path);
+  ASSERT_TRUE(log) << log.error().message();
   // copy the log, moving the ball of the world record of cycle 120 by a millimetre
   const std::string altered = path + ".altered.mslog";
   {
-    auto w = midsize::wire::LogWriter::create(altered, log->header(), &error);
-    ASSERT_TRUE(w) << error;
+    auto w = midsize::test::created_or_fail(midsize::wire::LogWriter::create(altered, log->header()));
+    ASSERT_TRUE(w);
     v1::LogRecord r;
     while (log->next(r)) {
       if (r.has_world() && r.world().frame().cycle() == 120) {
@@ -199,8 +197,8 @@ TEST(RecordingScenario, ValidateNamesTheCycleWhereARecordedStateWasAltered) {
       w->write(r);
     }
   }
-  auto changed = midsize::wire::LogReader::open(altered, &error);
-  ASSERT_TRUE(changed) << error;
+  auto changed = midsize::wire::LogReader::open(altered);
+  ASSERT_TRUE(changed) << changed.error().message();
   const mr::ValidationResult v = mr::validate(*changed);
   EXPECT_FALSE(v.identical);
   ASSERT_TRUE(v.first_divergent_cycle);
@@ -218,9 +216,8 @@ TEST(RecordingScenario, AServerKilledMidMatchLeavesALogReadableToItsLastSecond) 
   ASSERT_TRUE(players.play(130));  // 6.5 s of sim time
   ::kill(srv.pid(), SIGKILL);
   EXPECT_EQ(srv.wait_exit(5s), 128 + SIGKILL);
-  std::string error;
-  auto log = midsize::wire::LogReader::open(path, &error);
-  ASSERT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(path);
+  ASSERT_TRUE(log) << log.error().message();
   const mr::LogSummary s = mr::summarize(*log);
   // flushed once per simulated second: at most the last second is lost
   EXPECT_GE(s.duration_s, 6.5 - 1.0 - 1e-9) << s.read.summary();
@@ -312,9 +309,8 @@ TEST(ReplayTool, SaysWhatIsWrongWithAFileAndExitsAccordingly) {
 TEST(ReplayTool, RendersTheFieldWithTheBallWhereTheLogHasIt) {
   const std::string path = record_a_match("sync");
   ASSERT_FALSE(path.empty());
-  std::string error;
-  auto log = midsize::wire::LogReader::open(path, &error);
-  ASSERT_TRUE(log) << error;
+  auto log = midsize::wire::LogReader::open(path);
+  ASSERT_TRUE(log) << log.error().message();
   // the world at 5 s, as recorded
   v1::LogRecord r;
   v1::WorldFrame at5;
@@ -407,8 +403,7 @@ v1::ControlReply control(Connection& c, const v1::ControlRequest& req,
 
 /// The recorded world frames by cycle.
 std::map<std::uint64_t, v1::WorldFrame> recorded_frames(const std::string& path) {
-  std::string error;
-  auto log = midsize::wire::LogReader::open(path, &error);
+  auto log = midsize::wire::LogReader::open(path);
   std::map<std::uint64_t, v1::WorldFrame> out;
   v1::LogRecord r;
   while (log && log->next(r)) {

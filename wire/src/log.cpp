@@ -35,14 +35,13 @@ std::uint32_t get_u32(const char* p) {
 
 // --- writer ---------------------------------------------------------------------
 
-std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, const v1::LogHeader& header,
-                                             std::string* error) {
+Result<std::unique_ptr<LogWriter>> LogWriter::create(const std::string& path,
+                                                     const v1::LogHeader& header) {
   std::unique_ptr<LogWriter> w(new LogWriter());
   w->path_ = path;
   w->file_ = std::fopen(path.c_str(), "wb");
   if (w->file_ == nullptr) {
-    if (error) *error = "cannot create " + path + ": " + std::strerror(errno);
-    return nullptr;
+    return Error{"cannot create " + path + ": " + std::strerror(errno)};
   }
   // a large buffer: records are small and many; flush() hands them over once per second
   std::setvbuf(w->file_, nullptr, _IOFBF, 1u << 20);
@@ -52,8 +51,7 @@ std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, const v1::
   proto::append_varint(body.size(), head);
   head += body;
   if (std::fwrite(head.data(), 1, head.size(), w->file_) != head.size()) {
-    if (error) *error = "cannot write " + path + ": " + std::strerror(errno);
-    return nullptr;
+    return Error{"cannot write " + path + ": " + std::strerror(errno)};
   }
   w->offset_ = head.size();
   w->flush();
@@ -123,24 +121,18 @@ std::string ReadReport::summary() const {
   return os.str();
 }
 
-std::optional<LogReader> LogReader::open(const std::string& path, std::string* error) {
+Result<LogReader> LogReader::open(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (error) *error = "cannot open " + path + ": " + std::strerror(errno);
-    return std::nullopt;
-  }
+  if (!in) return Error{"cannot open " + path + ": " + std::strerror(errno)};
   std::ostringstream s;
   s << in.rdbuf();
-  auto r = from_bytes(s.str(), error);
-  if (!r && error) *error = path + ": " + *error;
+  Result<LogReader> r = from_bytes(s.str());
+  if (!r) return Error{r.error().reason, path};
   return r;
 }
 
-std::optional<LogReader> LogReader::from_bytes(std::string bytes, std::string* error) {
-  auto fail = [&](const std::string& why) -> std::optional<LogReader> {
-    if (error) *error = why;
-    return std::nullopt;
-  };
+Result<LogReader> LogReader::from_bytes(std::string bytes) {
+  auto fail = [](std::string why) { return Result<LogReader>::failure(std::move(why)); };
   if (bytes.empty()) return fail("empty file, not a midsize match log");
   if (bytes.size() < kLogMagic.size() + 4 ||
       std::string_view(bytes).substr(0, kLogMagic.size()) != kLogMagic) {

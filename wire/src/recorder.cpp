@@ -33,16 +33,13 @@ std::string utc_now(const char* format) {
 
 }  // namespace
 
-std::unique_ptr<Recorder> Recorder::open(const std::string& dir, const sim::MatchModel& model,
-                                         const v1::MatchInfo& info, sim::MatchMode mode,
-                                         double speed, const std::string& options,
-                                         std::string* error) {
+Result<std::unique_ptr<Recorder>> Recorder::open(const std::string& dir,
+                                                 const sim::MatchModel& model,
+                                                 const v1::MatchInfo& info, sim::MatchMode mode,
+                                                 double speed, const std::string& options) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) {
-    if (error) *error = "cannot create the recording folder " + dir + ": " + ec.message();
-    return nullptr;
-  }
+  if (ec) return Error{"cannot create the recording folder " + dir + ": " + ec.message()};
   std::unique_ptr<Recorder> r(new Recorder());
   r->model_ = &model;
   r->dir_ = dir;
@@ -63,8 +60,9 @@ std::unique_ptr<Recorder> Recorder::open(const std::string& dir, const sim::Matc
   h.set_speed(speed);
   h.set_started_utc(utc_now("%Y-%m-%dT%H:%M:%SZ"));
   h.set_server_options(options);
-  r->writer_ = LogWriter::create(r->path_, h, error);
-  if (!r->writer_) return nullptr;
+  Result<std::unique_ptr<LogWriter>> writer = LogWriter::create(r->path_, h);
+  if (!writer) return writer.error();
+  r->writer_ = std::move(*writer);
   return r;
 }
 

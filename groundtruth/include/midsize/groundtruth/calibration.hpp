@@ -29,9 +29,8 @@ struct CalibrationResult {
 };
 
 /// Estimates camera `camera` of `system` from an image of the empty field,
-/// starting from `guess`; nullopt with `error` when too few junctions are seen.
-std::optional<CalibrationResult> calibrate(System& system, int camera, const Camera& guess,
-                                           std::string* error);
+/// starting from `guess`; or why not (too few junctions seen).
+Result<CalibrationResult> calibrate(System& system, int camera, const Camera& guess);
 
 /// `exact` moved and turned the way a tape-measure installation might be off:
 /// `offset_m` along x and y and half of it in height, `angle_deg` of yaw and tilt.

@@ -16,6 +16,7 @@
 #include "midsize/groundtruth/camera.hpp"
 #include "midsize/groundtruth/frame.hpp"
 #include "midsize/sim/match_model.hpp"
+#include "midsize/sim/result.hpp"
 #include "midsize/sim/world_state.hpp"
 
 namespace midsize::groundtruth {
@@ -45,11 +46,11 @@ class FrameTrigger {
 
 class System {
  public:
-  /// The match's cameras and pipeline; nullptr with `error` when the set-up
-  /// cannot work: no cameras, part of the field unseen (which part), a
-  /// player number the marker cannot encode.
-  static std::unique_ptr<System> create(const sim::MatchModel& model, std::string* error,
-                                        const ImageOptions& options = {});
+  /// The match's cameras and pipeline; or why the set-up cannot work: no
+  /// cameras, part of the field unseen (which part), a player number the
+  /// marker cannot encode.
+  static Result<std::unique_ptr<System>> create(const sim::MatchModel& model,
+                                                const ImageOptions& options = {});
   ~System();
 
   const std::vector<Camera>& cameras() const;

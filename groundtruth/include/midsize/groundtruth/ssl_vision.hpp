@@ -22,8 +22,8 @@ SSL_GeometryData ssl_geometry(const sim::MatchModel& model, const std::vector<Ca
 
 class SslVisionSender {
  public:
-  /// Opens the UDP socket; nullptr with `error` when it cannot.
-  static std::unique_ptr<SslVisionSender> open(const SslVisionTarget& target, std::string* error);
+  /// Opens the UDP socket; or why it cannot.
+  static Result<std::unique_ptr<SslVisionSender>> open(const SslVisionTarget& target);
   ~SslVisionSender();
   /// A datagram per camera of the frame, and the geometry every 45th frame.
   void send(const Frame& frame, const sim::MatchModel& model, const std::vector<Camera>& cameras);

@@ -20,6 +20,7 @@
 
 #include "midsize/groundtruth/frame.hpp"
 #include "midsize/sim/match_model.hpp"
+#include "midsize/sim/result.hpp"
 #include "midsize/sim/world_state.hpp"
 #include "midsize/v1/log.pb.h"
 
@@ -43,9 +44,9 @@ struct CameraOptions {
 
 class Cameras {
  public:
-  /// nullptr with `error` when the match's cameras cannot work.
-  static std::unique_ptr<Cameras> create(const sim::MatchModel& model,
-                                         const CameraOptions& options, std::string* error);
+  /// The match's cameras; or why they cannot work.
+  static Result<std::unique_ptr<Cameras>> create(const sim::MatchModel& model,
+                                                 const CameraOptions& options);
   ~Cameras();
   Cameras(const Cameras&) = delete;
   Cameras& operator=(const Cameras&) = delete;

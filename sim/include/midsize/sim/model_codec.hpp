@@ -8,13 +8,14 @@
 #include <string_view>
 
 #include "midsize/sim/match_model.hpp"
+#include "midsize/sim/result.hpp"
 
 namespace midsize::sim {
 
 std::string encode_model(const MatchModel& model);
 
-/// The model, or nullopt with the problem in `error` (truncated, unknown
+/// The model, or the problem (truncated, unknown
 /// version, values that break the model's invariants).
-std::optional<MatchModel> decode_model(std::string_view bytes, std::string* error);
+Result<MatchModel> decode_model(std::string_view bytes);
 
 }  // namespace midsize::sim

@@ -15,6 +15,10 @@
 namespace midsize {
 
 struct Error {
+  Error() = default;
+  explicit Error(std::string why, std::string in_file = {}, int at_line = 0, int at_column = 0)
+      : reason(std::move(why)), file(std::move(in_file)), line(at_line), column(at_column) {}
+
   std::string reason;  // what went wrong, for people
   std::string file;    // the file it is in; "" when none is concerned
   int line = 0;        // 1-based; 0 when not tied to a line

@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "midsize/sim/result.hpp"
 #include "midsize/v1/log.pb.h"
 
 namespace midsize::wire {
@@ -22,9 +23,9 @@ constexpr std::size_t kMaxRecordBytes = 1u << 20;  // a longer length marks dama
 
 class LogWriter {
  public:
-  /// Creates the file and writes the header; nullptr with `error` set on failure.
-  static std::unique_ptr<LogWriter> create(const std::string& path, const v1::LogHeader& header,
-                                           std::string* error);
+  /// Creates the file and writes the header; or why it cannot.
+  static Result<std::unique_ptr<LogWriter>> create(const std::string& path,
+                                                   const v1::LogHeader& header);
   ~LogWriter();
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
@@ -65,11 +66,11 @@ struct ReadReport {
 
 class LogReader {
  public:
-  /// Reads a whole file; nullopt with `error` set when it is not a readable log
-  /// (missing, empty, not a log, unknown format version, header damaged).
-  static std::optional<LogReader> open(const std::string& path, std::string* error);
+  /// Reads a whole file; or why it is not a readable log (missing, empty,
+  /// not a log, unknown format version, header damaged).
+  static Result<LogReader> open(const std::string& path);
   /// The same from bytes in memory.
-  static std::optional<LogReader> from_bytes(std::string bytes, std::string* error);
+  static Result<LogReader> from_bytes(std::string bytes);
 
   const v1::LogHeader& header() const { return header_; }
   /// The next whole record in file order; false at the end (see report()).

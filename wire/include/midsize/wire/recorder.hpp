@@ -18,11 +18,11 @@ namespace midsize::wire {
 
 class Recorder {
  public:
-  /// Creates `dir` if needed and the log in it; nullptr with `error` set on failure.
-  static std::unique_ptr<Recorder> open(const std::string& dir, const sim::MatchModel& model,
-                                        const v1::MatchInfo& info, sim::MatchMode mode,
-                                        double speed, const std::string& options,
-                                        std::string* error);
+  /// Creates `dir` if needed and the log in it; or why it cannot.
+  static Result<std::unique_ptr<Recorder>> open(const std::string& dir,
+                                                const sim::MatchModel& model,
+                                                const v1::MatchInfo& info, sim::MatchMode mode,
+                                                double speed, const std::string& options);
 
   /// The world record from the serialized WorldFrame (built once per cycle by
   /// the server) and the state hash; once per simulated second also an index
