@@ -109,4 +109,5 @@ TEST(MatchCore, ServedInProcessAndResimulatedMatchesAgree) {
     EXPECT_TRUE(r->resimulated.identical) << r->resimulated.message;
     EXPECT_EQ(r->resimulated.cycles_checked, r->hashes.size());
   }
+  if (!HasFailure()) std::filesystem::remove_all(dir);  // kept to look at when it failed
 }

@@ -26,10 +26,12 @@ struct Error {
   /// "file:line:column: reason", with as much of the place as is known.
   std::string message() const {
     if (file.empty()) return reason;
+    // appended piece by piece: GCC 12 warns (-Wrestrict, falsely) on "…" + std::string here
     std::string out = file;
-    if (line > 0) out += ":" + std::to_string(line);
-    if (line > 0 && column > 0) out += ":" + std::to_string(column);
-    return out + ": " + reason;
+    if (line > 0) out.append(":").append(std::to_string(line));
+    if (line > 0 && column > 0) out.append(":").append(std::to_string(column));
+    out.append(": ").append(reason);
+    return out;
   }
 };
 
