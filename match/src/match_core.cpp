@@ -37,7 +37,7 @@ std::optional<std::string> MatchCore::apply(const v1::InputRecord& input) {
       input.input_case() != v1::InputRecord::kStopped) {
     operator_input_ = input;
     operator_input_.set_effective_cycle(sim_.state().cycle);
-    return apply_operator(operator_input_);
+    return apply_operator();
   }
   const std::optional<sim::RobotId> robot = wire::find_robot(model_, input.team(), input.number());
   if (!robot) {
@@ -49,11 +49,17 @@ std::optional<std::string> MatchCore::apply(const v1::InputRecord& input) {
   return std::nullopt;
 }
 
+void MatchCore::apply_command(sim::RobotId robot, const v1::Command& command) {
+  Staged& s = staged_.emplace_back(Staged{robot, {}});
+  wire::to_input(model_, robot, s.input);
+  *s.input.mutable_command() = command;
+  s.input.set_effective_cycle(sim_.state().cycle);
+}
+
 void MatchCore::apply_command(sim::RobotId robot, const sim::Command& command) {
-  scratch_.Clear();
-  wire::to_input(model_, robot, scratch_);
-  wire::to_wire(command, *scratch_.mutable_command());
-  apply(scratch_);
+  command_scratch_.Clear();
+  wire::to_wire(command, command_scratch_);
+  apply_command(robot, command_scratch_);
 }
 
 void MatchCore::apply_stop(sim::RobotId robot) {
@@ -63,7 +69,8 @@ void MatchCore::apply_stop(sim::RobotId robot) {
   apply(scratch_);
 }
 
-std::optional<std::string> MatchCore::apply_operator(const v1::InputRecord& in) {
+std::optional<std::string> MatchCore::apply_operator() {
+  v1::InputRecord& in = operator_input_;
   auto finite = [](double v) { return std::isfinite(v); };
   switch (in.input_case()) {
     case v1::InputRecord::kPlaceBall: {
@@ -84,10 +91,10 @@ std::optional<std::string> MatchCore::apply_operator(const v1::InputRecord& in) 
       if (!finite(p.x()) || !finite(p.y()) || !finite(p.theta()) || !inside_barrier(p.x(), p.y())) {
         return "place_robot: pose must be finite and inside the barrier";
       }
-      v1::InputRecord logged = in;  // the pose as it is applied: heading normalised
-      logged.mutable_place_robot()->set_theta(sim::normalize_angle(p.theta()));
-      log_input(logged);
-      sim_.place_robot(*robot, {p.x(), p.y(), logged.place_robot().theta()});
+      const double theta = sim::normalize_angle(p.theta());
+      in.mutable_place_robot()->set_theta(theta);  // logged as applied
+      log_input(in);
+      sim_.place_robot(*robot, {p.x(), p.y(), theta});
       return std::nullopt;
     }
     case v1::InputRecord::kReferee: {

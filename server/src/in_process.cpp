@@ -130,7 +130,6 @@ struct InProcessMatch::Impl {
   std::unique_ptr<wire::Recorder> recorder;
   std::string record_path;
   v1::WorldFrame frame;           // scratch for the world records
-  v1::InputRecord command_input;  // scratch: a transport's command as the core's input
   std::string bytes;
 };
 
@@ -188,11 +187,8 @@ class InProcessMatch::Impl::Link : public client::Transport {
 
   bool send(const v1::Command& c) override {
     if (robot_ < 0 || !m_->started || m_->ended()) return false;
-    v1::InputRecord& in = m_->command_input;
-    in.Clear();
-    wire::to_input(m_->model, sim::RobotId{static_cast<std::uint8_t>(robot_)}, in);
-    *in.mutable_command() = c;
-    m_->core.apply(in);  // staged: takes effect at the cycle boundary, in robot-id order
+    // staged: takes effect at the cycle boundary, in robot-id order
+    m_->core.apply_command(sim::RobotId{static_cast<std::uint8_t>(robot_)}, c);
     if (c.cycle() == m_->core.state().cycle) {
       m_->answered[static_cast<std::size_t>(robot_)] = c.cycle();
       m_->maybe_advance();

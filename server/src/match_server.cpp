@@ -441,11 +441,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
     if (state != v1::GAME_STATE_RUNNING && state != v1::GAME_STATE_PAUSED) return;  // robots wait
     const auto r = static_cast<std::size_t>(s->robot);
-    v1::InputRecord& in = command_input;  // reused: its command keeps its allocations
-    in.Clear();
-    wire::to_input(model, mine.id, in);
-    *in.mutable_command() = c;
-    core.apply(in);  // staged: takes effect at the cycle boundary, in robot-id order
+    core.apply_command(mine.id, c);  // staged: takes effect at the cycle boundary, in robot-id order
     inactive[r] = false;
     missed[r] = 0;
     if (c.cycle() == core.state().cycle) {
@@ -883,7 +879,6 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   Clock::time_point started_at;
   v1::MatchInfo match_info;
   v1::Percept percept_scratch;
-  v1::InputRecord command_input;  // scratch: an agent's command as the core's input
   std::vector<std::string> percept_bytes;         // by RobotId: the last percept, serialized
   std::vector<std::uint64_t> percept_sent_cycle;  // by RobotId: the cycle it was sent in
   std::uint64_t world_recorded_cycle = ~0ULL;     // the last cycle with a world record

@@ -63,6 +63,9 @@ class MatchCore {
   /// and returns the refusal in words when it was not taken. The input's
   /// effective cycle is set by the core.
   std::optional<std::string> apply(const v1::InputRecord& input);
+  /// A robot's command as it came over the wire (with its telemetry), staged
+  /// as apply() stages it, copied once.
+  void apply_command(sim::RobotId robot, const v1::Command& command);
   /// A robot's command as the core's type (scripted players in-process).
   void apply_command(sim::RobotId robot, const sim::Command& command);
   /// The robot stops: a zero command, staged like any robot input.
@@ -88,7 +91,8 @@ class MatchCore {
   bool inside_barrier(double x_m, double y_m) const;
 
  private:
-  std::optional<std::string> apply_operator(const v1::InputRecord& input);
+  /// Applies operator_input_ now (its effective cycle set).
+  std::optional<std::string> apply_operator();
   void log_input(const v1::InputRecord& input);
 
   const sim::MatchModel& model_;
@@ -102,7 +106,8 @@ class MatchCore {
     v1::InputRecord input;
   };
   std::vector<Staged> staged_;  // robot inputs of the coming cycle, in arrival order
-  v1::InputRecord scratch_;         // apply_command, apply_stop
+  v1::InputRecord scratch_;         // apply_stop
+  v1::Command command_scratch_;     // apply_command of the core's type
   v1::InputRecord operator_input_;  // an operator's input with its effective cycle
 };
 
