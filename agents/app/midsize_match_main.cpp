@@ -192,6 +192,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   const midsize::replay::MatchEvaluation e = midsize::replay::evaluate(*reader);
+  if (!e.summary.ended) {  // the server said why on its stderr (server.log)
+    ++failures;
+    std::fprintf(stderr, "midsize-match: the match log %s is incomplete: it ends at %.2f s without "
+                 "an end record\n", log_path.c_str(), e.summary.duration_s);
+  }
   std::printf("midsize-match: %s, %zu robots (%zu processes), %.1f s sim in %.1f s\n",
               e.summary.match_name.c_str(), model.robots.size(), bots.size() + 1,
               e.summary.duration_s, wall_s);

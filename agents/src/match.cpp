@@ -73,6 +73,7 @@ InProcessResult play_in_process(const sim::MatchModel& model, const InProcessOpt
     result.radio[team].stale += bots[i]->radio().stale;
   }
   result.log_path = match.finish_recording();
+  result.record_error = match.record_error();
   return result;
 }
 

@@ -52,8 +52,13 @@ int info(const std::string& file) {
               static_cast<unsigned long long>(s.cycles));
   std::printf("score      %s %d:%d %s (%s)\n", s.teams[0].c_str(), s.score[0], s.score[1],
               s.teams[1].c_str(), s.phase.c_str());
-  std::printf("reproducible %s\n",
-              s.reproducible ? "yes (no cycle time-out fired)" : "no (a cycle time-out fired)");
+  if (s.reproducible()) {
+    std::printf("reproducible yes (sync, nothing the wall clock decided changed the match)\n");
+  } else {
+    std::printf("reproducible no, %zu %s:\n", s.not_reproducible.size(),
+                s.not_reproducible.size() == 1 ? "reason" : "reasons");
+    for (const std::string& why : s.not_reproducible) std::printf("  %s\n", why.c_str());
+  }
   std::string line;
   for (const auto& [kind, count] : s.events) line += " " + kind + "=" + std::to_string(count);
   std::printf("events    %s\n", line.c_str());
@@ -65,6 +70,11 @@ int info(const std::string& file) {
   for (const auto& [kind, count] : s.records) line += " " + kind + "=" + std::to_string(count);
   std::printf("records   %s\n", line.c_str());
   std::printf("file       %s\n", s.read.summary().c_str());
+  if (!s.ended) {
+    std::printf("end        ended at %.2f s without an end record (the server was killed or "
+                "could not write; what is recorded is whole)\n",
+                s.duration_s);
+  }
   return s.read.damaged_stretches > 0 || s.read.truncated ? 1 : 0;
 }
 

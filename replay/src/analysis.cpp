@@ -92,7 +92,14 @@ void add_to_summary(const v1::LogRecord& r, LogSummary& s) {
   } else if (r.has_event()) {
     const v1::MatchEvent& e = r.event();
     ++s.events[event_kind_name(e.kind())];
-    if (e.kind() == v1::EVENT_KIND_CYCLE_TIMEOUT) s.reproducible = false;
+    if (e.kind() == v1::EVENT_KIND_NOT_REPRODUCIBLE) {
+      std::string line = "cycle " + std::to_string(e.cycle()) + ": ";
+      if (e.number() > 0 && e.team() < 2) {
+        line += s.teams[e.team()] + " " + std::to_string(e.number()) + ": ";
+      }
+      s.not_reproducible.push_back(line + e.text());
+    }
+    if (e.kind() == v1::EVENT_KIND_MATCH_ENDED) s.ended = true;
     if (e.kind() == v1::EVENT_KIND_REFEREE) {
       ++s.referee_commands[std::string(
           referee::command_name(static_cast<referee::Command>(e.referee_command())))];

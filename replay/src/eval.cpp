@@ -319,7 +319,8 @@ nlohmann::json to_json(const MatchEvaluation& e) {
                   {"seed", s.seed},
                   {"duration_s", s.duration_s},
                   {"cycles", s.cycles},
-                  {"reproducible", s.reproducible},
+                  {"reproducible", s.reproducible()},
+                  {"not_reproducible", s.not_reproducible},
                   {"phase_at_end", s.phase}};
   json events = json::array();
   for (const EventLine& ev : e.events) {
@@ -383,7 +384,12 @@ std::string to_text(const MatchEvaluation& e) {
       s.match_name.empty() ? "match" : s.match_name.c_str(), s.teams[0].c_str(), s.score[0],
       s.score[1], s.teams[1].c_str(), s.duration_s, s.mode.c_str(),
       static_cast<unsigned long long>(s.seed),
-      s.reproducible ? "reproducible" : "not reproducible (a cycle time-out fired)");
+      s.reproducible() ? "reproducible"
+                       : ("not reproducible: " + s.not_reproducible.front() +
+                          (s.not_reproducible.size() > 1
+                               ? " (and " + std::to_string(s.not_reproducible.size() - 1) + " more)"
+                               : std::string()))
+                             .c_str());
   out += "\nevents\n";
   for (const EventLine& ev : e.events) {
     if (ev.kind == "ROBOT_CLAIMED" || ev.kind == "REFEREE_PROPOSAL") continue;  // counted below

@@ -58,7 +58,7 @@ GroundTruthReplay compute_groundtruth(wire::LogReader& log, const std::string& o
   if (writer) {
     writer->close();
     if (writer->failed()) {
-      out.error = "cannot write " + out_path;
+      out.error = *writer->error();
       return out;
     }
     out.written = out_path;

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <boost/asio.hpp>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -61,6 +62,12 @@ int main(int argc, char** argv) {
   bool no_record = false;
   app.add_flag("--no-record", no_record, "do not record the match");
   app.add_option("--record-dir", opt.record_dir, "folder for match logs")->capture_default_str();
+  std::string on_record_error = "continue";
+  app.add_option("--on-record-error", on_record_error,
+                 "when the log cannot be written (disk full, I/O error): continue the match "
+                 "unrecorded, or stop it; the server exits 1 either way")
+      ->check(CLI::IsMember({"continue", "stop"}))
+      ->capture_default_str();
   bool no_refbox = false;
   app.add_flag("--no-refbox", no_refbox, "open no RefBox ports");
   std::string groundtruth = "auto";
@@ -125,6 +132,11 @@ int main(int argc, char** argv) {
     opt.ssl_vision->multicast = ssl_multicast;
   }
   opt.record = !no_record;
+  opt.on_record_error = on_record_error == "stop"
+                            ? midsize::server::ServerOptions::OnRecordError::kStop
+                            : midsize::server::ServerOptions::OnRecordError::kContinue;
+  // a file size limit (ulimit -f) is a write error to report, not a signal to die of
+  std::signal(SIGXFSZ, SIG_IGN);
   opt.refbox_ports[0] = refbox0;
   opt.refbox_ports[1] = refbox1;
   opt.mode = model.mode;
@@ -157,5 +169,9 @@ int main(int argc, char** argv) {
   std::printf("%s\n", server.summary().c_str());
   if (!server.record_path().empty())
     std::printf("midsize-server: log %s\n", server.record_path().c_str());
+  if (const auto& error = server.stats().record_error) {
+    std::fprintf(stderr, "midsize-server: the match log is incomplete: %s\n", error->c_str());
+    return 1;
+  }
   return 0;
 }

@@ -114,6 +114,8 @@ struct InProcessMatch::Impl {
 
   void finish_recording() {
     if (!recorder) return;
+    recorder->flush();
+    if (recorder->error()) record_error = recorder->error();
     record_path = recorder->finish(core.referee().state().score[0], core.referee().state().score[1]);
     recorder.reset();
   }
@@ -128,6 +130,7 @@ struct InProcessMatch::Impl {
   std::uint64_t total_cycles;
   bool started = false;
   std::unique_ptr<wire::Recorder> recorder;
+  std::optional<std::string> record_error;  // why the log is incomplete, once finished
   std::string record_path;
   v1::WorldFrame frame;           // scratch for the world records
   std::string bytes;
@@ -247,6 +250,9 @@ const std::string& InProcessMatch::record_path() const { return impl_->record_pa
 const std::string& InProcessMatch::finish_recording() {
   impl_->finish_recording();
   return impl_->record_path;
+}
+const std::optional<std::string>& InProcessMatch::record_error() const {
+  return impl_->record_error;
 }
 
 }  // namespace midsize::server

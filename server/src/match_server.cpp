@@ -78,6 +78,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     owner.resize(n);
     inactive.assign(n, false);
     missed.assign(n, 0);
+    timed_out_once.assign(n, false);
     answered.assign(n, ~0ULL);
     percept_sent_at.resize(n);
     percept_bytes.resize(n);
@@ -393,6 +394,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
           for (const auto& o : owner) all = all && o.lock() != nullptr;
           if (all) start_match("every robot is claimed");
         } else if (state == v1::GAME_STATE_RUNNING || state == v1::GAME_STATE_PAUSED) {
+          not_reproducible(claim.robot,
+                           "claimed mid-match: the cycle it joins at depends on the wall clock");
           send_percept(static_cast<std::size_t>(robot));  // it can answer the current cycle
           if (recorder) {
             recorder->percept(core.state(), static_cast<std::size_t>(robot),
@@ -466,7 +469,19 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     v1::InputRecord in;
     if (robot) wire::to_input(model, *robot, in);
     fill(in);
-    return core.apply(in);
+    std::optional<std::string> refusal = core.apply(in);
+    if (!refusal && !in.has_speed()) {  // a speed changes no world
+      not_reproducible(robot, "an operator's " + std::string(operator_input_name(in)) +
+                                  " took effect between two cycles the wall clock chose");
+    }
+    return refusal;
+  }
+
+  static const char* operator_input_name(const v1::InputRecord& in) {
+    if (in.has_place_ball()) return "ball placement";
+    if (in.has_place_robot()) return "robot placement";
+    if (in.has_referee()) return "referee command";
+    return "input";
   }
 
   /// `frame_ready`: frame_bytes already holds this moment's world frame.
@@ -474,7 +489,24 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (!recorder || world_recorded_cycle == core.state().cycle) return;
     world_recorded_cycle = core.state().cycle;
     if (!frame_ready) serialize_world_frame();
-    recorder->world(core.simulation(), frame_bytes);
+    recorder->world(core.simulation(), frame_bytes);  // flushes once per simulated second
+    check_recorder();
+  }
+
+  /// A failed write is said at once; the match goes on or ends as the user chose.
+  void check_recorder() {
+    if (!recorder || !recorder->failed() || stats.record_error) return;
+    stats.record_error = *recorder->error();
+    const bool stop = opt.on_record_error == ServerOptions::OnRecordError::kStop;
+    spdlog::error("recording failed at {:.2f} s: {}; {}", core.state().time_s, *stats.record_error,
+                  stop ? "the match ends (--on-record-error stop)"
+                       : "the match goes on unrecorded (--on-record-error continue)");
+    emit(v1::EVENT_KIND_RECORD_ERROR, std::nullopt,
+         *stats.record_error + (stop ? "; the match ends" : "; the match goes on unrecorded"));
+    if (stop) {
+      pacing.stop();
+      asio::post(io, [self = shared_from_this()] { self->end_match(); });
+    }
   }
 
   void on_refbox_worldstate(int team, const std::string& peer, const std::string& json,
@@ -609,6 +641,18 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
     started_at = Clock::now();
     emit(v1::EVENT_KIND_MATCH_STARTED, std::nullopt, why);
+    if (opt.mode == sim::MatchMode::kRealtime) {
+      not_reproducible(std::nullopt,
+                       "realtime mode: cycles follow the wall clock, so the cycle a command takes "
+                       "effect in depends on the machine and the network");
+    }
+    const auto unclaimed = std::count_if(owner.begin(), owner.end(),
+                                         [](const auto& o) { return o.lock() == nullptr; });
+    if (unclaimed > 0 && !model.robots.empty()) {
+      not_reproducible(std::nullopt, "the match started on the join time-out (wall clock) with " +
+                                         std::to_string(unclaimed) + " of " +
+                                         std::to_string(owner.size()) + " robots unclaimed");
+    }
     core.start();
     publish_referee();
     send_cycle_outputs();
@@ -640,10 +684,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       ++stats.cycle_timeouts;
       emit(v1::EVENT_KIND_CYCLE_TIMEOUT, model.robots[r].id,
            "no command within " + std::to_string(*opt.cycle_timeout_s) + " s: last command kept");
-      if (stats.reproducible) {
-        stats.reproducible = false;
-        emit(v1::EVENT_KIND_NOT_REPRODUCIBLE, std::nullopt,
-             "a cycle timed out: this match is not reproducible");
+      if (missed[r] == 0 && !timed_out_once[r]) {  // every robot's first time-out is a reason
+        timed_out_once[r] = true;
+        not_reproducible(model.robots[r].id,
+                         "a cycle time-out (wall clock) let the match go on without this robot's "
+                         "command: its last one was kept");
       }
       if (++missed[r] >= opt.max_missed_cycles) {
         inactive[r] = true;
@@ -664,6 +709,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   }
 
   void advance(bool send = true) {
+    if (stats.record_error && opt.on_record_error == ServerOptions::OnRecordError::kStop) return;
     core.advance_cycle();
     ++stats.cycles;
     publish_referee();
@@ -800,6 +846,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     const auto r = static_cast<std::size_t>(robot);
     stop_robot(r);
     emit(v1::EVENT_KIND_ROBOT_RELEASED, model.robots[r].id, why + ": robot stopped");
+    if (state == v1::GAME_STATE_RUNNING || state == v1::GAME_STATE_PAUSED) {
+      not_reproducible(model.robots[r].id,
+                       "released mid-match: the cycle it stopped at depends on the wall clock");
+    }
     pacing.maybe_advance();  // no longer waited for
   }
 
@@ -813,6 +863,19 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       if (watches(*s)) s->send(e);
     }
     if (recorder) recorder->event(core.state(), e.event());
+  }
+
+  /// Something that depends on the wall clock changed the match: a second
+  /// run with the same seed and bots could differ from this one. Said once
+  /// per occurrence, with the cycle, to observers and the log.
+  void not_reproducible(std::optional<sim::RobotId> robot, const std::string& why) {
+    std::string line = "cycle " + std::to_string(core.state().cycle) + ": ";
+    if (robot) {
+      const sim::RobotDef& def = model.robots[robot->value];
+      line += model.teams[def.team.value].name + " " + std::to_string(def.number) + ": ";
+    }
+    stats.not_reproducible.push_back(line + why);
+    emit(v1::EVENT_KIND_NOT_REPRODUCIBLE, robot, why);
   }
 
   void end_match() {
@@ -843,6 +906,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       if (port) port->close();
     }
     if (recorder) {
+      recorder->flush();  // the last records: their failure is reported too
+      check_recorder();
       record_path = recorder->finish(core.referee().state().score[0],
                                      core.referee().state().score[1]);
       spdlog::info("recorded to {}", record_path);
@@ -872,6 +937,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   std::vector<std::weak_ptr<Session>> owner;  // by RobotId
   std::vector<bool> inactive;           // claimed robots that stopped answering, unclaimed ones
   std::vector<int> missed;              // consecutive cycle timeouts
+  std::vector<bool> timed_out_once;     // a cycle time-out has fired for the robot
   std::vector<std::uint64_t> answered;  // last cycle each robot answered
   std::vector<Clock::time_point> percept_sent_at;  // when each robot's percept was written
   std::set<SessionPtr> sessions;
@@ -929,7 +995,12 @@ std::string MatchServer::summary() const {
      << " s sim time, " << impl_->stats.cycles << " cycles, " << impl_->stats.connections
      << " connections, " << impl_->stats.client_errors << " client errors, "
      << impl_->stats.cycle_timeouts << " cycle timeouts, "
-     << (impl_->stats.reproducible ? "reproducible" : "NOT reproducible") << ", score "
+     << (impl_->stats.reproducible()
+             ? std::string("reproducible")
+             : "NOT reproducible (" + std::to_string(impl_->stats.not_reproducible.size()) +
+                   (impl_->stats.not_reproducible.size() == 1 ? " reason" : " reasons") +
+                   ", first: " + impl_->stats.not_reproducible.front() + ")")
+     << ", score "
      << impl_->model.teams[0].name << " " << impl_->core.referee().state().score[0] << ":"
      << impl_->core.referee().state().score[1] << " " << impl_->model.teams[1].name;
   if (impl_->core.cameras()) {
@@ -937,6 +1008,7 @@ std::string MatchServer::summary() const {
        << impl_->stats.groundtruth_dropped << " dropped, " << impl_->stats.ssl_vision_datagrams
        << " SSL-Vision datagrams)";
   }
+  if (impl_->stats.record_error) os << ", RECORDING FAILED: " << *impl_->stats.record_error;
   os << ", world hash " << std::hex << impl_->core.hash();
   return os.str();
 }

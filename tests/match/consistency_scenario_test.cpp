@@ -61,6 +61,7 @@ struct Recorded {
   std::uint64_t radio_lost = 0;       // both teams, at the end
   std::uint64_t radio_messages_delivered = 0;  // in the percepts
   midsize::replay::ValidationResult resimulated;
+  std::vector<std::string> not_reproducible;  // the log's reasons (none in a sync match)
 };
 
 Recorded read(const std::string& path) {
@@ -83,6 +84,7 @@ Recorded read(const std::string& path) {
   }
   r.radio_lost = lost[0] + lost[1];
   r.resimulated = midsize::replay::validate(*log);
+  r.not_reproducible = midsize::replay::summarize(*log).not_reproducible;
   return r;
 }
 
@@ -141,6 +143,7 @@ TEST(MatchCore, ServedTwiceInProcessAndResimulatedMatchesAgree) {
   for (const Recorded* r : {&a, &b, &c}) {
     EXPECT_TRUE(r->resimulated.identical) << r->resimulated.message;
     EXPECT_EQ(r->resimulated.cycles_checked, r->hashes.size());
+    EXPECT_TRUE(r->not_reproducible.empty()) << r->not_reproducible.front();
   }
   if (!HasFailure()) std::filesystem::remove_all(dir);  // kept to look at when it failed
 }

@@ -54,17 +54,27 @@ teams:
 /// Three agents that drive, turn, kick and talk on the radio, so every kind
 /// of input and radio traffic is in the log.
 struct Players {
-  AgentSession a1, a2, b1;
+  static inline const AgentIdentity kWho[3] = {{"blue", 1, "blue-secret", "t", ""},
+                                               {"blue", 2, "blue-secret", "t", ""},
+                                               {"red", 1, "red-secret", "t", ""}};
+  std::unique_ptr<AgentSession> sessions[3];
   bool join(const ServerProcess& srv) {
-    return !a1.join("127.0.0.1", srv.port(), AgentIdentity{"blue", 1, "blue-secret", "t", ""}) &&
-           !a2.join("127.0.0.1", srv.port(), AgentIdentity{"blue", 2, "blue-secret", "t", ""}) &&
-           !b1.join("127.0.0.1", srv.port(), AgentIdentity{"red", 1, "red-secret", "t", ""});
+    for (int k = 0; k < 3; ++k) {
+      if (!rejoin(k, srv)) return false;
+    }
+    return true;
+  }
+  /// Player k's session closes (if it had one) and a new one claims its robot.
+  bool rejoin(int k, const ServerProcess& srv) {
+    sessions[k].reset();
+    sessions[k] = std::make_unique<AgentSession>();
+    return !sessions[k]->join("127.0.0.1", srv.port(), kWho[k]);
   }
   bool play(int cycles) {
     v1::Percept p;
     for (int k = 0; k < cycles; ++k) {
       int i = 0;
-      for (AgentSession* s : {&a1, &a2, &b1}) {
+      for (const auto& s : sessions) {
         if (s->next_percept(p, 5s) != Received::kEnvelope) return false;
         v1::Command c;
         c.set_cycle(p.cycle());
@@ -157,7 +167,14 @@ TEST(RecordingScenario, ASyncMatchIsRecordedAndReSimulatesIdentically) {
   EXPECT_EQ(s.robot_types.at("sparrow"), 2);
   EXPECT_EQ(s.seed, 17u);
   EXPECT_GE(s.cycles, 200u);
-  EXPECT_TRUE(s.reproducible);
+  // the operator's three inputs took effect between cycles the wall clock chose
+  ASSERT_EQ(s.not_reproducible.size(), 3u);
+  EXPECT_EQ(s.not_reproducible[0],
+            "cycle 60: an operator's ball placement took effect between two cycles the wall "
+            "clock chose");
+  EXPECT_NE(s.not_reproducible[1].find(": an operator's referee command took effect"),
+            std::string::npos)
+      << s.not_reproducible[1];
   for (const char* kind : {"world", "percept", "input", "event", "radio", "index"}) {
     EXPECT_GT(s.records.count(kind), 0u) << kind;
   }
@@ -173,6 +190,10 @@ TEST(RecordingScenario, ARealtimeMatchReSimulatesIdentically) {
   ASSERT_FALSE(path.empty());
   auto log = midsize::wire::LogReader::open(path);
   ASSERT_TRUE(log) << log.error().message();
+  const mr::LogSummary s = mr::summarize(*log);
+  ASSERT_FALSE(s.reproducible());
+  EXPECT_EQ(s.not_reproducible.front().rfind("cycle 0: realtime mode", 0), 0u)
+      << s.not_reproducible.front();
   const mr::ValidationResult v = mr::validate(*log);
   EXPECT_TRUE(v.identical) << v.message;
   EXPECT_GT(v.cycles_checked, 100u);
@@ -219,6 +240,7 @@ TEST(RecordingScenario, AServerKilledMidMatchLeavesALogReadableToItsLastSecond) 
   auto log = midsize::wire::LogReader::open(path);
   ASSERT_TRUE(log) << log.error().message();
   const mr::LogSummary s = mr::summarize(*log);
+  EXPECT_TRUE(s.reproducible()) << s.not_reproducible.front();
   // flushed once per simulated second: at most the last second is lost
   EXPECT_GE(s.duration_s, 6.5 - 1.0 - 1e-9) << s.read.summary();
   EXPECT_LE(s.duration_s, 6.5 + 1e-9);
@@ -231,6 +253,27 @@ TEST(RecordingScenario, AServerKilledMidMatchLeavesALogReadableToItsLastSecond) 
     EXPECT_GE(r.telemetry_cycles, static_cast<std::uint64_t>(s.duration_s / 0.05) - 1);
     EXPECT_LT(r.loc_err_mean_m, 0.5) << "the percept's own pose is near the truth";
   }
+}
+
+TEST(RecordingScenario, ARobotReleasedAndReclaimedMidMatchMakesItNotReproducible) {
+  ServerProcess srv(match_yaml("sync"), {});
+  ASSERT_TRUE(srv.ready()) << srv.log();
+  Players players;
+  ASSERT_TRUE(players.join(srv));
+  ASSERT_TRUE(players.play(40));
+  ASSERT_TRUE(players.rejoin(2, srv));  // red 1's session closes; a new one claims the robot
+  ASSERT_TRUE(players.play(40));
+  EXPECT_EQ(srv.terminate(), 0);
+  auto log = midsize::wire::LogReader::open(srv.final_log_path());
+  ASSERT_TRUE(log) << log.error().message();
+  const mr::LogSummary s = mr::summarize(*log);
+  ASSERT_EQ(s.not_reproducible.size(), 2u) << s.not_reproducible.front();
+  // the server noticed the closed session while it waited in cycle 40 for red's answer
+  EXPECT_EQ(s.not_reproducible[0],
+            "cycle 40: red 1: released mid-match: the cycle it stopped at depends on the wall "
+            "clock");
+  EXPECT_EQ(s.not_reproducible[1],
+            "cycle 40: red 1: claimed mid-match: the cycle it joins at depends on the wall clock");
 }
 
 TEST(ReplayTool, SaysWhatIsWrongWithAFileAndExitsAccordingly) {
@@ -260,7 +303,9 @@ TEST(ReplayTool, SaysWhatIsWrongWithAFileAndExitsAccordingly) {
   std::tie(code, text) = run("info " + path);
   EXPECT_EQ(code, 0) << text;
   EXPECT_NE(text.find("teams      blue vs red"), std::string::npos) << text;
-  EXPECT_NE(text.find("reproducible yes"), std::string::npos) << text;
+  EXPECT_NE(text.find("reproducible no, 3 reasons:\n  cycle 60: an operator's ball placement"),
+            std::string::npos)
+      << text;
   std::tie(code, text) = run("validate " + path);
   EXPECT_EQ(code, 0) << text;
   EXPECT_NE(text.find("no divergence"), std::string::npos) << text;

@@ -65,6 +65,13 @@ class ServerProcess {
   int wait_exit(std::chrono::milliseconds timeout) { return proc_->wait_exit(timeout); }
   /// The rest of the server's standard output (after it exited).
   std::string rest_of_stdout() { return proc_->rest_of_stdout(); }
+  /// After the server exited: the log's final name (with the score), from its last line.
+  std::string final_log_path() {
+    const std::string out = rest_of_stdout();
+    const auto at = out.find("midsize-server: log ");
+    if (at == std::string::npos) return log_path_;
+    return out.substr(at + 20, out.find('\n', at) - at - 20);
+  }
 
  private:
   std::unique_ptr<ChildProcess> proc_;

@@ -4,6 +4,9 @@
 #include <boost/crc.hpp>
 #include <cerrno>
 #include <cstring>
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <fstream>
 #include <sstream>
 
@@ -39,29 +42,23 @@ Result<std::unique_ptr<LogWriter>> LogWriter::create(const std::string& path,
                                                      const v1::LogHeader& header) {
   std::unique_ptr<LogWriter> w(new LogWriter());
   w->path_ = path;
-  w->file_ = std::fopen(path.c_str(), "wb");
-  if (w->file_ == nullptr) {
-    return Error{"cannot create " + path + ": " + std::strerror(errno)};
-  }
-  // a large buffer: records are small and many; flush() hands them over once per second
-  std::setvbuf(w->file_, nullptr, _IOFBF, 1u << 20);
-  std::string head(kLogMagic);
-  put_u32(head, kLogFormatVersion);
+  w->fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (w->fd_ < 0) return Error{"cannot create " + path + ": " + std::strerror(errno)};
+  w->buffer_.reserve(kFlushBytes + 64 * 1024);
+  w->buffer_.append(kLogMagic);
+  put_u32(w->buffer_, kLogFormatVersion);
   const std::string body = header.SerializeAsString();
-  proto::append_varint(body.size(), head);
-  head += body;
-  if (std::fwrite(head.data(), 1, head.size(), w->file_) != head.size()) {
-    return Error{"cannot write " + path + ": " + std::strerror(errno)};
-  }
-  w->offset_ = head.size();
-  w->flush();
+  proto::append_varint(body.size(), w->buffer_);
+  w->buffer_ += body;
+  w->offset_ = w->buffer_.size();
+  if (!w->flush()) return Error{*w->error_};
   return w;
 }
 
 LogWriter::~LogWriter() { close(); }
 
 bool LogWriter::write(const v1::LogRecord& record) {
-  if (failed_ || file_ == nullptr) return false;
+  if (failed() || fd_ < 0) return false;
   scratch_.clear();
   scratch_.append(reinterpret_cast<const char*>(kSync), 4);
   const std::size_t size = record.ByteSizeLong();
@@ -74,7 +71,7 @@ bool LogWriter::write(const v1::LogRecord& record) {
 }
 
 bool LogWriter::write_serialized(std::string_view record_bytes) {
-  if (failed_ || file_ == nullptr) return false;
+  if (failed() || fd_ < 0) return false;
   scratch_.clear();
   scratch_.append(reinterpret_cast<const char*>(kSync), 4);
   proto::append_varint(record_bytes.size(), scratch_);
@@ -85,23 +82,40 @@ bool LogWriter::write_serialized(std::string_view record_bytes) {
 
 bool LogWriter::finish_record(std::size_t body_at, std::size_t size) {
   put_u32(scratch_, crc32(scratch_.data() + body_at, size));
-  if (std::fwrite(scratch_.data(), 1, scratch_.size(), file_) != scratch_.size()) {
-    failed_ = true;
-    return false;
-  }
+  buffer_ += scratch_;
   offset_ += scratch_.size();
+  return buffer_.size() < kFlushBytes || flush();
+}
+
+bool LogWriter::flush() {
+  if (failed() || fd_ < 0) return false;
+  std::size_t done = 0;
+  while (done < buffer_.size()) {
+    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int code = n < 0 ? errno : ENOSPC;
+      // a part of a record must not stay behind: the log ends where the
+      // last whole record the kernel took ends
+      if (::ftruncate(fd_, static_cast<off_t>(written_offset_)) != 0) { /* best effort */
+      }
+      error_ = "cannot write " + path_ + ": " + std::strerror(code) + " (the log ends after " +
+               std::to_string(written_offset_) + " bytes, on a record boundary)";
+      buffer_.clear();
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  written_offset_ += buffer_.size();
+  buffer_.clear();
   return true;
 }
 
-void LogWriter::flush() {
-  if (file_ != nullptr && std::fflush(file_) != 0) failed_ = true;
-}
-
 void LogWriter::close() {
-  if (file_ == nullptr) return;
+  if (fd_ < 0) return;
   flush();
-  std::fclose(file_);
-  file_ = nullptr;
+  ::close(fd_);
+  fd_ = -1;
 }
 
 // --- reader ---------------------------------------------------------------------

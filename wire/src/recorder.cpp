@@ -165,10 +165,15 @@ void Recorder::refbox(const sim::WorldState& w, int team, const std::string& pee
 
 std::string Recorder::finish(int score0, int score1) {
   writer_->close();
+  std::string ending = "_";
+  if (writer_->failed()) {
+    ending += "incomplete";
+  } else {
+    ending.append(std::to_string(score0)).append("-").append(std::to_string(score1));
+  }
   const std::string final_path =
       (std::filesystem::path(dir_) /
-       (std::filesystem::path(path_).stem().string() + "_" + std::to_string(score0) + "-" +
-        std::to_string(score1) + ".mslog"))
+       (std::filesystem::path(path_).stem().string() + ending + ".mslog"))
           .string();
   std::error_code ec;
   std::filesystem::rename(path_, final_path, ec);

@@ -28,6 +28,7 @@ struct InProcessResult {
   double sim_time_s = 0;
   std::uint64_t cycles = 0;
   std::string log_path;  // "" when not recorded
+  std::optional<std::string> record_error;  // the log is incomplete: why
   std::uint64_t radio_bytes[2] = {0, 0};
   RadioCounters radio[2];
 };

@@ -26,7 +26,11 @@ struct LogSummary {
   std::map<std::string, int> events;            // event kind -> count
   std::map<std::string, int> referee_commands;  // referee command -> count
   std::map<std::string, int> records;           // record kind -> count
-  bool reproducible = true;                     // no cycle time-out fired
+  /// Why a second run with the same seed and bots could differ, one line per
+  /// reason ("cycle N: team number: what"), from the NOT_REPRODUCIBLE events.
+  std::vector<std::string> not_reproducible;
+  bool reproducible() const { return not_reproducible.empty(); }
+  bool ended = false;  // the log holds the MATCH_ENDED event (a killed server's does not)
   wire::ReadReport read;
 };
 

@@ -41,6 +41,8 @@ class InProcessMatch {
   const std::string& record_path() const;
   /// Closes the log now, e.g. for a match stopped before its end; the final path.
   const std::string& finish_recording();
+  /// Why the log could not be written whole (it is then named …_incomplete.mslog).
+  const std::optional<std::string>& record_error() const;
 
  private:
   struct Impl;

@@ -40,6 +40,10 @@ struct ServerOptions {
   bool stop_at_end = true;                       // stop the io_context when the match ends
   bool record = true;                            // record the match (docs/recording.md)
   std::string record_dir = "matches";            // where logs go, relative to the working directory
+  /// When the log cannot be written (disk full, I/O error): the match goes on
+  /// unrecorded, or ends at once. Either way it is said at once (stderr, a
+  /// RECORD_ERROR event), the log is named …_incomplete.mslog and the server exits 1.
+  enum class OnRecordError { kContinue, kStop } on_record_error = OnRecordError::kContinue;
   /// Ground-truth cameras (docs/groundtruth.md): auto runs them in realtime
   /// matches and when the match file sets groundtruth.live; on and off force it.
   enum class GroundTruth { kAuto, kOn, kOff } groundtruth = GroundTruth::kAuto;
@@ -60,7 +64,11 @@ struct ServerStats {
   std::uint64_t groundtruth_frames = 0;   // camera cycles rendered and detected
   std::uint64_t groundtruth_dropped = 0;  // realtime: frames the camera worker fell behind on
   std::uint64_t ssl_vision_datagrams = 0;
-  bool reproducible = true;
+  /// Why a second run with the same seed and bots could differ: one line
+  /// per reason, "cycle N: what happened" (also NOT_REPRODUCIBLE events in the log).
+  std::vector<std::string> not_reproducible;
+  bool reproducible() const { return not_reproducible.empty(); }
+  std::optional<std::string> record_error;  // why the log could not be written, if it could not
   double running_wall_s = 0.0;  // wall time from the match's start to its end
   // timing samples for the benchmark (the first kMaxSamples of each)
   static constexpr std::size_t kMaxSamples = 1u << 20;

@@ -30,27 +30,37 @@ class LogWriter {
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
 
-  /// Appends one record (buffered). Returns false once writing failed.
+  /// Appends one record to the buffer (whole records only: a buffer of
+  /// kFlushBytes goes to the kernel at once). False once writing failed.
   bool write(const v1::LogRecord& record);
   /// The same for a LogRecord already serialized (hot paths build their bytes directly).
   bool write_serialized(std::string_view record_bytes);
-  /// Hands what is buffered to the kernel: it survives the process being killed.
-  void flush();
+  /// Hands what is buffered to the kernel: it survives the process being
+  /// killed, and the file ends on a record boundary. When the kernel refuses
+  /// (disk full, I/O error, file size limit), the file is cut back to the
+  /// last whole record, the writer fails for good and error() says why.
+  bool flush();
   /// Flushes and closes; the file stays where it is.
   void close();
   /// Byte offset the next record will start at.
   std::uint64_t offset() const { return offset_; }
   const std::string& path() const { return path_; }
-  bool failed() const { return failed_; }
+  bool failed() const { return error_.has_value(); }
+  /// Why writing failed (with the bytes that reached the file), once it did.
+  const std::optional<std::string>& error() const { return error_; }
+
+  static constexpr std::size_t kFlushBytes = 1u << 20;
 
  private:
   LogWriter() = default;
   bool finish_record(std::size_t body_at, std::size_t size);
-  std::FILE* file_ = nullptr;
+  int fd_ = -1;
   std::string path_;
-  std::string scratch_;
-  std::uint64_t offset_ = 0;
-  bool failed_ = false;
+  std::string scratch_;     // the record being built
+  std::string buffer_;      // whole records not yet handed to the kernel
+  std::uint64_t offset_ = 0;          // where the next record starts (buffered ones counted)
+  std::uint64_t written_offset_ = 0;  // bytes the kernel has
+  std::optional<std::string> error_;
 };
 
 /// What reading a log found, besides the records.

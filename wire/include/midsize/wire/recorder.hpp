@@ -1,7 +1,8 @@
 #pragma once
 // The recorder: a served or in-process match into one log file (log.hpp),
-// flushed to the kernel once per simulated second, so a server that is
-// killed loses at most the last second.
+// flushed to the kernel once per simulated second in whole records, so a
+// server that is killed loses at most the last second and its log ends on a
+// record boundary.
 
 #include <chrono>
 #include <memory>
@@ -37,11 +38,16 @@ class Recorder {
   void groundtruth(const sim::WorldState& w, const v1::GroundTruthRecord& g);
   void refbox(const sim::WorldState& w, int team, const std::string& peer, const std::string& json,
               const std::optional<std::string>& refusal);
-  /// Closes the log and renames it to carry the score; the final path.
+  /// Closes the log and renames it to carry the score; the final path. A log
+  /// that could not be written whole is named "…_incomplete.mslog" instead.
   std::string finish(int score0, int score1);
 
+  /// Hands every record so far to the kernel (world() does so once per simulated second).
+  void flush() { writer_->flush(); }
   const std::string& path() const { return path_; }
   bool failed() const { return writer_->failed(); }
+  /// Why the log could not be written (disk full, I/O error), once it could not.
+  const std::optional<std::string>& error() const { return writer_->error(); }
 
  private:
   Recorder() = default;
