@@ -11,9 +11,9 @@
 //   midsize-replay render FILE --at T --png OUT [--width PX]   a top-down picture
 //   midsize-replay render FILE --video OUT.mp4 [--from T] [--to T] [--width PX]
 //
-// Exit status: 0 fine; 1 the log is damaged or truncated (info), or the
-// re-simulation diverges (validate), or the log is damaged (eval, export); 2 not a readable log or
-// bad arguments.
+// Exit status: 0 fine (also for a log that ends early, as a killed server's
+// does: every whole record reads); 1 the log is damaged (info, eval, export)
+// or the re-simulation diverges (validate); 2 not a readable log or bad arguments.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -75,7 +75,7 @@ int info(const std::string& file) {
                 "could not write; what is recorded is whole)\n",
                 s.duration_s);
   }
-  return s.read.damaged_stretches > 0 || s.read.truncated ? 1 : 0;
+  return s.read.damaged_stretches > 0 ? 1 : 0;
 }
 
 int export_tables(const std::string& file, const std::string& dir) {
@@ -88,7 +88,7 @@ int export_tables(const std::string& file, const std::string& dir) {
   }
   for (const std::string& f : r.files) std::printf("%s\n", f.c_str());
   std::printf("file: %s\n", log->report().summary().c_str());
-  return log->report().damaged_stretches > 0 || log->report().truncated ? 1 : 0;
+  return log->report().damaged_stretches > 0 ? 1 : 0;
 }
 
 int eval(const std::string& file, bool json) {
@@ -100,7 +100,7 @@ int eval(const std::string& file, bool json) {
   } else {
     std::fputs(mr::to_text(e).c_str(), stdout);
   }
-  return log->report().damaged_stretches > 0 || log->report().truncated ? 1 : 0;
+  return log->report().damaged_stretches > 0 ? 1 : 0;
 }
 
 int play(const std::string& file, const mr::PlayerOptions& options) {

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -58,6 +59,7 @@ struct Players {
                                                {"blue", 2, "blue-secret", "t", ""},
                                                {"red", 1, "red-secret", "t", ""}};
   std::unique_ptr<AgentSession> sessions[3];
+  v1::Percept last;  // the last percept blue 1 was sent
   bool join(const ServerProcess& srv) {
     for (int k = 0; k < 3; ++k) {
       if (!rejoin(k, srv)) return false;
@@ -76,6 +78,7 @@ struct Players {
       int i = 0;
       for (const auto& s : sessions) {
         if (s->next_percept(p, 5s) != Received::kEnvelope) return false;
+        if (i == 0) last = p;
         v1::Command c;
         c.set_cycle(p.cycle());
         c.set_v_mps(0.8 - 0.3 * i);
@@ -255,6 +258,72 @@ TEST(RecordingScenario, AServerKilledMidMatchLeavesALogReadableToItsLastSecond) 
   }
 }
 
+/// Where in a match a server is killed; `cycles` it played first (-1: before anyone joined).
+struct KillMoment {
+  const char* name;
+  int cycles;
+  bool goal_first = false;  // the control role shoots the ball into a goal at cycle 120
+};
+
+TEST(RecordingScenario, AServerKilledAtAnyMomentLosesAtMostASecondAndNoRecord) {
+  // halves of 10 s and a break of 3 s: half time is cycles 200..260
+  std::string yaml = match_yaml("sync");
+  yaml.replace(yaml.find("restart_delay_s"), 0, "half_duration_s: 10, half_time_break_s: 3, ");
+  const KillMoment moments[] = {{"pre-game", -1},         {"at the start", 0},
+                                {"in the first cycle", 1}, {"before the first flush", 19},
+                                {"at the first flush", 20}, {"after it", 21},
+                                {"in play", 117},          {"mid-goal", 130, true},
+                                {"at half time", 230},     {"in the second half", 300}};
+  for (const KillMoment& m : moments) {
+    SCOPED_TRACE(m.name);
+    ServerProcess srv(yaml, {"--control-token", "ctl"});
+    ASSERT_TRUE(srv.ready()) << srv.log();
+    const std::string path = srv.log_path();
+    Players players;
+    if (m.cycles >= 0) {
+      ASSERT_TRUE(players.join(srv));
+      if (m.goal_first) {
+        ASSERT_TRUE(players.play(120));
+        Connection control;
+        ASSERT_FALSE(control.connect("127.0.0.1", srv.port()));
+        v1::Envelope hello;
+        hello.mutable_hello()->set_protocol_version(1);
+        hello.mutable_hello()->set_role(v1::ROLE_CONTROL);
+        hello.mutable_hello()->set_token("ctl");
+        control.send(hello);
+        v1::ControlRequest shot;
+        shot.mutable_place_ball()->mutable_position()->set_x(8.5);
+        shot.mutable_place_ball()->mutable_velocity()->set_x(4.0);
+        ASSERT_TRUE(control_request(control, srv, shot));
+      }
+      ASSERT_TRUE(players.play(m.cycles - (m.goal_first ? 120 : 0)));
+    }
+    ::kill(srv.pid(), SIGKILL);
+    EXPECT_EQ(srv.wait_exit(5s), 128 + SIGKILL);
+    auto log = midsize::wire::LogReader::open(path);
+    ASSERT_TRUE(log) << log.error().message();
+    const mr::LogSummary s = mr::summarize(*log);
+    EXPECT_FALSE(s.ended);
+    const double killed_at_s = 0.05 * std::max(0, m.cycles);
+    EXPECT_GE(s.duration_s, killed_at_s - 1.0 - 1e-9);
+    EXPECT_LE(s.duration_s, killed_at_s + 1e-9);
+    EXPECT_EQ(s.read.damaged_stretches, 0u) << s.read.summary();
+    const v1::RefereeState& referee = players.last.referee();
+    if (m.goal_first) {
+      EXPECT_EQ(referee.score_team0() + referee.score_team1(), 1u) << "the kill came mid-goal";
+      EXPECT_NE(referee.command(), v1::REFEREE_COMMAND_START) << "the kill came mid-goal";
+    }
+    if (m.cycles == 230) EXPECT_EQ(referee.phase(), v1::MATCH_PHASE_HALF_TIME);
+    const std::string out = (std::filesystem::path(path).parent_path() / "info.txt").string();
+    const int status = std::system(
+        (std::string(MIDSIZE_BIN_DIR) + "/midsize-replay info " + path + " > " + out).c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+    std::ifstream in(out);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("without an end record"), std::string::npos) << text;
+  }
+}
+
 TEST(RecordingScenario, ARobotReleasedAndReclaimedMidMatchMakesItNotReproducible) {
   ServerProcess srv(match_yaml("sync"), {});
   ASSERT_TRUE(srv.ready()) << srv.log();
@@ -274,6 +343,69 @@ TEST(RecordingScenario, ARobotReleasedAndReclaimedMidMatchMakesItNotReproducible
             "clock");
   EXPECT_EQ(s.not_reproducible[1],
             "cycle 40: red 1: claimed mid-match: the cycle it joins at depends on the wall clock");
+}
+
+/// A shell that limits the files the server may write to `kib` KiB, as a
+/// full disk would: a write past it fails (EFBIG).
+std::vector<std::string> file_size_limit(int kib) {
+  return {"/bin/sh", "-c", "ulimit -f " + std::to_string(kib * 2) + " && exec \"$@\"", "sh"};
+}
+
+std::optional<v1::MatchEvent> next_event_of(Connection& c, v1::EventKind kind,
+                                            std::chrono::milliseconds within) {
+  v1::Envelope in;
+  const auto deadline = std::chrono::steady_clock::now() + within;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (c.receive(in, 100ms) != Received::kEnvelope) continue;
+    if (in.has_event() && in.event().kind() == kind) return in.event();
+  }
+  return std::nullopt;
+}
+
+TEST(RecordingScenario, AWriteErrorIsReportedAtOnceAndTheLogIsNotCalledComplete) {
+  // dash counts ulimit -f in 512-byte blocks: 96 KiB hold about three seconds of this match
+  ServerProcess srv(match_yaml("sync"), {}, file_size_limit(96));
+  ASSERT_TRUE(srv.ready()) << srv.log();
+  Connection observer;
+  ASSERT_FALSE(observer.connect("127.0.0.1", srv.port()));
+  v1::Envelope hello;
+  hello.mutable_hello()->set_protocol_version(1);
+  hello.mutable_hello()->set_role(v1::ROLE_OBSERVER);
+  observer.send(hello);
+  Players players;
+  ASSERT_TRUE(players.join(srv));
+  ASSERT_TRUE(players.play(200));  // 10 s: the match goes on unrecorded (the default)
+  const std::optional<v1::MatchEvent> error =
+      next_event_of(observer, v1::EVENT_KIND_RECORD_ERROR, 5s);
+  ASSERT_TRUE(error) << srv.log();
+  EXPECT_NE(error->text().find("File too large"), std::string::npos) << error->text();
+  EXPECT_LT(error->sim_time_s(), 8.0);
+  EXPECT_EQ(srv.terminate(), 1) << "the server exits 1 when its log is incomplete";
+  EXPECT_NE(srv.log().find("recording failed at"), std::string::npos) << srv.log();
+  const std::string path = srv.final_log_path();
+  EXPECT_NE(path.find("_incomplete.mslog"), std::string::npos) << path;
+  auto log = midsize::wire::LogReader::open(path);
+  ASSERT_TRUE(log) << log.error().message();
+  const mr::LogSummary s = mr::summarize(*log);
+  EXPECT_FALSE(s.ended);
+  EXPECT_NE(s.read.summary().find("all whole"), std::string::npos) << s.read.summary();
+  EXPECT_GT(s.duration_s, 1.0);
+  EXPECT_LE(s.duration_s, error->sim_time_s());
+  EXPECT_LE(std::filesystem::file_size(path), 96u * 1024u);
+  const mr::ValidationResult v = mr::validate(*log);
+  EXPECT_TRUE(v.identical) << v.message;
+}
+
+TEST(RecordingScenario, OnRecordErrorStopEndsTheMatch) {
+  ServerProcess srv(match_yaml("sync"), {"--on-record-error", "stop"}, file_size_limit(96));
+  ASSERT_TRUE(srv.ready()) << srv.log();
+  Players players;
+  ASSERT_TRUE(players.join(srv));
+  EXPECT_FALSE(players.play(200)) << "the match ended when the log could not be written";
+  EXPECT_EQ(srv.wait_exit(10s), 1);
+  EXPECT_NE(srv.log().find("the match ends (--on-record-error stop)"), std::string::npos)
+      << srv.log();
+  EXPECT_NE(srv.final_log_path().find("_incomplete.mslog"), std::string::npos);
 }
 
 TEST(ReplayTool, SaysWhatIsWrongWithAFileAndExitsAccordingly) {
@@ -338,16 +470,17 @@ TEST(ReplayTool, SaysWhatIsWrongWithAFileAndExitsAccordingly) {
   for (const auto& l : events)
     drop = drop || l.find("REFEREE_COMMAND_DROP_BALL") != std::string::npos;
   EXPECT_TRUE(drop);
-  // the same log cut in the middle of a record: whole records are kept, exit 1 says so
+  // the same log cut in the middle of its last record, as a write stopped by a kill leaves
+  // it: every whole record is kept, the words say where it stops, and it is no damage (exit 0)
   const auto size = std::filesystem::file_size(path);
   std::filesystem::copy_file(path, dir + "/cut.mslog",
                              std::filesystem::copy_options::overwrite_existing);
   std::filesystem::resize_file(dir + "/cut.mslog", size - 7);
   std::tie(code, text) = run("info " + dir + "/cut.mslog");
-  EXPECT_EQ(code, 1) << text;
+  EXPECT_EQ(code, 0) << text;
   EXPECT_NE(text.find("the file is truncated: it stops at byte"), std::string::npos) << text;
   std::tie(code, text) = run("eval " + dir + "/cut.mslog");
-  EXPECT_EQ(code, 1) << text;
+  EXPECT_EQ(code, 0) << text;
   EXPECT_NE(text.find("the file is truncated: it stops at byte"), std::string::npos) << text;
 }
 

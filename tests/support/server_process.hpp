@@ -16,8 +16,10 @@ namespace midsize::test {
 
 class ServerProcess {
  public:
-  /// `match_yaml` is written to a temporary file and passed as --config.
-  explicit ServerProcess(const std::string& match_yaml, std::vector<std::string> args = {}) {
+  /// `match_yaml` is written to a temporary file and passed as --config;
+  /// `launcher` runs the server (e.g. a shell that sets a limit first).
+  explicit ServerProcess(const std::string& match_yaml, std::vector<std::string> args = {},
+                         const std::vector<std::string>& launcher = {}) {
     static int counter = 0;
     const auto dir =
         std::filesystem::temp_directory_path() /
@@ -28,6 +30,7 @@ class ServerProcess {
     args.insert(args.begin(), {std::string(MIDSIZE_BIN_DIR) + "/midsize-server", "--config",
                                config_, "--port", "0", "--refbox-port0", "0", "--refbox-port1", "0",
                                "--record-dir", (dir / "matches").string(), "--log-level", "info"});
+    args.insert(args.begin(), launcher.begin(), launcher.end());
     proc_ = std::make_unique<ChildProcess>(std::move(args), (dir / "server.log").string());
     const std::string listen = proc_->field("listen=");
     if (listen.empty()) return;

@@ -131,7 +131,10 @@ std::string ReadReport::summary() const {
     os << "; " << skipped_bytes << " damaged bytes skipped in " << damaged_stretches
        << (damaged_stretches == 1 ? " stretch" : " stretches");
   }
-  if (truncated) os << "; the file is truncated: it stops at byte " << end_offset;
+  if (truncated) {
+    os << "; the last record is cut short (the file is truncated: it stops at byte " << end_offset
+       << ", where the last whole record ends; a write stopped by a kill leaves this)";
+  }
   return os.str();
 }
 
