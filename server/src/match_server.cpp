@@ -762,6 +762,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         }
       }
       if (e.proposal || e.command == referee::Command::kNone) continue;
+      gameover_sent = gameover_sent || e.command == referee::Command::kGameOver;
       const std::string message = referee::refbox::command_message(
           e.command, e.team >= 0 ? refbox_team_id(e.team) : std::string());
       for (auto& port : refbox) {
@@ -773,10 +774,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   void refresh_referee_state() { wire::to_wire(core.referee().state(), state, referee_wire); }
 
-  std::string refbox_team_id(int team) const {
-    const std::string& id = model.referee.refbox_team_id[team];
-    return id.empty() ? model.teams[team].name : id;
-  }
+  const std::string& refbox_team_id(int team) const { return model.referee.refbox_team_id[team]; }
 
   void send_cycle_outputs() {
     for (std::size_t r = 0; r < owner.size(); ++r) {
@@ -902,6 +900,14 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     acceptor.close(ec);
     const std::vector<SessionPtr> all(sessions.begin(), sessions.end());
     for (const SessionPtr& s : all) s->close_after_flush();
+    // a match ended by its duration or a signal ends for the teams' base stations too
+    if (!gameover_sent) {
+      const std::string over = referee::refbox::command_message(referee::Command::kGameOver, "");
+      for (auto& port : refbox) {
+        if (port) port->broadcast(over);
+      }
+      gameover_sent = true;
+    }
     for (auto& port : refbox) {
       if (port) port->close();
     }
@@ -928,6 +934,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   match::MatchCore core;  // the match: simulation, referee, cameras
   v1::RefereeState referee_wire;  // the referee's state as the next percepts carry it
   std::unique_ptr<detail::RefBoxPort> refbox[2];
+  bool gameover_sent = false;  // the teams' ports have heard GAMEOVER
   std::unique_ptr<wire::Recorder> recorder;  // null with --no-record
   std::string gt_frame;                        // scratch: a framed GroundTruthFrame envelope
   std::string record_path;                     // the log's final path, once the match ended

@@ -611,6 +611,13 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
       for (int t = 0; t < 2; ++t) {
         if (!n[t].IsScalar()) src.fail(n[t], "'referee.refbox_team_ids' must hold strings");
         r.refbox_team_id[t] = n[t].as<std::string>();
+        if (r.refbox_team_id[t].empty()) {
+          src.fail(n[t], "'referee.refbox_team_ids' entries must not be empty (\"\" is "
+                         "targetTeam for both teams)");
+        }
+      }
+      if (r.refbox_team_id[0] == r.refbox_team_id[1]) {
+        src.fail(n, "'referee.refbox_team_ids': each team needs its own id");
       }
     }
     // with a referee the match lasts two halves and the break, unless the file says otherwise

@@ -68,9 +68,15 @@ struct Players {
   }
   /// Player k's session closes (if it had one) and a new one claims its robot.
   bool rejoin(int k, const ServerProcess& srv) {
+    const bool had_one = sessions[k] != nullptr;
     sessions[k].reset();
-    sessions[k] = std::make_unique<AgentSession>();
-    return !sessions[k]->join("127.0.0.1", srv.port(), kWho[k]);
+    // the server may not have seen the old session close yet: then the robot is still claimed
+    for (int attempt = 0; attempt < (had_one ? 100 : 1); ++attempt) {
+      sessions[k] = std::make_unique<AgentSession>();
+      if (!sessions[k]->join("127.0.0.1", srv.port(), kWho[k])) return true;
+      std::this_thread::sleep_for(20ms);
+    }
+    return false;
   }
   bool play(int cycles) {
     v1::Percept p;
@@ -304,9 +310,10 @@ TEST(RecordingScenario, AServerKilledAtAnyMomentLosesAtMostASecondAndNoRecord) {
     ASSERT_TRUE(log) << log.error().message();
     const mr::LogSummary s = mr::summarize(*log);
     EXPECT_FALSE(s.ended);
-    const double killed_at_s = 0.05 * std::max(0, m.cycles);
+    // the last answers sent, the server is in that cycle or still one before it
+    const double killed_at_s = 0.05 * std::max(0, m.cycles - 1);
     EXPECT_GE(s.duration_s, killed_at_s - 1.0 - 1e-9);
-    EXPECT_LE(s.duration_s, killed_at_s + 1e-9);
+    EXPECT_LE(s.duration_s, killed_at_s + 0.05 + 1e-9);
     EXPECT_EQ(s.read.damaged_stretches, 0u) << s.read.summary();
     const v1::RefereeState& referee = players.last.referee();
     if (m.goal_first) {

@@ -12,12 +12,16 @@
 
 #include <chrono>
 #include <nlohmann/json.hpp>
+#include <algorithm>
+#include <cstdlib>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "midsize/client/connection.hpp"
 #include "midsize/proto/frame.hpp"
+#include "midsize/wire/log.hpp"
 #include "server_process.hpp"
 
 namespace v1 = midsize::v1;
@@ -34,7 +38,7 @@ namespace {
 const std::string kShortMatch = R"(match: {name: refbox, seed: 11, mode: realtime}
 field: {preset: msl}
 referee: {half_duration_s: 2, half_time_break_s: 1, restart_delay_s: 0.2, prepare_timeout_s: 0.5,
-          kick_timeout_s: 0.5, refbox_team_ids: ["224.16.32.74", "224.16.32.201"]}
+          kick_timeout_s: 0.5}
 teams:
   - name: blue
     token: blue-secret
@@ -169,7 +173,8 @@ TEST(RefBoxScenario, TeamsReceiveTheMatchCommandsAndTheirWorldStatesAreChecked) 
   const auto welcome = blue.next();
   ASSERT_TRUE(welcome);
   EXPECT_EQ((*welcome)["command"], "WELCOME");
-  EXPECT_EQ((*welcome)["targetTeam"], "224.16.32.74");  // the team's id from the match file
+  // the default ids: multicast groups, the form stock base stations compare targetTeam with
+  EXPECT_EQ((*welcome)["targetTeam"], "224.16.32.74");
   EXPECT_EQ((*red.next())["targetTeam"], "224.16.32.201");
 
   // world states: a good one is taken silently, a bad one is refused with the key
@@ -334,4 +339,90 @@ teams:
   EXPECT_TRUE(saw_stop);
   EXPECT_TRUE(saw_corner);
   EXPECT_TRUE(play(5));  // the match goes on
+}
+
+namespace {
+
+/// Every RefBox world-state record of a finished match's log.
+std::vector<v1::RefBoxWorldStateRecord> refbox_records(const std::string& path) {
+  std::vector<v1::RefBoxWorldStateRecord> out;
+  auto log = midsize::wire::LogReader::open(path);
+  EXPECT_TRUE(log) << log.error().message();
+  if (!log) return out;
+  v1::LogRecord r;
+  while (log->next(r)) {
+    if (r.has_refbox()) out.push_back(r.refbox());
+  }
+  EXPECT_EQ(log->report().summary().find("all whole") != std::string::npos, true)
+      << log->report().summary();
+  return out;
+}
+
+int replay_tool(const std::string& args) {
+  const int status = std::system(
+      (std::string(MIDSIZE_BIN_DIR) + "/midsize-replay " + args + " > /dev/null 2>&1").c_str());
+  return WEXITSTATUS(status);
+}
+
+}  // namespace
+
+TEST(RefBoxScenario, AFloodOfWorldStatesIsCutAtTheRateAndLatin1TextIsRecordedAsItCame) {
+  ServerProcess srv(kShortMatch, {"--speed", "10", "--join-timeout", "0.5"});
+  ASSERT_TRUE(srv.ready()) << srv.log();
+  RefBoxClient blue(srv.refbox_port(0));
+  ASSERT_TRUE(blue.next());  // WELCOME
+  std::string latin1 = worldstate(true);
+  latin1.pop_back();  // its NUL
+  latin1.replace(latin1.find("\"blue\""), 6, "\"Bl\xe9u\"");  // é in Latin-1: not UTF-8
+  std::string flood = latin1 + '\0';
+  for (int k = 0; k < 5000; ++k) flood += std::string("{\"type\":\"worldstate\"}") + '\0';
+  ASSERT_TRUE(blue.send(flood));
+  int refusals = 0, rate_limited = 0;
+  while (auto m = blue.next(10s)) {
+    if (m->contains("command") && (*m)["command"] == "GAMEOVER") break;
+    if (!m->contains("type") || (*m)["type"] != "error") continue;
+    const std::string text = (*m)["message"];
+    if (text.rfind("rate limited: more than 30 world states in a second", 0) == 0) {
+      ++rate_limited;
+    } else {
+      ++refusals;
+    }
+  }
+  EXPECT_EQ(rate_limited, 1) << "one refusal says the rest of the second is dropped";
+  EXPECT_EQ(refusals, 30) << "the Latin-1 one and 29 of the flood were checked";
+  EXPECT_EQ(srv.wait_exit(10s), 0);
+  const std::string path = srv.final_log_path();
+  const auto records = refbox_records(path);
+  ASSERT_EQ(records.size(), 31u) << "30 checked, one for the rate limit";
+  EXPECT_EQ(records[0].json(), latin1) << "recorded byte for byte";
+  EXPECT_EQ(records[0].refusal(), "not valid JSON");
+  EXPECT_EQ(replay_tool("info " + path), 0);
+  EXPECT_EQ(replay_tool("eval " + path), 0);
+  EXPECT_EQ(replay_tool("export " + path + " --csv " + path + ".csv"), 0);
+}
+
+TEST(RefBoxScenario, AMatchEndedByItsDurationOrASignalSendsGameOver) {
+  std::string by_duration = kShortMatch;
+  by_duration.replace(by_duration.find("mode: realtime}"), 15, "mode: realtime, duration_s: 1}");
+  for (const bool signal : {false, true}) {
+    SCOPED_TRACE(signal ? "SIGTERM" : "duration");
+    ServerProcess srv(signal ? kShortMatch : by_duration,
+                      {"--speed", "10", "--join-timeout", "0.1"});
+    ASSERT_TRUE(srv.ready()) << srv.log();
+    RefBoxClient blue(srv.refbox_port(0)), red(srv.refbox_port(1));
+    ASSERT_TRUE(blue.next() && red.next());  // the WELCOMEs
+    if (signal) {
+      std::this_thread::sleep_for(200ms);
+      EXPECT_EQ(srv.terminate(), 0);
+    }
+    for (RefBoxClient* c : {&blue, &red}) {
+      std::vector<std::string> commands;
+      while (auto m = c->next(10s)) {
+        if (m->contains("command")) commands.push_back((*m)["command"]);
+      }
+      ASSERT_FALSE(commands.empty());
+      EXPECT_EQ(commands.back(), "GAMEOVER");
+      EXPECT_EQ(std::count(commands.begin(), commands.end(), "END_GAME"), 0);
+    }
+  }
 }

@@ -214,3 +214,17 @@ TEST(MatchLoader, RobotsStartingInsideEachOtherAreRefused) {
   EXPECT_NE(e.reason.find("robots a 1 and b 4 start inside each other"), std::string::npos)
       << e.reason;
 }
+
+TEST(MatchLoader, RefBoxTeamIdsDefaultToMulticastGroupsAndMustBeDistinctAndNonEmpty) {
+  const midsize::sim::LoadResult m =
+      midsize::sim::load_match_string(match_yaml("[{number: 1, type: agilo}]", "[]", ""));
+  ASSERT_TRUE(m) << m.error().message();
+  EXPECT_EQ(m->referee.refbox_team_id[0], "224.16.32.74");
+  EXPECT_EQ(m->referee.refbox_team_id[1], "224.16.32.201");
+  midsize::Error e = expect_refused(match_yaml(
+      "[{number: 1, type: agilo}]", "[]", "referee:\n  refbox_team_ids: [\"\", \"x\"]\n"));
+  EXPECT_NE(e.reason.find("must not be empty"), std::string::npos) << e.reason;
+  e = expect_refused(match_yaml("[{number: 1, type: agilo}]", "[]",
+                                "referee:\n  refbox_team_ids: [a, a]\n"));
+  EXPECT_NE(e.reason.find("each team needs its own id"), std::string::npos) << e.reason;
+}

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+
 #include "midsize/net/session.hpp"
 #include "midsize/referee/refbox.hpp"
 
@@ -15,6 +17,7 @@ namespace {
 // a team client that stops reading is dropped once this much waits for it
 constexpr std::size_t kMaxQueuedBytes = 1u << 20;
 }  // namespace
+
 
 /// One team client: NUL-delimited JSON in and out through a net::Session.
 class RefBoxPort::Client : public std::enable_shared_from_this<Client> {
@@ -54,6 +57,8 @@ class RefBoxPort::Client : public std::enable_shared_from_this<Client> {
   std::weak_ptr<Set> owner_;
   WorldStateHandler on_worldstate_;
   refbox::MessageSplitter splitter_;
+  std::chrono::steady_clock::time_point window_start_{};  // the current second of world states
+  int in_window_ = 0;
 
  public:
   const std::string peer;
@@ -74,6 +79,23 @@ class RefBoxPort::Client : public std::enable_shared_from_this<Client> {
         return false;
       }
       if (message.empty()) continue;  // a stray NUL
+      // world states are checked, logged and shown to observers: a flood must not
+      // grow the log or delay the match, so past the rate the rest of the second goes
+      const auto now = std::chrono::steady_clock::now();
+      if (now - window_start_ >= std::chrono::seconds(1)) {
+        window_start_ = now;
+        in_window_ = 0;
+      }
+      if (++in_window_ > kMaxWorldStatesPerSecond) {
+        if (in_window_ == kMaxWorldStatesPerSecond + 1) {
+          const std::string refusal = "more than " + std::to_string(kMaxWorldStatesPerSecond) +
+                                      " world states in a second: the rest of this second is "
+                                      "dropped unread";
+          send(refbox::error_message("rate limited: " + refusal));
+          on_worldstate_(peer, std::string(), refusal);
+        }
+        continue;
+      }
       const std::optional<std::string> refusal = refbox::check_worldstate(message);
       if (refusal) send(refbox::error_message("worldstate refused: " + *refusal));
       on_worldstate_(peer, message, refusal);

@@ -21,6 +21,10 @@ class RefBoxPort {
   using WorldStateHandler = std::function<void(const std::string& peer, const std::string& text,
                                                const std::optional<std::string>& refusal)>;
 
+  /// Teams send world states at about 10 Hz; past this many in a wall-clock
+  /// second the rest of that second is dropped unread (one refusal says so).
+  static constexpr int kMaxWorldStatesPerSecond = 30;
+
   RefBoxPort(boost::asio::io_context& io, std::string team_id, WorldStateHandler on_worldstate);
   ~RefBoxPort();
 

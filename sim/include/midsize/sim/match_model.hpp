@@ -176,7 +176,9 @@ struct RefereeDef {
   double holding_radius_m = 3.0;  // dribbling limit around where the ball was taken [msl]
   double possession_gap_s = 0.3;  // a contact gap shorter than this keeps possession [assumed]
   int refbox_port[2] = {28097, 28098};  // RefBox 2020 endpoint, one loopback port per team
-  std::string refbox_team_id[2];        // the targetTeam string per team; "": the team name
+  /// The targetTeam string per team: stock base stations compare it with their
+  /// team's multicast group, so the defaults are groups of that form (docs/referee.md).
+  std::string refbox_team_id[2] = {"224.16.32.74", "224.16.32.201"};
 };
 
 /// One overhead ground-truth camera (docs/groundtruth.md): where it hangs,
