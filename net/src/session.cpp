@@ -12,7 +12,7 @@ std::shared_ptr<Session> Session::create(tcp::socket socket, const SessionLimits
 }
 
 Session::Session(tcp::socket socket, const SessionLimits& limits)
-    : socket_(std::move(socket)), limits_(limits) {
+    : socket_(std::move(socket)), limits_(limits), last_words_timer_(socket_.get_executor()) {
   boost::system::error_code ec;
   const auto ep = socket_.remote_endpoint(ec);
   peer_ = ec ? std::string("?") : ep.address().to_string() + ":" + std::to_string(ep.port());
@@ -64,7 +64,7 @@ void Session::read_available() {
 bool Session::send(std::string_view bytes) {
   if (closing()) return true;
   if (queued_bytes_ + bytes.size() > limits_.max_queue_bytes) {
-    close_now();
+    drop_slow_reader();
     return false;
   }
   if (!writing_ && queue_.empty()) {
@@ -106,6 +106,28 @@ void Session::do_write() {
                     });
 }
 
+void Session::drop_slow_reader() {
+  if (last_words_.empty()) {
+    close_now();
+    return;
+  }
+  // keep the message being written (the stream stays whole), discard the rest
+  while (queue_.size() > (writing_ ? 1u : 0u)) {
+    queued_bytes_ -= queue_.back().size();
+    queue_.pop_back();
+  }
+  queued_bytes_ += last_words_.size();
+  queue_.push_back(std::move(last_words_));
+  last_words_.clear();
+  closing_ = true;
+  if (!writing_) do_write();
+  // a reader that never reads again does not hold the session open
+  last_words_timer_.expires_after(kLastWordsTimeout);
+  last_words_timer_.async_wait([self = shared_from_this()](boost::system::error_code ec) {
+    if (!ec) self->close_now();
+  });
+}
+
 void Session::close_after_flush() {
   if (closed_) return;
   closing_ = true;
@@ -115,6 +137,7 @@ void Session::close_after_flush() {
 void Session::close_now() {
   if (closed_) return;
   closed_ = true;
+  last_words_timer_.cancel();
   boost::system::error_code ec;
   socket_.shutdown(tcp::socket::shutdown_both, ec);
   socket_.close(ec);

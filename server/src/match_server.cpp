@@ -8,6 +8,7 @@
 #include <deque>
 #include <functional>
 #include <random>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -97,7 +98,15 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         : link_(net::Session::create(std::move(s), {srv->opt.max_queue_bytes,
                                                      srv->opt.socket_send_buffer_bytes})),
           server_(std::move(srv)),
-          peer(link_->peer()) {}
+          peer(link_->peer()) {
+      v1::Envelope last = error_envelope(
+          v1::ERROR_CODE_SLOW_READER, "outgoing queue over " +
+                                          std::to_string(server_->opt.max_queue_bytes) +
+                                          " bytes: this session is dropped (read faster)");
+      std::string framed;
+      proto::append_frame(last, framed);
+      link_->set_last_words(std::move(framed));
+    }
 
     void start() {
       // weak: the link's handlers must not keep this session (and the server) alive
@@ -122,9 +131,12 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     /// Sends one already framed Envelope.
     void send_frame(std::string_view frame) {
       if (!link_->send(frame)) {
-        spdlog::warn("{}: outgoing queue over {} bytes: slow reader dropped", peer,
-                     server_->opt.max_queue_bytes);
+        const std::string why = "outgoing queue over " +
+                                std::to_string(server_->opt.max_queue_bytes) +
+                                " bytes: slow reader dropped (SLOW_READER sent)";
+        spdlog::warn("{}: {}", peer, why);
         ++server_->stats.client_errors;
+        server_->client_error(*this, v1::ERROR_CODE_SLOW_READER, why);
       }
     }
 
@@ -132,6 +144,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     void fail(v1::ErrorCode code, const std::string& message, bool close) {
       spdlog::warn("{}: {} ({})", peer, message, v1::ErrorCode_Name(code));
       ++server_->stats.client_errors;
+      server_->client_error(*this, code, message);
       send(error_envelope(code, message));
       if (close) link_->close_after_flush();
     }
@@ -151,6 +164,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     std::uint64_t rate_cycle = ~0ULL;  // cycle the frame count belongs to
     int frames_in_cycle = 0;
     bool rate_error_sent = false;
+    // CLIENT_ERROR events: at most one per error code and simulated second
+    std::map<int, std::pair<std::int64_t, int>> error_events;  // code -> (second, suppressed)
 
    private:
     bool on_bytes(std::string_view bytes) {
@@ -312,7 +327,13 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       s->frames_in_cycle = 0;
       s->rate_error_sent = false;
     }
-    if (++s->frames_in_cycle > opt.max_frames_per_cycle) {
+    // a robot's first answer for the cycle is never rate-limited: a burst
+    // sent before the cycle started (its answer and repeats of it) must not
+    // use up the quota its answer to the new cycle needs
+    const bool first_answer = e.has_command() && s->role == v1::ROLE_AGENT &&
+                              e.command().cycle() == cycle &&
+                              answered[static_cast<std::size_t>(s->robot)] != cycle;
+    if (++s->frames_in_cycle > opt.max_frames_per_cycle && !first_answer) {
       ++stats.frames_dropped_rate;
       if (!s->rate_error_sent) {
         s->rate_error_sent = true;
@@ -861,6 +882,28 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       if (watches(*s)) s->send(e);
     }
     if (recorder) recorder->event(core.state(), e.event());
+  }
+
+  /// What a client did wrong goes to observers and the log as a CLIENT_ERROR
+  /// event: one per session, error code and simulated second at most (a
+  /// client that errs every frame must not flood the log); the next one says
+  /// how many were only counted.
+  void client_error(Session& s, v1::ErrorCode code, const std::string& message) {
+    const auto second = static_cast<std::int64_t>(std::floor(core.state().time_s + 1e-9));
+    auto [it, fresh] = s.error_events.try_emplace(static_cast<int>(code), second - 1, 0);
+    if (!fresh && it->second.first == second) {
+      ++it->second.second;
+      return;
+    }
+    const int suppressed = it->second.second;
+    it->second = {second, 0};
+    std::optional<sim::RobotId> robot;
+    if (s.role == v1::ROLE_AGENT && s.robot >= 0) robot = model.robots[s.robot].id;
+    std::string text = s.peer + ": " + v1::ErrorCode_Name(code) + ": " + message;
+    if (suppressed > 0) {
+      text += " (" + std::to_string(suppressed) + " more of this kind counted before, not shown)";
+    }
+    emit(v1::EVENT_KIND_CLIENT_ERROR, robot, text);
   }
 
   /// Something that depends on the wall clock changed the match: a second

@@ -7,9 +7,11 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "midsize/client/connection.hpp"
 #include "midsize/proto/frame.hpp"
+#include "midsize/wire/log.hpp"
 #include "server_process.hpp"
 
 namespace v1 = midsize::v1;
@@ -268,6 +270,19 @@ class ServerBadInput : public ::testing::Test {
     ASSERT_TRUE(trio_.join(*srv_));
     ASSERT_TRUE(trio_.play(3));
   }
+  /// Ends the match; the CLIENT_ERROR events its log holds.
+  std::vector<v1::MatchEvent> recorded_client_errors() {
+    std::vector<v1::MatchEvent> out;
+    EXPECT_EQ(srv_->terminate(), 0);
+    auto log = midsize::wire::LogReader::open(srv_->final_log_path());
+    EXPECT_TRUE(log) << log.error().message();
+    if (!log) return out;
+    v1::LogRecord r;
+    while (log->next(r)) {
+      if (r.has_event() && r.event().kind() == v1::EVENT_KIND_CLIENT_ERROR) out.push_back(r.event());
+    }
+    return out;
+  }
   std::unique_ptr<ServerProcess> srv_;
   Trio trio_;
 };
@@ -341,6 +356,13 @@ TEST_F(ServerBadInput, NonFiniteCommandIsRefusedAndTheLastOneStays) {
   EXPECT_EQ(trio_.blue1.session.last_error()->code(), v1::ERROR_CODE_BAD_COMMAND);
   EXPECT_NE(trio_.blue1.session.last_error()->message().find("v_mps"), std::string::npos);
   EXPECT_TRUE(trio_.blue2.play() && trio_.red1.play());
+  // recorded with the robot, as the docs promise
+  const std::vector<v1::MatchEvent> errors = recorded_client_errors();
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].team(), 0u);
+  EXPECT_EQ(errors[0].number(), 1u);
+  EXPECT_NE(errors[0].text().find("ERROR_CODE_BAD_COMMAND"), std::string::npos) << errors[0].text();
+  EXPECT_NE(errors[0].text().find("v_mps"), std::string::npos) << errors[0].text();
 }
 
 TEST_F(ServerBadInput, FloodWithinOneCycleIsDroppedAndCounted) {
@@ -358,6 +380,10 @@ TEST_F(ServerBadInput, FloodWithinOneCycleIsDroppedAndCounted) {
   EXPECT_EQ(trio_.blue1.session.last_error()->code(), v1::ERROR_CODE_RATE_LIMITED);
   EXPECT_TRUE(trio_.blue2.play() && trio_.red1.play());
   EXPECT_TRUE(trio_.play(3)) << "the flooding session stays, the match goes on";
+  const std::vector<v1::MatchEvent> errors = recorded_client_errors();
+  ASSERT_EQ(errors.size(), 1u) << "one event for the flood, not one per frame";
+  EXPECT_NE(errors[0].text().find("ERROR_CODE_RATE_LIMITED"), std::string::npos)
+      << errors[0].text();
 }
 
 TEST(ServerScenario, CycleTimeoutKeepsTheMatchGoingAndMarksASilentRobotInactive) {
@@ -499,4 +525,25 @@ TEST(ServerScenario, ASlowReaderIsDroppedAndTheMatchGoesOn) {
   }
   EXPECT_TRUE(dropped) << "the observer's queue never overflowed";
   EXPECT_TRUE(trio.play(20));
+  // what the observer finally reads ends with the reason it was dropped
+  v1::Envelope e, last;
+  while (lazy.receive(e, 3s) == Received::kEnvelope) last = e;
+  ASSERT_TRUE(last.has_error()) << last.ShortDebugString();
+  EXPECT_EQ(last.error().code(), v1::ERROR_CODE_SLOW_READER);
+}
+
+TEST_F(ServerBadInput, RepeatsAfterAnAnswerNeverCostTheNextCyclesAnswer) {
+  // blue 1 answers last, and repeats its answer eight times in the same write: its
+  // first frame starts the next cycle at once, the repeats land in that one
+  ASSERT_TRUE(trio_.blue2.play() && trio_.red1.play());
+  v1::Percept p;
+  ASSERT_EQ(trio_.blue1.session.next_percept(p, 5s), Received::kEnvelope);
+  v1::Envelope e;
+  e.mutable_command()->set_cycle(p.cycle());
+  std::string burst;
+  for (int k = 0; k < 9; ++k) burst += raw_frame(e);
+  trio_.blue1.session.connection().send_raw(burst);
+  trio_.blue1.last_cycle = p.cycle();
+  // the next cycle's real answer is its first for that cycle: never rate-limited
+  EXPECT_TRUE(trio_.play(5)) << "the match stalled on a dropped answer";
 }

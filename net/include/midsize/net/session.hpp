@@ -14,6 +14,8 @@
 
 #include <array>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <chrono>
 #include <cstddef>
 #include <deque>
 #include <functional>
@@ -44,8 +46,13 @@ class Session : public std::enable_shared_from_this<Session> {
   /// Starts reading; `on_bytes` sees every chunk, `on_closed` the end.
   void start(OnBytes on_bytes, OnClosed on_closed);
   /// Queues bytes to send (a whole message); false when the queue would pass
-  /// its limit: the session is then closed at once (a reader that slow is dropped).
+  /// its limit: a reader that slow is dropped. What waits unsent is discarded
+  /// (a message half on its way is finished), the last words go after it, and
+  /// the session closes once they are written, or after kLastWordsTimeout.
   bool send(std::string_view bytes);
+  /// The message a dropped slow reader gets last (e.g. an Error naming the reason).
+  void set_last_words(std::string message) { last_words_ = std::move(message); }
+  static constexpr std::chrono::seconds kLastWordsTimeout{2};
   /// Closes once everything queued is written.
   void close_after_flush();
   void close_now();
@@ -68,7 +75,10 @@ class Session : public std::enable_shared_from_this<Session> {
   OnBytes on_bytes_;
   OnClosed on_closed_;
   std::array<char, 16 * 1024> read_buf_{};
+  void drop_slow_reader();
   std::deque<std::string> queue_;
+  std::string last_words_;
+  boost::asio::steady_timer last_words_timer_;
   std::size_t queued_bytes_ = 0;
   bool writing_ = false;
   bool closing_ = false;
