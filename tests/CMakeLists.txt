@@ -59,7 +59,7 @@ if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-minimal-bot ${PROJECT_SOURCE_DIR}/agents/examples/minimal_bot.cpp)
   target_link_libraries(midsize-minimal-bot PRIVATE midsize::agents)
   add_executable(midsize_bots_scenario_tests agents/bots_scenario_test.cpp)
-  target_link_libraries(midsize_bots_scenario_tests PRIVATE midsize::replay midsize::proto
+  target_link_libraries(midsize_bots_scenario_tests PRIVATE midsize::replay midsize::client midsize::proto
     midsize_test_support GTest::gtest_main)
   target_compile_definitions(midsize_bots_scenario_tests PRIVATE
     MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

@@ -3,6 +3,8 @@
 // robot to claim, radio on or off, and a fixed goal for calibration runs.
 
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <iostream>
@@ -57,8 +59,14 @@ inline int bot_main(
   app.add_option("--attempts", options.max_connect_attempts, "connection attempts before giving up")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
+  double percept_timeout_s = 30.0;
+  app.add_option("--percept-timeout", percept_timeout_s,
+                 "seconds without a percept or a server heartbeat before the bot reconnects")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
   app.add_option("--goto", go_to, goto_help);
   CLI11_PARSE(app, argc, argv);
+  options.percept_timeout = std::chrono::milliseconds(std::llround(percept_timeout_s * 1000.0));
   options.bot.radio = !no_radio;
   options.bot.telemetry = !no_telemetry;
   const auto colon = server.rfind(':');

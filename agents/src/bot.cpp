@@ -98,13 +98,18 @@ RunResult run(client::Transport& transport, const Bot::BrainFactory& brain,
   RunResult result;
   std::unique_ptr<Bot> bot;
   bool ended = false;
-  // joins (again), with doubling back-off while the server cannot be reached
-  auto join = [&]() -> bool {
+  // joins (again), with doubling back-off while the server cannot be reached,
+  // is full for now, or (re-joining) has not yet seen the old session close
+  auto join = [&](bool again) -> bool {
     auto backoff = options.first_backoff;
     for (int attempt = 1;; ++attempt) {
       const auto err = transport.join(options.who);
       if (!err) return true;
-      if (transport.last_error()) {
+      const std::optional<v1::Error>& refusal = transport.last_error();
+      const bool transient =
+          refusal && (refusal->code() == v1::ERROR_CODE_SERVER_FULL ||
+                      (again && refusal->code() == v1::ERROR_CODE_ROBOT_CLAIMED));
+      if (refusal && !transient) {
         result.exit_code = 1;
         result.message = "refused by the server: " + *err;
         return false;
@@ -119,7 +124,7 @@ RunResult run(client::Transport& transport, const Bot::BrainFactory& brain,
       backoff = std::min(backoff * 2, std::chrono::milliseconds(2000));
     }
   };
-  if (!join()) return result;
+  if (!join(false)) return result;
   try {
     bot = std::make_unique<Bot>(transport.welcome(), brain, options.bot);
   } catch (const std::exception& e) {
@@ -143,11 +148,16 @@ RunResult run(client::Transport& transport, const Bot::BrainFactory& brain,
       continue;
     }
     if (r == client::Received::kTimeout && result.cycles == 0) continue;  // before the kick-off
+    // paused, or a sync cycle waiting for another robot: the server's
+    // heartbeats say it is alive, and the robot stays claimed
+    if (r == client::Received::kTimeout && transport.heard_within(options.percept_timeout)) {
+      continue;
+    }
     if (ended || transport.match_ended())
       break;  // the server closes the match's sessions at its end
     // the connection dropped (or went silent): claim the robot again
     ++result.reconnects;
-    if (!join()) break;
+    if (!join(true)) break;
   }
   result.radio = bot->radio();
   if (result.exit_code == 0) result.message = "played " + std::to_string(result.cycles) + " cycles";

@@ -133,14 +133,24 @@ std::optional<std::string> AgentSession::join(const std::string& host, std::uint
   }
   if (!reply.has_welcome()) return "server answered Hello with something other than Welcome";
   welcome_ = reply.welcome();
+  last_heard_ = std::chrono::steady_clock::now();
   return std::nullopt;
 }
 
 Received AgentSession::next_percept(v1::Percept& out, std::chrono::milliseconds timeout) {
   v1::Envelope e;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
-    const Received r = conn_.receive(e, timeout);
+    const auto left = std::max(std::chrono::milliseconds(0),
+                               std::chrono::duration_cast<std::chrono::milliseconds>(
+                                   deadline - std::chrono::steady_clock::now()));
+    const Received r = conn_.receive(e, left);
     if (r != Received::kEnvelope) return r;
+    last_heard_ = std::chrono::steady_clock::now();
+    if (e.has_heartbeat()) {
+      last_heartbeat_ = e.heartbeat();
+      continue;
+    }
     if (e.has_percept()) {
       out.Swap(e.mutable_percept());
       return Received::kEnvelope;

@@ -40,7 +40,21 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--max-missed", opt.max_missed_cycles, "missed cycles before a robot is inactive")
       ->check(CLI::PositiveNumber);
-  app.add_option("--max-connections", opt.max_connections)->check(CLI::PositiveNumber);
+  app.add_option("--max-connections", opt.max_connections,
+                 "observer, control and referee sessions (agents have a slot per robot)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-pending", opt.max_pending, "connections that have not yet said Hello")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--hello-timeout", opt.hello_timeout_s,
+                 "wall seconds a new connection has to send its Hello")
+      ->check(CLI::Range(0.01, 3600.0))
+      ->capture_default_str();
+  app.add_option("--max-per-address", opt.max_connections_per_address,
+                 "sessions of one remote address (not applied on loopback)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--max-frames-per-cycle", opt.max_frames_per_cycle)->check(CLI::PositiveNumber);
   app.add_option("--max-queue-bytes", opt.max_queue_bytes,
                  "outgoing bytes a session may have queued before it is dropped")

@@ -55,7 +55,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         core(m),
         pacing(io_, opt.mode, m.rates.control_cycle_s, opt.cycle_timeout_s, opt.speed, pacing_hooks()),
         join_timer(io_),
-        end_timer(io_) {
+        end_timer(io_),
+        heartbeat_timer(io_) {
     for (int t = 0; t < 2; ++t) {
       if (opt.team_tokens[t].empty()) opt.team_tokens[t] = m.teams[t].token;
       if (opt.team_tokens[t].empty()) opt.team_tokens[t] = random_token();
@@ -82,6 +83,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     timed_out_once.assign(n, false);
     answered.assign(n, ~0ULL);
     percept_sent_at.resize(n);
+    heartbeat_sent_at.resize(n);
     percept_bytes.resize(n);
     percept_sent_cycle.assign(n, ~0ULL);
     total_cycles = static_cast<std::uint64_t>(std::llround(m.duration_s / m.rates.control_cycle_s));
@@ -98,7 +100,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         : link_(net::Session::create(std::move(s), {srv->opt.max_queue_bytes,
                                                      srv->opt.socket_send_buffer_bytes})),
           server_(std::move(srv)),
-          peer(link_->peer()) {
+          hello_timer_(server_->io),
+          peer(link_->peer()),
+          address(peer.substr(0, peer.rfind(':'))) {
       v1::Envelope last = error_envelope(
           v1::ERROR_CODE_SLOW_READER, "outgoing queue over " +
                                           std::to_string(server_->opt.max_queue_bytes) +
@@ -111,6 +115,16 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     void start() {
       // weak: the link's handlers must not keep this session (and the server) alive
       std::weak_ptr<Session> weak = shared_from_this();
+      hello_timer_.expires_after(std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(server_->opt.hello_timeout_s)));
+      hello_timer_.async_wait([weak](boost::system::error_code ec) {
+        const auto self = weak.lock();
+        if (ec || !self || self->welcomed) return;
+        self->fail(v1::ERROR_CODE_HELLO_TIMEOUT,
+                   "no Hello within " + std::to_string(self->server_->opt.hello_timeout_s) +
+                       " s: connection closed",
+                   true);
+      });
       link_->start(
           [weak](std::string_view bytes) {
             const auto self = weak.lock();
@@ -150,14 +164,23 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
 
     void close_after_flush() { link_->close_after_flush(); }
-    void close_now() { link_->close_now(); }
+    void close_now() {
+      hello_timer_.cancel();
+      link_->close_now();
+    }
+    void welcome() {
+      welcomed = true;
+      hello_timer_.cancel();
+    }
 
    private:
     std::shared_ptr<net::Session> link_;
     std::shared_ptr<Impl> server_;
+    asio::steady_timer hello_timer_;
 
    public:
     const std::string peer;
+    const std::string address;  // the peer without its port
     v1::Role role = v1::ROLE_UNSPECIFIED;
     int robot = -1;  // agent: RobotId value
     bool welcomed = false;
@@ -276,6 +299,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       spdlog::info("recording to {}", recorder->path());
     }
     do_accept();
+    schedule_heartbeat();
     if (opt.join_timeout_s) {
       join_timer.expires_after(std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double>(*opt.join_timeout_s)));
@@ -295,10 +319,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       if (ec) return;  // acceptor closed
       ++self->stats.connections;
       auto session = std::make_shared<Session>(std::move(s), self);
-      if (static_cast<int>(self->sessions.size()) >= self->opt.max_connections) {
-        session->fail(v1::ERROR_CODE_SERVER_FULL,
-                      "server full: " + std::to_string(self->opt.max_connections) + " connections",
-                      true);
+      if (auto full = self->refuse_connection(*session)) {
+        session->fail(v1::ERROR_CODE_SERVER_FULL, *full, true);
       } else {
         self->sessions.insert(session);
         spdlog::info("{}: connected", session->peer);
@@ -306,6 +328,37 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       }
       self->do_accept();
     });
+  }
+
+  /// Why a new connection cannot be taken now (its role is not known yet):
+  /// too many waiting for their Hello, or too many from one remote address.
+  std::optional<std::string> refuse_connection(const Session& fresh) const {
+    int pending = 0, same_address = 0;
+    for (const SessionPtr& s : sessions) {
+      pending += !s->welcomed;
+      same_address += s->address == fresh.address;
+    }
+    if (pending >= opt.max_pending) {
+      return "server full: " + std::to_string(pending) +
+             " connections have not yet sent their Hello (--max-pending); try again";
+    }
+    boost::system::error_code ec;
+    const auto address = asio::ip::make_address(fresh.address, ec);
+    if (!ec && !address.is_loopback() && same_address >= opt.max_connections_per_address) {
+      return "server full: " + std::to_string(same_address) + " sessions from " + fresh.address +
+             " (--max-per-address)";
+    }
+    return std::nullopt;
+  }
+
+  /// Observer, control and referee sessions share --max-connections; agents are not counted.
+  std::optional<std::string> refuse_role(const Session& fresh) const {
+    int watchers = 0;
+    for (const SessionPtr& s : sessions) watchers += s.get() != &fresh && s->welcomed && watches(*s);
+    if (watchers < opt.max_connections) return std::nullopt;
+    return "server full: " + std::to_string(watchers) +
+           " observer, control and referee sessions (--max-connections); agents have their own "
+           "slots";
   }
 
   void on_closed(const SessionPtr& s) {
@@ -399,7 +452,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         }
         s->role = v1::ROLE_AGENT;
         s->robot = robot;
-        s->welcomed = true;
+        s->welcome();
         owner[static_cast<std::size_t>(robot)] = s;
         inactive[static_cast<std::size_t>(robot)] = false;
         missed[static_cast<std::size_t>(robot)] = 0;
@@ -435,8 +488,12 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         }
         [[fallthrough]];
       case v1::ROLE_OBSERVER:
+        if (auto full = refuse_role(*s)) {
+          s->fail(v1::ERROR_CODE_SERVER_FULL, *full, true);
+          return;
+        }
         s->role = h.role();
-        s->welcomed = true;
+        s->welcome();
         *welcome->mutable_match() = match_info;
         welcome->mutable_match()->set_sim_time_s(core.state().time_s);
         s->send(w);
@@ -884,6 +941,60 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (recorder) recorder->event(core.state(), e.event());
   }
 
+  // --- heartbeats ------------------------------------------------------------------
+
+  /// An agent that has had no percept for a heartbeat interval (paused, a
+  /// sync cycle waiting for another robot, pre-game) hears that the server is
+  /// alive and why it waits, so it keeps its robot instead of reconnecting.
+  void schedule_heartbeat() {
+    // ticks at half the interval: no agent goes longer than 1.5 intervals unheard
+    heartbeat_timer.expires_after(std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(0.5 * opt.heartbeat_interval_s)));
+    heartbeat_timer.async_wait([weak = weak_from_this()](boost::system::error_code ec) {
+      const auto self = weak.lock();
+      if (ec || !self || self->state == v1::GAME_STATE_ENDED) return;
+      self->send_heartbeats();
+      self->schedule_heartbeat();
+    });
+  }
+
+  void send_heartbeats() {
+    const auto now = Clock::now();
+    const auto interval = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(opt.heartbeat_interval_s));
+    std::optional<v1::Envelope> beat;
+    for (std::size_t r = 0; r < owner.size(); ++r) {
+      const SessionPtr s = owner[r].lock();
+      if (!s || now - std::max(percept_sent_at[r], heartbeat_sent_at[r]) < interval) continue;
+      if (!beat) {
+        beat.emplace();
+        v1::Heartbeat* h = beat->mutable_heartbeat();
+        h->set_state(state);
+        h->set_sim_time_s(core.state().time_s);
+        h->set_waiting_for(waiting_for());
+      }
+      s->send(*beat);
+      heartbeat_sent_at[r] = now;
+    }
+  }
+
+  /// Why no cycle runs, in words.
+  std::string waiting_for() const {
+    if (state == v1::GAME_STATE_PAUSED) return "paused by control";
+    std::string robots;
+    for (std::size_t r = 0; r < owner.size(); ++r) {
+      const bool waited = state == v1::GAME_STATE_PRE_GAME
+                              ? owner[r].lock() == nullptr
+                              : active(r) && answered[r] != core.state().cycle;
+      if (!waited) continue;
+      const sim::RobotDef& d = model.robots[r];
+      robots += (robots.empty() ? "" : ", ") + model.teams[d.team.value].name + " " +
+                std::to_string(d.number);
+    }
+    if (state == v1::GAME_STATE_PRE_GAME) return "robots to be claimed: " + robots;
+    return robots.empty() ? "the next cycle" : "the answers of " + robots;
+  }
+
   /// What a client did wrong goes to observers and the log as a CLIENT_ERROR
   /// event: one per session, error code and simulated second at most (a
   /// client that errs every frame must not flood the log); the next one says
@@ -926,6 +1037,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     stats.running_wall_s = std::chrono::duration<double>(Clock::now() - started_at).count();
     pacing.stop();
     join_timer.cancel();
+    heartbeat_timer.cancel();
     emit(v1::EVENT_KIND_MATCH_ENDED, std::nullopt,
          "match over after " + std::to_string(core.state().time_s) + " s");
     // agents hear of the end too, so a bot can tell it from a dropped connection
@@ -982,7 +1094,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   std::string gt_frame;                        // scratch: a framed GroundTruthFrame envelope
   std::string record_path;                     // the log's final path, once the match ended
   detail::Pacing pacing;  // when the next cycle runs
-  asio::steady_timer join_timer, end_timer;
+  asio::steady_timer join_timer, end_timer, heartbeat_timer;
   v1::GameState state = v1::GAME_STATE_PRE_GAME;
   std::vector<std::weak_ptr<Session>> owner;  // by RobotId
   std::vector<bool> inactive;           // claimed robots that stopped answering, unclaimed ones
@@ -990,6 +1102,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   std::vector<bool> timed_out_once;     // a cycle time-out has fired for the robot
   std::vector<std::uint64_t> answered;  // last cycle each robot answered
   std::vector<Clock::time_point> percept_sent_at;  // when each robot's percept was written
+  std::vector<Clock::time_point> heartbeat_sent_at;  // when each robot's agent last heard a Heartbeat
   std::set<SessionPtr> sessions;
   std::uint64_t total_cycles = 0;
   Clock::time_point started_at;
@@ -1017,6 +1130,7 @@ MatchServer::~MatchServer() {
   impl_->pacing.stop();
   impl_->join_timer.cancel();
   impl_->end_timer.cancel();
+  impl_->heartbeat_timer.cancel();
 }
 
 std::optional<std::string> MatchServer::listen() { return impl_->listen(); }

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "midsize/client/connection.hpp"
 #include "midsize/replay/eval.hpp"
 #include "midsize/wire/log.hpp"
 #include "server_process.hpp"
@@ -408,4 +409,87 @@ TEST(BotScenario, TheMinimalExampleBotPlays) {
   const v1::WorldFrame w = last_world(server);
   EXPECT_GT(std::hypot(w.ball().position().x(), w.ball().position().y()),
             0.2);  // it reached the ball
+}
+
+TEST(BotScenario, ABotKeepsItsRobotWhileTheMatchIsPausedOrWaitsForAnotherRobot) {
+  // the bot plays Solo 2; this test plays Parked 1 and stalls, then pauses the match
+  mt::ServerProcess server(lone_robot("agilo", "-2, 0, 0", 12, /*parked_opponent=*/true),
+                           {"--control-token", "ctl"});
+  ASSERT_TRUE(server.ready());
+  int bot_status = -1;
+  std::string bot_err;
+  std::thread bot([&] {  // run_bot waits for the bot's end
+    bot_status = run_bot("midsize-agilo", server, {"--percept-timeout", "2"}, &bot_err);
+  });
+  midsize::client::AgentSession parked;
+  ASSERT_FALSE(parked.join("127.0.0.1", server.port(),
+                           midsize::client::AgentIdentity{"Parked", 1, server.token(1), "t", ""}));
+  auto play = [&](int cycles) {
+    v1::Percept p;
+    for (int k = 0; k < cycles; ++k) {
+      if (parked.next_percept(p, std::chrono::seconds(5)) != midsize::client::Received::kEnvelope)
+        return false;
+      v1::Command c;
+      c.set_cycle(p.cycle());
+      parked.send(c);
+    }
+    return true;
+  };
+  ASSERT_TRUE(play(40));
+  // a sync cycle that waits 3 s for this robot: longer than the bot's percept time-out
+  v1::Percept p;
+  ASSERT_EQ(parked.next_percept(p, std::chrono::seconds(5)), midsize::client::Received::kEnvelope);
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  v1::Command c;
+  c.set_cycle(p.cycle());
+  parked.send(c);
+  ASSERT_TRUE(play(40));
+  // paused by control for 3 s
+  midsize::client::Connection control;
+  ASSERT_FALSE(control.connect("127.0.0.1", server.port()));
+  v1::Envelope e;
+  e.mutable_hello()->set_protocol_version(1);
+  e.mutable_hello()->set_role(v1::ROLE_CONTROL);
+  e.mutable_hello()->set_token("ctl");
+  control.send(e);
+  e.Clear();
+  e.mutable_control()->set_pause(true);
+  control.send(e);
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  e.Clear();
+  e.mutable_control()->set_resume(true);
+  control.send(e);
+  EXPECT_TRUE(parked.last_heartbeat()) << "the waiting agent heard heartbeats too";
+  while (play(1)) {
+  }
+  bot.join();
+  EXPECT_EQ(bot_status, 0) << bot_err;
+  EXPECT_NE(bot_err.find("reconnects 0"), std::string::npos) << bot_err;
+  auto log = log_of(server);
+  ASSERT_TRUE(log);
+  int claimed = 0, released = 0, paused = 0;
+  v1::LogRecord rec;
+  while (log->next(rec)) {
+    if (!rec.has_event()) continue;
+    claimed += rec.event().kind() == v1::EVENT_KIND_ROBOT_CLAIMED;
+    released += rec.event().kind() == v1::EVENT_KIND_ROBOT_RELEASED;
+    paused += rec.event().kind() == v1::EVENT_KIND_PAUSED;
+  }
+  EXPECT_EQ(claimed, 2) << "nobody claimed again";
+  EXPECT_EQ(released, 0);
+  EXPECT_EQ(paused, 1);
+}
+
+TEST(BotScenario, ABotRetriesWhileTheServerIsFull) {
+  mt::ServerProcess server(lone_robot("sparrow", "-2, 0, 0", 3),
+                           {"--max-pending", "1", "--hello-timeout", "1"});
+  ASSERT_TRUE(server.ready());
+  midsize::client::Connection idle;  // holds the one place for a connection without a Hello
+  ASSERT_FALSE(idle.connect("127.0.0.1", server.port()));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::string err;
+  EXPECT_EQ(run_bot("midsize-sparrow", server, {}, &err), 0) << err;
+  EXPECT_NE(err.find("played"), std::string::npos) << err;
+  EXPECT_NE(server.log().find("have not yet sent their Hello"), std::string::npos)
+      << "the bot was refused at first";
 }

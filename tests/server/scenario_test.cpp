@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <string>
 #include <thread>
@@ -546,4 +547,51 @@ TEST_F(ServerBadInput, RepeatsAfterAnAnswerNeverCostTheNextCyclesAnswer) {
   trio_.blue1.last_cycle = p.cycle();
   // the next cycle's real answer is its first for that cycle: never rate-limited
   EXPECT_TRUE(trio_.play(5)) << "the match stalled on a dropped answer";
+}
+
+TEST(ServerScenario, IdleConnectionsAndObserversCannotLockTheRobotsOut) {
+  ServerProcess srv(kMatch, {"--hello-timeout", "1"});
+  ASSERT_TRUE(srv.ready());
+  std::vector<std::unique_ptr<Connection>> observers, idle;
+  for (int k = 0; k < 60; ++k) {
+    observers.push_back(std::make_unique<Connection>());
+    ASSERT_TRUE(join_observer(*observers.back(), srv, v1::ROLE_OBSERVER)) << "observer " << k;
+  }
+  for (int k = 0; k < 60; ++k) {  // connect and say nothing
+    idle.push_back(std::make_unique<Connection>());
+    ASSERT_FALSE(idle.back()->connect("127.0.0.1", srv.port()));
+  }
+  // --max-pending (16) took the first idle ones; the rest were told the server is full
+  EXPECT_EQ(next_error(*idle.back()), v1::ERROR_CODE_SERVER_FULL);
+  // agents are refused while the idle ones wait for their Hello deadline, then claim
+  Trio trio;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  auto claim = [&](Agent& a, const std::string& team, std::uint32_t number,
+                   const std::string& token) {
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (!a.join(srv, team, number, token)) return true;
+      EXPECT_EQ(a.session.last_error()->code(), v1::ERROR_CODE_SERVER_FULL);
+      std::this_thread::sleep_for(100ms);
+    }
+    return false;
+  };
+  ASSERT_TRUE(claim(trio.blue1, "blue", 1, "blue-secret"));
+  ASSERT_TRUE(claim(trio.blue2, "blue", 2, "blue-secret"));
+  ASSERT_TRUE(claim(trio.red1, "red", 1, "red-secret"));
+  EXPECT_TRUE(trio.play(20));
+  EXPECT_EQ(next_error(*idle.front()), v1::ERROR_CODE_HELLO_TIMEOUT);
+  EXPECT_TRUE(closed_by_server(*idle.front()));
+  // observers have 64 places in all: the 65th is refused, and the robots keep theirs
+  for (int k = 0; k < 4; ++k) {
+    observers.push_back(std::make_unique<Connection>());
+    ASSERT_TRUE(join_observer(*observers.back(), srv, v1::ROLE_OBSERVER));
+  }
+  Connection one_too_many;
+  ASSERT_FALSE(one_too_many.connect("127.0.0.1", srv.port()));
+  v1::Envelope hello;
+  hello.mutable_hello()->set_protocol_version(1);
+  hello.mutable_hello()->set_role(v1::ROLE_OBSERVER);
+  one_too_many.send(hello);
+  EXPECT_EQ(next_error(one_too_many), v1::ERROR_CODE_SERVER_FULL);
+  EXPECT_TRUE(trio.play(5));
 }

@@ -67,6 +67,13 @@ class Transport {
   /// The latest Error the match sent this robot (refused command, rate limit,
   /// ...); after a failed join, set when the match refused (unset when it was not reached).
   virtual const std::optional<v1::Error>& last_error() const = 0;
+  /// Whether the match said it is alive within `within` (a percept or a
+  /// Heartbeat while paused or waiting): a bot without percepts keeps its
+  /// robot while this holds.
+  virtual bool heard_within(std::chrono::milliseconds within) const {
+    (void)within;
+    return false;
+  }
 };
 
 /// An agent session over TCP: join (or re-join with the token), then a
@@ -89,6 +96,11 @@ class AgentSession : public Transport {
   bool send(const v1::Command& command) override;
   const std::optional<v1::Error>& last_error() const override { return last_error_; }
   bool match_ended() const override { return match_ended_; }
+  bool heard_within(std::chrono::milliseconds within) const override {
+    return std::chrono::steady_clock::now() - last_heard_ <= within;
+  }
+  /// The latest Heartbeat (why no percept comes), if one came.
+  const std::optional<v1::Heartbeat>& last_heartbeat() const { return last_heartbeat_; }
   Connection& connection() { return conn_; }
 
  private:
@@ -97,6 +109,8 @@ class AgentSession : public Transport {
   Connection conn_;
   v1::Welcome welcome_;
   std::optional<v1::Error> last_error_;
+  std::optional<v1::Heartbeat> last_heartbeat_;
+  std::chrono::steady_clock::time_point last_heard_{};
   bool match_ended_ = false;
 };
 

@@ -28,7 +28,14 @@ struct ServerOptions {
   std::optional<double> join_timeout_s;   // wall seconds; unset: wait for every robot
   std::optional<double> cycle_timeout_s;  // sync: wall seconds; unset: wait for ever
   int max_missed_cycles = 20;             // then the robot is marked inactive and stops
-  int max_connections = 64;
+  /// Connections per role. Agents need none of these: each robot has its own
+  /// slot (a robot is claimed by one live session), so observers and silent
+  /// sockets can never lock a team out.
+  int max_connections = 64;          // observer, control and referee sessions together
+  int max_pending = 16;              // connections that have not yet sent their Hello
+  double hello_timeout_s = 5.0;      // wall seconds a connection has to send its Hello
+  int max_connections_per_address = 16;  // beyond loopback: sessions of one remote address
+  double heartbeat_interval_s = 1.0;     // an agent without a percept this long hears a Heartbeat
   int max_frames_per_cycle = 8;                  // per connection; extras are dropped and counted
   std::size_t max_queue_bytes = 4u << 20;        // outgoing bytes a session may have queued
   int socket_send_buffer_bytes = 256 * 1024;     // kernel send buffer per session, bounded too
