@@ -18,7 +18,10 @@ Bot::Bot(const v1::Welcome& welcome, const BrainFactory& brain, BotOptions optio
       belief_(welcome, options.sensors),
       inbox_(roster_.others(), options.sensors.radio_timeout_s),
       team_(roster_),
-      brain_(brain(roster_)) {}
+      brain_(brain(roster_)),
+      session_ms_(static_cast<std::uint32_t>(std::llround(welcome.match().sim_time_s() * 1000.0))) {
+  team_.coordinator().set_radio(options.radio);
+}
 
 v1::Command Bot::step(const v1::Percept& p) {
   belief_.update(p);
@@ -71,6 +74,7 @@ v1::Command Bot::step(const v1::Percept& p) {
   if (options_.radio && p.sim_time_s() - last_sent_s_ >= options_.radio_interval_s - 1e-6) {
     v1::SharedBelief m = belief_.to_shared();
     m.set_sequence(++sequence_);
+    m.set_session_ms(session_ms_);
     m.set_intention(plan_.intention);
     std::string payload = encode(m);
     radio_bytes_ += payload.size();

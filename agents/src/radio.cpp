@@ -43,13 +43,16 @@ std::optional<v1::SharedBelief> RadioInbox::accept(const v1::RadioMessage& messa
     return std::nullopt;
   }
   const double stamp_s = m.stamp_ms() / 1000.0;
+  // (session, sequence) orders a sender's messages: a restarted sender's new
+  // session is newer than anything its predecessor sent
+  const std::pair<std::uint32_t, std::uint32_t> order{m.session_ms(), m.sequence()};
   const auto last = last_sequence_.find(m.sender());
-  if ((last != last_sequence_.end() && m.sequence() <= last->second) ||
-      now_s - stamp_s > timeout_s_ || stamp_s > now_s + 0.5) {
+  if ((last != last_sequence_.end() && order <= last->second) || now_s - stamp_s > timeout_s_ ||
+      stamp_s > now_s + 0.5) {
     ++counters_.stale;
     return std::nullopt;
   }
-  last_sequence_[m.sender()] = m.sequence();
+  last_sequence_[m.sender()] = order;
   ++counters_.accepted;
   return m;
 }

@@ -166,6 +166,8 @@ Coordination Coordinator::assess(const BeliefState& belief,
       r = {pose.x(), pose.y(), pose.z(), belief.own_velocity().x(), belief.own_velocity().y()};
     } else {
       c.common_ground = false;
+      // silent this long although everyone has had time to speak: not counted on
+      if (radio_ && now > timeout_s_) continue;
       const auto s = std::find_if(seen.begin(), seen.end(),
                                   [&](const TeammateEstimate& t) { return t.number == n; });
       if (s == seen.end()) continue;  // neither heard nor seen: it cannot be counted on

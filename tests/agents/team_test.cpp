@@ -224,3 +224,52 @@ TEST(TeamPlay, RobotsKeepTheRefereesDistancesAndStandStillOnStop) {
   EXPECT_TRUE(plan.rules.stand_still);
   EXPECT_EQ(plan.intention, v1::INTENTION_IDLE);
 }
+
+TEST(Radio, ARestartedSendersNewSessionIsHeardAtOnce) {
+  ag::RadioInbox inbox({3}, 1.0);
+  ag::BeliefState b(welcome(3));
+  b.update(percept(30.0, -3, 0, false));
+  v1::SharedBelief m = b.to_shared();
+  m.set_sequence(600);  // the killed bot had sent 600 messages
+  EXPECT_TRUE(inbox.accept(radio(m, 30.0), 30.0));
+  // its successor joined at 31.5 s and counts from 1 again
+  b.update(percept(31.6, -3, 0, false));
+  v1::SharedBelief fresh = b.to_shared();
+  fresh.set_sequence(1);
+  fresh.set_session_ms(31500);
+  EXPECT_TRUE(inbox.accept(radio(fresh, 31.6), 31.6)) << "not stale: a new session";
+  fresh.set_sequence(2);
+  EXPECT_TRUE(inbox.accept(radio(fresh, 31.7), 31.7));
+  m.set_sequence(601);  // a late message of the old session
+  m.set_stamp_ms(31700);
+  EXPECT_FALSE(inbox.accept(radio(m, 31.7), 31.7));
+  EXPECT_EQ(inbox.counters().stale, 1u);
+  EXPECT_EQ(inbox.counters().accepted, 3u);
+}
+
+// A dead teammate standing next to the ball is seen by the camera but says
+// nothing: with the radio it is no candidate (it would be named and never go);
+// without the radio, sight is all a robot has.
+TEST(Coordination, ATeammateSilentOnTheRadioIsNotChosenEvenWhenSeen) {
+  const v1::Welcome w2 = welcome(2);
+  const ag::Roster r2 = ag::Roster::of(w2);
+  for (const bool radio : {true, false}) {
+    SCOPED_TRACE(radio ? "with the radio" : "without the radio");
+    ag::BeliefState b2(w2);
+    ag::Coordinator c2(r2);
+    c2.set_radio(radio);
+    for (int k = 0; k <= 40; ++k) {  // 2 s: longer than the radio timeout
+      v1::Percept p = percept(k * 0.05, -3.0, 0.0, true, 2.0, 0.0);
+      v1::SeenRobot* dead = p.add_teammates();
+      dead->set_number(3);
+      dead->mutable_position()->set_x(2.3);  // beside the ball
+      b2.update(p);
+      v1::SharedBelief own = b2.to_shared();
+      own.set_sequence(static_cast<std::uint32_t>(k + 1));
+      c2.sent(own, k * 0.05);
+    }
+    b2.update(percept(2.05, -3.0, 0.0, true, 2.0, 0.0));
+    const ag::Coordination c = c2.decide(b2);
+    EXPECT_EQ(c.interceptor, radio ? 2u : 3u);
+  }
+}

@@ -320,7 +320,9 @@ TEST(RecordingScenario, AServerKilledAtAnyMomentLosesAtMostASecondAndNoRecord) {
       EXPECT_EQ(referee.score_team0() + referee.score_team1(), 1u) << "the kill came mid-goal";
       EXPECT_NE(referee.command(), v1::REFEREE_COMMAND_START) << "the kill came mid-goal";
     }
-    if (m.cycles == 230) EXPECT_EQ(referee.phase(), v1::MATCH_PHASE_HALF_TIME);
+    if (m.cycles == 230) {
+      EXPECT_EQ(referee.phase(), v1::MATCH_PHASE_HALF_TIME);
+    }
     const std::string out = (std::filesystem::path(path).parent_path() / "info.txt").string();
     const int status = std::system(
         (std::string(MIDSIZE_BIN_DIR) + "/midsize-replay info " + path + " > " + out).c_str());

@@ -81,6 +81,7 @@ class Bot {
   Plan plan_;
   Coordination coordination_;
   std::uint32_t sequence_ = 0;
+  std::uint32_t session_ms_ = 0;  // sim time this bot joined at: a restarted one sends a later one
   double last_sent_s_ = -1e9;
   std::uint64_t radio_bytes_ = 0;
 };

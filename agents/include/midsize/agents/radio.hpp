@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "midsize/v1/midsize.pb.h"
 #include "midsize/v1/team.pb.h"
@@ -38,7 +39,7 @@ class RadioInbox {
  private:
   std::set<std::uint32_t> teammates_;
   double timeout_s_;
-  std::map<std::uint32_t, std::uint32_t> last_sequence_;
+  std::map<std::uint32_t, std::pair<std::uint32_t, std::uint32_t>> last_sequence_;  // (session, seq)
   RadioCounters counters_;
 };
 

@@ -93,6 +93,11 @@ class Coordinator {
     return c;
   }
   void forget_interceptor() { previous_ = 0; }
+  /// With the radio (the default), a teammate silent beyond the radio timeout
+  /// is no candidate even when it is seen: a dead or cut-off robot standing
+  /// near play would be named interceptor and never go. Without the radio,
+  /// what the robot sees is all it has.
+  void set_radio(bool on) { radio_ = on; }
 
  private:
   struct Heard {
@@ -102,6 +107,7 @@ class Coordinator {
   void remember(const v1::SharedBelief& message, double sent_s);
   const Roster& roster_;
   double margin_s_, timeout_s_;
+  bool radio_ = true;
   std::map<std::uint32_t, std::vector<Heard>> heard_;  // the last few per sender
   std::uint32_t previous_ = 0;
   std::optional<Eigen::Vector2d> last_ball_;  // the team ball when it was last known
