@@ -4,7 +4,10 @@
 #include <utility>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <boost/asio.hpp>
 #include <numbers>
 
@@ -18,12 +21,68 @@ int imm(double m) { return static_cast<int>(std::lround(1000.0 * m)); }
 
 }  // namespace
 
+namespace {
+
+/// Samples of the distorted radius (normalized) from the image centre to its corner.
+std::vector<double> distorted_radii(const Camera& c) {
+  const double corner = std::hypot(0.5 * c.width(), 0.5 * c.height()) / c.focal_px();
+  std::vector<double> r;
+  for (int k = 1; k <= 200; ++k) r.push_back(corner * k / 200.0);
+  return r;
+}
+
+double undistorted_radius(const Camera& c, double rd) { return c.undistort({rd, 0.0}).norm(); }
+
+}  // namespace
+
+double legacy_distortion(const Camera& c) {
+  // the worst pixel error over the image is what a receiver suffers: minimise
+  // it (it is convex in a) by golden-section search, from the least-squares fit
+  double num = 0.0, den = 0.0;
+  for (const double rd : distorted_radii(c)) {
+    const double rd3 = rd * rd * rd;
+    num += (undistorted_radius(c, rd) - rd) * rd3;
+    den += rd3 * rd3;
+  }
+  const double least_squares = den > 0.0 ? std::max(0.0, num / den) : 0.0;
+  double lo = 0.0, hi = 2.0 * least_squares + 1e-6;
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+  double f1 = legacy_residual_px(c, x1), f2 = legacy_residual_px(c, x2);
+  for (int k = 0; k < 60; ++k) {
+    if (f1 < f2) {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - g * (hi - lo);
+      f1 = legacy_residual_px(c, x1);
+    } else {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + g * (hi - lo);
+      f2 = legacy_residual_px(c, x2);
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+double legacy_residual_px(const Camera& c, double a) {
+  double worst = 0.0;
+  for (const double rd : distorted_radii(c)) {
+    // the legacy model undistorts only with a > 0 (ssl-vision ignores a <= 0)
+    const double ru_legacy = a > 0.0 ? rd * (1.0 + a * rd * rd) : rd;
+    worst = std::max(worst, c.focal_px() * std::abs(ru_legacy - undistorted_radius(c, rd)));
+  }
+  return worst;
+}
+
 SSL_DetectionFrame to_ssl(const CameraFrame& frame, std::uint64_t frame_number,
-                          double capture_time_s, const sim::MatchModel& model) {
+                          double t_capture_s, double t_sent_s, const sim::MatchModel& model) {
   SSL_DetectionFrame f;
   f.set_frame_number(static_cast<std::uint32_t>(frame_number));
-  f.set_t_capture(capture_time_s);
-  f.set_t_sent(capture_time_s);
+  f.set_t_capture(t_capture_s);
+  f.set_t_sent(t_sent_s);
   f.set_camera_id(static_cast<std::uint32_t>(frame.camera));
   for (const BallDetection& b : frame.balls) {
     SSL_DetectionBall* o = f.add_balls();
@@ -91,10 +150,12 @@ SSL_GeometryData ssl_geometry(const sim::MatchModel& model, const std::vector<Ca
   const double pd = f.penalty_area_depth_m, pw = 0.5 * f.penalty_area_width_m;
   line("LeftPenaltyStretch", -hx + pd, -pw, -hx + pd, pw, LeftPenaltyStretch);
   line("RightPenaltyStretch", hx - pd, -pw, hx - pd, pw, RightPenaltyStretch);
-  line("LeftFieldLeftPenaltyStretch", -hx, pw, -hx + pd, pw, LeftFieldLeftPenaltyStretch);
-  line("LeftFieldRightPenaltyStretch", -hx, -pw, -hx + pd, -pw, LeftFieldRightPenaltyStretch);
-  line("RightFieldLeftPenaltyStretch", hx, -pw, hx - pd, -pw, RightFieldLeftPenaltyStretch);
-  line("RightFieldRightPenaltyStretch", hx, pw, hx - pd, pw, RightFieldRightPenaltyStretch);
+  // named as ssl-vision's own field names them: "left" and "right" as seen
+  // from each goal looking into the field, so the left field's left side is y < 0
+  line("LeftFieldLeftPenaltyStretch", -hx, -pw, -hx + pd, -pw, LeftFieldLeftPenaltyStretch);
+  line("LeftFieldRightPenaltyStretch", -hx, pw, -hx + pd, pw, LeftFieldRightPenaltyStretch);
+  line("RightFieldRightPenaltyStretch", hx, -pw, hx - pd, -pw, RightFieldRightPenaltyStretch);
+  line("RightFieldLeftPenaltyStretch", hx, pw, hx - pd, pw, RightFieldLeftPenaltyStretch);
   SSL_FieldCircularArc* arc = s->add_field_arcs();
   arc->set_name("CenterCircle");
   arc->mutable_center()->set_x(0);
@@ -110,7 +171,7 @@ SSL_GeometryData ssl_geometry(const sim::MatchModel& model, const std::vector<Ca
     k->set_focal_length(static_cast<float>(c.focal_px()));
     k->set_principal_point_x(0.5f * static_cast<float>(c.width()));
     k->set_principal_point_y(0.5f * static_cast<float>(c.height()));
-    k->set_distortion(static_cast<float>(c.k1()));
+    k->set_distortion(static_cast<float>(legacy_distortion(c)));
     const Eigen::Quaterniond q(c.rotation());  // world to camera
     k->set_q0(static_cast<float>(q.x()));
     k->set_q1(static_cast<float>(q.y()));
@@ -136,6 +197,7 @@ struct SslVisionSender::Impl {
   std::atomic<std::uint64_t> sent{0}, errors{0};  // read from other threads
   std::uint64_t frames = 0;
   std::string bytes;
+  SslVisionTarget::Clock clock = SslVisionTarget::Clock::kUnix;
 };
 
 SslVisionSender::SslVisionSender() : impl_(std::make_unique<Impl>()) {}
@@ -150,6 +212,7 @@ Result<std::unique_ptr<SslVisionSender>> SslVisionSender::open(const SslVisionTa
     return Error{"bad SSL-Vision address '" + target.address + "' (an IPv4 address)"};
   }
   im.to = asio::ip::udp::endpoint(address, target.port);
+  im.clock = target.clock;
   im.socket.open(asio::ip::udp::v4(), ec);
   if (!ec && target.multicast) {
     // on the loopback interface only, and no further than this machine
@@ -166,8 +229,11 @@ Result<std::unique_ptr<SslVisionSender>> SslVisionSender::open(const SslVisionTa
 }
 
 void SslVisionSender::send(const Frame& frame, const sim::MatchModel& model,
-                           const std::vector<Camera>& cameras) {
+                           const std::vector<Camera>& cameras, double captured_unix_s) {
   Impl& im = *impl_;
+  const double sent_unix_s =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const bool sim_time = im.clock == SslVisionTarget::Clock::kSim;
   auto put = [&](const SSL_WrapperPacket& p) {
     p.SerializeToString(&im.bytes);
     boost::system::error_code ec;
@@ -182,7 +248,9 @@ void SslVisionSender::send(const Frame& frame, const sim::MatchModel& model,
   ++im.frames;
   for (const CameraFrame& c : frame.cameras) {
     SSL_WrapperPacket p;
-    *p.mutable_detection() = to_ssl(c, frame.number, frame.capture_time_s, model);
+    *p.mutable_detection() =
+        to_ssl(c, frame.number, sim_time ? frame.capture_time_s : captured_unix_s,
+               sim_time ? frame.capture_time_s : sent_unix_s, model);
     put(p);
   }
 }

@@ -1,5 +1,7 @@
 #include "midsize/match/cameras.hpp"
 
+#include <chrono>
+
 #include "midsize/groundtruth/groundtruth.hpp"
 #include "midsize/groundtruth/ssl_vision.hpp"
 #include "midsize/wire/convert.hpp"
@@ -23,7 +25,11 @@ Result<std::unique_ptr<Cameras>> Cameras::create(const sim::MatchModel& model,
   Cameras* self = c.get();
   c->trigger_ = std::make_unique<groundtruth::FrameTrigger>(
       *c->system_, [self](const sim::WorldState& w, std::uint64_t frame) {
-        self->pending_.push_back({frame, w});  // rendered later, off the cycle's critical path
+        const double now_unix_s = std::chrono::duration<double>(
+                                      std::chrono::system_clock::now().time_since_epoch())
+                                      .count();
+        // rendered later, off the cycle's critical path
+        self->pending_.push_back({frame, w, now_unix_s});
       });
   if (options.worker) c->thread_ = std::thread([self] { self->work(); });
   return c;
@@ -47,7 +53,7 @@ std::uint64_t Cameras::ssl_datagrams() const { return ssl_ ? ssl_->datagrams_sen
 
 v1::GroundTruthRecord Cameras::render(const Pending& p) {
   const groundtruth::Frame f = system_->capture(p.state, p.frame);
-  if (ssl_) ssl_->send(f, *model_, system_->cameras());
+  if (ssl_) ssl_->send(f, *model_, system_->cameras(), p.captured_unix_s);
   if (options_.on_frame && !options_.worker) options_.on_frame(f, p.state);
   v1::GroundTruthRecord rec;
   wire::to_record(*model_, f, p.state, rec);

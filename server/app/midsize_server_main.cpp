@@ -97,6 +97,10 @@ int main(int argc, char** argv) {
       "--ssl-vision-multicast", ssl_multicast,
       "SSL-Vision datagrams to 224.5.23.2 on the loopback interface (port of --ssl-vision)");
   app.add_flag("--no-ssl-vision", no_ssl, "send no SSL-Vision datagrams");
+  bool ssl_sim_time = false;
+  app.add_flag("--ssl-vision-sim-time", ssl_sim_time,
+               "t_capture and t_sent in sim time (default: Unix time, as the SSL-Vision protocol "
+               "defines them)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   CLI11_PARSE(app, argc, argv);
@@ -144,6 +148,7 @@ int main(int argc, char** argv) {
     opt.ssl_vision->address = ssl_vision.substr(0, colon);
     opt.ssl_vision->port = static_cast<std::uint16_t>(port);
     opt.ssl_vision->multicast = ssl_multicast;
+    if (ssl_sim_time) opt.ssl_vision->clock = midsize::groundtruth::SslVisionTarget::Clock::kSim;
   }
   opt.record = !no_record;
   opt.on_record_error = on_record_error == "stop"

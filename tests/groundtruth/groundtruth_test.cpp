@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdio>
+
 #include <utility>  // before Boost 1.74 Asio, which uses std::exchange without it
 
 #include <sys/wait.h>
@@ -297,7 +300,9 @@ TEST(SslVision, DatagramsParseAndCarryMillimetresAndRadians) {
   ASSERT_TRUE(tx);
   const ms::WorldState w = world_with(m, {{-2.25, 1.5, 0.5}}, {1.2, -0.4});
   const gt::Frame f = system->capture(w, 0);
-  tx->send(f, m, system->cameras());
+  const double before_unix_s =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  tx->send(f, m, system->cameras(), before_unix_s - 0.01);
   EXPECT_EQ(tx->datagrams_sent(), 3u) << "geometry, then one detection frame per camera";
   bool geometry = false, robot = false, ball = false;
   for (int k = 0; k < 3; ++k) {
@@ -311,8 +316,23 @@ TEST(SslVision, DatagramsParseAndCarryMillimetresAndRadians) {
       EXPECT_EQ(p.geometry().field().field_width(), 6400);
       EXPECT_EQ(p.geometry().calib_size(), 2);
       EXPECT_NEAR(p.geometry().calib(0).derived_camera_world_tz(), 4500.0, 1e-3);
+      // ssl-vision's own names: the left field's left penalty stretch lies at y < 0
+      for (const SSL_FieldLineSegment& l : p.geometry().field().field_lines()) {
+        if (l.name() == "LeftFieldLeftPenaltyStretch" || l.name() == "RightFieldRightPenaltyStretch") {
+          EXPECT_LT(l.p1().y(), 0.0) << l.name();
+        }
+        if (l.name() == "LeftFieldRightPenaltyStretch" || l.name() == "RightFieldLeftPenaltyStretch") {
+          EXPECT_GT(l.p1().y(), 0.0) << l.name();
+        }
+      }
+      // a barrel lens in the legacy model ssl-vision's receivers undistort with: a > 0
+      EXPECT_GT(p.geometry().calib(0).distortion(), 0.0f);
     }
     if (p.has_detection()) {
+      // Unix time, as the protocol defines: captured before it was sent
+      EXPECT_NEAR(p.detection().t_capture(), before_unix_s - 0.01, 1e-3);
+      EXPECT_GE(p.detection().t_sent(), before_unix_s);
+      EXPECT_LT(p.detection().t_sent() - before_unix_s, 5.0);
       for (const SSL_DetectionRobot& r : p.detection().robots_blue()) {
         if (r.robot_id() != 1) continue;
         robot = true;
@@ -386,7 +406,7 @@ TEST(SslVision, TheMulticastGroupIsReachedOnTheLoopbackInterface) {
   target.port = rx.local_endpoint().port();
   auto tx = midsize::test::created_or_fail(gt::SslVisionSender::open(target));
   ASSERT_TRUE(tx);
-  tx->send(system->capture(world_with(m, {}, {0, 0}), 0), m, system->cameras());
+  tx->send(system->capture(world_with(m, {}, {0, 0}), 0), m, system->cameras(), 0.0);
   char buf[65536];
   rx.non_blocking(true);
   std::size_t n = 0;
@@ -445,4 +465,43 @@ TEST(GroundTruthTool, ChecksEvaluatesAndRefusesWithReasons) {
       run_tool("eval --dump /proc/no/such/dir --static-frames 1 --dynamic-s 0.1");
   EXPECT_EQ(code, 2) << text;
   EXPECT_NE(text.find("cannot write the images"), std::string::npos) << text;
+}
+
+// ssl-vision's legacy camera model has one coefficient and ignores one <= 0;
+// sending k1 of the radial model (negative for a barrel lens) left receivers
+// with the raw distortion (57 px at the field's far corners). One coefficient
+// cannot carry k1 and k2 exactly: the fitted one leaves a quarter of that at
+// worst (15 px in the image corners, far less near the centre).
+TEST(SslVision, TheLensGoesOutInTheLegacyModelReceiversUndistortWith) {
+  const ms::MatchModel m = default_match();
+  auto system = midsize::test::created_or_fail(gt::System::create(m));
+  ASSERT_TRUE(system);
+  const ms::FieldDef& field = m.field;
+  for (const gt::Camera& c : system->cameras()) {
+    const double a = gt::legacy_distortion(c);
+    EXPECT_GT(a, 0.0);
+    // where the camera sees the field, how far the legacy undistortion lands from the exact one
+    auto worst_on_field = [&](double coefficient) {
+      double worst = 0.0;
+      for (double x = -field.half_length(); x <= field.half_length(); x += 0.1) {
+        for (double y = -field.half_width(); y <= field.half_width(); y += 0.1) {
+          const auto px = c.project({x, y, 0.0});
+          if (!px || !c.in_image(*px)) continue;
+          const Eigen::Vector2d d((px->x() - 0.5 * c.width()) / c.focal_px(),
+                                  (px->y() - 0.5 * c.height()) / c.focal_px());
+          const double rd = d.norm();
+          const double legacy = coefficient > 0.0 ? rd * (1.0 + coefficient * rd * rd) : rd;
+          worst = std::max(worst, c.focal_px() * std::abs(legacy - c.undistort(d).norm()));
+        }
+      }
+      return worst;
+    };
+    const double on_field = worst_on_field(a), before = worst_on_field(c.k1());
+    const double whole_image = gt::legacy_residual_px(c, a);
+    std::printf("camera %d: legacy a = %.5f; worst residual on the field %.2f px (k1 as sent "
+                "before: %.1f px), in the image corners %.2f px\n",
+                c.id(), a, on_field, before, whole_image);
+    EXPECT_LT(on_field, 0.3 * before) << "camera " << c.id();
+    EXPECT_LE(on_field, whole_image + 1e-9);
+  }
 }

@@ -42,10 +42,10 @@ class Camera {
   std::optional<Eigen::Vector2d> to_field(double u, double v, double z_m) const;
   /// Metres on the plane at `z_m` per pixel near (u, v).
   double metres_per_px(double u, double v, double z_m) const;
-
- private:
   /// Undistorts normalized image coordinates (Newton on the radius).
   Eigen::Vector2d undistort(const Eigen::Vector2d& d) const;
+
+ private:
 
   int id_, width_, height_;
   double f_, cx_, cy_, k1_, k2_;

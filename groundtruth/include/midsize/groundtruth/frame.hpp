@@ -67,6 +67,9 @@ struct SslVisionTarget {
   std::string address = "127.0.0.1";  // unicast loopback by default
   std::uint16_t port = 10006;
   bool multicast = false;  // 224.5.23.2 on the loopback interface (address ignored)
+  /// t_capture and t_sent: Unix time as the SSL-Vision protocol defines them
+  /// (when the physics step was taken, when the datagram left), or the sim time.
+  enum class Clock { kUnix, kSim } clock = Clock::kUnix;
 };
 
 }  // namespace midsize::groundtruth

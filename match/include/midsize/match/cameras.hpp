@@ -73,6 +73,7 @@ class Cameras {
   struct Pending {
     std::uint64_t frame;
     sim::WorldState state;
+    double captured_unix_s;  // wall clock at the step, for SSL-Vision's t_capture
   };
   v1::GroundTruthRecord render(const Pending& p);
   void work();
