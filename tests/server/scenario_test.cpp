@@ -1,5 +1,9 @@
 // Scenario tests: a real midsize-server process and real clients on loopback.
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -594,4 +598,43 @@ TEST(ServerScenario, IdleConnectionsAndObserversCannotLockTheRobotsOut) {
   one_too_many.send(hello);
   EXPECT_EQ(next_error(one_too_many), v1::ERROR_CODE_SERVER_FULL);
   EXPECT_TRUE(trio.play(5));
+}
+
+/// This machine's first IPv4 address that is not loopback; "" when it has none.
+std::string non_loopback_ipv4() {
+  ifaddrs* all = nullptr;
+  if (::getifaddrs(&all) != 0) return "";
+  std::string found;
+  for (ifaddrs* a = all; a != nullptr && found.empty(); a = a->ifa_next) {
+    if (a->ifa_addr == nullptr || a->ifa_addr->sa_family != AF_INET) continue;
+    const auto* in = reinterpret_cast<const sockaddr_in*>(a->ifa_addr);
+    if ((ntohl(in->sin_addr.s_addr) >> 24) == 127) continue;
+    char text[INET_ADDRSTRLEN];
+    if (::inet_ntop(AF_INET, &in->sin_addr, text, sizeof text)) found = text;
+  }
+  ::freeifaddrs(all);
+  return found;
+}
+
+TEST(ServerScenario, BeyondLoopbackOneAddressHasAtMostItsShareOfSessions) {
+  const std::string address = non_loopback_ipv4();
+  if (address.empty()) GTEST_SKIP() << "this machine has no IPv4 address beyond loopback";
+  ServerProcess srv(kMatch, {"--bind", address, "--max-per-address", "3"});
+  ASSERT_TRUE(srv.ready()) << srv.log();
+  std::vector<std::unique_ptr<Connection>> observers;
+  for (int k = 0; k < 3; ++k) {
+    observers.push_back(std::make_unique<Connection>());
+    ASSERT_FALSE(observers.back()->connect(address, srv.port()));
+    v1::Envelope hello;
+    hello.mutable_hello()->set_protocol_version(1);
+    hello.mutable_hello()->set_role(v1::ROLE_OBSERVER);
+    observers.back()->send(hello);
+    v1::Envelope welcome;
+    ASSERT_EQ(observers.back()->receive(welcome, 5s), Received::kEnvelope);
+    ASSERT_TRUE(welcome.has_welcome()) << welcome.ShortDebugString();
+  }
+  Connection fourth;
+  ASSERT_FALSE(fourth.connect(address, srv.port()));
+  EXPECT_EQ(next_error(fourth), v1::ERROR_CODE_SERVER_FULL);
+  EXPECT_NE(srv.log().find("(--max-per-address)"), std::string::npos) << srv.log();
 }
