@@ -22,6 +22,7 @@
 #include "midsize/client/connection.hpp"
 #include "midsize/replay/eval.hpp"
 #include "midsize/wire/log.hpp"
+#include "role_fixtures.hpp"
 #include "server_process.hpp"
 
 namespace mt = midsize::test;
@@ -446,13 +447,8 @@ TEST(BotScenario, ABotKeepsItsRobotWhileTheMatchIsPausedOrWaitsForAnotherRobot) 
   ASSERT_TRUE(play(40));
   // paused by control for 3 s
   midsize::client::Connection control;
-  ASSERT_FALSE(control.connect("127.0.0.1", server.port()));
+  ASSERT_TRUE(mt::join_role(control, server.port(), v1::ROLE_CONTROL, "ctl"));
   v1::Envelope e;
-  e.mutable_hello()->set_protocol_version(1);
-  e.mutable_hello()->set_role(v1::ROLE_CONTROL);
-  e.mutable_hello()->set_token("ctl");
-  control.send(e);
-  e.Clear();
   e.mutable_control()->set_pause(true);
   control.send(e);
   std::this_thread::sleep_for(std::chrono::seconds(3));

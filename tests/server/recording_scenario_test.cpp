@@ -25,6 +25,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include "midsize/v1/team.pb.h"
+#include "role_fixtures.hpp"
 #include "server_process.hpp"
 #include "result_fixtures.hpp"
 
@@ -291,12 +292,7 @@ TEST(RecordingScenario, AServerKilledAtAnyMomentLosesAtMostASecondAndNoRecord) {
       if (m.goal_first) {
         ASSERT_TRUE(players.play(120));
         Connection control;
-        ASSERT_FALSE(control.connect("127.0.0.1", srv.port()));
-        v1::Envelope hello;
-        hello.mutable_hello()->set_protocol_version(1);
-        hello.mutable_hello()->set_role(v1::ROLE_CONTROL);
-        hello.mutable_hello()->set_token("ctl");
-        control.send(hello);
+        ASSERT_TRUE(midsize::test::join_role(control, srv.port(), v1::ROLE_CONTROL, "ctl"));
         v1::ControlRequest shot;
         shot.mutable_place_ball()->mutable_position()->set_x(8.5);
         shot.mutable_place_ball()->mutable_velocity()->set_x(4.0);
@@ -376,11 +372,7 @@ TEST(RecordingScenario, AWriteErrorIsReportedAtOnceAndTheLogIsNotCalledComplete)
   ServerProcess srv(match_yaml("sync"), {}, file_size_limit(96));
   ASSERT_TRUE(srv.ready()) << srv.log();
   Connection observer;
-  ASSERT_FALSE(observer.connect("127.0.0.1", srv.port()));
-  v1::Envelope hello;
-  hello.mutable_hello()->set_protocol_version(1);
-  hello.mutable_hello()->set_role(v1::ROLE_OBSERVER);
-  observer.send(hello);
+  ASSERT_TRUE(midsize::test::join_role(observer, srv.port(), v1::ROLE_OBSERVER));
   Players players;
   ASSERT_TRUE(players.join(srv));
   ASSERT_TRUE(players.play(200));  // 10 s: the match goes on unrecorded (the default)

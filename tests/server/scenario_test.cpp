@@ -17,6 +17,7 @@
 #include "midsize/client/connection.hpp"
 #include "midsize/proto/frame.hpp"
 #include "midsize/wire/log.hpp"
+#include "role_fixtures.hpp"
 #include "server_process.hpp"
 
 namespace v1 = midsize::v1;
@@ -87,15 +88,7 @@ struct Trio {
 
 std::optional<v1::Welcome> join_observer(Connection& c, const ServerProcess& srv, v1::Role role,
                                          const std::string& token = "") {
-  if (c.connect("127.0.0.1", srv.port())) return std::nullopt;
-  v1::Envelope e;
-  e.mutable_hello()->set_protocol_version(1);
-  e.mutable_hello()->set_role(role);
-  e.mutable_hello()->set_token(token);
-  c.send(e);
-  v1::Envelope reply;
-  if (c.receive(reply, 5s) != Received::kEnvelope || !reply.has_welcome()) return std::nullopt;
-  return reply.welcome();
+  return midsize::test::join_role(c, srv.port(), role, token);
 }
 
 /// Reads until an Error arrives; its code, or UNSPECIFIED when none came.
@@ -624,14 +617,8 @@ TEST(ServerScenario, BeyondLoopbackOneAddressHasAtMostItsShareOfSessions) {
   std::vector<std::unique_ptr<Connection>> observers;
   for (int k = 0; k < 3; ++k) {
     observers.push_back(std::make_unique<Connection>());
-    ASSERT_FALSE(observers.back()->connect(address, srv.port()));
-    v1::Envelope hello;
-    hello.mutable_hello()->set_protocol_version(1);
-    hello.mutable_hello()->set_role(v1::ROLE_OBSERVER);
-    observers.back()->send(hello);
-    v1::Envelope welcome;
-    ASSERT_EQ(observers.back()->receive(welcome, 5s), Received::kEnvelope);
-    ASSERT_TRUE(welcome.has_welcome()) << welcome.ShortDebugString();
+    ASSERT_TRUE(midsize::test::join_role(*observers.back(), srv.port(), v1::ROLE_OBSERVER, "",
+                                         address));
   }
   Connection fourth;
   ASSERT_FALSE(fourth.connect(address, srv.port()));
