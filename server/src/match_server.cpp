@@ -1001,7 +1001,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   /// how many were only counted.
   void client_error(Session& s, v1::ErrorCode code, const std::string& message) {
     const auto second = static_cast<std::int64_t>(std::floor(core.state().time_s + 1e-9));
-    auto [it, fresh] = s.error_events.try_emplace(static_cast<int>(code), second - 1, 0);
+    // connections that never said Hello (refused, silent) share one budget:
+    // a flood of connections must not flood the log either
+    auto& budget = s.welcomed ? s.error_events : anonymous_error_events;
+    auto [it, fresh] = budget.try_emplace(static_cast<int>(code), second - 1, 0);
     if (!fresh && it->second.first == second) {
       ++it->second.second;
       return;
@@ -1090,6 +1093,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   v1::RefereeState referee_wire;  // the referee's state as the next percepts carry it
   std::unique_ptr<detail::RefBoxPort> refbox[2];
   bool gameover_sent = false;  // the teams' ports have heard GAMEOVER
+  // CLIENT_ERROR events of connections without a Hello: code -> (second, suppressed)
+  std::map<int, std::pair<std::int64_t, int>> anonymous_error_events;
   std::unique_ptr<wire::Recorder> recorder;  // null with --no-record
   std::string gt_frame;                        // scratch: a framed GroundTruthFrame envelope
   std::string record_path;                     // the log's final path, once the match ended
