@@ -7,12 +7,18 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -21,6 +27,7 @@
 #include "child_process.hpp"
 #include "midsize/client/connection.hpp"
 #include "midsize/replay/eval.hpp"
+#include "midsize/v1/team.pb.h"
 #include "midsize/wire/log.hpp"
 #include "role_fixtures.hpp"
 #include "server_process.hpp"
@@ -488,4 +495,95 @@ TEST(BotScenario, ABotRetriesWhileTheServerIsFull) {
   EXPECT_NE(err.find("played"), std::string::npos) << err;
   EXPECT_NE(server.log().find("have not yet sent their Hello"), std::string::npos)
       << "the bot was refused at first";
+}
+
+/// A bot process the test can kill: started with posix_spawn, output to `log_path`.
+class KillableBot {
+ public:
+  KillableBot(const std::vector<std::string>& argv, const std::string& log_path) {
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    posix_spawn_file_actions_t io;
+    posix_spawn_file_actions_init(&io);
+    posix_spawn_file_actions_addopen(&io, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&io, 2, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (posix_spawn(&pid_, args[0], &io, nullptr, args.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&io);
+  }
+  ~KillableBot() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+  }
+  bool running() const { return pid_ > 0; }
+  void kill() {
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+  /// Its exit status once it ended on its own.
+  int wait() {
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+// A killed bot's robot stands where it died, next to the ball, and its
+// teammates still see it: it is silent on the radio, so it is no candidate,
+// and one of the living goes for the ball.
+TEST(BotScenario, AKilledBotsTeammatesGoForTheBallItStandsBeside) {
+  const std::string yaml =
+      "match: {name: killed, seed: 5, mode: realtime, duration_s: 14}\nreferee: {mode: off}\n"
+      "teams:\n  - name: Solo\n    robots:\n"
+      "      - {number: 1, type: agilo, start: [-4.5, 0, 0]}\n"
+      "      - {number: 2, type: agilo, start: [-3, 2, 0]}\n"
+      "      - {number: 3, type: agilo, start: [-0.6, 0, 0]}\n"
+      "      - {number: 4, type: agilo, start: [-3, -2, 0]}\n"
+      "  - name: Parked\n    robots: []\n";
+  mt::ServerProcess server(yaml, {"--speed", "2"});
+  ASSERT_TRUE(server.ready());
+  const std::string dir = temp_dir("killed");
+  std::vector<std::unique_ptr<KillableBot>> bots;
+  for (int number = 1; number <= 4; ++number) {
+    bots.push_back(std::make_unique<KillableBot>(
+        std::vector<std::string>{kBin + "/midsize-agilo", "--server",
+                                 "127.0.0.1:" + std::to_string(server.port()), "--team", "Solo",
+                                 "--number", std::to_string(number), "--token", server.token(0)},
+        dir + "/bot" + std::to_string(number) + ".err"));
+    ASSERT_TRUE(bots.back()->running());
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));  // about 4 s of the match
+  bots[2]->kill();  // number 3, the interceptor, at the ball
+  for (int k : {0, 1, 3}) EXPECT_EQ(bots[static_cast<std::size_t>(k)]->wait(), 0);
+  auto log = log_of(server);
+  ASSERT_TRUE(log);
+  double killed_at = -1;
+  std::map<std::uint64_t, bool> someone_goes;  // cycle -> a living field player intends the ball
+  v1::LogRecord rec;
+  while (log->next(rec)) {
+    if (rec.has_event() && rec.event().kind() == v1::EVENT_KIND_ROBOT_RELEASED &&
+        rec.event().number() == 3) {
+      killed_at = rec.event().sim_time_s();
+    }
+    if (killed_at < 0 || !rec.has_input() || !rec.input().has_command()) continue;
+    // a second after the kill the radio timeout has passed
+    if (rec.sim_time_s() < killed_at + 1.5) continue;
+    const std::uint32_t number = rec.input().number();
+    if (number != 2 && number != 4) continue;
+    v1::Telemetry t;
+    if (!t.ParseFromString(rec.input().command().telemetry())) continue;
+    someone_goes[rec.input().effective_cycle()] |= t.intention() == v1::INTENTION_APPROACH_BALL;
+  }
+  ASSERT_GT(killed_at, 1.0);
+  ASSERT_GT(someone_goes.size(), 100u);
+  std::size_t going = 0;
+  for (const auto& [cycle, goes] : someone_goes) going += goes;
+  EXPECT_GE(static_cast<double>(going) / static_cast<double>(someone_goes.size()), 0.95)
+      << going << " of " << someone_goes.size() << " cycles after the kill";
 }
