@@ -394,6 +394,23 @@ TEST(BotScenario, MidsizeMatchNamesAFailedBotAndExitsNonZero) {
       << out;  // the match was played
 }
 
+// The disk fills up mid-match (a file size limit stands in for it): the
+// server says so and exits 1, the log is named incomplete, and midsize-match
+// fails instead of printing a score next to a log that stops early.
+TEST(BotScenario, MidsizeMatchFailsWhenTheLogCouldNotBeWritten) {
+  const std::string dir = temp_dir("full_disk");
+  // dash counts ulimit -f in 512-byte blocks: 128 KiB, a few seconds of this match
+  mt::ChildProcess match({"/bin/sh", "-c", "ulimit -f 256 && exec \"$@\"", "sh",
+                          kBin + "/midsize-match", "--half", "10", "--record-dir", dir + "/m"},
+                         dir + "/match.err");
+  EXPECT_EQ(match.wait_exit(std::chrono::seconds(120)), 1);
+  const std::string err = match.stderr_text();
+  EXPECT_NE(err.find("midsize-server failed (exit 1)"), std::string::npos) << err;
+  EXPECT_NE(err.find("is incomplete"), std::string::npos) << err;
+  const std::string out = match.first_line() + match.rest_of_stdout();
+  EXPECT_NE(out.find("_incomplete.mslog"), std::string::npos) << out;
+}
+
 TEST(BotScenario, MidsizeMatchRefusesABadMatchFileBeforeAnythingStarts) {
   const std::string dir = temp_dir("badfile");
   std::ofstream(dir + "/bad.yaml")
