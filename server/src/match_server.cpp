@@ -46,6 +46,8 @@ v1::Envelope error_envelope(v1::ErrorCode code, const std::string& message) {
 
 struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   class Session;
+  /// Error code -> (the simulated second of its last CLIENT_ERROR event, errors counted since).
+  using ErrorEventBudget = std::map<int, std::pair<std::int64_t, int>>;
 
   Impl(asio::io_context& io_, const sim::MatchModel& m, ServerOptions o)
       : io(io_),
@@ -187,8 +189,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     std::uint64_t rate_cycle = ~0ULL;  // cycle the frame count belongs to
     int frames_in_cycle = 0;
     bool rate_error_sent = false;
-    // CLIENT_ERROR events: at most one per error code and simulated second
-    std::map<int, std::pair<std::int64_t, int>> error_events;  // code -> (second, suppressed)
+    ErrorEventBudget error_events;  // its CLIENT_ERROR events: one per code and simulated second
 
    private:
     bool on_bytes(std::string_view bytes) {
@@ -762,7 +763,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       ++stats.cycle_timeouts;
       emit(v1::EVENT_KIND_CYCLE_TIMEOUT, model.robots[r].id,
            "no command within " + std::to_string(*opt.cycle_timeout_s) + " s: last command kept");
-      if (missed[r] == 0 && !timed_out_once[r]) {  // every robot's first time-out is a reason
+      if (!timed_out_once[r]) {  // every robot's first time-out is a reason
         timed_out_once[r] = true;
         not_reproducible(model.robots[r].id,
                          "a cycle time-out (wall clock) let the match go on without this robot's "
@@ -1093,8 +1094,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   v1::RefereeState referee_wire;  // the referee's state as the next percepts carry it
   std::unique_ptr<detail::RefBoxPort> refbox[2];
   bool gameover_sent = false;  // the teams' ports have heard GAMEOVER
-  // CLIENT_ERROR events of connections without a Hello: code -> (second, suppressed)
-  std::map<int, std::pair<std::int64_t, int>> anonymous_error_events;
+  ErrorEventBudget anonymous_error_events;  // the CLIENT_ERROR events of connections without a Hello
   std::unique_ptr<wire::Recorder> recorder;  // null with --no-record
   std::string gt_frame;                        // scratch: a framed GroundTruthFrame envelope
   std::string record_path;                     // the log's final path, once the match ended
