@@ -27,6 +27,7 @@ set(MIDSIZE_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config")
 
 # in layer order (docs/architecture.md): each folder uses only those above it here
 add_subdirectory(sim)
+add_subdirectory(models)
 add_subdirectory(proto)
 add_subdirectory(net)
 add_subdirectory(referee)

@@ -16,10 +16,18 @@ if(NOT MIDSIZE_FUZZ)
     sim/radio_test.cpp
     sim/determinism_test.cpp
     sim/command_test.cpp
-    sim/assert_test.cpp)
+    sim/assert_test.cpp
+    sim/snapshot_test.cpp)
   target_link_libraries(midsize_sim_tests PRIVATE midsize::sim midsize_test_support
     GTest::gtest_main)
   gtest_discover_tests(midsize_sim_tests DISCOVERY_TIMEOUT 60)
+
+  # the learners: M5′ model trees, C4.5 decision trees, datasets; the WEKA cross-check
+  add_executable(midsize_models_tests models/model_tree_test.cpp models/decision_tree_test.cpp
+    models/weka_crosscheck_test.cpp)
+  target_link_libraries(midsize_models_tests PRIVATE midsize::models GTest::gtest_main)
+  target_include_directories(midsize_models_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/models)
+  gtest_discover_tests(midsize_models_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
   # the match core, and the served, in-process and re-simulated match agreeing
   add_executable(midsize_match_tests match/match_core_test.cpp match/consistency_scenario_test.cpp)

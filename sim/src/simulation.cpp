@@ -50,6 +50,13 @@ class ContactCounter : public b2ContactListener {
     state_.ball.last_touch_time_s = state_.time_s;
     ball_touched_in_step_ |= 1u << robot;
   }
+  /// A fresh Box2D world has no contacts: they begin again at its first step.
+  void reset() {
+    ball_contacts_.fill(0);
+    ball_touched_in_step_ = 0;
+    touching_ = 0;
+    touched_this_step_ = false;
+  }
   /// True when a contact touched at any time during the step just taken.
   bool finish_step() {
     const bool any = touched_this_step_ || touching_ > 0;
@@ -257,6 +264,25 @@ struct Simulation::Impl {
     record_snapshot();
   }
 
+  // a body as a snapshot keeps it: Box2D's own floats, so a restore sets the very bits
+  struct BodyState {
+    b2Vec2 position;
+    float angle = 0;
+    b2Vec2 velocity;
+    float omega = 0;
+    bool awake = true;
+  };
+  static BodyState body_state(const b2Body* b) {
+    return {b->GetPosition(), b->GetAngle(), b->GetLinearVelocity(), b->GetAngularVelocity(),
+            b->IsAwake()};
+  }
+  static void set_body(b2Body* b, const BodyState& s) {
+    b->SetTransform(s.position, s.angle);
+    b->SetLinearVelocity(s.velocity);
+    b->SetAngularVelocity(s.omega);
+    b->SetAwake(s.awake);
+  }
+
   const MatchModel& model;
   WorldState& state;
   detail::PhysicsWorld physics;
@@ -396,7 +422,96 @@ void Simulation::place_robot(RobotId robot, Pose2 pose) {
   impl_->read_back();
 }
 
+void Simulation::place_robot(RobotId robot, Pose2 pose, Vec2 velocity_mps, double omega_radps) {
+  place_robot(robot, pose);
+  b2Body* b = impl_->physics.robots[robot.value];
+  b->SetLinearVelocity(detail::to_b2(velocity_mps.x, velocity_mps.y));
+  b->SetAngularVelocity(static_cast<float>(omega_radps));
+  RobotState& r = state_.robots[robot.value];
+  // the motors already drive it so: set-points and the last command's noisy values match
+  r.v_setpoint_mps = velocity_mps.dot(heading_vector(pose.theta));
+  r.omega_setpoint_radps = omega_radps;
+  impl_->control[robot.value].noisy_v_mps = r.v_setpoint_mps;
+  impl_->control[robot.value].noisy_omega_radps = omega_radps;
+  impl_->read_back();
+}
+
 void Simulation::set_body_input_sink(BodyInputSink* sink) { impl_->sink = sink; }
+
+struct SimulationSnapshot::Data {
+  const MatchModel* model = nullptr;
+  WorldState state;
+  std::vector<detail::Rng> command_rng, perception_rng;
+  std::vector<detail::PerceptionNoise> noise;
+  std::vector<Vec2> heading;
+  std::vector<Simulation::Impl::Control> control;
+  std::vector<detail::RadioChannel> radio;
+  std::vector<Percept> percepts;  // radio payloads point into `radio` here
+  std::vector<detail::Snapshot> history;
+  std::vector<BodyInput> inputs;
+  std::vector<Simulation::Impl::BodyState> bodies;  // ball, then robots
+};
+
+double SimulationSnapshot::time_s() const { return data_ ? data_->state.time_s : 0.0; }
+
+SimulationSnapshot Simulation::snapshot() const {
+  auto d = std::make_shared<SimulationSnapshot::Data>();
+  const Impl& m = *impl_;
+  d->model = &model_;
+  d->state = state_;
+  d->command_rng = m.command_rng;
+  d->perception_rng = m.perception_rng;
+  d->noise = m.noise;
+  d->heading = m.heading;
+  d->control = m.control;
+  d->radio = m.radio;
+  d->percepts = m.percepts;
+  for (std::size_t i = 0; i < d->percepts.size(); ++i) {
+    const std::size_t team = model_.robots[i].team.value;
+    d->radio[team].rebase(d->percepts[i].radio, m.radio[team]);
+  }
+  d->history = m.history;
+  d->inputs = m.inputs;
+  d->bodies.push_back(Impl::body_state(m.physics.ball));
+  for (const b2Body* b : m.physics.robots) d->bodies.push_back(Impl::body_state(b));
+  SimulationSnapshot out;
+  out.data_ = std::move(d);
+  return out;
+}
+
+void Simulation::restore(const SimulationSnapshot& snapshot) {
+  MIDSIZE_ASSERT(!snapshot.empty());
+  const SimulationSnapshot::Data& d = *snapshot.data_;
+  MIDSIZE_ASSERT(d.model == &model_ || d.model->robots.size() == model_.robots.size());
+  Impl& m = *impl_;
+  state_ = d.state;
+  m.command_rng = d.command_rng;
+  m.perception_rng = d.perception_rng;
+  m.noise = d.noise;
+  m.heading = d.heading;
+  m.control = d.control;
+  m.radio = d.radio;
+  m.percepts = d.percepts;
+  for (std::size_t i = 0; i < m.percepts.size(); ++i) {
+    const std::size_t team = model_.robots[i].team.value;
+    m.radio[team].rebase(m.percepts[i].radio, d.radio[team]);
+  }
+  m.history = d.history;
+  m.inputs = d.inputs;
+  // a fresh world: no contact cache, broad-phase tree or sleep timer of the past survives
+  m.physics = detail::build_physics_world(model_);
+  m.physics.world->SetContactListener(&m.contacts);
+  m.contacts.reset();
+  Impl::set_body(m.physics.ball, d.bodies[0]);
+  for (std::size_t i = 0; i < m.physics.robots.size(); ++i)
+    Impl::set_body(m.physics.robots[i], d.bodies[i + 1]);
+}
+
+std::unique_ptr<Simulation> Simulation::clone() const {
+  auto copy = std::make_unique<Simulation>(model_);
+  copy->restore(snapshot());
+  return copy;
+}
 
 
 namespace {

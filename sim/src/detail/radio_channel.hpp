@@ -33,6 +33,17 @@ class RadioChannel {
   }
   const RadioStats& stats() const { return stats_; }
   bool link_up(double t);
+  /// Points the payloads of `messages`, delivered by `from` (a copy of this
+  /// channel), at this channel's own copy of the bytes: a snapshot's percepts
+  /// must not refer to the slots of the simulation they were taken from.
+  void rebase(std::vector<RadioMessage>& messages, const RadioChannel& from) const {
+    const auto* old_base = reinterpret_cast<const std::byte*>(from.slots_.data());
+    auto* new_base = reinterpret_cast<const std::byte*>(slots_.data());
+    for (RadioMessage& m : messages) {
+      if (m.payload.empty()) continue;
+      m.payload = {new_base + (m.payload.data() - old_base), m.payload.size()};
+    }
+  }
 
  private:
   // Each message is stored once, in a ring of slots; inboxes hold tickets.

@@ -36,6 +36,26 @@ class BodyInputSink {
   virtual void on_step_inputs(std::uint64_t step, const std::vector<BodyInput>& inputs) = 0;
 };
 
+class Simulation;
+
+/// The whole state of a Simulation at a cycle boundary or between steps:
+/// every body's transform, velocities and awake flag, the motor lag and
+/// set-points, the kicker, every random stream, the Gauss–Markov errors,
+/// the percept delay ring, the radio queues and link states, the percepts
+/// and the counters. Cheap to copy (shared, immutable); valid only for
+/// simulations of the same MatchModel.
+class SimulationSnapshot {
+ public:
+  SimulationSnapshot() = default;
+  bool empty() const { return data_ == nullptr; }
+  double time_s() const;
+
+ private:
+  friend class Simulation;
+  struct Data;
+  std::shared_ptr<const Data> data_;
+};
+
 class Simulation {
  public:
   /// The model must outlive the simulation.
@@ -67,6 +87,21 @@ class Simulation {
   void place_ball(Vec2 position_m, Vec2 velocity_mps = {});
   /// Puts a robot at a pose, at rest.
   void place_robot(RobotId robot, Pose2 pose);
+  /// Puts a robot at a pose, driving at `velocity_mps` (field frame) and
+  /// turning at `omega_radps`; its motor set-points match (an episode's start state).
+  void place_robot(RobotId robot, Pose2 pose, Vec2 velocity_mps, double omega_radps);
+
+  /// The promise, tested exactly: two restores (or clones) of one snapshot
+  /// run bit-identically, contacts included. A restore builds a fresh Box2D
+  /// world and sets every body: Box2D 2.4 keeps its contact cache (warm
+  /// starts), its broad-phase tree and its sleep timers out of reach, so a
+  /// restored run equals the uninterrupted one only until a contact forms
+  /// or a body would fall asleep (docs/learning.md measures how long).
+  /// Touching contacts begin again at the first step after a restore.
+  SimulationSnapshot snapshot() const;
+  void restore(const SimulationSnapshot& snapshot);
+  /// A new simulation of the same model in this one's state.
+  std::unique_ptr<Simulation> clone() const;
 
   /// Records every step's body inputs into the sink (nullptr: stop recording).
   void set_body_input_sink(BodyInputSink* sink);
@@ -76,6 +111,7 @@ class Simulation {
   std::uint64_t hash() const;
 
  private:
+  friend class SimulationSnapshot;
   struct Impl;
   const MatchModel& model_;
   WorldState state_;
