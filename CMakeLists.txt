@@ -20,6 +20,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Protobuf 3.21 REQUIRED)
+find_package(Threads REQUIRED)
 
 # Where the shipped config (fields, robot types, matches) lives; the loader
 # falls back to it when a match file names a preset.
@@ -38,6 +39,7 @@ add_subdirectory(client)
 add_subdirectory(server)
 add_subdirectory(replay)
 add_subdirectory(agents)
+add_subdirectory(experiments)
 
 if(MIDSIZE_BUILD_BENCH AND NOT MIDSIZE_FUZZ)
   find_package(benchmark REQUIRED)

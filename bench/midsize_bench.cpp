@@ -18,8 +18,8 @@ int main(int argc, char** argv) {
   sim.match_file = midsize::sim::default_config_dir() + "/matches/msl-5v5.yaml";
   midsize::bench::NetSuiteSettings net;
   net.match_file = sim.match_file;
-  app.add_option("--suite", suite, "suite to run: sim, net, replay, groundtruth or bots")
-      ->check(CLI::IsMember({"sim", "net", "replay", "groundtruth", "bots"}));
+  app.add_option("--suite", suite, "suite to run: sim, net, replay, groundtruth, bots or learn")
+      ->check(CLI::IsMember({"sim", "net", "replay", "groundtruth", "bots", "learn"}));
   app.add_option("--realtime-cycles", net.realtime_cycles, "net: cycles per realtime run (0: skip)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--realtime-runs", net.realtime_runs, "net: realtime runs")
@@ -44,7 +44,11 @@ int main(int argc, char** argv) {
     bots.match_file = midsize::sim::default_config_dir() + "/matches/mixed-vs-agilo.yaml";
     bots.bin_dir = std::filesystem::canonical("/proc/self/exe").parent_path().string();
     if (suite == "bots" && sim.runs != 5) bots.runs = sim.runs;
-    out = suite == "bots"          ? midsize::bench::run_bots_suite(bots)
+    midsize::bench::LearnSuiteSettings learn;
+    learn.match_file = midsize::sim::default_config_dir() + "/matches/msl-5v5.yaml";
+    if (suite == "learn" && sim.runs != 5) learn.runs = sim.runs;
+    out = suite == "learn"         ? midsize::bench::run_learn_suite(learn)
+          : suite == "bots"        ? midsize::bench::run_bots_suite(bots)
           : suite == "net"         ? midsize::bench::run_net_suite(net)
           : suite == "replay"      ? midsize::bench::run_replay_suite(net)
           : suite == "groundtruth" ? midsize::bench::run_groundtruth_suite(gt)

@@ -45,4 +45,14 @@ struct BotsSuiteSettings {
 /// Whole matches of the real bots: in-process and over loopback.
 nlohmann::json run_bots_suite(const BotsSuiteSettings& settings);
 
+struct LearnSuiteSettings {
+  std::string match_file;  // the restore timing's world (msl-5v5: 5 v 5)
+  int runs = 5;
+  int snapshots = 1000;    // restore-then-run against the uninterrupted run
+  int jobs = 1;            // threads of the episode gathering
+};
+
+/// Snapshots, episodes and learning: sim_restore_us, gather_1000_gotopose_s, …
+nlohmann::json run_learn_suite(const LearnSuiteSettings& settings);
+
 }  // namespace midsize::bench

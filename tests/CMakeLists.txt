@@ -22,12 +22,20 @@ if(NOT MIDSIZE_FUZZ)
     GTest::gtest_main)
   gtest_discover_tests(midsize_sim_tests DISCOVERY_TIMEOUT 60)
 
+  find_package(nlohmann_json 3 REQUIRED)
   # the learners: M5′ model trees, C4.5 decision trees, datasets; the WEKA cross-check
   add_executable(midsize_models_tests models/model_tree_test.cpp models/decision_tree_test.cpp
     models/weka_crosscheck_test.cpp)
   target_link_libraries(midsize_models_tests PRIVATE midsize::models GTest::gtest_main)
   target_include_directories(midsize_models_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/models)
   gtest_discover_tests(midsize_models_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+  # the episode runner and Chapter 4 in small (with the WEKA cross-check on gathered episodes)
+  add_executable(midsize_experiments_tests experiments/episodes_test.cpp)
+  target_link_libraries(midsize_experiments_tests PRIVATE midsize::experiments midsize::models
+    nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_include_directories(midsize_experiments_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/models)
+  gtest_discover_tests(midsize_experiments_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400)
 
   # the match core, and the served, in-process and re-simulated match agreeing
   add_executable(midsize_match_tests match/match_core_test.cpp match/consistency_scenario_test.cpp)
@@ -115,10 +123,10 @@ if(NOT MIDSIZE_FUZZ)
   endif()
 
   # each fuzz target's body, run over its seed corpus with a plain driver
-  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload)
+  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload model_reader)
     add_executable(midsize_fuzz_corpus_${target} fuzz/${target}_fuzz.cpp fuzz/corpus_driver.cpp)
     target_link_libraries(midsize_fuzz_corpus_${target} PRIVATE midsize::sim midsize::server
-      midsize::replay midsize::agents midsize_test_support)
+      midsize::replay midsize::agents midsize::models midsize_test_support)
     add_test(NAME fuzz_corpus.${target}
       COMMAND midsize_fuzz_corpus_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target})
   endforeach()
@@ -126,12 +134,12 @@ endif()
 
 if(MIDSIZE_FUZZ)
   set(MIDSIZE_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs in the test suite")
-  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload)
+  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload model_reader)
     add_executable(midsize_fuzz_${target} fuzz/${target}_fuzz.cpp)
     target_compile_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(midsize_fuzz_${target} PRIVATE midsize::sim midsize::server
-      midsize::replay midsize::agents midsize_test_support)
+      midsize::replay midsize::agents midsize::models midsize_test_support)
     # new inputs go to a scratch corpus in the build tree; the seeds stay untouched
     add_test(NAME fuzz.${target}
       COMMAND sh -c "mkdir -p corpus_${target} && exec $<TARGET_FILE:midsize_fuzz_${target}> -max_total_time=${MIDSIZE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=4096 corpus_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}"

@@ -207,8 +207,24 @@ Action go_to_pose(const MotionLimits& limits, const Eigen::Vector3d& pose, const
     return a;
   }
   double aim = bearing(p, intermediate_point(pose, goal));
-  if (d < kHeadingBlendM)
+  if (d < kHeadingBlendM) {
+    // passed the goal pose without reaching it (heading or offset not
+    // there yet): back up onto it along the goal heading, rather than turn
+    // round and orbit it — a unicycle that tries to turn onto a point this
+    // close circles it
+    const Eigen::Vector2d along = unit(goal.theta_rad);
+    const double ahead = (goal.position - p).dot(along);
+    if (ahead < 0 && std::abs(wrap_angle(goal.theta_rad - pose.z())) < 0.6) {
+      const double lateral = (goal.position - p).dot(Eigen::Vector2d{-along.y(), along.x()});
+      a.v_mps = std::max(-0.5 * limits.max_speed_mps, 2.0 * ahead);
+      // reversing, steering the tail towards the line through the goal pose
+      const double steer = goal.theta_rad - std::clamp(3.0 * lateral, -0.5, 0.5);
+      a.omega_radps = std::clamp(kTurnGain * wrap_angle(steer - pose.z()),
+                                 -limits.max_omega_radps, limits.max_omega_radps);
+      return a;
+    }
     aim = goal.theta_rad + wrap_angle(aim - goal.theta_rad) * (d / kHeadingBlendM);
+  }
   const double err = wrap_angle(aim - pose.z());
   // the speed from which the robot can still brake to the goal speed, and
   // less of it the further it looks away from where it goes

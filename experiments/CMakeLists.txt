@@ -1,0 +1,18 @@
+# midsize::experiments — episodes of one action run in-process (chains,
+# jobs, samples at 10 Hz), the features of the seed's action models, and
+# the chapters' experiments; midsize-learn is its program.
+add_library(midsize_experiments src/episodes.cpp src/ch4.cpp)
+find_package(nlohmann_json 3 REQUIRED)
+add_library(midsize::experiments ALIAS midsize_experiments)
+target_include_directories(midsize_experiments
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(midsize_experiments
+  PUBLIC midsize::sim midsize::models
+  PRIVATE midsize::agents midsize::wire Threads::Threads nlohmann_json::nlohmann_json)
+
+if(NOT MIDSIZE_FUZZ)
+  add_executable(midsize-learn app/midsize_learn_main.cpp)
+  target_link_libraries(midsize-learn PRIVATE midsize::experiments midsize::models CLI11::CLI11
+    nlohmann_json::nlohmann_json)
+endif()

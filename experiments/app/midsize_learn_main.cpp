@@ -1,0 +1,241 @@
+// midsize-learn: gather episodes of an action, learn and evaluate action
+// models (M5′ model trees, C4.5 decision trees), show them, import data from
+// elsewhere, and reproduce the dissertation's Chapter 4.
+//   midsize-learn gather --action goToPose --episodes 1000 --out DIR
+//   midsize-learn train --data DIR/examples.json --out model.json
+//   midsize-learn eval --model model.json --data test.json
+//   midsize-learn show --model model.json [--rules]
+//   midsize-learn import --csv FILE | --arff FILE  --out data.json
+//   midsize-learn reproduce ch4 [--out results/ch4]
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "midsize/experiments/ch4.hpp"
+#include "midsize/experiments/episodes.hpp"
+#include "midsize/models/dataset.hpp"
+#include "midsize/models/decision_tree.hpp"
+#include "midsize/models/model_tree.hpp"
+
+namespace {
+
+using namespace midsize;
+
+int fail(const Error& e) {
+  std::fprintf(stderr, "midsize-learn: %s\n", e.message().c_str());
+  return 1;
+}
+
+// a dataset file by its extension: .json, .arff or .csv
+Result<models::Dataset> load_dataset(const std::string& path, const std::string& target) {
+  auto text = models::read_text_file(path);
+  if (!text) return text.error();
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".arff") return models::dataset_from_arff(*text, target, path);
+  if (ext == ".csv") return models::dataset_from_csv(*text, target, path);
+  return models::dataset_from_json(*text, path);
+}
+
+bool is_decision_tree(const std::string& text) {
+  return text.find("\"midsize-decision-tree\"") != std::string::npos;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"midsize-learn: action models learned from experience (docs/learning.md)"};
+  app.require_subcommand(1);
+  std::uint64_t seed = 2007;
+  int jobs = 1;
+  std::string out;
+
+  auto* gather = app.add_subcommand("gather", "run episodes of one action in-process");
+  std::string action_name = "goToPose", drive = "true";
+  int episodes = 1000, per_episode = 0;
+  bool ball = false;
+  double max_goal_speed = 1.0;
+  std::string robot;
+  gather->add_option("--action", action_name, "goToPose (AGILO), goToPosition (Sparrow) or approachBall");
+  gather->add_option("--robot", robot, "approachBall: agilo or sparrow")->check(CLI::IsMember({"agilo", "sparrow"}));
+  gather->add_option("--episodes", episodes, "episodes in all (chains of 20)")->check(CLI::PositiveNumber);
+  gather->add_option("--seed", seed, "master seed");
+  gather->add_option("--jobs", jobs, "threads (the results do not depend on it)")->check(CLI::PositiveNumber);
+  gather->add_option("--drive", drive, "true: from the true state; belief: from the robot's belief")
+      ->check(CLI::IsMember({"true", "belief"}));
+  gather->add_option("--per-episode", per_episode, "examples per episode in the dataset (0 = all)");
+  gather->add_option("--max-goal-speed", max_goal_speed, "goal speeds v_g uniform in [0, this] (m/s)");
+  gather->add_flag("--ball-at-goal", ball, "the collision runs: a ball lies at the goal pose");
+  gather->add_option("--out", out, "output directory")->required();
+
+  auto* train = app.add_subcommand("train", "learn a model tree (numeric target) or decision tree (nominal)");
+  std::string data, model_path, target;
+  bool no_prune = false, no_smooth = false;
+  double missed_fail_cost = 1;
+  train->add_option("--data", data, "dataset: .json, .arff or .csv")->required();
+  train->add_option("--target", target, "the target column of an ARFF or CSV (default: the last)");
+  train->add_option("--out", out, "the model file (JSON)")->required();
+  train->add_flag("--no-prune", no_prune, "keep the grown tree");
+  train->add_flag("--no-smooth", no_smooth, "model trees: no smoothing");
+  train->add_option("--missed-fail-cost", missed_fail_cost,
+                    "decision trees: cost of predicting the second class for the first (re-weighting)");
+
+  auto* eval = app.add_subcommand("eval", "a model's error on a dataset");
+  eval->add_option("--model", model_path, "model file")->required();
+  eval->add_option("--data", data, "dataset: .json, .arff or .csv")->required();
+  eval->add_option("--target", target, "the target column of an ARFF or CSV");
+
+  auto* show = app.add_subcommand("show", "print a model as WEKA prints it, or as rules");
+  bool rules = false;
+  show->add_option("--model", model_path, "model file")->required();
+  show->add_flag("--rules", rules, "the rule list of App. C.3 (model trees)");
+
+  auto* import = app.add_subcommand("import", "a dataset from a real robot's CSV or ARFF, as JSON");
+  std::string csv_in, arff_in;
+  import->add_option("--csv", csv_in, "CSV with a header row");
+  import->add_option("--arff", arff_in, "ARFF with numeric attributes");
+  import->add_option("--target", target, "the target column (default: the last)");
+  import->add_option("--out", out, "the dataset file (JSON)")->required();
+
+  auto* reproduce = app.add_subcommand("reproduce", "reproduce a chapter of the dissertation");
+  std::string chapter;
+  bool no_plots = false;
+  reproduce->add_option("chapter", chapter, "ch4")->required()->check(CLI::IsMember({"ch4"}));
+  reproduce->add_option("--seed", seed, "master seed");
+  reproduce->add_option("--jobs", jobs, "threads (the results do not depend on it)")->check(CLI::PositiveNumber);
+  reproduce->add_option("--out", out, "output directory (default results/ch4)");
+  reproduce->add_flag("--no-plots", no_plots, "CSV and JSON only");
+  int reproduce_episodes = 1000, collision_runs = 1000, curve_seeds = 5;
+  reproduce->add_option("--episodes", reproduce_episodes, "n_e of each Table 4.3 row")->check(CLI::PositiveNumber);
+  reproduce->add_option("--collision-runs", collision_runs, "Table 4.4 training (and test) runs")->check(CLI::PositiveNumber);
+  reproduce->add_option("--curve-seeds", curve_seeds, "Fig. 4.6 seeds per point")->check(CLI::PositiveNumber);
+  std::vector<int> curve_episodes;
+  reproduce->add_option("--curve-episodes", curve_episodes, "Fig. 4.6 values of n_e");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  if (*gather) {
+    auto action = experiments::parse_action(action_name);
+    if (!action) return fail(action.error());
+    experiments::GatherOptions o;
+    o.action = *action;
+    o.robot = robot;
+    o.episodes = episodes;
+    o.seed = seed;
+    o.jobs = jobs;
+    o.drive = drive == "belief" ? experiments::Drive::kBelief : experiments::Drive::kTrueState;
+    o.ball_at_goal = ball;
+    o.max_goal_speed_mps = max_goal_speed;
+    auto g = experiments::gather(o);
+    if (!g) return fail(g.error());
+    std::filesystem::create_directories(out);
+    const models::Dataset d = ball ? experiments::collision_examples(g->episodes)
+                                   : experiments::examples(g->episodes, *action, per_episode);
+    for (auto [name, text] : {std::pair{"episodes.csv", experiments::episodes_csv(g->episodes)},
+                              std::pair{"examples.json", models::to_json(d)},
+                              std::pair{"examples.arff", models::to_arff(d)}}) {
+      if (auto ok = models::write_text_file(out + "/" + name, text); !ok) return fail(ok.error());
+    }
+    std::printf("%zu episodes of %s (%d dropped after %.0f s), %.0f s of sim time; %zu examples in %s/\n",
+                g->episodes.size(), experiments::name(*action), g->dropped, o.timeout_s, g->sim_seconds,
+                d.size(), out.c_str());
+    return 0;
+  }
+  if (*train) {
+    auto d = load_dataset(data, target);
+    if (!d) return fail(d.error());
+    std::string text;
+    if (d->nominal()) {
+      models::DecisionTreeOptions o;
+      o.prune = !no_prune;
+      if (missed_fail_cost != 1) {
+        o.costs.assign(d->classes.size(), std::vector<double>(d->classes.size(), 1.0));
+        for (std::size_t c = 0; c < d->classes.size(); ++c) o.costs[c][c] = 0;
+        if (d->classes.size() >= 2) o.costs[0][1] = missed_fail_cost;
+      }
+      const auto tree = models::DecisionTree::train(*d, o);
+      text = tree.to_json();
+      std::printf("%s", tree.to_weka_string().c_str());
+    } else {
+      models::ModelTreeOptions o;
+      o.prune = !no_prune;
+      o.smooth = !no_smooth;
+      const auto tree = models::ModelTree::train(*d, o);
+      text = tree.to_json();
+      std::printf("%zu examples, %zu leaves, training MAE %.4f\n", d->size(), tree.leaves(), tree.mae(*d));
+    }
+    if (auto ok = models::write_text_file(out, text); !ok) return fail(ok.error());
+    return 0;
+  }
+  if (*eval || *show) {
+    auto text = models::read_text_file(model_path);
+    if (!text) return fail(text.error());
+    if (is_decision_tree(*text)) {
+      auto tree = models::DecisionTree::from_json(*text, model_path);
+      if (!tree) return fail(tree.error());
+      if (*show) {
+        std::printf("%s", tree->to_weka_string().c_str());
+        return 0;
+      }
+      auto d = load_dataset(data, target);
+      if (!d) return fail(d.error());
+      if (d->features != tree->features())
+        return fail(Error{"the dataset's features do not match the model's", data});
+      const auto c = tree->confusion(*d);
+      std::printf("accuracy %.4f on %zu examples\nconfusion [actual][predicted]:\n", tree->accuracy(*d), d->size());
+      for (std::size_t a = 0; a < c.size(); ++a) {
+        std::printf("  %-10s", tree->classes()[a].c_str());
+        for (std::size_t p = 0; p < c[a].size(); ++p) std::printf(" %6zu", c[a][p]);
+        std::printf("\n");
+      }
+      return 0;
+    }
+    auto tree = models::ModelTree::from_json(*text, model_path);
+    if (!tree) return fail(tree.error());
+    if (*show) {
+      std::printf("%s", rules ? tree->to_rules_string().c_str() : tree->to_weka_string().c_str());
+      return 0;
+    }
+    auto d = load_dataset(data, target);
+    if (!d) return fail(d.error());
+    if (d->features != tree->features())
+      return fail(Error{"the dataset's features do not match the model's", data});
+    std::printf("MAE %.4f s, RMSE %.4f s on %zu examples\n", tree->mae(*d), tree->rmse(*d), d->size());
+    return 0;
+  }
+  if (*import) {
+    if (csv_in.empty() == arff_in.empty()) {
+      std::fprintf(stderr, "midsize-learn import: give one of --csv or --arff\n");
+      return 2;
+    }
+    auto d = load_dataset(csv_in.empty() ? arff_in : csv_in, target);
+    if (!d) return fail(d.error());
+    if (auto ok = models::write_text_file(out, models::to_json(*d)); !ok) return fail(ok.error());
+    std::printf("%zu examples of %zu features, target '%s'%s\n", d->size(), d->dimensions(),
+                d->target.c_str(), d->nominal() ? " (nominal)" : "");
+    return 0;
+  }
+  if (*reproduce) {
+    experiments::Ch4Options o;
+    o.seed = seed;
+    o.jobs = jobs;
+    if (!out.empty()) o.out_dir = out;
+    o.plots = !no_plots;
+    o.episodes = reproduce_episodes;
+    o.collision_runs = collision_runs;
+    o.curve_seeds = curve_seeds;
+    if (!curve_episodes.empty()) o.curve_episodes = curve_episodes;
+    o.progress = [](const std::string& line) { std::fprintf(stderr, "midsize-learn: %s\n", line.c_str()); };
+    auto summary = experiments::reproduce_ch4(o);
+    if (!summary) return fail(summary.error());
+    std::printf("%s", summary->c_str());
+    return 0;
+  }
+  return 2;
+}

@@ -1,0 +1,485 @@
+#include "midsize/experiments/ch4.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "detail/draws.hpp"
+#include "detail/lab.hpp"
+#include "detail/plot.hpp"
+#include "midsize/experiments/episodes.hpp"
+#include "midsize/models/decision_tree.hpp"
+#include "midsize/models/model_tree.hpp"
+
+namespace midsize::experiments {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+// n_i, the examples taken per episode (0 = all), as the seed's Fig. 4.5 sweeps them
+const std::vector<int> kExamplesPerEpisode = {1, 2, 5, 10, 20, 30, 40, 60, 80, 100, 0};
+
+std::string ni_name(int ni) { return ni == 0 ? "all" : std::to_string(ni); }
+
+struct Split {
+  std::vector<Episode> train, validation, test;  // ½, ¼, ¼ of the episodes
+};
+
+// the episodes in an order drawn from the seed, cut into ½, ¼ and ¼ (Fig. 4.9)
+Split split(std::vector<Episode> episodes, std::uint64_t seed) {
+  detail::Draws draws(seed, 0x5eed);
+  for (std::size_t i = episodes.size(); i > 1; --i)
+    std::swap(episodes[i - 1], episodes[static_cast<std::size_t>(draws.uniform() * static_cast<double>(i))]);
+  Split s;
+  const std::size_t half = episodes.size() / 2, three_quarters = episodes.size() * 3 / 4;
+  s.train.assign(episodes.begin(), episodes.begin() + static_cast<std::ptrdiff_t>(half));
+  s.validation.assign(episodes.begin() + static_cast<std::ptrdiff_t>(half),
+                      episodes.begin() + static_cast<std::ptrdiff_t>(three_quarters));
+  s.test.assign(episodes.begin() + static_cast<std::ptrdiff_t>(three_quarters), episodes.end());
+  return s;
+}
+
+std::vector<Episode> joined(const std::vector<Episode>& a, const std::vector<Episode>& b) {
+  std::vector<Episode> out = a;
+  out.insert(out.end(), b.begin(), b.end());
+  return out;
+}
+
+double mean_duration(const std::vector<Episode>& episodes) {
+  double sum = 0;
+  int n = 0;
+  for (const Episode& e : episodes)
+    if (e.reached) {
+      sum += e.duration_s;
+      ++n;
+    }
+  return n ? sum / n : 0.0;
+}
+
+struct Errors {
+  double mae = 0, rmse = 0;
+};
+template <typename Predict>
+Errors errors_of(const models::Dataset& test, Predict predict) {
+  Errors e;
+  for (std::size_t i = 0; i < test.size(); ++i) {
+    const double d = predict(i) - test.y[i];
+    e.mae += std::abs(d);
+    e.rmse += d * d;
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(test.size(), 1));
+  e.mae /= n;
+  e.rmse = std::sqrt(e.rmse / n);
+  return e;
+}
+
+struct SeedRow {
+  const char* robot;
+  const char* action;
+  int train_episodes;  // ¾ n_e
+  double mean_s, mae_s;
+  const char* sim_time;  // t̄ · ¾ n_e, h:mm
+};
+// Table 4.3 (p. 52): the simulated PIONEER's goToPose, the real Sparrow's goToPosition
+const SeedRow kSeedGoToPose{"PIONEER I (simulated)", "goToPose", 750, 6.2, 0.22, "1:18"};
+const SeedRow kSeedGoToPosition{"ULM Sparrow (real)", "goToPosition", 517, 4.6, 0.33, "0:40"};
+
+std::string hmm(double seconds) {
+  const int minutes = static_cast<int>(std::lround(seconds / 60));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%d:%02d", minutes / 60, minutes % 60);
+  return buf;
+}
+
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+class Chapter4 {
+ public:
+  explicit Chapter4(const Ch4Options& o) : o_(o) {}
+
+  Result<std::string> run() {
+    std::error_code ec;
+    fs::create_directories(fs::path(o_.out_dir) / "models", ec);
+    if (ec) return Error{"cannot create the output directory: " + ec.message(), o_.out_dir};
+    const auto started = std::chrono::steady_clock::now();
+    json rows = json::array();
+    for (auto [action, robot] : {std::pair{Action::kGoToPose, "agilo"}, std::pair{Action::kGoToPosition, "sparrow"},
+                                 std::pair{Action::kApproachBall, "agilo"}, std::pair{Action::kApproachBall, "sparrow"}}) {
+      auto row = table_row(action, robot);
+      if (!row) return row.error();
+      rows.push_back(std::move(*row));
+    }
+    if (auto ok = save("table_4_3.json", json{{"rows", rows}}.dump(1) + "\n"); !ok) return ok.error();
+    if (auto ok = feature_spaces(); !ok) return ok.error();
+    if (auto ok = learning_curves(); !ok) return ok.error();
+    if (auto ok = collision(); !ok) return ok.error();
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    char host[256] = "unknown";
+    ::gethostname(host, sizeof host - 1);
+    json run = {{"wall_s", wall_s}, {"host", host}, {"jobs", o_.jobs}, {"seed", o_.seed}};
+    if (auto ok = save("run.json", run.dump(1) + "\n"); !ok) return ok.error();
+    summary_ += "\nwrote " + o_.out_dir + "/ in " + fixed(wall_s, 1) + " s\n";
+    return summary_;
+  }
+
+ private:
+  void say(const std::string& line) {
+    if (o_.progress) o_.progress(line);
+  }
+
+  Result<bool> save(const std::string& name, const std::string& text) {
+    return models::write_text_file((fs::path(o_.out_dir) / name).string(), text);
+  }
+
+  Result<Gathered> gather_set(Action action, int episodes, std::uint64_t set, bool ball = false,
+                              const std::string& robot = {}) {
+    GatherOptions g;
+    g.action = action;
+    g.robot = robot;
+    g.episodes = episodes;
+    g.jobs = o_.jobs;
+    g.seed = detail::chain_seed(o_.seed, set);  // one master seed, a stream per set
+    g.ball_at_goal = ball;
+    return gather(g);
+  }
+
+  Result<json> table_row(Action action, const std::string& robot) {
+    const std::string stem = robot + "_" + name(action);
+    say("Table 4.3: gathering " + std::to_string(o_.episodes) + " " + stem + " episodes");
+    const std::uint64_t set = action == Action::kGoToPose       ? 1
+                              : action == Action::kGoToPosition ? 2
+                              : robot == "agilo"                ? 3
+                                                                : 4;
+    auto gathered = gather_set(action, o_.episodes, set, false, robot);
+    if (!gathered) return gathered.error();
+    if (auto ok = save("episodes_" + stem + ".csv", episodes_csv(gathered->episodes)); !ok)
+      return ok.error();
+    const Split s = split(gathered->episodes, detail::chain_seed(o_.seed, set + 100));
+    const models::Dataset validation = examples(s.validation, action, 1);
+    // n_i chosen on the first quarter without peeking at the last (§4.3)
+    say("Table 4.3: " + stem + ": choosing n_i");
+    std::string sweep_csv = "n_i,train_examples,validation_mae_s\n";
+    int best_ni = 1;
+    double best_mae = 1e300;
+    json sweep = json::array();
+    for (int ni : kExamplesPerEpisode) {
+      const models::Dataset train = examples(s.train, action, ni);
+      const double mae = models::ModelTree::train(train).mae(validation);
+      sweep_csv += ni_name(ni) + "," + std::to_string(train.size()) + "," + fixed(mae, 4) + "\n";
+      sweep.push_back({{"n_i", ni_name(ni)}, {"train_examples", train.size()}, {"validation_mae_s", mae}});
+      if (mae < best_mae - 1e-12) {
+        best_mae = mae;
+        best_ni = ni;
+      }
+    }
+    if (auto ok = save("ni_sweep_" + stem + ".csv", sweep_csv); !ok) return ok.error();
+    const std::vector<Episode> three_quarters = joined(s.train, s.validation);
+    const models::Dataset train = examples(three_quarters, action, best_ni);
+    const models::Dataset test = examples(s.test, action, 1);
+    const models::ModelTree tree = models::ModelTree::train(train);
+    if (action == Action::kGoToPose) goto_pose_tree_ = tree;
+    const Errors ours = errors_of(test, [&](std::size_t i) { return tree.predict(test.row(i)); });
+    // the model shipped to the bots is trained on all n_e episodes (the seed's step 3)
+    const models::ModelTree final_tree = models::ModelTree::train(examples(gathered->episodes, action, best_ni));
+    if (auto ok = save("models/" + stem + ".json", final_tree.to_json()); !ok) return ok.error();
+    // baselines on the same test episodes
+    sim::LoadResult lab = sim::load_match_file(detail::lab_file({}, robot));
+    if (!lab) return lab.error();
+    agents::MotionLimits limits = detail::limits_of(lab->type_of(sim::RobotId{0}), lab->ball.radius_m);
+    if (action != Action::kApproachBall) limits.reach_m = 0;  // to a point, not to a ball
+    const double ball_decel = lab->ball.rolling_resistance * 9.81;
+    auto analytic_time = [&](const Episode& e) {
+      const Sample& st = e.samples.front();
+      const agents::RobotMotion m{st.x_m, st.y_m, st.theta_rad, st.vx_mps, st.vy_mps};
+      if (action != Action::kApproachBall) return agents::time_to_point(limits, m, e.goal.x_m, e.goal.y_m);
+      return agents::time_to_ball(limits, m, {st.ball_x_m, st.ball_y_m, st.ball_vx_mps, st.ball_vy_mps, ball_decel});
+    };
+    std::vector<const Episode*> tested;
+    for (const Episode& e : s.test)
+      if (e.reached && !e.samples.empty()) tested.push_back(&e);
+    const Errors naive = errors_of(test, [&](std::size_t i) { return test.at(i, 1) / limits.max_speed_mps; });
+    const Errors analytic = errors_of(test, [&](std::size_t i) { return analytic_time(*tested[i]); });
+    std::vector<std::size_t> all_rows(train.size());
+    for (std::size_t i = 0; i < all_rows.size(); ++i) all_rows[i] = i;
+    std::vector<int> all_features(train.dimensions());
+    for (std::size_t j = 0; j < all_features.size(); ++j) all_features[j] = static_cast<int>(j);
+    const models::LinearModel linear = models::fit_linear(train, all_rows, all_features);
+    const Errors regression = errors_of(test, [&](std::size_t i) { return linear.predict(test.row(i)); });
+    models::ModelTreeOptions constant;
+    constant.constant_leaves = true;
+    const models::ModelTree regression_tree = models::ModelTree::train(train, constant);
+    const Errors rtree = errors_of(test, [&](std::size_t i) { return regression_tree.predict(test.row(i)); });
+    // predictions of the test episodes
+    std::string predictions = "episode,measured_s,model_tree_s,analytic_s,distance_over_top_speed_s\n";
+    for (std::size_t i = 0; i < test.size(); ++i) {
+      predictions += std::to_string(tested[i]->chain * 1000 + tested[i]->index) + "," +
+                     fixed(test.y[i], 3) + "," + fixed(tree.predict(test.row(i)), 3) + "," +
+                     fixed(analytic_time(*tested[i]), 3) + "," + fixed(test.at(i, 1) / limits.max_speed_mps, 3) + "\n";
+    }
+    if (auto ok = save("predictions_" + stem + ".csv", predictions); !ok) return ok.error();
+    const double t_bar = mean_duration(gathered->episodes);
+    const int train_episodes = static_cast<int>(three_quarters.size());
+    const SeedRow* seed = action == Action::kGoToPose       ? &kSeedGoToPose
+                          : action == Action::kGoToPosition ? &kSeedGoToPosition
+                                                            : nullptr;  // the seed has no approachBall row
+    json seed_json = seed ? json{{"robot", seed->robot}, {"train_episodes", seed->train_episodes},
+                                 {"mean_duration_s", seed->mean_s}, {"gather_h_mm", seed->sim_time}, {"mae_s", seed->mae_s}}
+                          : json{{"note", "not in the seed's Table 4.3; the analytic model is today's time model"}};
+    json row = {{"robot", robot},
+                {"action", name(action)},
+                {"n_e", gathered->episodes.size()},
+                {"train_episodes", train_episodes},
+                {"dropped_episodes", gathered->dropped},
+                {"mean_duration_s", t_bar},
+                {"gather_sim_s", t_bar * train_episodes},
+                {"chosen_n_i", ni_name(best_ni)},
+                {"train_examples", train.size()},
+                {"test_episodes", test.size()},
+                {"mae_s", ours.mae},
+                {"rmse_s", ours.rmse},
+                {"relative_mae", ours.mae / t_bar},
+                {"leaves", tree.leaves()},
+                {"n_i_sweep", sweep},
+                {"baselines",
+                 {{"distance_over_top_speed", {{"mae_s", naive.mae}, {"rmse_s", naive.rmse}}},
+                  {"analytic", {{"mae_s", analytic.mae}, {"rmse_s", analytic.rmse}}},
+                  {"linear_regression", {{"mae_s", regression.mae}, {"rmse_s", regression.rmse}}},
+                  {"regression_tree", {{"mae_s", rtree.mae}, {"rmse_s", rtree.rmse}, {"leaves", regression_tree.leaves()}}}}},
+                {"seed", seed_json}};
+    const SeedRow none{"-", "-", 0, 0, 0, "-"};
+    const SeedRow& shown = seed ? *seed : none;
+    summary_ += "Table 4.3 " + robot + " " + name(action) + (seed ? "" : " (no seed row: figures '-')") + "\n";
+    summary_ += "  3/4 n_e        seed " + std::to_string(shown.train_episodes) + "    ours " +
+                std::to_string(train_episodes) + " (" + std::to_string(gathered->dropped) + " of " +
+                std::to_string(gathered->episodes.size()) + " dropped after 20 s)\n";
+    summary_ += "  t mean         seed " + fixed(shown.mean_s, 1) + " s  ours " + fixed(t_bar, 2) + " s\n";
+    summary_ += "  t * 3/4 n_e    seed " + std::string(shown.sim_time) + "   ours " +
+                hmm(t_bar * train_episodes) + " (h:mm of sim time)\n";
+    summary_ += "  MAE            seed " + fixed(shown.mae_s, 2) + " s ours " + fixed(ours.mae, 3) +
+                " s (" + fixed(100 * ours.mae / t_bar, 1) + " % of t; n_i " + ni_name(best_ni) + ", " +
+                std::to_string(tree.leaves()) + " leaves)\n";
+    summary_ += "  baselines      distance/top speed " + fixed(naive.mae, 3) + " s, analytic " +
+                fixed(analytic.mae, 3) + " s, linear " + fixed(regression.mae, 3) +
+                " s, regression tree " + fixed(rtree.mae, 3) + " s\n";
+    if (o_.plots) {
+      if (auto ok = detail::plot(o_.out_dir, "fig_4_5_" + stem, detail::ni_sweep_script("ni_sweep_" + stem + ".csv", stem)); !ok)
+        return ok.error();
+      if (auto ok = detail::plot(o_.out_dir, "predicted_vs_measured_" + stem, detail::scatter_script("predictions_" + stem + ".csv", stem)); !ok)
+        return ok.error();
+    }
+    if (action == Action::kGoToPose) {
+      goto_pose_split_ = s;
+      goto_pose_ni_ = best_ni;
+      if (auto ok = figure_4_7(); !ok) return ok.error();
+    }
+    return row;
+  }
+
+  // Fig. 4.7: predicted time against angle_at at dist 1.5 m, angle_to 0, v 0
+  Result<bool> figure_4_7() {
+    std::string csv = "angle_at_deg,predicted_s,rule\n";
+    for (int deg = -180; deg <= 180; ++deg) {
+      const double at = deg * std::numbers::pi / 180;
+      const std::vector<double> x = {0.0, 1.5, 0.0, at, 0.0, std::abs(at)};
+      csv += std::to_string(deg) + "," + fixed(goto_pose_tree_.predict(x), 4) + "," +
+             std::to_string(goto_pose_tree_.rule_for(x) + 1) + "\n";
+    }
+    if (auto ok = save("fig_4_7.csv", csv); !ok) return ok.error();
+    const std::vector<double> ahead = {0.0, 1.5, 0.0, 0.0, 0.0, 0.0};
+    const std::vector<double> behind = {0.0, 1.5, 0.0, std::numbers::pi, 0.0, std::numbers::pi};
+    std::size_t segments = 1;
+    for (int deg = -179; deg <= 180; ++deg) {
+      const double a0 = (deg - 1) * std::numbers::pi / 180, a1 = deg * std::numbers::pi / 180;
+      segments += goto_pose_tree_.rule_for(std::vector<double>{0, 1.5, 0, a0, 0, std::abs(a0)}) !=
+                  goto_pose_tree_.rule_for(std::vector<double>{0, 1.5, 0, a1, 0, std::abs(a1)});
+    }
+    const std::size_t r = goto_pose_tree_.rule_for(ahead);
+    std::string rule_text = goto_pose_tree_.to_rules_string();
+    std::string the_rule;
+    {
+      std::size_t line = 0, start = 0;
+      for (std::size_t k = 0; k < rule_text.size(); ++k)
+        if (rule_text[k] == '\n') {
+          if (line++ == r) the_rule = rule_text.substr(start, k - start);
+          start = k + 1;
+        }
+    }
+    if (auto ok = save("fig_4_7_rule.txt", the_rule + "\n"); !ok) return ok.error();
+    summary_ += "Fig. 4.7 (dist 1.5 m, angle_to 0, v 0): at 0 deg seed 2.5 s ours " +
+                fixed(goto_pose_tree_.predict(ahead), 2) + " s; at 180 deg seed 4.1 s ours " +
+                fixed(goto_pose_tree_.predict(behind), 2) + " s; segments seed 5 ours " +
+                std::to_string(segments) + "\n  the rule at 0 deg: " + the_rule + "\n";
+    if (o_.plots) {
+      if (auto ok = detail::plot(o_.out_dir, "fig_4_7_cartesian", detail::angle_script("fig_4_7.csv", false)); !ok) return ok.error();
+      if (auto ok = detail::plot(o_.out_dir, "fig_4_7_polar", detail::angle_script("fig_4_7.csv", true)); !ok) return ok.error();
+    }
+    return true;
+  }
+
+  // Fig. 4.3: the same goToPose episodes in three feature spaces
+  Result<bool> feature_spaces() {
+    say("Fig. 4.3: feature spaces");
+    const std::vector<Episode> train_episodes = joined(goto_pose_split_.train, goto_pose_split_.validation);
+    std::string csv = "space,dimensions,mae_s\n";
+    json spaces = json::array();
+    summary_ += "Fig. 4.3 feature spaces (goToPose, MAE; seed: error falls with the transformation)\n";
+    for (const char* space : {"direct", "invariant", "seed4", "seed"}) {
+      const models::Dataset train = examples(train_episodes, Action::kGoToPose, goto_pose_ni_, space);
+      const models::Dataset test = examples(goto_pose_split_.test, Action::kGoToPose, 1, space);
+      const double mae = models::ModelTree::train(train).mae(test);
+      csv += std::string(space) + "," + std::to_string(train.dimensions()) + "," + fixed(mae, 4) + "\n";
+      summary_ += "  " + std::string(space) + " (" + std::to_string(train.dimensions()) + "-D): " + fixed(mae, 3) + " s\n";
+    }
+    if (auto ok = save("fig_4_3.csv", csv); !ok) return ok.error();
+    if (o_.plots)
+      if (auto ok = detail::plot(o_.out_dir, "fig_4_3", detail::bars_script("fig_4_3.csv")); !ok) return ok.error();
+    return true;
+  }
+
+  // Fig. 4.6 a/b: MAE over n_e and n_i, mean of several seeds on a fixed test set each
+  Result<bool> learning_curves() {
+    const int largest = *std::max_element(o_.curve_episodes.begin(), o_.curve_episodes.end());
+    std::vector<std::vector<std::vector<double>>> mae(
+        o_.curve_episodes.size(), std::vector<std::vector<double>>(kExamplesPerEpisode.size()));
+    for (int seed = 0; seed < o_.curve_seeds; ++seed) {
+      say("Fig. 4.6: learning curves, seed " + std::to_string(seed + 1) + " of " + std::to_string(o_.curve_seeds));
+      auto pool = gather_set(Action::kGoToPose, largest, 10 + static_cast<std::uint64_t>(seed));
+      if (!pool) return pool.error();
+      auto held = gather_set(Action::kGoToPose, 500, 20 + static_cast<std::uint64_t>(seed));
+      if (!held) return held.error();
+      const models::Dataset test = examples(held->episodes, Action::kGoToPose, 1);
+      for (std::size_t e = 0; e < o_.curve_episodes.size(); ++e) {
+        const std::vector<Episode> first(pool->episodes.begin(),
+                                         pool->episodes.begin() + o_.curve_episodes[e]);
+        for (std::size_t k = 0; k < kExamplesPerEpisode.size(); ++k) {
+          const models::Dataset train = examples(first, Action::kGoToPose, kExamplesPerEpisode[k]);
+          mae[e][k].push_back(models::ModelTree::train(train).mae(test));
+        }
+      }
+    }
+    std::string csv = "n_e";
+    for (int ni : kExamplesPerEpisode) csv += ",ni_" + ni_name(ni);
+    csv += "\n";
+    for (std::size_t e = 0; e < o_.curve_episodes.size(); ++e) {
+      csv += std::to_string(o_.curve_episodes[e]);
+      for (std::size_t k = 0; k < kExamplesPerEpisode.size(); ++k) {
+        double sum = 0;
+        for (double v : mae[e][k]) sum += v;
+        csv += "," + fixed(sum / static_cast<double>(mae[e][k].size()), 4);
+      }
+      csv += "\n";
+    }
+    if (auto ok = save("fig_4_6.csv", csv); !ok) return ok.error();
+    summary_ += "Fig. 4.6 learning curves: fig_4_6.csv (mean MAE of " + std::to_string(o_.curve_seeds) +
+                " seeds per n_e and n_i)\n";
+    if (o_.plots) {
+      if (auto ok = detail::plot(o_.out_dir, "fig_4_6a", detail::curve_script("fig_4_6.csv", false)); !ok) return ok.error();
+      if (auto ok = detail::plot(o_.out_dir, "fig_4_6b", detail::curve_script("fig_4_6.csv", true)); !ok) return ok.error();
+    }
+    return true;
+  }
+
+  // Table 4.4 / Fig. 4.8: will the ball-unaware goToPose bump the ball at its goal?
+  Result<bool> collision() {
+    say("Table 4.4: collision runs");
+    auto train_runs = gather_set(Action::kGoToPose, o_.collision_runs, 30, true);
+    if (!train_runs) return train_runs.error();
+    auto test_runs = gather_set(Action::kGoToPose, o_.collision_runs, 31, true);
+    if (!test_runs) return test_runs.error();
+    const models::Dataset all_train = collision_examples(train_runs->episodes);
+    const models::Dataset test = collision_examples(test_runs->episodes);
+    // the cost of a missed Fail, chosen on a validation quarter of the training runs
+    std::vector<std::size_t> fit_rows, validation_rows;
+    for (std::size_t i = 0; i < all_train.size(); ++i) (i % 4 == 3 ? validation_rows : fit_rows).push_back(i);
+    const models::Dataset fit = all_train.subset(fit_rows), validation = all_train.subset(validation_rows);
+    double chosen = 10;
+    json sweep = json::array();
+    for (double cost : {1.0, 2.0, 3.0, 5.0, 10.0}) {
+      models::DecisionTreeOptions options;
+      options.costs = {{0, cost}, {1, 0}};  // [actual][predicted]; class 0 = Fail
+      const auto c = models::DecisionTree::train(fit, options).confusion(validation);
+      const double missed = static_cast<double>(c[0][1]) / static_cast<double>(validation.size());
+      sweep.push_back({{"missed_fail_cost", cost}, {"validation_predicted_success_observed_fail", missed}});
+      if (missed <= 0.01 && chosen == 10) chosen = cost;
+    }
+    models::DecisionTreeOptions options;
+    options.costs = {{0, chosen}, {1, 0}};
+    const models::DecisionTree tree = models::DecisionTree::train(all_train, options);
+    if (auto ok = save("models/agilo_goToPose_collision.json", tree.to_json()); !ok) return ok.error();
+    const auto c = tree.confusion(test);
+    const double n = static_cast<double>(test.size());
+    const double observed_fail = static_cast<double>(c[0][0] + c[0][1]) / n;
+    const double accuracy = static_cast<double>(c[0][0] + c[1][1]) / n;
+    json confusion = {
+        {"counts", {{"predicted_fail_observed_fail", c[0][0]}, {"predicted_fail_observed_success", c[1][0]},
+                    {"predicted_success_observed_fail", c[0][1]}, {"predicted_success_observed_success", c[1][1]}}},
+        {"shares", {{"predicted_fail_observed_fail", c[0][0] / n}, {"predicted_fail_observed_success", c[1][0] / n},
+                    {"predicted_success_observed_fail", c[0][1] / n}, {"predicted_success_observed_success", c[1][1] / n}}}};
+    json table = {{"cost_matrix", {{"rows_actual_columns_predicted", {"Fail", "Success"}}, {"costs", options.costs}}},
+                  {"cost_sweep", sweep},
+                  {"train_runs", all_train.size()},
+                  {"leaves", tree.leaves()},
+                  {"test",
+                   {{"runs", test.size()},
+                    {"accuracy", accuracy},
+                    {"predicted_success_observed_fail", c[0][1] / n},
+                    {"observed_fail_share", observed_fail},
+                    {"majority_baseline", std::max(observed_fail, 1 - observed_fail)},
+                    {"confusion", confusion}}},
+                  {"seed", {{"accuracy", 0.89}, {"predicted_success_observed_fail", 0.01}, {"observed_fail_share", 0.52},
+                            {"predicted_fail_observed_fail", 0.51}, {"predicted_fail_observed_success", 0.10},
+                            {"predicted_success_observed_success", 0.38}}}};
+    if (auto ok = save("table_4_4.json", table.dump(1) + "\n"); !ok) return ok.error();
+    auto pct = [&](std::size_t k) { return fixed(100.0 * static_cast<double>(k) / n, 0) + " %"; };
+    summary_ += "Table 4.4 collision prediction (" + std::to_string(test.size()) + " test runs; missed-Fail cost " +
+                fixed(chosen, 0) + "; seed beside ours)\n";
+    summary_ += "                      observed Fail     observed Success\n";
+    summary_ += "  predicted Fail      seed 51 % ours " + pct(c[0][0]) + "   seed 10 % ours " + pct(c[1][0]) + "\n";
+    summary_ += "  predicted Success   seed  1 % ours " + pct(c[0][1]) + "   seed 38 % ours " + pct(c[1][1]) + "\n";
+    summary_ += "  accuracy seed 89 % ours " + fixed(100 * accuracy, 1) + " %; observed Fail seed 52 % ours " +
+                fixed(100 * observed_fail, 1) + " %; majority baseline " +
+                fixed(100 * std::max(observed_fail, 1 - observed_fail), 1) + " %\n";
+    // Fig. 4.8: the decision regions round a goal pose at the origin facing +x
+    std::string regions = "x_m,y_m,predicted_fail\n";
+    for (int ix = -30; ix <= 30; ++ix)
+      for (int iy = -30; iy <= 30; ++iy) {
+        const double x = ix * 0.1, y = iy * 0.1;
+        Sample s;
+        s.x_m = x;
+        s.y_m = y;
+        s.theta_rad = std::atan2(-y, -x);  // facing the goal, at rest
+        const Goal g{0, 0, 0, 0};
+        if (std::hypot(x, y) < 0.3) continue;
+        regions += fixed(x, 1) + "," + fixed(y, 1) + "," +
+                   std::to_string(tree.predict(features(Action::kGoToPose, s, g)) == 0 ? 1 : 0) + "\n";
+      }
+    if (auto ok = save("fig_4_8.csv", regions); !ok) return ok.error();
+    if (o_.plots)
+      if (auto ok = detail::plot(o_.out_dir, "fig_4_8", detail::regions_script("fig_4_8.csv")); !ok) return ok.error();
+    return true;
+  }
+
+  Ch4Options o_;
+  std::string summary_;
+  models::ModelTree goto_pose_tree_;
+  Split goto_pose_split_;
+  int goto_pose_ni_ = 1;
+};
+
+}  // namespace
+
+Result<std::string> reproduce_ch4(const Ch4Options& options) { return Chapter4(options).run(); }
+
+}  // namespace midsize::experiments

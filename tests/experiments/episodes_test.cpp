@@ -1,0 +1,178 @@
+// The episode runner and Chapter 4 in small: the same episodes for any
+// --jobs, chains that start where the last episode ended, features as the
+// seed defines them, the collision runs, and the whole chapter's files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "midsize/experiments/ch4.hpp"
+#include "midsize/experiments/episodes.hpp"
+#include "midsize/models/model_tree.hpp"
+#include "weka_crosscheck.hpp"
+
+namespace midsize::experiments {
+namespace {
+
+GatherOptions sixty(int jobs) {
+  GatherOptions o;
+  o.episodes = 60;
+  o.jobs = jobs;
+  o.seed = 77;
+  return o;
+}
+
+TEST(Episodes, TheSameForAnyNumberOfJobs) {
+  auto one = gather(sixty(1)), two = gather(sixty(2));
+  ASSERT_TRUE(one.ok()) << one.error().message();
+  ASSERT_TRUE(two.ok());
+  ASSERT_EQ(one->episodes.size(), 60u);
+  EXPECT_EQ(episodes_csv(one->episodes), episodes_csv(two->episodes));
+  EXPECT_EQ(one->sim_seconds, two->sim_seconds);
+  // and another master seed gives other episodes
+  GatherOptions other = sixty(2);
+  other.seed = 78;
+  EXPECT_NE(episodes_csv(gather(other)->episodes), episodes_csv(one->episodes));
+}
+
+TEST(Episodes, ChainsStartWhereTheLastEpisodeEnded) {
+  auto g = gather(sixty(2));
+  ASSERT_TRUE(g.ok());
+  int reached = 0;
+  for (std::size_t i = 1; i < g->episodes.size(); ++i) {
+    const Episode& before = g->episodes[i - 1];
+    const Episode& e = g->episodes[i];
+    ASSERT_EQ(e.chain * 20 + e.index, i) << "episodes in chain order";
+    if (e.index == 0 || !before.reached) continue;
+    ++reached;
+    // within the end tolerance of the last goal, and within 10 Hz samples of it
+    EXPECT_LT(std::hypot(e.samples.front().x_m - before.goal.x_m, e.samples.front().y_m - before.goal.y_m), 0.1 + 1e-9);
+    for (std::size_t k = 0; k < e.samples.size(); ++k) EXPECT_NEAR(e.samples[k].t_s, 0.1 * static_cast<double>(k), 1e-9);
+  }
+  EXPECT_GT(reached, 40);
+  EXPECT_LE(g->dropped, 3);
+}
+
+TEST(Episodes, FeaturesAreTheSeedsTable41) {
+  // the robot at the origin facing +x, the goal 2 m ahead and 2 m to the left, facing -x
+  Sample s;
+  s.vx_mps = 0.5;
+  const Goal g{2, 2, std::numbers::pi, 0.3};
+  const auto f = features(Action::kGoToPose, s, g);
+  ASSERT_EQ(f.size(), feature_names(Action::kGoToPose).size());
+  EXPECT_DOUBLE_EQ(f[0], 0.5);                                  // v
+  EXPECT_NEAR(f[1], std::sqrt(8.0), 1e-12);                     // dist
+  EXPECT_NEAR(f[2], std::numbers::pi / 4, 1e-12);               // angle_to, unsigned
+  EXPECT_NEAR(f[3], 3 * std::numbers::pi / 4, 1e-12);           // angle_at, signed by the side (left: +)
+  EXPECT_DOUBLE_EQ(f[4], 0.3);                                  // v_g
+  EXPECT_NEAR(f[5], std::numbers::pi, 1e-12);                   // the heading difference
+  // the mirror image (the goal to the right, facing -x) is the same situation: the same features
+  const auto m = features(Action::kGoToPose, s, Goal{2, -2, -std::numbers::pi, 0.3});
+  for (std::size_t k = 0; k < f.size(); ++k) EXPECT_NEAR(m[k], f[k], 1e-12) << k;
+  // arriving at the same point facing +x comes round the other way: angle_at changes sign
+  EXPECT_NEAR(features(Action::kGoToPose, s, Goal{2, 2, 0, 0.3})[3], -std::numbers::pi / 4, 1e-12);
+}
+
+TEST(Episodes, ExamplesTakeTheFirstNiSamplesLabelledWithTheTimeLeft) {
+  auto g = gather(sixty(2));
+  ASSERT_TRUE(g.ok());
+  const models::Dataset first = examples(g->episodes, Action::kGoToPose, 1);
+  const models::Dataset five = examples(g->episodes, Action::kGoToPose, 5);
+  EXPECT_EQ(first.size(), 60u - static_cast<std::size_t>(g->dropped));
+  EXPECT_GT(five.size(), 4 * first.size());
+  for (std::size_t i = 0; i < first.size(); ++i) EXPECT_GT(first.y[i], 0.0);
+  EXPECT_EQ(examples(g->episodes, Action::kGoToPose, 0, "direct").dimensions(), 7u);
+  EXPECT_EQ(examples(g->episodes, Action::kGoToPose, 0, "invariant").dimensions(), 5u);
+  EXPECT_EQ(examples(g->episodes, Action::kGoToPose, 0, "seed4").dimensions(), 4u);
+}
+
+TEST(Episodes, CollisionRunsJudgeTheBallAtTheGoal) {
+  GatherOptions o = sixty(2);
+  o.ball_at_goal = true;
+  o.max_goal_speed_mps = 0;
+  auto g = gather(o);
+  ASSERT_TRUE(g.ok());
+  const models::Dataset d = collision_examples(g->episodes);
+  int fails = 0;
+  for (double y : d.y) fails += y == 0;
+  EXPECT_GT(fails, 5);
+  EXPECT_LT(fails, static_cast<int>(d.size()) - 5) << "both outcomes must occur";
+}
+
+TEST(Episodes, TheSparrowsGoToPositionIsLearnedWell) {
+  GatherOptions o = sixty(2);
+  o.action = Action::kGoToPosition;
+  o.episodes = 400;
+  auto g = gather(o);
+  ASSERT_TRUE(g.ok());
+  const std::vector<Episode> train(g->episodes.begin(), g->episodes.begin() + 300),
+      test(g->episodes.begin() + 300, g->episodes.end());
+  const models::ModelTree tree = models::ModelTree::train(examples(train, o.action, 20));
+  EXPECT_LT(tree.mae(examples(test, o.action, 1)), 0.15);
+}
+
+// the second dataset of the cross-check: gathered goToPose episodes
+TEST(WekaCrossCheck, ModelTreeMaeWithinFivePercentOfM5POnGatheredEpisodes) {
+  GatherOptions o;
+  o.episodes = 400;
+  o.jobs = 2;
+  o.seed = 5;
+  auto g = gather(o);
+  ASSERT_TRUE(g.ok());
+  const std::vector<Episode> train(g->episodes.begin(), g->episodes.begin() + 300),
+      test(g->episodes.begin() + 300, g->episodes.end());
+  const models::Dataset train_set = examples(train, Action::kGoToPose, 10);
+  const models::Dataset test_set = examples(test, Action::kGoToPose, 1);
+  const auto weka = midsize::test::run_weka("weka.classifiers.trees.M5P", train_set, test_set, "gotopose");
+  ASSERT_TRUE(weka.ok) << weka.output;
+  const double ours = models::ModelTree::train(train_set).mae(test_set);
+  std::printf("goToPose episodes: M5P MAE %.4f, midsize %.4f\n", weka.mae, ours);
+  EXPECT_LE(ours, weka.mae * 1.05) << weka.output;
+}
+
+TEST(Chapter4, ASmallRunWritesEveryResult) {
+  Ch4Options o;
+  o.seed = 3;
+  o.jobs = 2;
+  o.out_dir = (std::filesystem::temp_directory_path() / "midsize-ch4-small").string();
+  std::filesystem::remove_all(o.out_dir);
+  o.episodes = 120;
+  o.collision_runs = 120;
+  o.curve_seeds = 1;
+  o.curve_episodes = {40, 80};
+  auto summary = reproduce_ch4(o);
+  ASSERT_TRUE(summary.ok()) << summary.error().message();
+  EXPECT_NE(summary->find("Table 4.3 agilo goToPose"), std::string::npos) << *summary;
+  for (const char* f : {"table_4_3.json", "table_4_4.json", "run.json", "fig_4_3.csv", "fig_4_6.csv",
+                        "fig_4_7.csv", "fig_4_8.csv", "fig_4_3.png", "fig_4_5_agilo_goToPose.png", "fig_4_6a.png",
+                        "fig_4_6b.png", "fig_4_7_cartesian.png", "fig_4_7_polar.png", "fig_4_8.png",
+                        "models/agilo_goToPose.json", "models/sparrow_goToPosition.json", "models/agilo_approachBall.json", "models/sparrow_approachBall.json",
+                        "models/agilo_goToPose_collision.json"})
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(o.out_dir) / f)) << f;
+  std::ifstream t43(std::filesystem::path(o.out_dir) / "table_4_3.json");
+  const auto table = nlohmann::json::parse(t43);
+  ASSERT_EQ(table["rows"].size(), 4u);
+  for (const auto& row : table["rows"]) {
+    EXPECT_GT(row["mae_s"].get<double>(), 0.0);
+    EXPECT_LT(row["relative_mae"].get<double>(), 1.0);
+    EXPECT_TRUE(row["seed"].contains("mae_s") || row["seed"].contains("note"));
+  }
+  std::ifstream t44(std::filesystem::path(o.out_dir) / "table_4_4.json");
+  const auto collision = nlohmann::json::parse(t44);
+  for (const char* k : {"accuracy", "predicted_success_observed_fail", "observed_fail_share", "majority_baseline"}) {
+    const double v = collision["test"][k].get<double>();
+    EXPECT_GE(v, 0.0) << k;
+    EXPECT_LE(v, 1.0) << k;
+  }
+  // the model the chapter wrote loads again
+  std::ifstream model(std::filesystem::path(o.out_dir) / "models/agilo_goToPose.json");
+  std::stringstream text;
+  text << model.rdbuf();
+  EXPECT_TRUE(models::ModelTree::from_json(text.str()).ok());
+}
+
+}  // namespace
+}  // namespace midsize::experiments
