@@ -33,7 +33,7 @@ if(NOT MIDSIZE_FUZZ)
   # the episode runner and Chapter 4 in small (with the WEKA cross-check on gathered episodes)
   add_executable(midsize_experiments_tests experiments/episodes_test.cpp)
   target_link_libraries(midsize_experiments_tests PRIVATE midsize::experiments midsize::models
-    nlohmann_json::nlohmann_json GTest::gtest_main)
+    midsize::agents nlohmann_json::nlohmann_json GTest::gtest_main)
   target_include_directories(midsize_experiments_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/models)
   gtest_discover_tests(midsize_experiments_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400)
 
@@ -65,7 +65,7 @@ if(NOT MIDSIZE_FUZZ)
     GTest::gtest_main)
   gtest_discover_tests(midsize_referee_tests DISCOVERY_TIMEOUT 60)
 
-  add_executable(midsize_agents_tests agents/time_model_test.cpp agents/kalman_test.cpp
+  add_executable(midsize_agents_tests agents/time_model_test.cpp agents/kalman_test.cpp agents/action_models_test.cpp
     agents/team_test.cpp agents/time_model_check_test.cpp)
   target_link_libraries(midsize_agents_tests PRIVATE midsize::agents midsize::server midsize_test_support
     GTest::gtest_main)

@@ -15,6 +15,7 @@
 
 #include "midsize/experiments/ch4.hpp"
 #include "midsize/experiments/episodes.hpp"
+#include "midsize/experiments/import.hpp"
 #include "midsize/models/dataset.hpp"
 #include "midsize/models/decision_tree.hpp"
 #include "midsize/models/model_tree.hpp"
@@ -92,7 +93,10 @@ int main(int argc, char** argv) {
   show->add_flag("--rules", rules, "the rule list of App. C.3 (model trees)");
 
   auto* import = app.add_subcommand("import", "a dataset from a real robot's CSV or ARFF, as JSON");
-  std::string csv_in, arff_in;
+  std::string csv_in, arff_in, log_in, log_robot;
+  import->add_option("--log", log_in, "a match recording (.mslog): its approachBall episodes");
+  import->add_option("--robot", log_robot, "--log: only this robot type's episodes")->check(CLI::IsMember({"agilo", "sparrow"}));
+  import->add_option("--per-episode", per_episode, "--log: examples per episode (0 = all)");
   import->add_option("--csv", csv_in, "CSV with a header row");
   import->add_option("--arff", arff_in, "ARFF with numeric attributes");
   import->add_option("--target", target, "the target column (default: the last)");
@@ -210,9 +214,20 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (*import) {
-    if (csv_in.empty() == arff_in.empty()) {
-      std::fprintf(stderr, "midsize-learn import: give one of --csv or --arff\n");
+    if (static_cast<int>(!csv_in.empty()) + static_cast<int>(!arff_in.empty()) + static_cast<int>(!log_in.empty()) != 1) {
+      std::fprintf(stderr, "midsize-learn import: give one of --log, --csv or --arff\n");
       return 2;
+    }
+    if (!log_in.empty()) {
+      auto cut = experiments::approach_episodes_from_log(log_in, log_robot);
+      if (!cut) return fail(cut.error());
+      const models::Dataset d = experiments::examples(cut->episodes, experiments::Action::kApproachBall, per_episode);
+      if (d.size() == 0)
+        return fail(Error{"no approachBall episode ended in this log", log_in});
+      if (auto ok = models::write_text_file(out, models::to_json(d)); !ok) return fail(ok.error());
+      std::printf("%zu approachBall episodes (%d interrupted, %d unfinished), %zu examples in %s\n",
+                  cut->episodes.size(), cut->interrupted, cut->unfinished, d.size(), out.c_str());
+      return 0;
     }
     auto d = load_dataset(csv_in.empty() ? arff_in : csv_in, target);
     if (!d) return fail(d.error());

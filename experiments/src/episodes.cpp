@@ -8,6 +8,7 @@
 
 #include "detail/draws.hpp"
 #include "detail/lab.hpp"
+#include "midsize/agents/action_models.hpp"
 #include "midsize/agents/agilo.hpp"
 #include "midsize/agents/belief.hpp"
 #include "midsize/agents/bot.hpp"
@@ -371,35 +372,25 @@ Result<Gathered> gather(const GatherOptions& options) {
 }
 
 std::vector<std::string> feature_names(Action action) {
-  if (action == Action::kGoToPosition) return {"v", "dist", "angle_to"};
-  if (action == Action::kApproachBall)
-    return {"v", "dist", "angle_to", "angle_at", "ball_speed", "ball_angle"};
-  return {"v", "dist", "angle_to", "angle_at", "v_g", "delta_angle"};
+  switch (action) {
+    case Action::kGoToPose: return agents::go_to_pose_feature_names();
+    case Action::kGoToPosition: return agents::go_to_position_feature_names();
+    case Action::kApproachBall: return agents::approach_ball_feature_names();
+  }
+  return {};
 }
 
+// one definition of each action's features: the bots' library, which predicts with them
 std::vector<double> features(Action action, const Sample& s, const Goal& g) {
-  // the seed's Table 4.1; angle_to is unsigned, angle_at signed by the side
-  // the goal is approached from (which side of the robot's heading it lies)
-  const double v = s.vx_mps * std::cos(s.theta_rad) + s.vy_mps * std::sin(s.theta_rad);
-  const double dx = g.x_m - s.x_m, dy = g.y_m - s.y_m;
-  const double dist = std::hypot(dx, dy);
-  const double bearing = std::atan2(dy, dx);
-  const double to_signed = wrap(bearing - s.theta_rad);
-  if (action == Action::kGoToPosition) return {v, dist, std::abs(to_signed)};
-  if (action == Action::kApproachBall) {
-    // the ball now, not where it started: a sample's ball has rolled on
-    const double bx = s.ball_x_m - s.x_m, by = s.ball_y_m - s.y_m;
-    const double to_ball = std::atan2(by, bx);
-    const double signed_to = wrap(to_ball - s.theta_rad);
-    const double sign = signed_to < 0 ? -1.0 : 1.0;
-    const double shot = std::atan2(g.target_y_m - s.ball_y_m, g.target_x_m - s.ball_x_m);
-    const double speed = std::hypot(s.ball_vx_mps, s.ball_vy_mps);
-    const double rolling = speed > 1e-6 ? sign * wrap(std::atan2(s.ball_vy_mps, s.ball_vx_mps) - to_ball) : 0.0;
-    return {v, std::hypot(bx, by), std::abs(signed_to), sign * wrap(shot - to_ball), speed, rolling};
+  const agents::RobotMotion robot{s.x_m, s.y_m, s.theta_rad, s.vx_mps, s.vy_mps};
+  switch (action) {
+    case Action::kGoToPose: return agents::go_to_pose_features(robot, g.x_m, g.y_m, g.theta_rad, g.v_mps);
+    case Action::kGoToPosition: return agents::go_to_position_features(robot, g.x_m, g.y_m);
+    case Action::kApproachBall:
+      return agents::approach_ball_features(robot, {s.ball_x_m, s.ball_y_m, s.ball_vx_mps, s.ball_vy_mps},
+                                            {g.target_x_m, g.target_y_m});
   }
-  const double side = to_signed < 0 ? -1.0 : 1.0;
-  const double at = side * wrap(g.theta_rad - bearing);
-  return {v, dist, std::abs(to_signed), at, g.v_mps, std::abs(wrap(g.theta_rad - s.theta_rad))};
+  return {};
 }
 
 std::vector<std::string> direct_feature_names() {

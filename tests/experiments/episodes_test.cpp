@@ -10,7 +10,10 @@
 #include <numbers>
 
 #include "midsize/experiments/ch4.hpp"
+#include "midsize/agents/match.hpp"
 #include "midsize/experiments/episodes.hpp"
+#include "midsize/experiments/import.hpp"
+#include "midsize/sim/match_loader.hpp"
 #include "midsize/models/model_tree.hpp"
 #include "weka_crosscheck.hpp"
 
@@ -172,6 +175,69 @@ TEST(Chapter4, ASmallRunWritesEveryResult) {
   std::stringstream text;
   text << model.rdbuf();
   EXPECT_TRUE(models::ModelTree::from_json(text.str()).ok());
+}
+
+}  // namespace
+}  // namespace midsize::experiments
+
+namespace midsize::experiments {
+namespace {
+
+// a short recorded match of the real bots, in-process
+std::string recorded_match() {
+  static std::string path;
+  if (!path.empty()) return path;
+  sim::LoadResult m = sim::load_match_file(sim::default_config_dir() + "/matches/mixed-vs-agilo.yaml");
+  EXPECT_TRUE(m.ok());
+  sim::MatchModel model = *m;
+  model.referee.half_duration_s = 30;
+  model.duration_s = 2 * 30 + model.referee.half_time_break_s + 1;
+  agents::InProcessOptions o;
+  o.record_dir = (std::filesystem::temp_directory_path() / "midsize-import-test").string();
+  std::filesystem::remove_all(o.record_dir);
+  std::filesystem::create_directories(o.record_dir);
+  path = agents::play_in_process(model, o).log_path;
+  return path;
+}
+
+TEST(Import, ApproachEpisodesAreCutOutOfARecordedMatch) {
+  auto all = approach_episodes_from_log(recorded_match());
+  ASSERT_TRUE(all.ok()) << all.error().message();
+  ASSERT_GT(all->episodes.size(), 3u);
+  for (const Episode& e : all->episodes) {
+    EXPECT_TRUE(e.reached);
+    ASSERT_FALSE(e.samples.empty());
+    EXPECT_EQ(e.samples.front().t_s, 0.0);
+    EXPECT_GE(e.duration_s, e.samples.back().t_s);
+    // the first sample's ball is where the episode's goal says it started
+    EXPECT_EQ(e.samples.front().ball_x_m, e.goal.x_m);
+  }
+  auto sparrows = approach_episodes_from_log(recorded_match(), "sparrow");
+  ASSERT_TRUE(sparrows.ok());
+  EXPECT_LT(sparrows->episodes.size(), all->episodes.size());
+  const models::Dataset d = examples(all->episodes, Action::kApproachBall, 0);
+  EXPECT_EQ(d.features, feature_names(Action::kApproachBall));
+  EXPECT_GT(d.size(), all->episodes.size());
+}
+
+TEST(Import, ALogThatIsNotOneOrIsDamagedIsRefused) {
+  const auto dir = std::filesystem::temp_directory_path() / "midsize-import-bad";
+  std::filesystem::create_directories(dir);
+  const std::string text = (dir / "notes.mslog").string();
+  std::ofstream(text) << "just some notes\n";
+  auto r = approach_episodes_from_log(text);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("notes.mslog"), std::string::npos) << r.error().message();
+  // a recording with bytes flipped in its middle
+  std::ifstream in(recorded_match(), std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (std::size_t k = bytes.size() / 2; k < bytes.size() / 2 + 64; ++k) bytes[k] = static_cast<char>(0xff);
+  const std::string damaged = (dir / "damaged.mslog").string();
+  std::ofstream(damaged, std::ios::binary) << bytes;
+  auto d = approach_episodes_from_log(damaged);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message().find("damaged"), std::string::npos) << d.error().message();
+  EXPECT_FALSE(approach_episodes_from_log((dir / "missing.mslog").string()).ok());
 }
 
 }  // namespace

@@ -72,8 +72,10 @@ inline std::string regions_script(const std::string& csv) {
   return "set title 'Fig. 4.8: predicted collisions of goToPose (goal pose at the origin, facing +x; robot facing it)'\n"
          "set xlabel 'x (m)'\nset ylabel 'y (m)'\nset size ratio -1\nset palette defined (0 'forest-green', 1 'red')\n"
          "unset colorbox\n"
-         "plot '" + csv + "' using 1:2:3 with points pt 5 ps 1.2 palette title 'red: Fail predicted', "
-         "'-' using 1:2 with points pt 7 ps 2 lc rgb 'black' title 'goal pose'\n0,0\ne\n";
+         "set object 1 circle at 0,0 size 0.12 fc rgb 'black' fs solid front\n"
+         "set object 2 circle at 0.335,0 size 0.11 fc rgb 'orange' fs solid front\n"
+         "set label 1 'goal pose (black), ball (orange)' at -2.9,2.8 front\n"
+         "plot '" + csv + "' using 1:2:3 with points pt 5 ps 1.2 palette title 'red: Fail predicted'\n";
 }
 
 }  // namespace midsize::experiments::detail

@@ -1,0 +1,52 @@
+#pragma once
+/// Action models (the seed's Ch. 4, docs/learning.md): the features each
+/// action's model is learned on, and the time models the bots predict with
+/// — the hand-written analytic one, or one learned from episodes (a model
+/// tree in config/models/, written by `midsize-learn reproduce ch4`).
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "midsize/agents/time_model.hpp"
+#include "midsize/models/model_tree.hpp"
+#include "midsize/sim/result.hpp"
+
+namespace midsize::agents {
+
+/// Table 4.1's goToPose features: v, dist, angle_to (unsigned), angle_at
+/// (signed by the side the goal lies on), v_g, delta_angle.
+std::vector<std::string> go_to_pose_feature_names();
+std::vector<double> go_to_pose_features(const RobotMotion& robot, double x_m, double y_m,
+                                        double theta_rad, double v_mps);
+/// The Sparrow's goToPosition: v, dist, angle_to.
+std::vector<std::string> go_to_position_feature_names();
+std::vector<double> go_to_position_features(const RobotMotion& robot, double x_m, double y_m);
+/// approachBall (midsize's): v; dist and angle_to of the ball; angle_at of
+/// the kick direction at the ball; the ball's speed and its rolling
+/// direction against the robot's bearing — angles signed by the ball's side.
+std::vector<std::string> approach_ball_feature_names();
+std::vector<double> approach_ball_features(const RobotMotion& robot, const BallMotion& ball,
+                                           const Eigen::Vector2d& kick_target);
+
+/// The time for a robot to have the ball at its handler.
+class TimeModel {
+ public:
+  virtual ~TimeModel() = default;
+  virtual std::string_view name() const = 0;
+  virtual double time_to_ball(const MotionLimits& limits, const RobotMotion& robot,
+                              const BallMotion& ball, const Eigen::Vector2d& kick_target) const = 0;
+};
+
+/// Turn, then drive (time_model.hpp): what the bots use today.
+std::unique_ptr<TimeModel> analytic_time_model();
+/// A learned approachBall model tree. Refused, with the file and the reason,
+/// when it is not a model tree or its features are not approachBall's.
+Result<std::unique_ptr<TimeModel>> learned_time_model(const std::string& model_file);
+/// Where the shipped model of an action for a robot type lies:
+/// <config>/models/<type>_<action>.json.
+std::string shipped_model_file(const std::string& robot_type, const std::string& action);
+
+}  // namespace midsize::agents

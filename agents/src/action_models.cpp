@@ -1,0 +1,102 @@
+#include "midsize/agents/action_models.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "detail/geometry.hpp"
+#include "midsize/models/dataset.hpp"
+#include "midsize/sim/match_loader.hpp"
+
+namespace midsize::agents {
+namespace {
+
+using detail::wrap_angle;
+
+double forward_speed(const RobotMotion& r) {
+  return r.vx_mps * std::cos(r.theta_rad) + r.vy_mps * std::sin(r.theta_rad);
+}
+
+class Analytic final : public TimeModel {
+ public:
+  std::string_view name() const override { return "analytic"; }
+  double time_to_ball(const MotionLimits& limits, const RobotMotion& robot, const BallMotion& ball,
+                      const Eigen::Vector2d&) const override {
+    return agents::time_to_ball(limits, robot, ball);
+  }
+};
+
+class Learned final : public TimeModel {
+ public:
+  explicit Learned(models::ModelTree tree) : tree_(std::move(tree)) {}
+  std::string_view name() const override { return "learned"; }
+  double time_to_ball(const MotionLimits&, const RobotMotion& robot, const BallMotion& ball,
+                      const Eigen::Vector2d& kick_target) const override {
+    // a linear leaf may dip below zero at the edge of its region: no time is negative
+    return std::max(0.0, tree_.predict(approach_ball_features(robot, ball, kick_target)));
+  }
+
+ private:
+  models::ModelTree tree_;
+};
+
+}  // namespace
+
+std::vector<std::string> go_to_pose_feature_names() {
+  return {"v", "dist", "angle_to", "angle_at", "v_g", "delta_angle"};
+}
+
+std::vector<double> go_to_pose_features(const RobotMotion& r, double x, double y, double theta,
+                                        double v_goal) {
+  const double dx = x - r.x_m, dy = y - r.y_m;
+  const double bearing = std::atan2(dy, dx);
+  const double to = wrap_angle(bearing - r.theta_rad);
+  const double side = to < 0 ? -1.0 : 1.0;
+  return {forward_speed(r), std::hypot(dx, dy), std::abs(to), side * wrap_angle(theta - bearing),
+          v_goal, std::abs(wrap_angle(theta - r.theta_rad))};
+}
+
+std::vector<std::string> go_to_position_feature_names() { return {"v", "dist", "angle_to"}; }
+
+std::vector<double> go_to_position_features(const RobotMotion& r, double x, double y) {
+  const double dx = x - r.x_m, dy = y - r.y_m;
+  return {forward_speed(r), std::hypot(dx, dy), std::abs(wrap_angle(std::atan2(dy, dx) - r.theta_rad))};
+}
+
+std::vector<std::string> approach_ball_feature_names() {
+  return {"v", "dist", "angle_to", "angle_at", "ball_speed", "ball_angle"};
+}
+
+std::vector<double> approach_ball_features(const RobotMotion& r, const BallMotion& b,
+                                           const Eigen::Vector2d& target) {
+  const double bx = b.x_m - r.x_m, by = b.y_m - r.y_m;
+  const double to_ball = std::atan2(by, bx);
+  const double to = wrap_angle(to_ball - r.theta_rad);
+  const double side = to < 0 ? -1.0 : 1.0;
+  const double shot = std::atan2(target.y() - b.y_m, target.x() - b.x_m);
+  const double speed = std::hypot(b.vx_mps, b.vy_mps);
+  const double rolling = speed > 1e-6 ? side * wrap_angle(std::atan2(b.vy_mps, b.vx_mps) - to_ball) : 0.0;
+  return {forward_speed(r), std::hypot(bx, by), std::abs(to), side * wrap_angle(shot - to_ball), speed, rolling};
+}
+
+std::unique_ptr<TimeModel> analytic_time_model() { return std::make_unique<Analytic>(); }
+
+Result<std::unique_ptr<TimeModel>> learned_time_model(const std::string& model_file) {
+  auto text = models::read_text_file(model_file);
+  if (!text) return text.error();
+  auto tree = models::ModelTree::from_json(*text, model_file);
+  if (!tree) return tree.error();
+  if (tree->features() != approach_ball_feature_names()) {
+    std::string found;
+    for (const std::string& f : tree->features()) found += (found.empty() ? "" : ", ") + f;
+    return Error{"not an approachBall model: its features are (" + found +
+                     "), approachBall's are (v, dist, angle_to, angle_at, ball_speed, ball_angle)",
+                 model_file};
+  }
+  return std::unique_ptr<TimeModel>(std::make_unique<Learned>(std::move(*tree)));
+}
+
+std::string shipped_model_file(const std::string& robot_type, const std::string& action) {
+  return sim::default_config_dir() + "/models/" + robot_type + "_" + action + ".json";
+}
+
+}  // namespace midsize::agents

@@ -1,0 +1,65 @@
+// The bots' time models: the analytic one and the learned approachBall
+// models shipped in config/models/, behind one interface.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "midsize/agents/action_models.hpp"
+
+namespace midsize::agents {
+namespace {
+
+MotionLimits agilo_limits() {
+  MotionLimits m;
+  m.max_speed_mps = 1.6;
+  m.max_accel_mps2 = 1.2;
+  m.max_omega_radps = 3.0;
+  m.max_alpha_radps2 = 6.0;
+  m.response_lag_s = 0.12;
+  m.reach_m = 0.335;
+  return m;
+}
+
+TEST(ActionModels, TheShippedApproachModelsLoadAndPredict) {
+  for (const char* type : {"agilo", "sparrow"}) {
+    auto model = learned_time_model(shipped_model_file(type, "approachBall"));
+    ASSERT_TRUE(model.ok()) << model.error().message();
+    EXPECT_EQ((*model)->name(), "learned");
+    const RobotMotion robot{0, 0, 0, 0, 0};
+    // a ball 3 m ahead takes longer than one 1 m ahead, and both take a while
+    const double near = (*model)->time_to_ball(agilo_limits(), robot, {1, 0, 0, 0}, {5.2, 0});
+    const double far = (*model)->time_to_ball(agilo_limits(), robot, {3, 0, 0, 0}, {5.2, 0});
+    EXPECT_GT(near, 0.0) << type;
+    EXPECT_GT(far, near) << type;
+    EXPECT_LT(far, 20.0) << type;
+  }
+  EXPECT_EQ(analytic_time_model()->name(), "analytic");
+}
+
+TEST(ActionModels, AModelOfAnotherActionIsRefusedWithItsFeatures) {
+  auto model = learned_time_model(shipped_model_file("agilo", "goToPose"));
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().message().find("agilo_goToPose.json"), std::string::npos);
+  EXPECT_NE(model.error().message().find("not an approachBall model: its features are (v, dist, angle_to, angle_at, v_g, delta_angle)"),
+            std::string::npos)
+      << model.error().message();
+  auto missing = learned_time_model("/nonexistent/model.json");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message().find("No such file"), std::string::npos) << missing.error().message();
+}
+
+TEST(ActionModels, FeaturesAreSignedByTheSideOfTheBall) {
+  const RobotMotion robot{0, 0, 0, 1.0, 0};
+  const auto left = approach_ball_features(robot, {1, 1, 0, -0.5}, {5, 0});
+  const auto right = approach_ball_features(robot, {1, -1, 0, 0.5}, {5, 0});
+  ASSERT_EQ(left.size(), approach_ball_feature_names().size());
+  for (std::size_t k = 0; k < left.size(); ++k) EXPECT_NEAR(left[k], right[k], 1e-12) << k;  // mirror images
+  EXPECT_DOUBLE_EQ(left[0], 1.0);
+  EXPECT_NEAR(left[1], std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(left[4], 0.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace midsize::agents
