@@ -29,19 +29,23 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // commands that depend on the world and the cycle only (no state of their
-// own): every robot follows a point that circles the field, so paths cross
+// own): every robot circles in its own cell of a grid over the field, so
+// contacts are rare and a restored run can stay equal to the reference
 void roam(sim::Simulation& sim, int cycle) {
   const sim::MatchModel& m = sim.model();
   const std::size_t n = m.robots.size();
+  const std::size_t cols = std::max<std::size_t>(1, (n + 1) / 2);
+  const double cw = m.field.length_m / static_cast<double>(cols), ch = m.field.width_m / 2;
   for (std::size_t i = 0; i < n; ++i) {
-    const double a = 6.283185307179586 * static_cast<double>(i) / static_cast<double>(n) +
-                     (i % 2 ? 0.02 : -0.02) * cycle;
-    const double tx = 0.7 * m.field.half_length() * std::cos(a), ty = 0.7 * m.field.half_width() * std::sin(a);
+    const double cx = -m.field.half_length() + cw * (static_cast<double>(i % cols) + 0.5);
+    const double cy = -m.field.half_width() + ch * (static_cast<double>(i / cols) + 0.5);
+    const double a = 0.04 * cycle + static_cast<double>(i);
+    const double tx = cx + 0.2 * cw * std::cos(a), ty = cy + 0.2 * ch * std::sin(a);
     const sim::RobotState& r = sim.state().robots[i];
     const double bearing = std::atan2(ty - r.pose.y, tx - r.pose.x);
     const double err = std::remainder(bearing - r.pose.theta, 6.283185307179586);
     sim::Command c;
-    c.v_mps = std::clamp(std::hypot(tx - r.pose.x, ty - r.pose.y), 0.0, 1.5) * std::max(0.0, std::cos(err));
+    c.v_mps = std::clamp(std::hypot(tx - r.pose.x, ty - r.pose.y), 0.0, 1.2) * std::max(0.0, std::cos(err));
     c.omega_radps = 2.0 * err;
     sim.submit(sim::RobotId{static_cast<std::uint8_t>(i)}, c);
   }

@@ -264,20 +264,46 @@ struct Simulation::Impl {
     record_snapshot();
   }
 
+  /// The message lists this team's channel handed to its robots' percepts.
+  std::vector<const std::vector<RadioMessage>*> delivered(std::size_t team) const {
+    std::vector<const std::vector<RadioMessage>*> out;
+    for (std::size_t i = 0; i < percepts.size(); ++i)
+      if (model.robots[i].team.value == team) out.push_back(&percepts[i].radio);
+    return out;
+  }
+
   // a body as a snapshot keeps it: Box2D's own floats, so a restore sets the very bits
   struct BodyState {
     b2Vec2 position;
+    b2Vec2 centre;  // of mass, Box2D's sweep: what the next step integrates from
     float angle = 0;
     b2Vec2 velocity;
     float omega = 0;
     bool awake = true;
   };
   static BodyState body_state(const b2Body* b) {
-    return {b->GetPosition(), b->GetAngle(), b->GetLinearVelocity(), b->GetAngularVelocity(),
-            b->IsAwake()};
+    return {b->GetPosition(), b->GetWorldCenter(), b->GetAngle(), b->GetLinearVelocity(),
+            b->GetAngularVelocity(), b->IsAwake()};
   }
   static void set_body(b2Body* b, const BodyState& s) {
     b->SetTransform(s.position, s.angle);
+    // SetTransform derives the centre of mass from the position; rounded in
+    // float, that may miss the saved centre by an ulp, and the next step
+    // would integrate from another point. Move the position by ulps until
+    // the centre is the saved one (Box2D recomputes the position from the
+    // centre at the next step, exactly as the uninterrupted run does).
+    if (!(b->GetWorldCenter() == s.centre)) {
+      for (int dx = -2; dx <= 2; ++dx)
+        for (int dy = -2; dy <= 2; ++dy) {
+          b2Vec2 p = s.position;
+          for (int k = 0; k < std::abs(dx); ++k) p.x = std::nextafter(p.x, dx > 0 ? 1e9f : -1e9f);
+          for (int k = 0; k < std::abs(dy); ++k) p.y = std::nextafter(p.y, dy > 0 ? 1e9f : -1e9f);
+          b->SetTransform(p, s.angle);
+          if (b->GetWorldCenter() == s.centre) goto centred;
+        }
+      b->SetTransform(s.position, s.angle);  // no nearby position gives it: keep the saved one
+    }
+  centred:
     b->SetLinearVelocity(s.velocity);
     b->SetAngularVelocity(s.omega);
     b->SetAwake(s.awake);
@@ -464,8 +490,9 @@ SimulationSnapshot Simulation::snapshot() const {
   d->noise = m.noise;
   d->heading = m.heading;
   d->control = m.control;
-  d->radio = m.radio;
   d->percepts = m.percepts;
+  for (std::size_t team = 0; team < m.radio.size(); ++team)
+    d->radio.push_back(detail::RadioChannel::live_copy(m.radio[team], m.delivered(team)));
   for (std::size_t i = 0; i < d->percepts.size(); ++i) {
     const std::size_t team = model_.robots[i].team.value;
     d->radio[team].rebase(d->percepts[i].radio, m.radio[team]);
@@ -490,7 +517,12 @@ void Simulation::restore(const SimulationSnapshot& snapshot) {
   m.noise = d.noise;
   m.heading = d.heading;
   m.control = d.control;
-  m.radio = d.radio;
+  for (std::size_t team = 0; team < m.radio.size(); ++team) {
+    std::vector<const std::vector<RadioMessage>*> delivered;
+    for (std::size_t i = 0; i < d.percepts.size(); ++i)
+      if (model_.robots[i].team.value == team) delivered.push_back(&d.percepts[i].radio);
+    m.radio[team].assign_live(d.radio[team], delivered);
+  }
   m.percepts = d.percepts;
   for (std::size_t i = 0; i < m.percepts.size(); ++i) {
     const std::size_t team = model_.robots[i].team.value;

@@ -16,6 +16,8 @@ RadioChannel::RadioChannel(const RadioDef& def, std::vector<RobotId> members, Rn
   next_sequence_.assign(members_.size(), 0);
   slots_.resize(std::max<std::size_t>(1, members_.size()) *
                 (static_cast<std::size_t>(def_.inbox_capacity) + 2));
+  stride_ = static_cast<std::size_t>(std::max(1, def_.max_payload_bytes));
+  payload_ = std::make_unique_for_overwrite<std::byte[]>(slots_.size() * stride_);
   const double loss = 1.0 - def_.quality;
   const double outage_share = def_.burstiness * loss;
   const double up_share = 1.0 - outage_share;
@@ -29,6 +31,58 @@ RadioChannel::RadioChannel(const RadioDef& def, std::vector<RobotId> members, Rn
     next_toggle_s_ = rng_.exponential(up_ ? up_mean_s_ : def_.mean_outage_s);
   }
   up_ = always_down_ ? false : (always_up_ ? true : up_);
+}
+
+RadioChannel::RadioChannel(const RadioChannel& other) { *this = other; }
+
+RadioChannel& RadioChannel::operator=(const RadioChannel& other) {
+  if (this == &other) return *this;
+  std::vector<const std::vector<RadioMessage>*> none;
+  assign_live(other, none);
+  // a whole copy: every slot's bytes, read again or not
+  std::memcpy(payload_.get(), other.payload_.get(), slots_.size() * stride_);
+  return *this;
+}
+
+void RadioChannel::copy_bytes_from(const RadioChannel& other, std::size_t slot) {
+  std::memcpy(bytes_of(slot), other.bytes_of(slot), other.slots_[slot].size);
+}
+
+void RadioChannel::assign_live(const RadioChannel& other,
+                               std::span<const std::vector<RadioMessage>* const> delivered) {
+  def_ = other.def_;
+  members_ = other.members_;
+  inboxes_ = other.inboxes_;
+  slots_ = other.slots_;
+  next_ticket_ = other.next_ticket_;
+  next_sequence_ = other.next_sequence_;
+  rng_ = other.rng_;
+  up_mean_s_ = other.up_mean_s_;
+  drop_p_ = other.drop_p_;
+  always_up_ = other.always_up_;
+  always_down_ = other.always_down_;
+  up_ = other.up_;
+  next_toggle_s_ = other.next_toggle_s_;
+  stats_ = other.stats_;
+  if (!payload_ || stride_ != other.stride_) payload_ = std::make_unique_for_overwrite<std::byte[]>(slots_.size() * other.stride_);
+  stride_ = other.stride_;
+  for (const Inbox& in : other.inboxes_)
+    for (const Pending& p : in.pending) {
+      const std::size_t k = p.ticket % slots_.size();
+      if (slots_[k].ticket == p.ticket) copy_bytes_from(other, k);
+    }
+  for (const std::vector<RadioMessage>* list : delivered)
+    for (const RadioMessage& m : *list) {
+      if (m.payload.empty()) continue;
+      copy_bytes_from(other, static_cast<std::size_t>(m.payload.data() - other.payload_.get()) / stride_);
+    }
+}
+
+RadioChannel RadioChannel::live_copy(const RadioChannel& other,
+                                     std::span<const std::vector<RadioMessage>* const> delivered) {
+  RadioChannel copy;
+  copy.assign_live(other, delivered);
+  return copy;
 }
 
 void RadioChannel::advance_link(double t) {
@@ -58,7 +112,7 @@ void RadioChannel::send(RobotId sender, int sender_number, std::span<const std::
   slot.header.sequence = next_sequence_[static_cast<std::size_t>(member)]++;
   slot.header.send_time_s = t;
   slot.size = static_cast<std::uint16_t>(payload.size());
-  std::memcpy(slot.bytes.data(), payload.data(), payload.size());
+  std::memcpy(bytes_of(ticket % slots_.size()), payload.data(), payload.size());
   for (Inbox& in : inboxes_) {  // member order = RobotId order
     if (in.owner == sender) continue;
     // draw for every receiver whatever the link does, so link state and
@@ -102,7 +156,7 @@ void RadioChannel::deliver(RobotId receiver, double t, std::vector<RadioMessage>
       }
       RadioMessage m = slot.header;
       m.delivery_time_s = p.delivery_time_s;
-      m.payload = std::span<const std::byte>(slot.bytes.data(), slot.size);
+      m.payload = std::span<const std::byte>(bytes_of(p.ticket % slots_.size()), slot.size);
       out.push_back(m);
       ++stats_.deliveries;
       stats_.bytes_delivered += slot.size;

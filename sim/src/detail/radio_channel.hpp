@@ -7,6 +7,7 @@
 //   independent drop p = 1 - quality / (1 - outage share).
 
 #include <array>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -33,15 +34,25 @@ class RadioChannel {
   }
   const RadioStats& stats() const { return stats_; }
   bool link_up(double t);
+  RadioChannel(const RadioChannel& other);
+  RadioChannel& operator=(const RadioChannel& other);
+  RadioChannel(RadioChannel&&) = default;
+  RadioChannel& operator=(RadioChannel&&) = default;
+
+  /// The state of `other` with only the payloads that can still be read:
+  /// those of undelivered messages and of `delivered` (the percepts'
+  /// messages `other` handed out this cycle). What a snapshot needs; the
+  /// other slots' bytes are never read again before a send overwrites them.
+  void assign_live(const RadioChannel& other, std::span<const std::vector<RadioMessage>* const> delivered);
+  static RadioChannel live_copy(const RadioChannel& other,
+                                std::span<const std::vector<RadioMessage>* const> delivered);
   /// Points the payloads of `messages`, delivered by `from` (a copy of this
   /// channel), at this channel's own copy of the bytes: a snapshot's percepts
   /// must not refer to the slots of the simulation they were taken from.
   void rebase(std::vector<RadioMessage>& messages, const RadioChannel& from) const {
-    const auto* old_base = reinterpret_cast<const std::byte*>(from.slots_.data());
-    auto* new_base = reinterpret_cast<const std::byte*>(slots_.data());
     for (RadioMessage& m : messages) {
       if (m.payload.empty()) continue;
-      m.payload = {new_base + (m.payload.data() - old_base), m.payload.size()};
+      m.payload = {payload_.get() + (m.payload.data() - from.payload_.get()), m.payload.size()};
     }
   }
 
@@ -49,12 +60,16 @@ class RadioChannel {
   // Each message is stored once, in a ring of slots; inboxes hold tickets.
   // A slot is reused only after every member has sent inbox_capacity + 2
   // more messages, so a delivered payload outlives the cycle it came in.
+  // a slot's bytes lie in payload_ at slot index × stride_, apart from the
+  // headers, so that a snapshot copies only the bytes still to be read
   struct Slot {
     std::uint64_t ticket = ~0ULL;  // which send this slot holds now
     RadioMessage header;           // everything but the payload span
     std::uint16_t size = 0;
-    std::array<std::byte, kMaxRadioPayloadBytes> bytes{};
   };
+  RadioChannel() = default;
+  std::byte* bytes_of(std::size_t slot) const { return payload_.get() + slot * stride_; }
+  void copy_bytes_from(const RadioChannel& other, std::size_t slot);
   struct Pending {
     double delivery_time_s;
     std::uint64_t ticket;
@@ -69,6 +84,8 @@ class RadioChannel {
   std::vector<RobotId> members_;
   std::vector<Inbox> inboxes_;
   std::vector<Slot> slots_;
+  std::size_t stride_ = 0;                  // bytes per slot: radio.max_payload_bytes
+  std::unique_ptr<std::byte[]> payload_;   // slots_.size() × stride_, not zeroed
   std::uint64_t next_ticket_ = 0;
   std::vector<std::uint32_t> next_sequence_;  // per member
   Rng rng_;
