@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "detail/physics_world.hpp"
 #include "midsize/experiments/episodes.hpp"
 #include "midsize/models/model_tree.hpp"
 #include "midsize/sim/match_loader.hpp"
@@ -80,8 +81,18 @@ nlohmann::json run_learn_suite(const LearnSuiteSettings& s) {
       for (int k = 0; k < n; ++k) (void)sim.snapshot();
       snapshot_us.push_back(seconds_since(t0) / n * 1e6);
     }
+    // the floor of a restore that must not depend on the world's past: a fresh Box2D world
+    std::vector<double> floor_us;
+    for (int run = 0; run < s.runs; ++run) {
+      const int n = 2000;
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int k = 0; k < n; ++k) (void)sim::detail::build_physics_world(*loaded);
+      floor_us.push_back(seconds_since(t0) / n * 1e6);
+    }
     out["sim_restore_us"] = median(restore_us);
     out["sim_snapshot_us"] = median(snapshot_us);
+    out["sim_fresh_world_us"] = median(floor_us);
+    out["sim_restore_over_fresh_world"] = median(restore_us) / std::max(1e-9, median(floor_us));
   }
   // restore-then-run against the uninterrupted run: a snapshot every 3
   // cycles is restored into a fork that runs beside the reference with the

@@ -110,8 +110,8 @@ int main(int argc, char** argv) {
   reproduce->add_option("--jobs", jobs, "threads (the results do not depend on it)")->check(CLI::PositiveNumber);
   reproduce->add_option("--out", out, "output directory (default results/ch4)");
   reproduce->add_flag("--no-plots", no_plots, "CSV and JSON only");
-  int reproduce_episodes = 1000, collision_runs = 1000, curve_seeds = 5;
-  reproduce->add_option("--episodes", reproduce_episodes, "n_e of each Table 4.3 row")->check(CLI::PositiveNumber);
+  int reproduce_episodes = 0, collision_runs = 1000, curve_seeds = 5;
+  reproduce->add_option("--episodes", reproduce_episodes, "n_e of every Table 4.3 row (default: 20000 goToPose, 2000 the others)")->check(CLI::PositiveNumber);
   reproduce->add_option("--collision-runs", collision_runs, "Table 4.4 training (and test) runs")->check(CLI::PositiveNumber);
   reproduce->add_option("--curve-seeds", curve_seeds, "Fig. 4.6 seeds per point")->check(CLI::PositiveNumber);
   std::vector<int> curve_episodes;

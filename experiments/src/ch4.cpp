@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <thread>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -135,6 +137,19 @@ class Chapter4 {
   }
 
  private:
+  // runs work(0 … n−1) on the jobs' threads; each index writes only its own results
+  template <typename Work>
+  void parallel(std::size_t n, Work work) {
+    std::atomic<std::size_t> next{0};
+    auto worker = [&] {
+      for (std::size_t k; (k = next.fetch_add(1)) < n;) work(k);
+    };
+    std::vector<std::thread> threads;
+    for (int j = 1; j < std::min<int>(o_.jobs, static_cast<int>(n)); ++j) threads.emplace_back(worker);
+    worker();
+    for (std::thread& t : threads) t.join();
+  }
+
   void say(const std::string& line) {
     if (o_.progress) o_.progress(line);
   }
@@ -157,12 +172,15 @@ class Chapter4 {
 
   Result<json> table_row(Action action, const std::string& robot) {
     const std::string stem = robot + "_" + name(action);
-    say("Table 4.3: gathering " + std::to_string(o_.episodes) + " " + stem + " episodes");
+    const int n_e = o_.episodes > 0 ? o_.episodes
+                    : action == Action::kGoToPose ? o_.go_to_pose_episodes
+                                                  : o_.other_episodes;
+    say("Table 4.3: gathering " + std::to_string(n_e) + " " + stem + " episodes");
     const std::uint64_t set = action == Action::kGoToPose       ? 1
                               : action == Action::kGoToPosition ? 2
                               : robot == "agilo"                ? 3
                                                                 : 4;
-    auto gathered = gather_set(action, o_.episodes, set, false, robot);
+    auto gathered = gather_set(action, n_e, set, false, robot);
     if (!gathered) return gathered.error();
     if (auto ok = save("episodes_" + stem + ".csv", episodes_csv(gathered->episodes)); !ok)
       return ok.error();
@@ -174,11 +192,19 @@ class Chapter4 {
     int best_ni = 1;
     double best_mae = 1e300;
     json sweep = json::array();
-    for (int ni : kExamplesPerEpisode) {
-      const models::Dataset train = examples(s.train, action, ni);
-      const double mae = models::ModelTree::train(train).mae(validation);
-      sweep_csv += ni_name(ni) + "," + std::to_string(train.size()) + "," + fixed(mae, 4) + "\n";
-      sweep.push_back({{"n_i", ni_name(ni)}, {"train_examples", train.size()}, {"validation_mae_s", mae}});
+    // the sweep's trainings are independent: they share the jobs
+    std::vector<double> sweep_mae(kExamplesPerEpisode.size());
+    std::vector<std::size_t> sweep_examples(kExamplesPerEpisode.size());
+    parallel(kExamplesPerEpisode.size(), [&](std::size_t k) {
+      const models::Dataset train = examples(s.train, action, kExamplesPerEpisode[k]);
+      sweep_examples[k] = train.size();
+      sweep_mae[k] = models::ModelTree::train(train).mae(validation);
+    });
+    for (std::size_t k = 0; k < kExamplesPerEpisode.size(); ++k) {
+      const int ni = kExamplesPerEpisode[k];
+      const double mae = sweep_mae[k];
+      sweep_csv += ni_name(ni) + "," + std::to_string(sweep_examples[k]) + "," + fixed(mae, 4) + "\n";
+      sweep.push_back({{"n_i", ni_name(ni)}, {"train_examples", sweep_examples[k]}, {"validation_mae_s", mae}});
       if (mae < best_mae - 1e-12) {
         best_mae = mae;
         best_ni = ni;
@@ -360,14 +386,15 @@ class Chapter4 {
       auto held = gather_set(Action::kGoToPose, 500, 20 + static_cast<std::uint64_t>(seed));
       if (!held) return held.error();
       const models::Dataset test = examples(held->episodes, Action::kGoToPose, 1);
-      for (std::size_t e = 0; e < o_.curve_episodes.size(); ++e) {
-        const std::vector<Episode> first(pool->episodes.begin(),
-                                         pool->episodes.begin() + o_.curve_episodes[e]);
-        for (std::size_t k = 0; k < kExamplesPerEpisode.size(); ++k) {
-          const models::Dataset train = examples(first, Action::kGoToPose, kExamplesPerEpisode[k]);
-          mae[e][k].push_back(models::ModelTree::train(train).mae(test));
-        }
-      }
+      const std::size_t cells = o_.curve_episodes.size() * kExamplesPerEpisode.size();
+      std::vector<double> cell_mae(cells);
+      parallel(cells, [&](std::size_t cell) {
+        const std::size_t e = cell / kExamplesPerEpisode.size(), k = cell % kExamplesPerEpisode.size();
+        const std::vector<Episode> first(pool->episodes.begin(), pool->episodes.begin() + o_.curve_episodes[e]);
+        cell_mae[cell] = models::ModelTree::train(examples(first, Action::kGoToPose, kExamplesPerEpisode[k])).mae(test);
+      });
+      for (std::size_t cell = 0; cell < cells; ++cell)
+        mae[cell / kExamplesPerEpisode.size()][cell % kExamplesPerEpisode.size()].push_back(cell_mae[cell]);
     }
     std::string csv = "n_e";
     for (int ni : kExamplesPerEpisode) csv += ",ni_" + ni_name(ni);

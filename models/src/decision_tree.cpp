@@ -426,7 +426,7 @@ std::string DecisionTree::to_json() const {
   }
   json doc = {{"format", "midsize-decision-tree"}, {"version", 1}, {"features", features_},
               {"target", target_}, {"classes", classes_}, {"nodes", std::move(nodes)}};
-  return doc.dump(1) + "\n";
+  return doc.dump() + "\n";
 }
 
 Result<DecisionTree> DecisionTree::from_json(std::string_view text, const std::string& file) {

@@ -418,7 +418,7 @@ std::string ModelTree::to_json() const {
   }
   json doc = {{"format", "midsize-model-tree"}, {"version", 1}, {"features", features_},
               {"target", target_}, {"nodes", std::move(nodes)}};
-  return doc.dump(1) + "\n";
+  return doc.dump() + "\n";
 }
 
 Result<ModelTree> ModelTree::from_json(std::string_view text, const std::string& file) {

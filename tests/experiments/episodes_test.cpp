@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <unistd.h>
 
 #include "midsize/experiments/ch4.hpp"
 #include "midsize/agents/match.hpp"
@@ -140,7 +141,7 @@ TEST(Chapter4, ASmallRunWritesEveryResult) {
   Ch4Options o;
   o.seed = 3;
   o.jobs = 2;
-  o.out_dir = (std::filesystem::temp_directory_path() / "midsize-ch4-small").string();
+  o.out_dir = (std::filesystem::temp_directory_path() / ("midsize-ch4-small-" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(o.out_dir);
   o.episodes = 120;
   o.collision_runs = 120;
@@ -193,7 +194,9 @@ std::string recorded_match() {
   model.referee.half_duration_s = 30;
   model.duration_s = 2 * 30 + model.referee.half_time_break_s + 1;
   agents::InProcessOptions o;
-  o.record_dir = (std::filesystem::temp_directory_path() / "midsize-import-test").string();
+  // a directory of this process's own: ctest runs the tests of this file side by side
+  o.record_dir = (std::filesystem::temp_directory_path() /
+                  ("midsize-import-test-" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(o.record_dir);
   std::filesystem::create_directories(o.record_dir);
   path = agents::play_in_process(model, o).log_path;
@@ -221,7 +224,7 @@ TEST(Import, ApproachEpisodesAreCutOutOfARecordedMatch) {
 }
 
 TEST(Import, ALogThatIsNotOneOrIsDamagedIsRefused) {
-  const auto dir = std::filesystem::temp_directory_path() / "midsize-import-bad";
+  const auto dir = std::filesystem::temp_directory_path() / ("midsize-import-bad-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string text = (dir / "notes.mslog").string();
   std::ofstream(text) << "just some notes\n";

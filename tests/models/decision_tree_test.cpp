@@ -84,7 +84,9 @@ TEST(DecisionTree, JsonRoundTripAndBadFiles) {
   ASSERT_FALSE(truncated.ok());
   EXPECT_NE(truncated.error().message().find("c.json"), std::string::npos);
   std::string wrong = text;
-  wrong.replace(wrong.find("\"predicted\": 0"), 14, "\"predicted\": 5");
+  const std::string zero = "\"predicted\":0";
+  ASSERT_NE(wrong.find(zero), std::string::npos) << wrong;
+  wrong.replace(wrong.find(zero), zero.size(), "\"predicted\":5");
   auto bad = DecisionTree::from_json(wrong, "c.json");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message().find("not a class index"), std::string::npos) << bad.error().message();

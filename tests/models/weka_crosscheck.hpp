@@ -7,6 +7,7 @@
 #include <fstream>
 #include <regex>
 #include <string>
+#include <unistd.h>
 
 #include "midsize/models/dataset.hpp"
 
@@ -31,7 +32,7 @@ inline WekaResult run_weka(const std::string& classifier, const models::Dataset&
     r.output = std::string(MIDSIZE_WEKA_JAR) + " is missing: run scripts/bootstrap (Debian's weka)";
     return r;
   }
-  const auto dir = std::filesystem::temp_directory_path() / ("midsize-weka-" + name);
+  const auto dir = std::filesystem::temp_directory_path() / ("midsize-weka-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string train_path = (dir / "train.arff").string(), test_path = (dir / "test.arff").string();
   std::ofstream(train_path) << models::to_arff(train);

@@ -64,7 +64,7 @@ inline std::string curve_script(const std::string& csv, bool all_ni) {
            "set xlabel 'episodes n_e'\nset ylabel 'MAE (s)'\n"
            "plot '" + csv + "' using 1:6 with linespoints lw 2 title 'n_i 20'\n";
   return "set title 'Fig. 4.6 (b): error against n_e for every n_i'\nset logscale x\n"
-         "set xlabel 'episodes n_e'\nset ylabel 'MAE (s)'\nset key outside right\n"
+         "set xlabel 'episodes n_e'\nset ylabel 'MAE (s)'\nset key outside right noenhanced\n"
          "plot for [c=2:12] '" + csv + "' using 1:c with linespoints title columnhead(c)\n";
 }
 

@@ -39,12 +39,14 @@ RadioChannel& RadioChannel::operator=(const RadioChannel& other) {
   if (this == &other) return *this;
   std::vector<const std::vector<RadioMessage>*> none;
   assign_live(other, none);
-  // a whole copy: every slot's bytes, read again or not
+  // a whole copy: every slot, read again or not
+  slots_ = other.slots_;
   std::memcpy(payload_.get(), other.payload_.get(), slots_.size() * stride_);
   return *this;
 }
 
 void RadioChannel::copy_bytes_from(const RadioChannel& other, std::size_t slot) {
+  slots_[slot] = other.slots_[slot];
   std::memcpy(bytes_of(slot), other.bytes_of(slot), other.slots_[slot].size);
 }
 
@@ -53,7 +55,9 @@ void RadioChannel::assign_live(const RadioChannel& other,
   def_ = other.def_;
   members_ = other.members_;
   inboxes_ = other.inboxes_;
-  slots_ = other.slots_;
+  // only the slots still to be read: a slot is read through an undelivered
+  // ticket or a delivered message's span, and a send overwrites all of it
+  if (slots_.size() != other.slots_.size()) slots_.assign(other.slots_.size(), Slot{});
   next_ticket_ = other.next_ticket_;
   next_sequence_ = other.next_sequence_;
   rng_ = other.rng_;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "midsize/sim/result.hpp"
 
@@ -15,7 +16,9 @@ struct Ch4Options {
   std::uint64_t seed = 2007;  // the master seed; every episode's seed derives from it
   int jobs = 1;               // threads; the results do not depend on it
   std::string out_dir = "results/ch4";
-  int episodes = 1000;            // n_e of each Table 4.3 row
+  int episodes = 0;               // n_e of every Table 4.3 row; 0: each row's default below
+  int go_to_pose_episodes = 20000;  // the error still falls at 2000 (Fig. 4.6); gathering is cheap here
+  int other_episodes = 2000;        // goToPosition, approachBall
   int collision_runs = 1000;      // training runs of Table 4.4 (and as many test runs)
   int curve_seeds = 5;            // Fig. 4.6: seeds per point
   std::vector<int> curve_episodes = {50, 100, 200, 500, 1000, 2000};
