@@ -133,8 +133,7 @@ class AgiloBrain final : public Brain {
       // a set piece's ball may be touched once: turn onto the target before touching it
       if (pass && !aimed) return {0.0, std::clamp(2.0 * err, -1.5, 1.5), 0, 0};
       if (aimed) return {pass ? 0.3 : 0.8, 0.0, kick, 0};
-      // dribbleBall: carry it in the rail, turning gently towards the target
-      return {std::abs(err) < 0.6 ? 1.0 : 0.5, std::clamp(1.5 * err, -1.2, 1.2), 0, 0};
+      return dribble_ball(pose, plan.kick_target);
     }
     // close, behind the ball and roughly facing it: drive through it along the shot
     if ((ball - p).norm() < front + 0.5 && std::abs(to_ball) < 0.6 &&
@@ -234,6 +233,13 @@ Action go_to_pose(const MotionLimits& limits, const Eigen::Vector3d& pose, const
   a.v_mps = std::min({limits.max_speed_mps, brake}) * align * align * align;
   a.omega_radps = std::clamp(kTurnGain * err, -limits.max_omega_radps, limits.max_omega_radps);
   return a;
+}
+
+Action dribble_ball(const Eigen::Vector3d& pose, const Eigen::Vector2d& target) {
+  // carry the ball in the rail, turning gently towards the target: a sharp
+  // turn or full speed off the target's bearing loses it
+  const double err = wrap_angle(bearing(pose.head<2>(), target) - pose.z());
+  return {std::abs(err) < 0.6 ? 1.0 : 0.5, std::clamp(1.5 * err, -1.2, 1.2), 0, 0};
 }
 
 std::unique_ptr<Brain> make_brain(const Roster& roster, std::optional<PoseGoal> fixed_goal) {

@@ -112,7 +112,7 @@ class Chain {
     g.y_m = draws_.uniform(-hy, hy);
     g.theta_rad = draws_.uniform(-kPi, kPi);
     g.v_mps = draws_.uniform(0.0, options_.max_goal_speed_mps);
-    if (options_.action == Action::kGoToPosition) {
+    if (options_.action == Action::kGoToPosition || options_.action == Action::kDribbleBall) {
       g.theta_rad = 0;  // a position has no heading: not drawn into the features
       g.v_mps = 0;
     }
@@ -175,6 +175,10 @@ class Chain {
     // a kick is the ball at the plate, even when it is gone by the cycle's end
     if (options_.action == Action::kApproachBall)
       return ball_at_handler() || sim_->state().counters.kicks != kicks_at_start_;
+    if (options_.action == Action::kDribbleBall) {
+      const sim::Vec2 b = sim_->state().ball.position;
+      return std::hypot(g.x_m - b.x, g.y_m - b.y) <= options_.position_tolerance_m;
+    }
     const sim::RobotState& r = sim_->state().robots[0];
     const double d = std::hypot(g.x_m - r.pose.x, g.y_m - r.pose.y);
     if (d > options_.position_tolerance_m) return false;
@@ -196,6 +200,8 @@ class Chain {
                                          {{g.x_m, g.y_m}, g.theta_rad, g.v_mps});
       case Action::kGoToPosition:
         return agents::sparrow::go_to_position(limits_, pose, {g.x_m, g.y_m});
+      case Action::kDribbleBall:
+        return agents::agilo::dribble_ball(pose, {g.x_m, g.y_m});
       case Action::kApproachBall:
         break;
     }
@@ -244,6 +250,12 @@ class Chain {
       touches_before = sim_->state().counters.ball_touches;
     }
     kicks_at_start_ = sim_->state().counters.kicks;
+    if (options_.action == Action::kDribbleBall && !ball_at_handler()) {
+      // the ball in the rail: just in front of the kicker plate
+      const sim::Pose2& p = sim_->state().robots[0].pose;
+      const double reach = 0.5 * model_.type_of(sim::RobotId{0}).length_m + model_.ball.radius_m;
+      sim_->place_ball({p.x + reach * std::cos(p.theta), p.y + reach * std::sin(p.theta)});
+    }
     if (options_.action == Action::kApproachBall) {
       sim_->place_ball({e.goal.x_m, e.goal.y_m},
                        {e.goal.v_mps * std::cos(e.goal.theta_rad), e.goal.v_mps * std::sin(e.goal.theta_rad)});
@@ -271,6 +283,15 @@ class Chain {
       if (t >= options_.timeout_s) {
         e.duration_s = t;
         break;
+      }
+      if (options_.action == Action::kDribbleBall) {
+        const sim::RobotState& r = sim_->state().robots[0];
+        const sim::Vec2 b = sim_->state().ball.position;
+        if (std::hypot(b.x - r.pose.x, b.y - r.pose.y) > 0.6) {  // out of the rail: not dribbled
+          e.ball_lost = true;
+          e.duration_s = t;
+          break;
+        }
       }
       if (t >= next_sample - 1e-9) {
         e.samples.push_back(sample(t));
@@ -310,6 +331,7 @@ const char* name(Action action) {
     case Action::kGoToPose: return "goToPose";
     case Action::kGoToPosition: return "goToPosition";
     case Action::kApproachBall: return "approachBall";
+    case Action::kDribbleBall: return "dribbleBall";
   }
   return "?";
 }
@@ -319,6 +341,7 @@ const char* robot_of(Action action) {
     case Action::kGoToPose: return "agilo";
     case Action::kGoToPosition: return "sparrow";
     case Action::kApproachBall: return "";
+    case Action::kDribbleBall: return "agilo";
   }
   return "";
 }
@@ -329,9 +352,10 @@ std::string robot_for(const GatherOptions& options) {
 }
 
 Result<Action> parse_action(const std::string& text) {
-  for (Action a : {Action::kGoToPose, Action::kGoToPosition, Action::kApproachBall})
+  for (Action a : {Action::kGoToPose, Action::kGoToPosition, Action::kApproachBall, Action::kDribbleBall})
     if (text == name(a)) return a;
-  return Result<Action>::failure("unknown action '" + text + "' (goToPose, goToPosition, approachBall)");
+  return Result<Action>::failure("unknown action '" + text +
+                                 "' (goToPose, goToPosition, approachBall, dribbleBall)");
 }
 
 Result<Gathered> gather(const GatherOptions& options) {
@@ -376,6 +400,7 @@ std::vector<std::string> feature_names(Action action) {
     case Action::kGoToPose: return agents::go_to_pose_feature_names();
     case Action::kGoToPosition: return agents::go_to_position_feature_names();
     case Action::kApproachBall: return agents::approach_ball_feature_names();
+    case Action::kDribbleBall: return agents::go_to_position_feature_names();
   }
   return {};
 }
@@ -389,6 +414,7 @@ std::vector<double> features(Action action, const Sample& s, const Goal& g) {
     case Action::kApproachBall:
       return agents::approach_ball_features(robot, {s.ball_x_m, s.ball_y_m, s.ball_vx_mps, s.ball_vy_mps},
                                             {g.target_x_m, g.target_y_m});
+    case Action::kDribbleBall: return agents::go_to_position_features(robot, g.x_m, g.y_m);
   }
   return {};
 }

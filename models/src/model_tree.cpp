@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "detail/json_errors.hpp"
+#include "detail/tree_links.hpp"
 #include "detail/text.hpp"
 
 namespace midsize::models {
@@ -434,7 +435,7 @@ Result<ModelTree> ModelTree::from_json(std::string_view text, const std::string&
   if (!nodes) return r.error();
   if (nodes->empty()) return Error{"\"nodes\": the tree has no nodes", file};
   if (tree.features_.empty()) return Error{"\"features\": the tree has no features", file};
-  std::vector<int> referenced(nodes->size(), 0);
+  detail::TreeLinks links(nodes->size(), tree.features_.size(), file);
   for (std::size_t i = 0; i < nodes->size(); ++i) {
     const json& j = (*nodes)[i];
     const std::string where = "nodes[" + std::to_string(i) + "]";
@@ -450,33 +451,15 @@ Result<ModelTree> ModelTree::from_json(std::string_view text, const std::string&
       return Error{where + ".coefficients: " + std::to_string(n.model.coefficients.size()) +
                        " coefficients for " + std::to_string(tree.features_.size()) + " features",
                    file};
-    if (j.contains("feature")) {
-      long long feature = 0, left = 0, right = 0;
-      if (!r.integer(j, "feature", feature, where) || !r.number(j, "threshold", n.threshold, where) ||
-          !r.integer(j, "left", left, where) || !r.integer(j, "right", right, where))
-        return r.error();
-      if (feature < 0 || feature >= static_cast<long long>(tree.features_.size()))
-        return Error{where + ".feature: " + std::to_string(feature) + " is not a feature index (0.." +
-                         std::to_string(tree.features_.size() - 1) + ")",
-                     file};
-      const auto count = static_cast<long long>(nodes->size());
-      for (long long child : {left, right}) {
-        if (child <= static_cast<long long>(i) || child >= count)
-          return Error{where + ": references node " + std::to_string(child) +
-                           ", which is missing or not below it",
-                       file};
-        if (++referenced[static_cast<std::size_t>(child)] > 1)
-          return Error{where + ": node " + std::to_string(child) + " has two parents", file};
-      }
-      n.feature = static_cast<int>(feature);
-      n.left = static_cast<int>(left);
-      n.right = static_cast<int>(right);
-    }
+    detail::SplitLinks split;
+    if (auto bad = links.read(j, i, r, split)) return *bad;
+    n.feature = split.feature;
+    n.threshold = split.threshold;
+    n.left = split.left;
+    n.right = split.right;
     tree.nodes_.push_back(std::move(n));
   }
-  for (std::size_t i = 1; i < referenced.size(); ++i)
-    if (referenced[i] == 0)
-      return Error{"nodes[" + std::to_string(i) + "]: no node references it", file};
+  if (auto bad = links.orphan()) return *bad;
   return tree;
 }
 

@@ -245,3 +245,32 @@ TEST(Import, ALogThatIsNotOneOrIsDamagedIsRefused) {
 
 }  // namespace
 }  // namespace midsize::experiments
+
+namespace midsize::experiments {
+namespace {
+
+TEST(Episodes, DribblingEndsAtTheGoalOrWhenTheBallLeavesTheRail) {
+  GatherOptions o;
+  o.action = Action::kDribbleBall;
+  o.episodes = 40;
+  o.jobs = 2;
+  auto g = gather(o);
+  ASSERT_TRUE(g.ok()) << g.error().message();
+  int reached = 0, lost = 0;
+  for (const Episode& e : g->episodes) {
+    EXPECT_FALSE(e.reached && e.ball_lost);
+    reached += e.reached;
+    lost += e.ball_lost;
+    ASSERT_FALSE(e.samples.empty());
+    // it starts with the ball in the rail, a ball length ahead of the robot's centre
+    const Sample& s = e.samples.front();
+    EXPECT_LT(std::hypot(s.ball_x_m - s.x_m, s.ball_y_m - s.y_m), 0.45);
+  }
+  EXPECT_GT(reached, 0);
+  EXPECT_EQ(g->dropped, 40 - reached);
+  EXPECT_EQ(examples(g->episodes, Action::kDribbleBall, 1).size(), static_cast<std::size_t>(reached));
+  (void)lost;
+}
+
+}  // namespace
+}  // namespace midsize::experiments

@@ -26,6 +26,9 @@ Action go_to_pose(const MotionLimits& limits, const Eigen::Vector3d& pose, const
 /// Where goToPose aims now (for tests and drawing).
 Eigen::Vector2d intermediate_point(const Eigen::Vector3d& pose, const PoseGoal& goal);
 
+/// dribbleBall: with the ball in the guide rail, drive it towards `target`.
+Action dribble_ball(const Eigen::Vector3d& pose, const Eigen::Vector2d& target);
+
 /// The AGILO brain. With `fixed_goal`, it only drives to that pose and stays
 /// there (a calibration and test mode, `midsize-agilo --goto X,Y,DEG`).
 std::unique_ptr<Brain> make_brain(const Roster& roster, std::optional<PoseGoal> fixed_goal = {});

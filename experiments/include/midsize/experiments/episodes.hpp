@@ -20,6 +20,7 @@ enum class Action : std::uint8_t {
   kGoToPose,      // AGILO: to (x, y, φ) arriving at speed v_g (App. A.1)
   kGoToPosition,  // Sparrow: to (x, y): turn, then drive
   kApproachBall,  // either type: the whole bot plays a (rolling) ball until it is at its handler
+  kDribbleBall,   // AGILO: the ball in the rail, carried until it is at the goal position
 };
 const char* name(Action action);
 Result<Action> parse_action(const std::string& name);
@@ -57,6 +58,7 @@ struct Episode {
   Goal goal;
   bool reached = false;       // false: dropped after the time limit
   bool ball_disturbed = false;  // ball_at_goal: touched, or moved > 2 cm, before the pose was reached
+  bool ball_lost = false;       // dribbleBall: the ball left the rail (the episode is dropped)
   double duration_s = 0;      // start to the end condition
   std::vector<Sample> samples;  // at 10 Hz from t = 0; the first is the start state
 };
@@ -94,7 +96,8 @@ Result<Gathered> gather(const GatherOptions& options);
 /// The seed's features of an action (Table 4.1) for a state and a goal.
 /// goToPose: v, dist, angle_to, angle_at, v_g, delta_angle; goToPosition: v, dist, angle_to;
 /// approachBall (ours): v, dist and angle_to of the ball, angle_at of the kick
-/// direction, the ball's speed and its rolling direction against the robot's bearing.
+/// direction, the ball's speed and its rolling direction against the robot's bearing;
+/// dribbleBall: v, dist and angle_to of the goal position.
 std::vector<std::string> feature_names(Action action);
 std::vector<double> features(Action action, const Sample& state, const Goal& goal);
 /// The 7-D direct and 5-D translation-invariant spaces of Fig. 4.3 (goToPose).
