@@ -225,7 +225,9 @@ class Chain {
     running.set_phase(v1::MATCH_PHASE_FIRST_HALF);
     running.set_play(v1::PLAY_STATE_RUNNING);
     wire::to_wire(p, running, wire_percept);
-    return wire::from_wire(bot_->step(wire_percept));
+    // the command's radio payload is a view of the bot's message: it must live until submitted
+    bot_reply_ = bot_->step(wire_percept);
+    return wire::from_wire(bot_reply_);
   }
 
   void perceive() {
@@ -321,6 +323,7 @@ class Chain {
   std::optional<agents::BeliefState> belief_;
   v1::Welcome welcome_;
   std::unique_ptr<agents::Bot> bot_;  // approachBall: the whole bot
+  v1::Command bot_reply_;              // its latest command, which the submitted one refers to
   std::uint64_t kicks_at_start_ = 0;
 };
 
