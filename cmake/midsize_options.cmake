@@ -8,7 +8,10 @@ target_compile_options(midsize_options INTERFACE
   -ffp-contract=off)
 if(MIDSIZE_SANITIZE)
   target_compile_options(midsize_options INTERFACE
-    -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+    -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+    # GCC's flow analysis misreads the sanitizers' checks (std::regex, std::function
+    # moves at -O1): noise that buries the real warnings
+    -Wno-maybe-uninitialized)
   target_link_options(midsize_options INTERFACE -fsanitize=address,undefined)
 endif()
 if(MIDSIZE_FUZZ)

@@ -134,6 +134,8 @@ endif()
 
 if(MIDSIZE_FUZZ)
   set(MIDSIZE_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs in the test suite")
+  # `./midsize test` builds only this: the targets and the libraries they link, not the apps
+  add_custom_target(midsize_fuzz_targets)
   foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload model_reader)
     add_executable(midsize_fuzz_${target} fuzz/${target}_fuzz.cpp)
     target_compile_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
@@ -144,5 +146,6 @@ if(MIDSIZE_FUZZ)
     add_test(NAME fuzz.${target}
       COMMAND sh -c "mkdir -p corpus_${target} && exec $<TARGET_FILE:midsize_fuzz_${target}> -max_total_time=${MIDSIZE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=4096 corpus_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}"
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    add_dependencies(midsize_fuzz_targets midsize_fuzz_${target})
   endforeach()
 endif()
