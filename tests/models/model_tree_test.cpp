@@ -159,6 +159,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadTree{"FeatureOutOfRange", replaced(good_tree(), "\"feature\":0", "\"feature\":2"), "not a feature index"},
         BadTree{"CoefficientCount", replaced(good_tree(), "[1,0]", "[1,0,3]"), "3 coefficients for 2 features"},
         BadTree{"NotANumber", replaced(good_tree(), "\"intercept\":2", "\"intercept\":\"x\""), "intercept"},
+        BadTree{"NumberBeyondDouble", replaced(good_tree(), "\"intercept\":2", "\"intercept\":8e888"), "out of the range of a double"},
         BadTree{"NoNodes", R"({"format":"midsize-model-tree","version":1,"features":["a"],"target":"t","nodes":[]})", "no nodes"},
         BadTree{"Orphan", replaced(good_tree(), "\"intercept\":2}]", "\"intercept\":2},{\"examples\":1,\"rms\":0,\"coefficients\":[0,0],\"intercept\":0}]"), "no node references it"}),
     [](const auto& info) { return info.param.name; });

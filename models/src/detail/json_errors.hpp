@@ -30,6 +30,11 @@ inline Result<nlohmann::json> parse_json(std::string_view text, const std::strin
     const bool truncated = e.byte >= text.size();
     return Error{truncated ? "the file ends early (truncated JSON)" : "not valid JSON", file, line,
                  column};
+  } catch (const nlohmann::json::exception& e) {
+    // what else the parser refuses: a number too large for a double (1e999)
+    return Error{std::string("not valid JSON: ") +
+                     (e.id == 406 ? "a number out of the range of a double" : e.what()),
+                 file};
   }
 }
 
