@@ -68,6 +68,9 @@ int main(int argc, char** argv) {
   gather->add_option("--per-episode", per_episode, "examples per episode in the dataset (0 = all)");
   gather->add_option("--max-goal-speed", max_goal_speed, "goal speeds v_g uniform in [0, this] (m/s)");
   gather->add_flag("--ball-at-goal", ball, "the collision runs: a ball lies at the goal pose");
+  double ball_gap = 0;
+  gather->add_option("--ball-gap", ball_gap, "the collision runs: the ball this far beyond the handler (m; Chapter 4: 0.10)")
+      ->check(CLI::Range(0.0, 1.0));
   gather->add_option("--out", out, "output directory")->required();
 
   auto* train = app.add_subcommand("train", "learn a model tree (numeric target) or decision tree (nominal)");
@@ -110,9 +113,12 @@ int main(int argc, char** argv) {
   reproduce->add_option("--jobs", jobs, "threads (the results do not depend on it)")->check(CLI::PositiveNumber);
   reproduce->add_option("--out", out, "output directory (default results/ch4)");
   reproduce->add_flag("--no-plots", no_plots, "CSV and JSON only");
-  int reproduce_episodes = 0, collision_runs = 1000, curve_seeds = 5;
+  int reproduce_episodes = 0, collision_runs = 1000, curve_seeds = 5, repeat_pairs = 300;
   reproduce->add_option("--episodes", reproduce_episodes, "n_e of every Table 4.3 row (default: 20000 goToPose, 2000 the others)")->check(CLI::PositiveNumber);
   reproduce->add_option("--collision-runs", collision_runs, "Table 4.4 training (and test) runs")->check(CLI::PositiveNumber);
+  reproduce->add_option("--repeat-pairs", repeat_pairs,
+                        "per Table 4.3 row, starts run twice under other noise (the error's floor; 0: none)")
+      ->check(CLI::NonNegativeNumber);
   reproduce->add_option("--curve-seeds", curve_seeds, "Fig. 4.6 seeds per point")->check(CLI::PositiveNumber);
   std::vector<int> curve_episodes;
   reproduce->add_option("--curve-episodes", curve_episodes, "Fig. 4.6 values of n_e");
@@ -135,6 +141,7 @@ int main(int argc, char** argv) {
     o.jobs = jobs;
     o.drive = drive == "belief" ? experiments::Drive::kBelief : experiments::Drive::kTrueState;
     o.ball_at_goal = ball;
+    o.ball_gap_m = ball_gap;
     o.max_goal_speed_mps = max_goal_speed;
     auto g = experiments::gather(o);
     if (!g) return fail(g.error());
@@ -244,6 +251,7 @@ int main(int argc, char** argv) {
     o.plots = !no_plots;
     o.episodes = reproduce_episodes;
     o.collision_runs = collision_runs;
+    o.repeat_pairs = repeat_pairs;
     o.curve_seeds = curve_seeds;
     if (!curve_episodes.empty()) o.curve_episodes = curve_episodes;
     o.progress = [](const std::string& line) { std::fprintf(stderr, "midsize-learn: %s\n", line.c_str()); };

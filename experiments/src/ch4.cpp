@@ -167,7 +167,44 @@ class Chapter4 {
     g.jobs = o_.jobs;
     g.seed = detail::chain_seed(o_.seed, set);  // one master seed, a stream per set
     g.ball_at_goal = ball;
+    if (ball) g.ball_gap_m = g.position_tolerance_m;
     return gather(g);
+  }
+
+  // The floor under any model's error: `repeat_pairs` starts (robot at
+  // rest), each run twice under other command and sensor noise. For any
+  // prediction f of a start, |t1 − t2| ≤ |t1 − f| + |f − t2|, so no model's
+  // MAE on such starts is below mean |t1 − t2| / 2.
+  Result<json> repeatability(Action action, const std::string& robot, std::uint64_t set) {
+    GatherOptions g;
+    g.action = action;
+    g.robot = robot;
+    g.episodes = o_.repeat_pairs;
+    g.chain_length = 1;  // every episode from a drawn start
+    g.jobs = o_.jobs;
+    g.seed = detail::chain_seed(o_.seed, set + 200);
+    auto first = gather(g);
+    if (!first) return first.error();
+    g.noise_seed = 1;
+    auto second = gather(g);
+    if (!second) return second.error();
+    std::vector<double> gaps;
+    for (std::size_t i = 0; i < first->episodes.size() && i < second->episodes.size(); ++i) {
+      const Episode &a = first->episodes[i], &b = second->episodes[i];
+      if (a.reached && b.reached) gaps.push_back(std::abs(a.duration_s - b.duration_s));
+    }
+    double mean = 0;
+    for (double x : gaps) mean += x;
+    mean = gaps.empty() ? 0 : mean / static_cast<double>(gaps.size());
+    std::sort(gaps.begin(), gaps.end());
+    const double median = gaps.empty() ? 0 : gaps[gaps.size() / 2];
+    summary_ += "  floor          one start run twice under other noise: durations differ by " + fixed(mean, 3) +
+                " s on average (median " + fixed(median, 3) + " s, " + std::to_string(gaps.size()) +
+                " pairs): no model's MAE there is below " + fixed(mean / 2, 3) + " s\n";
+    return json{{"pairs", gaps.size()},
+                {"mean_abs_difference_s", mean},
+                {"median_abs_difference_s", median},
+                {"mae_floor_s", mean / 2}};
   }
 
   Result<json> table_row(Action action, const std::string& robot) {
@@ -299,6 +336,11 @@ class Chapter4 {
     summary_ += "  baselines      distance/top speed " + fixed(naive.mae, 3) + " s, analytic " +
                 fixed(analytic.mae, 3) + " s, linear " + fixed(regression.mae, 3) +
                 " s, regression tree " + fixed(rtree.mae, 3) + " s\n";
+    if (o_.repeat_pairs > 0) {
+      auto floor = repeatability(action, robot, set);
+      if (!floor) return floor.error();
+      row["repeatability"] = *floor;
+    }
     if (o_.plots) {
       if (auto ok = detail::plot(o_.out_dir, "fig_4_5_" + stem, detail::ni_sweep_script("ni_sweep_" + stem + ".csv", stem)); !ok)
         return ok.error();

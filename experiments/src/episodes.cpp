@@ -46,6 +46,7 @@ class Chain {
   Chain(const sim::MatchModel& lab, const GatherOptions& o, std::uint32_t chain)
       : options_(o), chain_(chain), model_(lab), draws_(o.seed, chain) {
     model_.seed = detail::chain_seed(o.seed, chain);  // the simulation's own noise streams
+    if (o.noise_seed != 0) model_.seed = detail::chain_seed(model_.seed, o.noise_seed);
     sim_ = std::make_unique<sim::Simulation>(model_);
     const sim::RobotTypeDef& type = model_.type_of(sim::RobotId{0});
     limits_ = limits_of(type, model_.ball.radius_m);
@@ -72,9 +73,10 @@ class Chain {
   }
 
  private:
-  // where the ball lies when the robot stands at the goal pose: at its handler
+  // where the ball lies when the robot stands at the goal pose: at its handler (and the gap beyond)
   sim::Vec2 ball_at(const Goal& g) const {
-    const double reach = 0.5 * model_.type_of(sim::RobotId{0}).length_m + model_.ball.radius_m;
+    const double reach =
+        0.5 * model_.type_of(sim::RobotId{0}).length_m + model_.ball.radius_m + options_.ball_gap_m;
     return {g.x_m + reach * std::cos(g.theta_rad), g.y_m + reach * std::sin(g.theta_rad)};
   }
 

@@ -106,6 +106,26 @@ TEST(Episodes, CollisionRunsJudgeTheBallAtTheGoal) {
   EXPECT_LT(fails, static_cast<int>(d.size()) - 5) << "both outcomes must occur";
 }
 
+TEST(Episodes, CollisionRunsPlaceTheBallTheGapBeyondTheHandler) {
+  // the AGILO of the lab: 0.45 m long, a ball of radius 0.11 m
+  for (double gap : {0.0, 0.1}) {
+    GatherOptions o = sixty(1);
+    o.episodes = 5;
+    o.ball_at_goal = true;
+    o.ball_gap_m = gap;
+    auto g = gather(o);
+    ASSERT_TRUE(g.ok());
+    for (const Episode& e : g->episodes) {
+      ASSERT_FALSE(e.samples.empty());
+      const Sample& s = e.samples.front();  // before the robot can have moved it
+      const double ahead = (s.ball_x_m - e.goal.x_m) * std::cos(e.goal.theta_rad) +
+                           (s.ball_y_m - e.goal.y_m) * std::sin(e.goal.theta_rad);
+      EXPECT_NEAR(ahead, 0.225 + 0.11 + gap, 1e-3) << "gap " << gap;
+      EXPECT_NEAR(std::hypot(s.ball_x_m - e.goal.x_m, s.ball_y_m - e.goal.y_m), ahead, 1e-3);
+    }
+  }
+}
+
 TEST(Episodes, TheSparrowsGoToPositionIsLearnedWell) {
   GatherOptions o = sixty(2);
   o.action = Action::kGoToPosition;
@@ -145,6 +165,7 @@ TEST(Chapter4, ASmallRunWritesEveryResult) {
   std::filesystem::remove_all(o.out_dir);
   o.episodes = 120;
   o.collision_runs = 120;
+  o.repeat_pairs = 30;
   o.curve_seeds = 1;
   o.curve_episodes = {40, 80};
   auto summary = reproduce_ch4(o);
@@ -163,6 +184,8 @@ TEST(Chapter4, ASmallRunWritesEveryResult) {
     EXPECT_GT(row["mae_s"].get<double>(), 0.0);
     EXPECT_LT(row["relative_mae"].get<double>(), 1.0);
     EXPECT_TRUE(row["seed"].contains("mae_s") || row["seed"].contains("note"));
+    EXPECT_GT(row["repeatability"]["pairs"].get<int>(), 20);
+    EXPECT_GE(row["repeatability"]["mae_floor_s"].get<double>(), 0.0);
   }
   std::ifstream t44(std::filesystem::path(o.out_dir) / "table_4_4.json");
   const auto collision = nlohmann::json::parse(t44);

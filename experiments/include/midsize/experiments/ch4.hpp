@@ -20,6 +20,7 @@ struct Ch4Options {
   int go_to_pose_episodes = 20000;  // the error still falls at 2000 (Fig. 4.6); gathering is cheap here
   int other_episodes = 2000;        // goToPosition, approachBall
   int collision_runs = 1000;      // training runs of Table 4.4 (and as many test runs)
+  int repeat_pairs = 300;         // per row: starts run twice under other noise (the error's floor)
   int curve_seeds = 5;            // Fig. 4.6: seeds per point
   std::vector<int> curve_episodes = {50, 100, 200, 500, 1000, 2000};
   bool plots = true;              // PNGs with gnuplot

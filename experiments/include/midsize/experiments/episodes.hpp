@@ -78,10 +78,21 @@ struct GatherOptions {
   double max_goal_speed_mps = 1.0;
   double max_ball_speed_mps = 2.0;  // approachBall: the ball rolls at 0 to this
   std::string config_dir;         // "" = the shipped config
+  /// 0: the simulation's noise of a chain derives from (seed, chain). Else
+  /// from (seed, chain, this) too: the same starts and goals (they come from
+  /// (seed, chain) alone) under other command and sensor noise — with chains
+  /// of one, how repeatable an action is from one start.
+  std::uint64_t noise_seed = 0;
   /// The collision experiment (Table 4.4): a ball lies at the goal pose's
   /// handler, and the action (ball-unaware) is judged on whether it bumps it.
   bool ball_at_goal = false;
   double ball_moved_tolerance_m = 0.02;
+  /// The collision runs: the ball lies this far beyond the handler of the
+  /// goal pose. Touching it (0), 72 % of the approaches bump it; Chapter 4
+  /// uses one position tolerance (0.10 m): a robot that stops at the far
+  /// edge of the tolerance stands at the ball, and the Fail share is the
+  /// seed's (docs/learning.md).
+  double ball_gap_m = 0.0;
 };
 
 struct Gathered {
