@@ -8,8 +8,8 @@ target_include_directories(midsize_experiments
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_experiments
-  PUBLIC midsize::sim midsize::models
-  PRIVATE midsize::agents midsize::wire Threads::Threads nlohmann_json::nlohmann_json)
+  PUBLIC midsize::sim midsize::models midsize::agents  # an episode's goal carries the robot's motion limits
+  PRIVATE midsize::wire Threads::Threads nlohmann_json::nlohmann_json)
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-learn app/midsize_learn_main.cpp)

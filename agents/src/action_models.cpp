@@ -1,6 +1,7 @@
 #include "midsize/agents/action_models.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "detail/geometry.hpp"
@@ -29,10 +30,10 @@ class Learned final : public TimeModel {
  public:
   explicit Learned(models::ModelTree tree) : tree_(std::move(tree)) {}
   std::string_view name() const override { return "learned"; }
-  double time_to_ball(const MotionLimits&, const RobotMotion& robot, const BallMotion& ball,
+  double time_to_ball(const MotionLimits& limits, const RobotMotion& robot, const BallMotion& ball,
                       const Eigen::Vector2d& kick_target) const override {
     // a linear leaf may dip below zero at the edge of its region: no time is negative
-    return std::max(0.0, tree_.predict(approach_ball_features(robot, ball, kick_target)));
+    return std::max(0.0, tree_.predict(approach_ball_features(limits, robot, ball, kick_target)));
   }
 
  private:
@@ -63,19 +64,38 @@ std::vector<double> go_to_position_features(const RobotMotion& r, double x, doub
 }
 
 std::vector<std::string> approach_ball_feature_names() {
-  return {"v", "dist", "angle_to", "angle_at", "ball_speed", "ball_angle"};
+  return {"v",      "dist",      "angle_to",      "angle_at",      "ball_speed",
+          "ball_angle", "t_meet", "dist_meet", "angle_to_meet", "angle_at_meet"};
 }
 
-std::vector<double> approach_ball_features(const RobotMotion& r, const BallMotion& b,
-                                           const Eigen::Vector2d& target) {
-  const double bx = b.x_m - r.x_m, by = b.y_m - r.y_m;
-  const double to_ball = std::atan2(by, bx);
-  const double to = wrap_angle(to_ball - r.theta_rad);
+namespace {
+
+// dist, angle_to (unsigned) and angle_at (the kick direction there against
+// the robot's bearing, signed by the side the point lies on) of a point
+std::array<double, 3> approach_geometry(const RobotMotion& r, double x, double y,
+                                        const Eigen::Vector2d& target, double* side_out = nullptr) {
+  const double bx = x - r.x_m, by = y - r.y_m;
+  const double bearing = std::atan2(by, bx);
+  const double to = wrap_angle(bearing - r.theta_rad);
   const double side = to < 0 ? -1.0 : 1.0;
-  const double shot = std::atan2(target.y() - b.y_m, target.x() - b.x_m);
+  if (side_out) *side_out = side;
+  const double shot = std::atan2(target.y() - y, target.x() - x);
+  return {std::hypot(bx, by), std::abs(to), side * wrap_angle(shot - bearing)};
+}
+
+}  // namespace
+
+std::vector<double> approach_ball_features(const MotionLimits& limits, const RobotMotion& r,
+                                           const BallMotion& b, const Eigen::Vector2d& target) {
+  double side = 1;
+  const auto [dist, to, at] = approach_geometry(r, b.x_m, b.y_m, target, &side);
+  const double to_ball = std::atan2(b.y_m - r.y_m, b.x_m - r.x_m);
   const double speed = std::hypot(b.vx_mps, b.vy_mps);
   const double rolling = speed > 1e-6 ? side * wrap_angle(std::atan2(b.vy_mps, b.vx_mps) - to_ball) : 0.0;
-  return {forward_speed(r), std::hypot(bx, by), std::abs(to), side * wrap_angle(shot - to_ball), speed, rolling};
+  // where the turn-then-drive model meets the rolling ball, and how the robot comes to it there
+  const Interception meet = intercept_ball(limits, r, b);
+  const auto [dist_meet, to_meet, at_meet] = approach_geometry(r, meet.x_m, meet.y_m, target);
+  return {forward_speed(r), dist, to, at, speed, rolling, meet.time_s, dist_meet, to_meet, at_meet};
 }
 
 std::unique_ptr<TimeModel> analytic_time_model() { return std::make_unique<Analytic>(); }
@@ -86,10 +106,13 @@ Result<std::unique_ptr<TimeModel>> learned_time_model(const std::string& model_f
   auto tree = models::ModelTree::from_json(*text, model_file);
   if (!tree) return tree.error();
   if (tree->features() != approach_ball_feature_names()) {
-    std::string found;
-    for (const std::string& f : tree->features()) found += (found.empty() ? "" : ", ") + f;
-    return Error{"not an approachBall model: its features are (" + found +
-                     "), approachBall's are (v, dist, angle_to, angle_at, ball_speed, ball_angle)",
+    auto listed = [](const std::vector<std::string>& names) {
+      std::string out;
+      for (const std::string& f : names) out += (out.empty() ? "" : ", ") + f;
+      return out;
+    };
+    return Error{"not an approachBall model: its features are (" + listed(tree->features()) +
+                     "), approachBall's are (" + listed(approach_ball_feature_names()) + ")",
                  model_file};
   }
   return std::unique_ptr<TimeModel>(std::make_unique<Learned>(std::move(*tree)));

@@ -45,17 +45,24 @@ double time_to_point(const MotionLimits& l, const RobotMotion& r, double x, doub
          accelerate_time(dist, turn > 0.3 ? 0.0 : along, l.max_accel_mps2, l.max_speed_mps);
 }
 
-double time_to_ball(const MotionLimits& l, const RobotMotion& r, const BallMotion& b) {
+Interception intercept_ball(const MotionLimits& l, const RobotMotion& r, const BallMotion& b) {
   const double speed = std::hypot(b.vx_mps, b.vy_mps);
   const double stop_s = b.deceleration_mps2 > 0 ? speed / b.deceleration_mps2 : 10.0;
+  const double ux = speed > 1e-9 ? b.vx_mps / speed : 0.0;
+  const double uy = speed > 1e-9 ? b.vy_mps / speed : 0.0;
+  Interception at;
   for (double t = 0.0; t <= 10.0; t += 0.02) {
     const double s = std::min(t, stop_s);
     const double travelled = speed * s - 0.5 * b.deceleration_mps2 * s * s;
-    const double ux = speed > 1e-9 ? b.vx_mps / speed : 0.0;
-    const double uy = speed > 1e-9 ? b.vy_mps / speed : 0.0;
-    if (time_to_point(l, r, b.x_m + ux * travelled, b.y_m + uy * travelled) <= t) return t;
+    at = {t, b.x_m + ux * travelled, b.y_m + uy * travelled};
+    if (time_to_point(l, r, at.x_m, at.y_m) <= t) return at;
   }
-  return 10.0;
+  at.time_s = 10.0;  // not within 10 s: where the ball is then
+  return at;
+}
+
+double time_to_ball(const MotionLimits& l, const RobotMotion& r, const BallMotion& b) {
+  return intercept_ball(l, r, b).time_s;
 }
 
 double naive_time_to_ball(const MotionLimits& l, const RobotMotion& r, const BallMotion& b) {

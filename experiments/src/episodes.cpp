@@ -22,6 +22,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kSampleInterval_s = 0.1;  // the seed's 10 Hz
+constexpr double kGravity_mps2 = 9.81;
 
 double wrap(double a) {
   while (a > kPi) a -= 2 * kPi;
@@ -122,6 +123,8 @@ class Chain {
       g.v_mps = draws_.uniform(0.0, options_.max_ball_speed_mps);  // the ball's speed
       g.target_x_m = model_.field.half_length();  // the bot shoots at the opponents' goal
       g.target_y_m = 0;
+      g.limits = limits_;
+      g.ball_deceleration_mps2 = model_.ball.rolling_resistance * kGravity_mps2;
     }
     return g;
   }
@@ -417,8 +420,9 @@ std::vector<double> features(Action action, const Sample& s, const Goal& g) {
     case Action::kGoToPose: return agents::go_to_pose_features(robot, g.x_m, g.y_m, g.theta_rad, g.v_mps);
     case Action::kGoToPosition: return agents::go_to_position_features(robot, g.x_m, g.y_m);
     case Action::kApproachBall:
-      return agents::approach_ball_features(robot, {s.ball_x_m, s.ball_y_m, s.ball_vx_mps, s.ball_vy_mps},
-                                            {g.target_x_m, g.target_y_m});
+      return agents::approach_ball_features(
+          g.limits, robot, {s.ball_x_m, s.ball_y_m, s.ball_vx_mps, s.ball_vy_mps, g.ball_deceleration_mps2},
+          {g.target_x_m, g.target_y_m});
     case Action::kDribbleBall: return agents::go_to_position_features(robot, g.x_m, g.y_m);
   }
   return {};

@@ -4,11 +4,15 @@
 #include <map>
 #include <optional>
 
+#include "midsize/sim/match_model.hpp"
 #include "midsize/v1/team.pb.h"
 #include "midsize/wire/log.hpp"
 
 namespace midsize::experiments {
 namespace {
+
+// the log does not carry the ball's rolling resistance: the default ball's
+const double kBallDeceleration_mps2 = sim::BallDef{}.rolling_resistance * 9.81;
 
 struct Open {
   Episode episode;
@@ -64,6 +68,9 @@ Result<ImportedEpisodes> approach_episodes_from_log(const std::string& path, con
                           std::atan2(w.ball().velocity().y(), w.ball().velocity().x()),
                           std::hypot(w.ball().velocity().x(), w.ball().velocity().y()),
                           (r.team() == 0 ? 1.0 : -1.0) * half_length, 0.0};
+        for (const v1::RobotTypeParams& t : info.robot_types())
+          if (t.name() == type_of[key]) o.episode.goal.limits = agents::MotionLimits::of(t, info.ball_radius_m());
+        o.episode.goal.ball_deceleration_mps2 = kBallDeceleration_mps2;
         o.last_cycle = w.cycle();
         it = open.emplace(key, o).first;
       }

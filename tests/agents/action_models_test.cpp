@@ -52,13 +52,18 @@ TEST(ActionModels, AModelOfAnotherActionIsRefusedWithItsFeatures) {
 
 TEST(ActionModels, FeaturesAreSignedByTheSideOfTheBall) {
   const RobotMotion robot{0, 0, 0, 1.0, 0};
-  const auto left = approach_ball_features(robot, {1, 1, 0, -0.5}, {5, 0});
-  const auto right = approach_ball_features(robot, {1, -1, 0, 0.5}, {5, 0});
+  const auto left = approach_ball_features(agilo_limits(), robot, {1, 1, 0, -0.5, 0.34}, {5, 0});
+  const auto right = approach_ball_features(agilo_limits(), robot, {1, -1, 0, 0.5, 0.34}, {5, 0});
   ASSERT_EQ(left.size(), approach_ball_feature_names().size());
   for (std::size_t k = 0; k < left.size(); ++k) EXPECT_NEAR(left[k], right[k], 1e-12) << k;  // mirror images
   EXPECT_DOUBLE_EQ(left[0], 1.0);
   EXPECT_NEAR(left[1], std::sqrt(2.0), 1e-12);
   EXPECT_NEAR(left[4], 0.5, 1e-12);
+  // where the turn-then-drive model meets the ball: its time and that point
+  const Interception meet = intercept_ball(agilo_limits(), robot, {1, 1, 0, -0.5, 0.34});
+  EXPECT_DOUBLE_EQ(left[6], meet.time_s);
+  EXPECT_NEAR(left[7], std::hypot(meet.x_m, meet.y_m), 1e-12);
+  EXPECT_LT(meet.y_m, 1.0);  // the ball rolls towards the robot's line
 }
 
 }  // namespace

@@ -26,10 +26,13 @@ std::vector<std::string> go_to_position_feature_names();
 std::vector<double> go_to_position_features(const RobotMotion& robot, double x_m, double y_m);
 /// approachBall (midsize's): v; dist and angle_to of the ball; angle_at of
 /// the kick direction at the ball; the ball's speed and its rolling
-/// direction against the robot's bearing — angles signed by the ball's side.
+/// direction against the robot's bearing — angles signed by the ball's side;
+/// then where the turn-then-drive model meets the rolling ball (`limits`,
+/// the ball's deceleration): its time t_meet, and dist, angle_to and
+/// angle_at of that point, signed by its side.
 std::vector<std::string> approach_ball_feature_names();
-std::vector<double> approach_ball_features(const RobotMotion& robot, const BallMotion& ball,
-                                           const Eigen::Vector2d& kick_target);
+std::vector<double> approach_ball_features(const MotionLimits& limits, const RobotMotion& robot,
+                                           const BallMotion& ball, const Eigen::Vector2d& kick_target);
 
 /// The time for a robot to have the ball at its handler.
 class TimeModel {

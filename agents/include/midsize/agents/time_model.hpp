@@ -31,7 +31,15 @@ struct BallMotion {
 
 /// Turn, then drive: the time to a standing point.
 double time_to_point(const MotionLimits& limits, const RobotMotion& robot, double x_m, double y_m);
-/// The earliest time the robot can be at the rolling ball (searched over its path), at most 10 s.
+/// Where the robot meets the rolling ball: the earliest time it can be at
+/// the ball (searched over the ball's path, at most 10 s) and where the ball
+/// is then.
+struct Interception {
+  double time_s = 0;
+  double x_m = 0, y_m = 0;
+};
+Interception intercept_ball(const MotionLimits& limits, const RobotMotion& robot, const BallMotion& ball);
+/// intercept_ball's time.
 double time_to_ball(const MotionLimits& limits, const RobotMotion& robot, const BallMotion& ball);
 /// The seed's baseline: straight-line distance over top speed.
 double naive_time_to_ball(const MotionLimits& limits, const RobotMotion& robot,

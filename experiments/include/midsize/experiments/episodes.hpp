@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "midsize/agents/time_model.hpp"
 #include "midsize/models/dataset.hpp"
 #include "midsize/sim/result.hpp"
 
@@ -50,6 +51,10 @@ struct Goal {
   double x_m = 0, y_m = 0, theta_rad = 0;
   double v_mps = 0;  // speed wanted on arrival (goToPose); the ball's speed (approachBall)
   double target_x_m = 0, target_y_m = 0;
+  // approachBall: what its features' interception depends on — the robot's
+  // type and the ball's rolling deceleration
+  agents::MotionLimits limits;
+  double ball_deceleration_mps2 = 0;
 };
 
 struct Episode {
