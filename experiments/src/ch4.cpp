@@ -273,7 +273,9 @@ class Chapter4 {
     for (const Episode& e : s.test)
       if (e.reached && !e.samples.empty()) tested.push_back(&e);
     const Errors naive = errors_of(test, [&](std::size_t i) { return test.at(i, 1) / limits.max_speed_mps; });
-    const Errors analytic = errors_of(test, [&](std::size_t i) { return analytic_time(*tested[i]); });
+    std::vector<double> analytic_s(tested.size());
+    for (std::size_t i = 0; i < tested.size(); ++i) analytic_s[i] = analytic_time(*tested[i]);
+    const Errors analytic = errors_of(test, [&](std::size_t i) { return analytic_s[i]; });
     std::vector<std::size_t> all_rows(train.size());
     for (std::size_t i = 0; i < all_rows.size(); ++i) all_rows[i] = i;
     std::vector<int> all_features(train.dimensions());
@@ -289,7 +291,7 @@ class Chapter4 {
     for (std::size_t i = 0; i < test.size(); ++i) {
       predictions += std::to_string(tested[i]->chain * 1000 + tested[i]->index) + "," +
                      fixed(test.y[i], 3) + "," + fixed(tree.predict(test.row(i)), 3) + "," +
-                     fixed(analytic_time(*tested[i]), 3) + "," + fixed(test.at(i, 1) / limits.max_speed_mps, 3) + "\n";
+                     fixed(analytic_s[i], 3) + "," + fixed(test.at(i, 1) / limits.max_speed_mps, 3) + "\n";
     }
     if (auto ok = save("predictions_" + stem + ".csv", predictions); !ok) return ok.error();
     const double t_bar = mean_duration(gathered->episodes);
