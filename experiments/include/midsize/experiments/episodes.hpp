@@ -53,7 +53,7 @@ struct Goal {
   double target_x_m = 0, target_y_m = 0;
   // approachBall: what its features' interception depends on — the robot's
   // type and the ball's rolling deceleration
-  agents::MotionLimits limits;
+  agents::MotionLimits limits{};
   double ball_deceleration_mps2 = 0;
 };
 
