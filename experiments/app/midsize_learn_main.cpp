@@ -153,9 +153,10 @@ int main(int argc, char** argv) {
                               std::pair{"examples.arff", models::to_arff(d)}}) {
       if (auto ok = models::write_text_file(out + "/" + name, text); !ok) return fail(ok.error());
     }
-    std::printf("%zu episodes of %s (%d dropped after %.0f s), %.0f s of sim time; %zu examples in %s/\n",
-                g->episodes.size(), experiments::name(*action), g->dropped, o.timeout_s, g->sim_seconds,
-                d.size(), out.c_str());
+    std::printf("%zu episodes of %s (%d dropped: %d after %.0f s, %d lost the ball), %.0f s of sim time; "
+                "%zu examples in %s/\n",
+                g->episodes.size(), experiments::name(*action), g->dropped, g->dropped - g->ball_lost,
+                o.timeout_s, g->ball_lost, g->sim_seconds, d.size(), out.c_str());
     return 0;
   }
   if (*train) {

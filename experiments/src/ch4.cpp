@@ -54,6 +54,10 @@ std::vector<Episode> joined(const std::vector<Episode>& a, const std::vector<Epi
   return out;
 }
 
+int reached_in(const std::vector<Episode>& episodes) {
+  return static_cast<int>(std::count_if(episodes.begin(), episodes.end(), [](const Episode& e) { return e.reached; }));
+}
+
 double mean_duration(const std::vector<Episode>& episodes) {
   double sum = 0;
   int n = 0;
@@ -92,6 +96,7 @@ struct SeedRow {
 // Table 4.3 (p. 52): the simulated PIONEER's goToPose, the real Sparrow's goToPosition
 const SeedRow kSeedGoToPose{"PIONEER I (simulated)", "goToPose", 750, 6.2, 0.22, "1:18"};
 const SeedRow kSeedGoToPosition{"ULM Sparrow (real)", "goToPosition", 517, 4.6, 0.33, "0:40"};
+const SeedRow kSeedDribbleBall{"PIONEER I (simulated)", "dribbleBall", 750, 7.4, 0.29, "1:32"};
 
 std::string hmm(double seconds) {
   const int minutes = static_cast<int>(std::lround(seconds / 60));
@@ -117,7 +122,8 @@ class Chapter4 {
     const auto started = std::chrono::steady_clock::now();
     json rows = json::array();
     for (auto [action, robot] : {std::pair{Action::kGoToPose, "agilo"}, std::pair{Action::kGoToPosition, "sparrow"},
-                                 std::pair{Action::kApproachBall, "agilo"}, std::pair{Action::kApproachBall, "sparrow"}}) {
+                                 std::pair{Action::kDribbleBall, "agilo"}, std::pair{Action::kApproachBall, "agilo"},
+                                 std::pair{Action::kApproachBall, "sparrow"}}) {
       auto row = table_row(action, robot);
       if (!row) return row.error();
       rows.push_back(std::move(*row));
@@ -179,7 +185,7 @@ class Chapter4 {
     GatherOptions g;
     g.action = action;
     g.robot = robot;
-    g.episodes = o_.repeat_pairs;
+    g.episodes = o_.repeat_pairs * (action == Action::kDribbleBall ? std::max(1, o_.dribble_gather_factor) : 1);
     g.chain_length = 1;  // every episode from a drawn start
     g.jobs = o_.jobs;
     g.seed = detail::chain_seed(o_.seed, set + 200);
@@ -209,12 +215,14 @@ class Chapter4 {
 
   Result<json> table_row(Action action, const std::string& robot) {
     const std::string stem = robot + "_" + name(action);
-    const int n_e = o_.episodes > 0 ? o_.episodes
-                    : action == Action::kGoToPose ? o_.go_to_pose_episodes
-                                                  : o_.other_episodes;
+    const int factor = action == Action::kDribbleBall ? std::max(1, o_.dribble_gather_factor) : 1;
+    const int n_e = factor * (o_.episodes > 0                  ? o_.episodes
+                              : action == Action::kGoToPose ? o_.go_to_pose_episodes
+                                                            : o_.other_episodes);
     say("Table 4.3: gathering " + std::to_string(n_e) + " " + stem + " episodes");
     const std::uint64_t set = action == Action::kGoToPose       ? 1
                               : action == Action::kGoToPosition ? 2
+                              : action == Action::kDribbleBall  ? 5
                               : robot == "agilo"                ? 3
                                                                 : 4;
     auto gathered = gather_set(action, n_e, set, false, robot);
@@ -296,8 +304,11 @@ class Chapter4 {
     if (auto ok = save("predictions_" + stem + ".csv", predictions); !ok) return ok.error();
     const double t_bar = mean_duration(gathered->episodes);
     const int train_episodes = static_cast<int>(three_quarters.size());
+    // the seed's t̄ · ¾ n_e: the sim time of the training episodes that were used
+    const int reached_train = reached_in(three_quarters);
     const SeedRow* seed = action == Action::kGoToPose       ? &kSeedGoToPose
                           : action == Action::kGoToPosition ? &kSeedGoToPosition
+                          : action == Action::kDribbleBall  ? &kSeedDribbleBall
                                                             : nullptr;  // the seed has no approachBall row
     json seed_json = seed ? json{{"robot", seed->robot}, {"train_episodes", seed->train_episodes},
                                  {"mean_duration_s", seed->mean_s}, {"gather_h_mm", seed->sim_time}, {"mae_s", seed->mae_s}}
@@ -307,8 +318,10 @@ class Chapter4 {
                 {"n_e", gathered->episodes.size()},
                 {"train_episodes", train_episodes},
                 {"dropped_episodes", gathered->dropped},
+                {"ball_lost_episodes", gathered->ball_lost},
+                {"train_episodes_reached", reached_train},
                 {"mean_duration_s", t_bar},
-                {"gather_sim_s", t_bar * train_episodes},
+                {"gather_sim_s", t_bar * reached_train},
                 {"chosen_n_i", ni_name(best_ni)},
                 {"train_examples", train.size()},
                 {"test_episodes", test.size()},
@@ -327,11 +340,13 @@ class Chapter4 {
     const SeedRow& shown = seed ? *seed : none;
     summary_ += "Table 4.3 " + robot + " " + name(action) + (seed ? "" : " (no seed row: figures '-')") + "\n";
     summary_ += "  3/4 n_e        seed " + std::to_string(shown.train_episodes) + "    ours " +
-                std::to_string(train_episodes) + " (" + std::to_string(gathered->dropped) + " of " +
-                std::to_string(gathered->episodes.size()) + " dropped after 20 s)\n";
+                std::to_string(train_episodes) + " (" + std::to_string(reached_train) +
+                " reached; " + std::to_string(gathered->dropped) + " of " + std::to_string(gathered->episodes.size()) +
+                " dropped: " + std::to_string(gathered->dropped - gathered->ball_lost) + " after 20 s, " +
+                std::to_string(gathered->ball_lost) + " lost the ball)\n";
     summary_ += "  t mean         seed " + fixed(shown.mean_s, 1) + " s  ours " + fixed(t_bar, 2) + " s\n";
     summary_ += "  t * 3/4 n_e    seed " + std::string(shown.sim_time) + "   ours " +
-                hmm(t_bar * train_episodes) + " (h:mm of sim time)\n";
+                hmm(t_bar * reached_train) + " (h:mm of sim time)\n";
     summary_ += "  MAE            seed " + fixed(shown.mae_s, 2) + " s ours " + fixed(ours.mae, 3) +
                 " s (" + fixed(100 * ours.mae / t_bar, 1) + " % of t; n_i " + ni_name(best_ni) + ", " +
                 std::to_string(tree.leaves()) + " leaves)\n";

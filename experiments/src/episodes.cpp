@@ -397,6 +397,7 @@ Result<Gathered> gather(const GatherOptions& options) {
     out.sim_seconds += seconds[c];
     for (Episode& e : results[c]) {
       out.dropped += !e.reached;
+      out.ball_lost += e.ball_lost;
       out.episodes.push_back(std::move(e));
     }
   }

@@ -286,7 +286,8 @@ struct Simulation::Impl {
             b->GetAngularVelocity(), b->IsAwake()};
   }
   static void set_body(b2Body* b, const BodyState& s) {
-    b->SetTransform(s.position, s.angle);
+    // built in place (build_physics_world's `at`), the body already stands there
+    if (!(b->GetPosition() == s.position) || b->GetAngle() != s.angle) b->SetTransform(s.position, s.angle);
     // SetTransform derives the centre of mass from the position; rounded in
     // float, that may miss the saved centre by an ulp, and the next step
     // would integrate from another point. Move the position by ulps until
@@ -531,7 +532,10 @@ void Simulation::restore(const SimulationSnapshot& snapshot) {
   m.history = d.history;
   m.inputs = d.inputs;
   // a fresh world: no contact cache, broad-phase tree or sleep timer of the past survives
-  m.physics = detail::build_physics_world(model_);
+  std::vector<detail::BodyPlacement> at;
+  at.reserve(d.bodies.size());
+  for (const Impl::BodyState& b : d.bodies) at.push_back({b.position, b.angle});
+  m.physics = detail::build_physics_world(model_, at);
   m.physics.world->SetContactListener(&m.contacts);
   m.contacts.reset();
   Impl::set_body(m.physics.ball, d.bodies[0]);

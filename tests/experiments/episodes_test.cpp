@@ -174,19 +174,27 @@ TEST(Chapter4, ASmallRunWritesEveryResult) {
   for (const char* f : {"table_4_3.json", "table_4_4.json", "run.json", "fig_4_3.csv", "fig_4_6.csv",
                         "fig_4_7.csv", "fig_4_8.csv", "fig_4_3.png", "fig_4_5_agilo_goToPose.png", "fig_4_6a.png",
                         "fig_4_6b.png", "fig_4_7_cartesian.png", "fig_4_7_polar.png", "fig_4_8.png",
-                        "models/agilo_goToPose.json", "models/sparrow_goToPosition.json", "models/agilo_approachBall.json", "models/sparrow_approachBall.json",
+                        "models/agilo_goToPose.json", "models/sparrow_goToPosition.json", "models/agilo_approachBall.json", "models/sparrow_approachBall.json", "models/agilo_dribbleBall.json",
                         "models/agilo_goToPose_collision.json"})
     EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(o.out_dir) / f)) << f;
   std::ifstream t43(std::filesystem::path(o.out_dir) / "table_4_3.json");
   const auto table = nlohmann::json::parse(t43);
-  ASSERT_EQ(table["rows"].size(), 4u);
+  ASSERT_EQ(table["rows"].size(), 5u);
   for (const auto& row : table["rows"]) {
     EXPECT_GT(row["mae_s"].get<double>(), 0.0);
     EXPECT_LT(row["relative_mae"].get<double>(), 1.0);
     EXPECT_TRUE(row["seed"].contains("mae_s") || row["seed"].contains("note"));
-    EXPECT_GT(row["repeatability"]["pairs"].get<int>(), 20);
+    EXPECT_LE(row["ball_lost_episodes"].get<int>(), row["dropped_episodes"].get<int>());
+    EXPECT_LE(row["train_episodes_reached"].get<int>(), row["train_episodes"].get<int>());
+    // dribbles gather four times n_e; only pairs whose both runs keep the ball count
+    EXPECT_GT(row["repeatability"]["pairs"].get<int>(), row["action"] == "dribbleBall" ? 5 : 20);
     EXPECT_GE(row["repeatability"]["mae_floor_s"].get<double>(), 0.0);
   }
+  const auto& dribble = table["rows"][2];
+  EXPECT_EQ(dribble["action"], "dribbleBall");
+  EXPECT_EQ(dribble["n_e"].get<int>(), 4 * 120);
+  EXPECT_GT(dribble["ball_lost_episodes"].get<int>(), 0);
+  EXPECT_EQ(dribble["seed"]["mae_s"].get<double>(), 0.29);
   std::ifstream t44(std::filesystem::path(o.out_dir) / "table_4_4.json");
   const auto collision = nlohmann::json::parse(t44);
   for (const char* k : {"accuracy", "predicted_success_observed_fail", "observed_fail_share", "majority_baseline"}) {

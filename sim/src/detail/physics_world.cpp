@@ -1,5 +1,7 @@
 #include "detail/physics_world.hpp"
 
+#include "midsize/sim/assert.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -89,7 +91,8 @@ void handler_arms(const RobotTypeDef& t, b2PolygonShape out[2]) {
 
 }  // namespace
 
-PhysicsWorld build_physics_world(const MatchModel& model) {
+PhysicsWorld build_physics_world(const MatchModel& model, std::span<const BodyPlacement> at) {
+  MIDSIZE_ASSERT(at.empty() || at.size() == model.robots.size() + 1);
   PhysicsWorld pw;
   pw.world = std::make_unique<b2World>(b2Vec2(0.0f, 0.0f));  // top-down: no gravity
   pw.world->SetAllowSleeping(true);
@@ -101,6 +104,10 @@ PhysicsWorld build_physics_world(const MatchModel& model) {
     b2BodyDef bd;
     bd.type = b2_dynamicBody;
     bd.bullet = true;  // continuous collision against robots too: a hard kick must not tunnel
+    if (!at.empty()) {
+      bd.position = at[0].position;
+      bd.angle = at[0].angle;
+    }
     bd.angularDamping = static_cast<float>(b.spin_damping_per_s);
     bd.userData.pointer = kBallTag;
     pw.ball = pw.world->CreateBody(&bd);
@@ -120,6 +127,11 @@ PhysicsWorld build_physics_world(const MatchModel& model) {
     bd.type = b2_dynamicBody;
     bd.position = to_b2(r.start.x, r.start.y);
     bd.angle = static_cast<float>(r.start.theta);
+    if (!at.empty()) {
+      const BodyPlacement& p = at[pw.robots.size() + 1];
+      bd.position = p.position;
+      bd.angle = p.angle;
+    }
     bd.userData.pointer = kRobotTagBase + r.id.value;
     b2Body* body = pw.world->CreateBody(&bd);
     b2PolygonShape shapes[3];

@@ -6,6 +6,7 @@
 #include <box2d/box2d.h>
 
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "midsize/sim/match_model.hpp"
@@ -21,8 +22,17 @@ struct PhysicsWorld {
   std::vector<b2Body*> robots;  // RobotId order
 };
 
-/// Ball on the centre spot at rest, robots at their start poses.
-PhysicsWorld build_physics_world(const MatchModel& model);
+/// Where a dynamic body is created: Box2D's own floats.
+struct BodyPlacement {
+  b2Vec2 position;
+  float angle = 0;
+};
+
+/// Ball on the centre spot at rest, robots at their start poses; or, given
+/// `at` (the ball first, then the robots in RobotId order), every dynamic body
+/// created where it says — a restore builds its world in place, so no body is
+/// moved (and its broad-phase proxy re-inserted) after it is made.
+PhysicsWorld build_physics_world(const MatchModel& model, std::span<const BodyPlacement> at = {});
 
 /// Restoring a body to a pose: Box2D works in float; the sim keeps doubles.
 inline b2Vec2 to_b2(double x, double y) { return {static_cast<float>(x), static_cast<float>(y)}; }

@@ -19,6 +19,9 @@ struct Ch4Options {
   int episodes = 0;               // n_e of every Table 4.3 row; 0: each row's default below
   int go_to_pose_episodes = 20000;  // the error still falls at 2000 (Fig. 4.6); gathering is cheap here
   int other_episodes = 2000;        // goToPosition, approachBall
+  // dribbleBall gathers this many times n_e (and as many repeat pairs): about
+  // three in four dribbles lose the ball in the passive rail (dropped, counted)
+  int dribble_gather_factor = 4;
   int collision_runs = 1000;      // training runs of Table 4.4 (and as many test runs)
   int repeat_pairs = 300;         // per row: starts run twice under other noise (the error's floor)
   int curve_seeds = 5;            // Fig. 4.6: seeds per point

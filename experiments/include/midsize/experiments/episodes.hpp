@@ -102,7 +102,8 @@ struct GatherOptions {
 
 struct Gathered {
   std::vector<Episode> episodes;  // in episode order (chain, index), dropped ones included
-  int dropped = 0;
+  int dropped = 0;      // not reached: timed out or (dribbleBall) lost the ball
+  int ball_lost = 0;    // of those, dribbleBall episodes whose ball left the rail
   double sim_seconds = 0;         // simulated time of all episodes
 };
 
