@@ -82,6 +82,9 @@ BeliefState::BeliefState(const v1::Welcome& welcome, SensorModel sensors)
         fov_rad_ = t.fov_deg() * std::numbers::pi / 180.0;
         range_m_ = t.range_m();
       }
+      // the match file may give this robot another camera than its type's
+      if (r.has_fov_deg()) fov_rad_ = r.fov_deg() * std::numbers::pi / 180.0;
+      if (r.has_range_m()) range_m_ = r.range_m();
     }
   }
 }

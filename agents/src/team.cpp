@@ -48,7 +48,10 @@ Roster Roster::of(const v1::Welcome& welcome) {
   if (!r.members.contains(r.number))
     throw std::invalid_argument("the Welcome's match has no robot " + std::to_string(r.number) +
                                 " in team " + std::to_string(r.team));
-  r.goalie = r.members.size() >= 2 ? r.members.begin()->first : 0;
+  const auto& teams = welcome.match().teams();
+  const bool keeps_goal = r.team >= static_cast<std::uint32_t>(teams.size()) ||
+                          teams[static_cast<int>(r.team)].goalie() != v1::GOALIE_RULE_NONE;
+  r.goalie = keeps_goal && r.members.size() >= 2 ? r.members.begin()->first : 0;
   return r;
 }
 

@@ -389,11 +389,16 @@ class TypeResolver {
   std::vector<std::unique_ptr<Source>> files_;
 };
 
-/// Default start poses: a goalie on its goal line, the others spread over the own half.
-Pose2 default_start(const FieldDef& f, TeamId team, int slot, int team_size) {
+/// Default start poses: a goalie (if the team has one) on its goal line, the
+/// others spread over the own half.
+Pose2 default_start(const FieldDef& f, TeamId team, int slot, int team_size, bool goalie) {
   const double sign = team.value == 0 ? -1.0 : 1.0;  // team 0 defends the -x goal
   const double heading = team.value == 0 ? 0.0 : std::numbers::pi;
-  if (slot == 0) return {sign * (f.half_length() - 0.5), 0.0, normalize_angle(heading)};
+  if (goalie && slot == 0) return {sign * (f.half_length() - 0.5), 0.0, normalize_angle(heading)};
+  if (!goalie) {
+    ++slot;  // field players take slots 1..n
+    ++team_size;
+  }
   const int field_players = team_size - 1;
   const double depth = 0.25 + 0.45 * static_cast<double>(slot % 2);  // alternate rows
   const double y =
@@ -680,7 +685,7 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
   }
   for (std::uint8_t ti = 0; ti < 2; ++ti) {
     const Section team(src, teams[ti], "teams[" + std::to_string(ti) + "]");
-    team.allow_only({"name", "color", "token", "robots"});
+    team.allow_only({"name", "color", "token", "goalie", "robots"});
     TeamDef& td = m.teams[ti];
     td.name = ti == 0 ? "cyan" : "magenta";
     td.color = ti == 0 ? TeamColor::kCyan : TeamColor::kMagenta;
@@ -695,6 +700,17 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
       } else {
         src.fail(team.get("color"),
                  "'" + team.path() + ".color' is '" + color + "', must be cyan or magenta");
+      }
+    }
+    std::string goalie;
+    if (team.text("goalie", goalie)) {
+      if (goalie == "lowest") {
+        td.goalie = GoalieRule::kLowestNumber;
+      } else if (goalie == "none") {
+        td.goalie = GoalieRule::kNone;
+      } else {
+        src.fail(team.get("goalie"),
+                 "'" + team.path() + ".goalie' is '" + goalie + "', must be lowest or none");
       }
     }
     if (ti == 1 && td.color == m.teams[0].color) {
@@ -760,7 +776,8 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
       RobotDef& rd = team_robots[k];
       if (rd.start.theta > 100.0) {
         rd.start = default_start(m.field, rd.team, static_cast<int>(k),
-                                 static_cast<int>(team_robots.size()));
+                                 static_cast<int>(team_robots.size()),
+                                 td.goalie == GoalieRule::kLowestNumber && team_robots.size() >= 2);
       }
       rd.id = RobotId{static_cast<std::uint8_t>(m.robots.size())};
       td.robots.push_back(rd.id);

@@ -14,9 +14,9 @@ namespace midsize::sim {
 namespace {
 
 // bumped whenever a field is added, removed or reordered below; versions 1
-// (before the ground-truth cameras) and 2 (before the distance-dependent
-// ball error) are still read
-constexpr std::uint32_t kModelCodecVersion = 3;
+// (before the ground-truth cameras), 2 (before the distance-dependent ball
+// error) and 3 (before the teams' goalie rule) are still read
+constexpr std::uint32_t kModelCodecVersion = 4;
 constexpr std::size_t kMaxString = 4096;
 constexpr std::size_t kMaxList = 256;
 
@@ -170,6 +170,8 @@ void visit(V& v, MatchModel& m, std::uint32_t version) {
   v.list(g.cameras, [&](CameraDef& c) {
     v(c.x_m), v(c.y_m), v(c.height_m), v(c.yaw_deg), v(c.fov_deg), v(c.k1), v(c.k2);
   });
+  if (version < 4) return;
+  for (TeamDef& t : m.teams) v(t.goalie);
 }
 
 /// The invariants the simulation relies on; the broken one in words.
@@ -209,6 +211,7 @@ std::optional<std::string> check(const MatchModel& m) {
   }
   for (const TeamDef& t : m.teams) {
     if (static_cast<int>(t.color) > 1) return "unknown team colour";
+    if (static_cast<int>(t.goalie) > 1) return "unknown goalie rule";
     for (RobotId id : t.robots) {
       if (id.value >= m.robots.size()) return "a team lists a robot that does not exist";
     }

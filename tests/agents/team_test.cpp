@@ -117,6 +117,27 @@ TEST(Belief, ABallThatShouldBeInViewButIsNotSeenIsForgotten) {
 
 // A ball believed to roll on out of sight stops at the barrier; while the
 // referee prepares a set piece the ball is where the referee holds it.
+// The Welcome carries each robot's own camera: a match file that makes one
+// robot blind must not leave its belief expecting to see the ball.
+TEST(Belief, TheRobotsOwnCameraFromTheWelcomeOverridesItsTypes) {
+  v1::Welcome w = welcome(2);
+  w.mutable_match()->mutable_robots(1)->set_fov_deg(0);  // robot 2: blind
+  ag::BeliefState me(w);
+  me.update(percept(0.0, 0.0, 0.0, true, 2.0, 0.0));
+  for (int k = 1; k <= 4; ++k) me.update(percept(k * 0.05, 0.0, 0.0, false));
+  EXPECT_TRUE(me.ball_known()) << "a blind robot cannot tell that the ball is gone";
+}
+
+TEST(Coordination, ATeamWithoutAGoalieHasOnlyFieldPlayers) {
+  v1::Welcome w = welcome(1);
+  EXPECT_EQ(ag::Roster::of(w).goalie, 1u);
+  EXPECT_EQ(ag::Roster::of(w).field_players().size(), 3u);
+  w.mutable_match()->add_teams()->set_goalie(v1::GOALIE_RULE_NONE);
+  const ag::Roster r = ag::Roster::of(w);
+  EXPECT_EQ(r.goalie, 0u);
+  EXPECT_EQ(r.field_players().size(), 4u);
+}
+
 TEST(Belief, TheBarrierStopsABallAndTheRefereesSpotPlacesIt) {
   ag::BeliefState me(welcome(2));
   for (int k = 0; k < 10; ++k)  // rolling towards +y at 2 m/s

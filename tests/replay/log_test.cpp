@@ -167,10 +167,12 @@ TEST(ModelCodec, ADecodedModelSimulatesBitForBitLikeTheOriginal) {
       "match: {seed: 31}\nfield: {preset: seed-lab}\nperception: {ball_sigma_per_m: 0.03}\n"
       "teams:\n"
       "  - {name: a, robots: [{number: 1, type: agilo}, {number: 2, type: sparrow}]}\n"
-      "  - {name: b, robots: [{number: 1, type: sparrow}, {number: 2, type: agilo}]}\n");
+      "  - {name: b, goalie: none, robots: [{number: 1, type: sparrow}, {number: 2, type: agilo}]}\n");
   const midsize::Result<ms::MatchModel> copy = ms::decode_model(ms::encode_model(model));
   ASSERT_TRUE(copy) << copy.error().message();
   EXPECT_EQ(ms::encode_model(*copy), ms::encode_model(model));
+  EXPECT_EQ(copy->teams[0].goalie, ms::GoalieRule::kLowestNumber);
+  EXPECT_EQ(copy->teams[1].goalie, ms::GoalieRule::kNone);
   ms::Simulation a(model), b(*copy);
   ms::ScriptedPlayers pa(model, ms::ScriptKind::kChase), pb(*copy, ms::ScriptKind::kChase);
   for (int k = 0; k < 200; ++k) {

@@ -38,10 +38,11 @@ teams:
     token: blue-secret
     robots:
       - {number: 1, type: agilo, start: [-3, 0, 0]}
-      - {number: 2, type: sparrow, start: [-3, 2, 0]}
+      - {number: 2, type: sparrow, start: [-3, 2, 0], perception: {fov_deg: 360}}
   - name: red
     color: magenta
     token: red-secret
+    goalie: none
     robots:
       - {number: 1, type: sparrow, start: [3, 0, 180]}
 server: {control_token: ctl-secret}
@@ -180,6 +181,12 @@ TEST(ServerScenario, MatchStartsWhenEveryRobotIsClaimedAndAgentsDrive) {
   EXPECT_EQ(w.number(), 2u);
   ASSERT_EQ(w.match().robots_size(), 3);
   EXPECT_EQ(w.match().robots(1).type(), "sparrow");
+  // each robot's own camera (the match file's override for blue 2), each team's goalie rule
+  EXPECT_DOUBLE_EQ(w.match().robots(0).fov_deg(), 90.0);
+  EXPECT_DOUBLE_EQ(w.match().robots(1).fov_deg(), 360.0);
+  ASSERT_EQ(w.match().teams_size(), 2);
+  EXPECT_EQ(w.match().teams(0).goalie(), v1::GOALIE_RULE_LOWEST_NUMBER);
+  EXPECT_EQ(w.match().teams(1).goalie(), v1::GOALIE_RULE_NONE);
   EXPECT_EQ(w.match().robot_types_size(), 2);
   EXPECT_DOUBLE_EQ(w.match().cycle_s(), 0.05);
   ASSERT_TRUE(next_event(obs, v1::EVENT_KIND_MATCH_STARTED));

@@ -67,6 +67,27 @@ TEST(MatchLoader, PerceptionOverridesApplyPerMatchAndPerRobot) {
   EXPECT_DOUBLE_EQ(m.robot_types[0].perception.ball_sigma_m, 0.22);  // the type is untouched
 }
 
+TEST(MatchLoader, ATeamWithoutAGoalieSpreadsEveryRobotOverItsHalf) {
+  const std::string robots = "[{number: 1, type: agilo}, {number: 2, type: agilo}, {number: 3, type: agilo}]";
+  const ms::MatchModel keeper = midsize::test::load_or_fail(match_yaml(robots, "[]"));
+  EXPECT_EQ(keeper.teams[0].goalie, ms::GoalieRule::kLowestNumber);
+  EXPECT_NEAR(keeper.robots[0].start.x, -(keeper.field.half_length() - 0.5), 1e-9);  // on its goal line
+  std::string yaml = match_yaml(robots, "[]");
+  const std::size_t at = yaml.find("robots:");
+  ASSERT_NE(at, std::string::npos);
+  yaml.insert(at, "goalie: none, ");
+  const ms::MatchModel none = midsize::test::load_or_fail(yaml);
+  EXPECT_EQ(none.teams[0].goalie, ms::GoalieRule::kNone);
+  for (const ms::RobotDef& r : none.robots) {
+    EXPECT_LT(r.start.x, -0.5);  // in the own half
+    EXPECT_GT(r.start.x, -0.8 * none.field.half_length());  // none on the goal line
+  }
+  yaml.replace(yaml.find("goalie: none"), 12, "goalie: nobody");
+  const midsize::Error e = expect_refused(yaml);
+  EXPECT_NE(e.reason.find(".goalie' is 'nobody', must be lowest or none"), std::string::npos) << e.reason;
+  EXPECT_GT(e.line, 0);
+}
+
 TEST(MatchLoader, InlineTypeDerivesFromAShippedType) {
   const ms::MatchModel m = midsize::test::load_or_fail(
       "robot_types:\n  quick: {base: agilo, drive: {max_speed_mps: 1.9}}\n" +

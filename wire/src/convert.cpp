@@ -44,6 +44,7 @@ v1::MatchInfo match_info(const sim::MatchModel& m, sim::MatchMode mode) {
     v1::TeamInfo* ti = info.add_teams();
     ti->set_name(t.name);
     ti->set_color(t.color == sim::TeamColor::kCyan ? v1::TEAM_COLOR_CYAN : v1::TEAM_COLOR_MAGENTA);
+    ti->set_goalie(t.goalie == sim::GoalieRule::kNone ? v1::GOALIE_RULE_NONE : v1::GOALIE_RULE_LOWEST_NUMBER);
   }
   for (const sim::RobotDef& r : m.robots) {
     v1::RobotInfo* ri = info.add_robots();
@@ -51,6 +52,8 @@ v1::MatchInfo match_info(const sim::MatchModel& m, sim::MatchMode mode) {
     ri->set_number(static_cast<std::uint32_t>(r.number));
     ri->set_type(m.type_of(r.id).name);
     set(ri->mutable_start(), r.start);
+    ri->set_fov_deg(r.perception.fov_deg);
+    ri->set_range_m(r.perception.range_m);
   }
   for (const sim::RobotTypeDef& t : m.robot_types) {
     v1::RobotTypeParams* p = info.add_robot_types();

@@ -39,7 +39,7 @@ struct Teammate {
 struct Roster {
   std::uint32_t team = 0, number = 0;
   std::map<std::uint32_t, Teammate> members;  // by number, the robot itself included
-  std::uint32_t goalie = 0;                   // the lowest number, as in the default formation
+  std::uint32_t goalie = 0;  // the lowest number, as in the default formation; 0: none (goalie: none)
   v1::FieldGeometry field;
   double ball_radius_m = 0.11;
   double cycle_s = 0.05;

@@ -124,9 +124,17 @@ struct RobotDef {
   PerceptionDef perception;  // the type's perception with the match's overrides
 };
 
+/// Who keeps goal: the bots' convention, told to them in the Welcome (the
+/// referee has no goalie rule).
+enum class GoalieRule : std::uint8_t {
+  kLowestNumber,  // the lowest shirt number, when the team has two robots or more
+  kNone           // every robot a field player (e.g. the coordination experiments)
+};
+
 struct TeamDef {
   std::string name;
   TeamColor color = TeamColor::kCyan;
+  GoalieRule goalie = GoalieRule::kLowestNumber;
   std::string token;            // claims this team's robots; "": the server generates one
   std::vector<RobotId> robots;  // in number order
 };
