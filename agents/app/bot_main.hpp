@@ -3,6 +3,7 @@
 // robot to claim, radio on or off, and a fixed goal for calibration runs.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "midsize/agents/action_models.hpp"
 #include "midsize/agents/bot.hpp"
 
 namespace midsize::agents::app {
@@ -64,8 +66,17 @@ inline int bot_main(
                  "seconds without a percept or a server heartbeat before the bot reconnects")
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
+  app.add_option("--time-model", options.bot.time_model,
+                 "the coordination's utility: learned (config/models/), analytic, distance-over-speed or distance")
+      ->capture_default_str();
   app.add_option("--goto", go_to, goto_help);
   CLI11_PARSE(app, argc, argv);
+  const auto& models = time_model_names();
+  if (std::find(models.begin(), models.end(), options.bot.time_model) == models.end()) {
+    std::cerr << program << ": --time-model must be learned, analytic, distance-over-speed or distance, not '"
+              << options.bot.time_model << "'\n";
+    return 2;
+  }
   options.percept_timeout = std::chrono::milliseconds(std::llround(percept_timeout_s * 1000.0));
   options.bot.radio = !no_radio;
   options.bot.telemetry = !no_telemetry;

@@ -4,6 +4,7 @@
 // one failed (naming it), 2 when the match file or the set-up is refused.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <boost/process.hpp>
 #include <chrono>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "midsize/agents/action_models.hpp"
 #include "midsize/agents/match.hpp"
 #include "midsize/replay/eval.hpp"
 #include "midsize/wire/log.hpp"
@@ -61,6 +63,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "master seed (default: the match file's)");
   app.add_flag("--no-radio", no_radio, "bots neither send nor hear the team radio");
+  std::string time_model = "analytic";
+  app.add_option("--time-model", time_model,
+                 "the bots' coordination utility: learned, analytic, distance-over-speed or distance")
+      ->capture_default_str();
   app.add_flag("--eval", eval, "print the midsize-replay eval report of the match");
   app.add_option("--join-timeout", join_timeout_s,
                  "wall seconds the server waits for every bot to join")
@@ -69,6 +75,12 @@ int main(int argc, char** argv) {
   app.add_option("--bin-dir", bin_dir,
                  "folder of midsize-server and the bots (default: this program's)");
   CLI11_PARSE(app, argc, argv);
+  const auto& models = ag::time_model_names();
+  if (std::find(models.begin(), models.end(), time_model) == models.end()) {
+    std::cerr << "midsize-match: --time-model must be learned, analytic, distance-over-speed or distance, not '"
+              << time_model << "'\n";
+    return 2;
+  }
 
   // the whole match file is checked before anything starts
   const midsize::sim::LoadResult loaded = midsize::sim::load_match_file(config);
@@ -145,6 +157,7 @@ int main(int argc, char** argv) {
         "--server", "127.0.0.1:" + port,      "--team",  model.teams[t].name,
         "--number", std::to_string(r.number), "--token", tokens[t]};
     if (no_radio) args.push_back("--no-radio");
+    args.insert(args.end(), {"--time-model", time_model});
     const fs::path log =
         logs / ("team" + std::to_string(t) + "_" + std::to_string(r.number) + ".log");
     bots.push_back({name, log,

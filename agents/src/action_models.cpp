@@ -40,6 +40,26 @@ class Learned final : public TimeModel {
   models::ModelTree tree_;
 };
 
+double distance_to(const RobotMotion& r, const BallMotion& b) { return std::hypot(b.x_m - r.x_m, b.y_m - r.y_m); }
+
+class DistanceOverSpeed final : public TimeModel {
+ public:
+  std::string_view name() const override { return "distance-over-speed"; }
+  double time_to_ball(const MotionLimits& limits, const RobotMotion& robot, const BallMotion& ball,
+                      const Eigen::Vector2d&) const override {
+    return std::max(0.0, distance_to(robot, ball) - limits.reach_m) / std::max(limits.max_speed_mps, 1e-6);
+  }
+};
+
+class Distance final : public TimeModel {
+ public:
+  std::string_view name() const override { return "distance"; }
+  double time_to_ball(const MotionLimits&, const RobotMotion& robot, const BallMotion& ball,
+                      const Eigen::Vector2d&) const override {
+    return distance_to(robot, ball);
+  }
+};
+
 }  // namespace
 
 std::vector<std::string> go_to_pose_feature_names() {
@@ -120,6 +140,51 @@ Result<std::unique_ptr<TimeModel>> learned_time_model(const std::string& model_f
 
 std::string shipped_model_file(const std::string& robot_type, const std::string& action) {
   return sim::default_config_dir() + "/models/" + robot_type + "_" + action + ".json";
+}
+
+std::unique_ptr<TimeModel> distance_over_speed_time_model() { return std::make_unique<DistanceOverSpeed>(); }
+std::unique_ptr<TimeModel> distance_time_model() { return std::make_unique<Distance>(); }
+
+const std::vector<std::string>& time_model_names() {
+  static const std::vector<std::string> names = {"learned", "analytic", "distance-over-speed", "distance"};
+  return names;
+}
+
+TeamTimeModels::TeamTimeModels() : name_("analytic"), shared_(analytic_time_model()) {}
+
+Result<TeamTimeModels> TeamTimeModels::named(std::string_view name, const std::vector<std::string>& robot_types) {
+  TeamTimeModels out;
+  out.name_ = std::string(name);
+  if (name == "analytic") return out;
+  if (name == "distance-over-speed") {
+    out.shared_ = distance_over_speed_time_model();
+    return out;
+  }
+  if (name == "distance") {
+    out.shared_ = distance_time_model();
+    return out;
+  }
+  if (name != "learned") {
+    std::string known;
+    for (const std::string& n : time_model_names()) known += (known.empty() ? "" : ", ") + n;
+    return Error{"no time model named '" + std::string(name) + "' (" + known + ")"};
+  }
+  for (const std::string& type : robot_types) {
+    if (std::any_of(out.by_type_.begin(), out.by_type_.end(), [&](const auto& e) { return e.first == type; }))
+      continue;
+    auto model = learned_time_model(shipped_model_file(type, "approachBall"));
+    if (!model) return model.error();
+    out.by_type_.emplace_back(type, std::shared_ptr<const TimeModel>(std::move(*model)));
+  }
+  return out;
+}
+
+double TeamTimeModels::time_to_ball(const std::string& robot_type, const MotionLimits& limits,
+                                    const RobotMotion& robot, const BallMotion& ball,
+                                    const Eigen::Vector2d& kick_target) const {
+  for (const auto& [type, model] : by_type_)
+    if (type == robot_type) return model->time_to_ball(limits, robot, ball, kick_target);
+  return shared_->time_to_ball(limits, robot, ball, kick_target);
 }
 
 }  // namespace midsize::agents

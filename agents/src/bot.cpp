@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstdlib>
 #include <numbers>
+#include <stdexcept>
 #include <thread>
 #include <tuple>
 #include <vector>
@@ -21,6 +22,11 @@ Bot::Bot(const v1::Welcome& welcome, const BrainFactory& brain, BotOptions optio
       brain_(brain(roster_)),
       session_ms_(static_cast<std::uint32_t>(std::llround(welcome.match().sim_time_s() * 1000.0))) {
   team_.coordinator().set_radio(options.radio);
+  std::vector<std::string> types;
+  for (const auto& [number, mate] : roster_.members) types.push_back(mate.type.name());
+  auto models = TeamTimeModels::named(options.time_model, types);
+  if (!models) throw std::invalid_argument("--time-model: " + models.error().message());
+  team_.coordinator().set_time_models(std::make_shared<const TeamTimeModels>(std::move(*models)));
 }
 
 v1::Command Bot::step(const v1::Percept& p) {

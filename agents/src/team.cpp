@@ -178,7 +178,8 @@ Coordination Coordinator::assess(const BeliefState& belief,
       r.y_m = s->point.position.y();
       r.theta_rad = s->heading_known ? s->theta_rad : bearing(s->point.position, c.ball);
     }
-    c.times.push_back({n, time_to_ball(roster_.members.at(n).limits, r, ball)});
+    const Teammate& mate = roster_.members.at(n);
+    c.times.push_back({n, time_models_->time_to_ball(mate.type.name(), mate.limits, r, ball, roster_.opponent_goal())});
   }
   return c;
 }

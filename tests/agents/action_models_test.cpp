@@ -68,3 +68,43 @@ TEST(ActionModels, FeaturesAreSignedByTheSideOfTheBall) {
 
 }  // namespace
 }  // namespace midsize::agents
+
+namespace ag = midsize::agents;
+
+// The coordination's utilities by name (`--time-model`): the learned one per
+// robot type from the shipped models, the naive ones the seed compared with.
+TEST(TeamTimeModels, EveryNameGivesAUtilityAndAnUnknownOneIsRefused) {
+  const ag::MotionLimits limits;
+  const ag::RobotMotion robot{0.0, 0.0, 0.0, 0.0, 0.0};
+  const ag::BallMotion ball{3.0, 4.0, 0.0, 0.0, 0.3};
+  const Eigen::Vector2d goal(9.0, 0.0);
+  for (const std::string& name : ag::time_model_names()) {
+    auto models = ag::TeamTimeModels::named(name, {"agilo", "sparrow", "agilo"});
+    ASSERT_TRUE(models) << name << ": " << models.error().message();
+    EXPECT_EQ(models->name(), name);
+    for (const char* type : {"agilo", "sparrow"}) {
+      const double t = models->time_to_ball(type, limits, robot, ball, goal);
+      EXPECT_TRUE(std::isfinite(t) && t > 0) << name << " " << type << ": " << t;
+    }
+  }
+  auto distance = ag::TeamTimeModels::named("distance", {"agilo"});
+  EXPECT_DOUBLE_EQ(distance->time_to_ball("agilo", limits, robot, ball, goal), 5.0);
+  auto over_speed = ag::TeamTimeModels::named("distance-over-speed", {"agilo"});
+  EXPECT_DOUBLE_EQ(over_speed->time_to_ball("agilo", limits, robot, ball, goal),
+                   (5.0 - limits.reach_m) / limits.max_speed_mps);
+  // the learned models differ by type, as the shipped trees do
+  auto learned = ag::TeamTimeModels::named("learned", {"agilo", "sparrow"});
+  EXPECT_NE(learned->time_to_ball("agilo", limits, robot, ball, goal),
+            learned->time_to_ball("sparrow", limits, robot, ball, goal));
+  const ag::TeamTimeModels analytic;  // the default
+  EXPECT_DOUBLE_EQ(analytic.time_to_ball("agilo", limits, robot, ball, goal),
+                   ag::time_to_ball(limits, robot, ball));
+  auto unknown = ag::TeamTimeModels::named("oracle", {"agilo"});
+  ASSERT_FALSE(unknown);
+  EXPECT_NE(unknown.error().message().find("no time model named 'oracle' (learned, analytic, distance-over-speed, distance)"),
+            std::string::npos) << unknown.error().message();
+  auto no_model = ag::TeamTimeModels::named("learned", {"hovercraft"});
+  ASSERT_FALSE(no_model);
+  EXPECT_NE(no_model.error().message().find("hovercraft_approachBall.json"), std::string::npos)
+      << no_model.error().message();
+}

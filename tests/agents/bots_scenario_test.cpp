@@ -222,6 +222,30 @@ TEST(BotScenario, WithoutTheRadioRobotsStillPlayOnTheirOwnSensors) {
   EXPECT_GT(possession, 1.0);  // they reach the ball
 }
 
+// The coordination's utility is chosen on the command line: the learned
+// models play like the analytic one, a name that is none is bad usage.
+TEST(BotScenario, ABotPlaysWithTheLearnedTimeModelAndRefusesAnUnknownOne) {
+  mt::ServerProcess server(lone_robot("agilo", "-1.0, 1.5, 90", 40));
+  ASSERT_TRUE(server.ready());
+  std::string err;
+  EXPECT_EQ(run_bot("midsize-agilo", server, {"--time-model", "learned"}, &err), 0) << err;
+  auto log = log_of(server);
+  ASSERT_TRUE(log);
+  bool scored = false;
+  v1::LogRecord rec;
+  while (!scored && log->next(rec)) {
+    if (!rec.has_world()) continue;
+    const v1::Vec2& b = rec.world().frame().ball().position();
+    scored = b.x() > 5.2 + 0.11 && std::abs(b.y()) < 1.0;
+  }
+  EXPECT_TRUE(scored) << "no goal with the learned time model";
+  mt::ServerProcess other(lone_robot("sparrow", "0, 0, 0", 5));
+  ASSERT_TRUE(other.ready());
+  EXPECT_EQ(run_bot("midsize-sparrow", other, {"--time-model", "oracle"}, &err), 2);
+  EXPECT_NE(err.find("--time-model must be learned, analytic, distance-over-speed or distance, not 'oracle'"),
+            std::string::npos) << err;
+}
+
 TEST(BotScenario, ARefusedBotExitsWithTheServersReason) {
   // no join timeout: refused bots claim nothing, so the server waits for the next
   mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 5));

@@ -52,4 +52,31 @@ Result<std::unique_ptr<TimeModel>> learned_time_model(const std::string& model_f
 /// <config>/models/<type>_<action>.json.
 std::string shipped_model_file(const std::string& robot_type, const std::string& action);
 
+/// The seed's naive utilities (Table 7.1's "distance" row): the distance to
+/// the ball over the top speed, in seconds, and the raw distance, in metres
+/// (comparable between robots, not with a time).
+std::unique_ptr<TimeModel> distance_over_speed_time_model();
+std::unique_ptr<TimeModel> distance_time_model();
+
+/// The names `--time-model` takes: learned, analytic, distance-over-speed, distance.
+const std::vector<std::string>& time_model_names();
+
+/// One time model per robot type of a team, by name: "learned" loads each
+/// type's shipped approachBall model (config/models/<type>_approachBall.json),
+/// the others are the same for every type. Refused, naming the name or the
+/// model file and why, before anything plays.
+class TeamTimeModels {
+ public:
+  TeamTimeModels();  // analytic for every type
+  static Result<TeamTimeModels> named(std::string_view name, const std::vector<std::string>& robot_types);
+  std::string_view name() const { return name_; }
+  double time_to_ball(const std::string& robot_type, const MotionLimits& limits, const RobotMotion& robot,
+                      const BallMotion& ball, const Eigen::Vector2d& kick_target) const;
+
+ private:
+  std::string name_;
+  std::shared_ptr<const TimeModel> shared_;  // every type's, unless it has its own
+  std::vector<std::pair<std::string, std::shared_ptr<const TimeModel>>> by_type_;
+};
+
 }  // namespace midsize::agents

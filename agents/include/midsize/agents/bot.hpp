@@ -51,6 +51,7 @@ struct BotOptions {
   bool radio = true;              // send and hear SharedBelief messages
   double radio_interval_s = 0.1;  // the match's radio.min_interval_s
   bool telemetry = true;          // attach Telemetry to every Command
+  std::string time_model = "analytic";  // the coordination's utility: one of time_model_names()
 };
 
 /// One robot's mind across cycles; usable in-process without a transport.

@@ -17,11 +17,13 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "midsize/agents/action_models.hpp"
 #include "midsize/agents/belief.hpp"
 #include "midsize/agents/time_model.hpp"
 #include "midsize/v1/midsize.pb.h"
@@ -98,6 +100,10 @@ class Coordinator {
   /// near play would be named interceptor and never go. Without the radio,
   /// what the robot sees is all it has.
   void set_radio(bool on) { radio_ = on; }
+  /// The utility every field player's time comes from (`--time-model`;
+  /// the analytic model unless set).
+  void set_time_models(std::shared_ptr<const TeamTimeModels> models) { time_models_ = std::move(models); }
+  const TeamTimeModels& time_models() const { return *time_models_; }
 
  private:
   struct Heard {
@@ -108,6 +114,7 @@ class Coordinator {
   const Roster& roster_;
   double margin_s_, timeout_s_;
   bool radio_ = true;
+  std::shared_ptr<const TeamTimeModels> time_models_ = std::make_shared<TeamTimeModels>();
   std::map<std::uint32_t, std::vector<Heard>> heard_;  // the last few per sender
   std::uint32_t previous_ = 0;
   std::optional<Eigen::Vector2d> last_ball_;  // the team ball when it was last known
