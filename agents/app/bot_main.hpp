@@ -69,8 +69,19 @@ inline int bot_main(
   app.add_option("--time-model", options.bot.time_model,
                  "the coordination's utility: learned (config/models/), analytic, distance-over-speed or distance")
       ->capture_default_str();
+  app.add_option("--coordination", options.bot.coordination,
+                 "who goes for the ball: common-ground, explicit, implicit-no-comm or implicit-shared-belief")
+      ->capture_default_str();
+  app.add_flag("--record-strategies", options.bot.record_strategies,
+               "record in the telemetry what every coordination strategy and time model would do");
   app.add_option("--goto", go_to, goto_help);
   CLI11_PARSE(app, argc, argv);
+  if (!strategy_named(options.bot.coordination)) {
+    std::cerr << program
+              << ": --coordination must be common-ground, explicit, implicit-no-comm or implicit-shared-belief, not '"
+              << options.bot.coordination << "'\n";
+    return 2;
+  }
   const auto& models = time_model_names();
   if (std::find(models.begin(), models.end(), options.bot.time_model) == models.end()) {
     std::cerr << program << ": --time-model must be learned, analytic, distance-over-speed or distance, not '"

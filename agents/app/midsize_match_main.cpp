@@ -19,6 +19,7 @@
 
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/match.hpp"
+#include "midsize/agents/team.hpp"
 #include "midsize/replay/eval.hpp"
 #include "midsize/wire/log.hpp"
 #include "midsize/sim/match_loader.hpp"
@@ -63,7 +64,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "master seed (default: the match file's)");
   app.add_flag("--no-radio", no_radio, "bots neither send nor hear the team radio");
-  std::string time_model = "analytic";
+  std::string time_model = "analytic", coordination = "common-ground";
+  app.add_option("--coordination", coordination,
+                 "who goes for the ball: common-ground, explicit, implicit-no-comm or implicit-shared-belief")
+      ->capture_default_str();
   app.add_option("--time-model", time_model,
                  "the bots' coordination utility: learned, analytic, distance-over-speed or distance")
       ->capture_default_str();
@@ -79,6 +83,12 @@ int main(int argc, char** argv) {
   if (std::find(models.begin(), models.end(), time_model) == models.end()) {
     std::cerr << "midsize-match: --time-model must be learned, analytic, distance-over-speed or distance, not '"
               << time_model << "'\n";
+    return 2;
+  }
+  if (!ag::strategy_named(coordination)) {
+    std::cerr << "midsize-match: --coordination must be common-ground, explicit, implicit-no-comm or "
+                 "implicit-shared-belief, not '"
+              << coordination << "'\n";
     return 2;
   }
 
@@ -157,7 +167,7 @@ int main(int argc, char** argv) {
         "--server", "127.0.0.1:" + port,      "--team",  model.teams[t].name,
         "--number", std::to_string(r.number), "--token", tokens[t]};
     if (no_radio) args.push_back("--no-radio");
-    args.insert(args.end(), {"--time-model", time_model});
+    args.insert(args.end(), {"--time-model", time_model, "--coordination", coordination});
     const fs::path log =
         logs / ("team" + std::to_string(t) + "_" + std::to_string(r.number) + ".log");
     bots.push_back({name, log,

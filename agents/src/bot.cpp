@@ -17,6 +17,7 @@ Bot::Bot(const v1::Welcome& welcome, const BrainFactory& brain, BotOptions optio
     : roster_(Roster::of(welcome)),
       options_(options),
       belief_(welcome, options.sensors),
+      perception_only_(welcome, options.sensors),
       inbox_(roster_.others(), options.sensors.radio_timeout_s),
       team_(roster_),
       brain_(brain(roster_)),
@@ -27,10 +28,25 @@ Bot::Bot(const v1::Welcome& welcome, const BrainFactory& brain, BotOptions optio
   auto models = TeamTimeModels::named(options.time_model, types);
   if (!models) throw std::invalid_argument("--time-model: " + models.error().message());
   team_.coordinator().set_time_models(std::make_shared<const TeamTimeModels>(std::move(*models)));
+  const std::optional<Strategy> strategy = strategy_named(options.coordination);
+  if (!strategy) throw std::invalid_argument("--coordination: no strategy named '" + options.coordination + "'");
+  team_.coordinator().set_strategy(*strategy);
+  // every model too, for the telemetry's record of what each would have done
+  // (a type without a learned model leaves that model out of the record)
+  std::vector<std::shared_ptr<const TeamTimeModels>> all;
+  for (const std::string& name : time_model_names()) {
+    auto m = TeamTimeModels::named(name, types);
+    all.push_back(m ? std::make_shared<const TeamTimeModels>(std::move(*m)) : nullptr);
+  }
+  team_.coordinator().set_all_time_models(std::move(all));
 }
 
 v1::Command Bot::step(const v1::Percept& p) {
   belief_.update(p);
+  // the radio-free belief and the times in the radio message cost a bot's
+  // cycle: kept only where a strategy that needs them is played or recorded
+  const Strategy playing = team_.coordinator().strategy();
+  if (playing == Strategy::kImplicitNoComm || options_.record_strategies) perception_only_.update(p);
   if (options_.radio) {
     // in send-time and sender order, whatever order they arrived in: the
     // belief fuses them one by one, and must come out the same every run
@@ -48,7 +64,8 @@ v1::Command Bot::step(const v1::Percept& p) {
       }
     }
   }
-  plan_ = team_.plan(belief_, p.referee(), coordination_);
+  plan_ = team_.plan(Knowledge{belief_, perception_only_}, p.referee(), coordination_,
+                     options_.telemetry && options_.record_strategies ? &would_go_ : nullptr);
   const Situation situation{belief_, roster_, coordination_, plan_, p};
   Action a = brain_->act(situation);
   // the referee's word over the brain's
@@ -82,6 +99,8 @@ v1::Command Bot::step(const v1::Percept& p) {
     m.set_sequence(++sequence_);
     m.set_session_ms(session_ms_);
     m.set_intention(plan_.intention);
+    if (team_.coordinator().strategy() == Strategy::kExplicit || options_.record_strategies)
+      for (std::uint32_t ms : team_.coordinator().own_times_ms(belief_)) m.add_approach_times_ms(ms);
     std::string payload = encode(m);
     radio_bytes_ += payload.size();
     c.set_radio_payload(std::move(payload));
@@ -98,6 +117,8 @@ v1::Command Bot::step(const v1::Percept& p) {
       tt->set_time_s(k.time_s);
     }
     t.set_interceptor(coordination_.interceptor);
+    t.set_would_go(would_go_.go);
+    t.set_would_go_judged(would_go_.judged);
     c.set_telemetry(t.SerializeAsString());
   }
   return c;

@@ -26,6 +26,10 @@ bool plausible(const v1::SharedBelief& m) {
       return false;
   }
   if (m.opponents_size() > 4) return false;
+  // one time per time model, none beyond an hour
+  if (m.approach_times_ms_size() > 4) return false;
+  for (std::uint32_t t : m.approach_times_ms())
+    if (t > 3'600'000) return false;
   for (const v1::RadioOpponent& o : m.opponents())
     if (!within(o.x_mm(), kMaxCoordinateMm) || !within(o.y_mm(), kMaxCoordinateMm)) return false;
   return v1::Intention_IsValid(m.intention());

@@ -89,12 +89,21 @@ void Coordinator::remember(const v1::SharedBelief& message, double sent_s) {
   if (list.size() > 4) list.erase(list.begin());
 }
 
-Coordination Coordinator::assess(const BeliefState& belief,
-                                 const std::optional<Eigen::Vector2d>& ball_at) {
-  const double now = belief.now_s();
-  Coordination c;
-  // the common ground: each field player's latest message sent before this cycle
-  std::map<std::uint32_t, const v1::SharedBelief*> ground;
+const std::vector<std::string>& strategy_names() {
+  static const std::vector<std::string> names = {"common-ground", "explicit", "implicit-no-comm",
+                                                 "implicit-shared-belief"};
+  return names;
+}
+
+std::optional<Strategy> strategy_named(std::string_view name) {
+  const auto& names = strategy_names();
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (names[k] == name) return static_cast<Strategy>(k);
+  return std::nullopt;
+}
+
+std::map<std::uint32_t, const v1::SharedBelief*> Coordinator::latest_heard(double now) const {
+  std::map<std::uint32_t, const v1::SharedBelief*> latest;
   for (std::uint32_t n : roster_.field_players()) {
     const auto it = heard_.find(n);
     if (it == heard_.end()) continue;
@@ -106,8 +115,154 @@ Coordination Coordinator::assess(const BeliefState& belief,
         best_sent = h.sent_s;
       }
     }
-    if (best) ground[n] = best;
+    if (best) latest[n] = best;
   }
+  return latest;
+}
+
+Coordination Coordinator::assess(const BeliefState& belief,
+                                 const std::optional<Eigen::Vector2d>& ball_at) {
+  return common_ground(*time_models_, belief, ball_at);
+}
+
+Coordination Coordinator::assess(const Knowledge& knowledge,
+                                 const std::optional<Eigen::Vector2d>& ball_at) {
+  return assess(strategy_, *time_models_, knowledge, ball_at);
+}
+
+namespace {
+
+RobotMotion own_motion(const BeliefState& belief) {
+  const Eigen::Vector3d pose = belief.own_pose();
+  return {pose.x(), pose.y(), pose.z(), belief.own_velocity().x(), belief.own_velocity().y()};
+}
+
+// A teammate as `belief` has it: its fused estimate (the radio's heading
+// when it spoke, else facing the ball, as a robot coming for it would).
+RobotMotion teammate_motion(const TeammateEstimate& t, const Eigen::Vector2d& ball) {
+  return {t.point.position.x(), t.point.position.y(),
+          t.heading_known ? t.theta_rad : bearing(t.point.position, ball), t.point.velocity.x(),
+          t.point.velocity.y()};
+}
+
+}  // namespace
+
+Coordinator::Subjects Coordinator::subjects(Strategy strategy, const Knowledge& knowledge,
+                                            const std::optional<Eigen::Vector2d>& ball_at) const {
+  // the implicit strategies take the ball and the teammates from one belief;
+  // explicit judges its own time from its belief and takes the others' word
+  const BeliefState& b =
+      strategy == Strategy::kImplicitNoComm ? knowledge.perception_only : knowledge.belief;
+  Subjects out;
+  Coordination& c = out.base;
+  if (ball_at) {
+    c.ball_known = true;
+    c.ball = *ball_at;
+  } else if (b.ball_known()) {
+    const PointEstimate e = b.ball();
+    c.ball_known = true;
+    c.ball = e.position;
+    c.ball_velocity = e.velocity;
+  } else {
+    return out;  // no ball: nobody to choose
+  }
+  const auto seen = strategy == Strategy::kExplicit ? std::vector<TeammateEstimate>{} : b.teammates();
+  const auto heard = strategy == Strategy::kExplicit ? latest_heard(b.now_s())
+                                                     : std::map<std::uint32_t, const v1::SharedBelief*>{};
+  for (std::uint32_t n : roster_.field_players()) {
+    if (n == roster_.number) {
+      out.judged.push_back({n, own_motion(b)});
+    } else if (strategy == Strategy::kExplicit) {
+      // its own word for its own time, or nothing
+      if (const auto h = heard.find(n); h != heard.end()) out.told.push_back({n, h->second});
+    } else if (const auto t = std::find_if(seen.begin(), seen.end(),
+                                           [&](const TeammateEstimate& e) { return e.number == n; });
+               t != seen.end()) {
+      out.judged.push_back({n, teammate_motion(*t, c.ball)});
+    }  // not known: it cannot be counted on
+  }
+  return out;
+}
+
+Coordination Coordinator::judge(const Subjects& subjects, const TeamTimeModels& models) const {
+  Coordination c = subjects.base;
+  if (!c.ball_known) return c;
+  const BallMotion ball{c.ball.x(), c.ball.y(), c.ball_velocity.x(), c.ball_velocity.y(),
+                        detail::kBallDecelMps2};
+  const Eigen::Vector2d target = roster_.opponent_goal();
+  const auto& names = time_model_names();
+  const auto model_index = static_cast<int>(
+      std::find(names.begin(), names.end(), std::string(models.name())) - names.begin());
+  // in player-number order, as every robot lists them
+  auto told = subjects.told.begin();
+  for (const auto& [n, motion] : subjects.judged) {
+    for (; told != subjects.told.end() && told->first < n; ++told) {
+      if (model_index < told->second->approach_times_ms_size() && told->second->approach_times_ms(model_index) > 0)
+        c.times.push_back({told->first, told->second->approach_times_ms(model_index) / 1000.0});
+    }
+    const Teammate& mate = roster_.members.at(n);
+    c.times.push_back({n, models.time_to_ball(mate.type.name(), mate.limits, motion, ball, target)});
+  }
+  for (; told != subjects.told.end(); ++told) {
+    if (model_index < told->second->approach_times_ms_size() && told->second->approach_times_ms(model_index) > 0)
+      c.times.push_back({told->first, told->second->approach_times_ms(model_index) / 1000.0});
+  }
+  return c;
+}
+
+Coordination Coordinator::assess(Strategy strategy, const TeamTimeModels& models,
+                                 const Knowledge& knowledge,
+                                 const std::optional<Eigen::Vector2d>& ball_at) {
+  if (strategy == Strategy::kCommonGround) return common_ground(models, knowledge.belief, ball_at);
+  return judge(subjects(strategy, knowledge, ball_at), models);
+}
+
+WouldGo Coordinator::would_go(const Knowledge& knowledge, const std::set<std::uint32_t>& excluded,
+                              const std::optional<Eigen::Vector2d>& ball_at) {
+  WouldGo w;
+  for (int s = 0; s < kStrategyCount; ++s) {
+    const auto strategy = static_cast<Strategy>(s);
+    // what the strategy judges from, gathered once for every model
+    const Subjects given = strategy == Strategy::kCommonGround ? Subjects{} : subjects(strategy, knowledge, ball_at);
+    for (std::size_t m = 0; m < all_models_.size() && m < 4; ++m) {
+      if (!all_models_[m]) continue;
+      const int bit = WouldGo::bit(strategy, static_cast<int>(m));
+      Coordination c = strategy == Strategy::kCommonGround
+                           ? common_ground(*all_models_[m], knowledge.belief, ball_at)
+                           : judge(given, *all_models_[m]);
+      choose(c, excluded, previous_by_pair_[static_cast<std::size_t>(bit)]);
+      w.judged |= 1u << bit;
+      if (c.interceptor == roster_.number) w.go |= 1u << bit;
+    }
+  }
+  return w;
+}
+
+std::vector<std::uint32_t> Coordinator::own_times_ms(const BeliefState& belief) const {
+  if (!belief.ball_known()) return {};
+  const PointEstimate e = belief.ball();
+  const BallMotion ball{e.position.x(), e.position.y(), e.velocity.x(), e.velocity.y(),
+                        detail::kBallDecelMps2};
+  const Teammate& me = roster_.me();
+  std::vector<std::uint32_t> out;
+  for (const auto& models : all_models_) {
+    if (!models) {
+      out.push_back(0);
+      continue;
+    }
+    const double t = models->time_to_ball(me.type.name(), me.limits, own_motion(belief), ball,
+                                          roster_.opponent_goal());
+    out.push_back(static_cast<std::uint32_t>(std::clamp(std::llround(t * 1000.0), 1LL, 3'600'000LL)));
+  }
+  return out;
+}
+
+Coordination Coordinator::common_ground(const TeamTimeModels& models, const BeliefState& belief,
+                                        const std::optional<Eigen::Vector2d>& ball_at) {
+  const double now = belief.now_s();
+  Coordination c;
+  // the common ground: each field player's latest message sent before this cycle
+  const std::map<std::uint32_t, const v1::SharedBelief*> ground = latest_heard(now);
   // the team ball: every fresh ball in the ground, rolled to now, weighted by
   // its certainty, in player-number order (so every robot sums alike)
   double weight = 0;
@@ -179,26 +334,31 @@ Coordination Coordinator::assess(const BeliefState& belief,
       r.theta_rad = s->heading_known ? s->theta_rad : bearing(s->point.position, c.ball);
     }
     const Teammate& mate = roster_.members.at(n);
-    c.times.push_back({n, time_models_->time_to_ball(mate.type.name(), mate.limits, r, ball, roster_.opponent_goal())});
+    c.times.push_back({n, models.time_to_ball(mate.type.name(), mate.limits, r, ball, roster_.opponent_goal())});
   }
   return c;
 }
 
 void Coordinator::choose(Coordination& c, const std::set<std::uint32_t>& excluded) {
+  choose(c, excluded, previous_);
+}
+
+void Coordinator::choose(Coordination& c, const std::set<std::uint32_t>& excluded,
+                         std::uint32_t& previous) const {
   std::vector<Candidate> eligible;
   for (const Candidate& t : c.times)
     if (!excluded.contains(t.number)) eligible.push_back(t);
   if (eligible.empty()) {
-    c.interceptor = previous_ = 0;
+    c.interceptor = previous = 0;
     return;
   }
   double best = eligible.front().time_s;
   for (const Candidate& t : eligible) best = std::min(best, t.time_s);
   const auto keep = std::find_if(eligible.begin(), eligible.end(), [&](const Candidate& t) {
-    return t.number == previous_ && t.time_s <= best + margin_s_;
+    return t.number == previous && t.time_s <= best + margin_s_;
   });
-  c.interceptor = keep != eligible.end() ? previous_ : choose_interceptor(eligible, margin_s_);
-  previous_ = c.interceptor;
+  c.interceptor = keep != eligible.end() ? previous : choose_interceptor(eligible, margin_s_);
+  previous = c.interceptor;
 }
 
 Eigen::Vector2d way_point(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
@@ -307,7 +467,9 @@ Eigen::Vector2d TeamPlay::legal(const Eigen::Vector2d& p, const RefereeRules& ru
                  (rules.keep_away_m + 0.05) * unit(bearing(rules.spot, roster_.own_goal())));
 }
 
-Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, Coordination& c) {
+Plan TeamPlay::plan(const Knowledge& knowledge, const v1::RefereeState& referee, Coordination& c,
+                    WouldGo* would_go) {
+  const BeliefState& belief = knowledge.belief;
   const double now = belief.now_s();
   const double s = roster_.attack_sign();
   Plan plan;
@@ -331,7 +493,7 @@ Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, 
   // at a set piece the referee holds the ball on its spot
   const std::optional<Eigen::Vector2d> held =
       rules.set_piece ? std::optional<Eigen::Vector2d>(rules.spot) : std::nullopt;
-  c = coordinator_.assess(belief, held);
+  c = coordinator_.assess(knowledge, held);
   if (referee.play() == v1::PLAY_STATE_RUNNING && set_piece_kicker_ != 0 &&
       now - set_piece_started_s_ < kKickerLockoutS && c.ball_known &&
       (c.ball - set_piece_spot_).norm() < kKickerLockoutTravelM) {
@@ -340,6 +502,7 @@ Plan TeamPlay::plan(const BeliefState& belief, const v1::RefereeState& referee, 
     set_piece_kicker_ = 0;
   }
   coordinator_.choose(c, excluded);
+  if (would_go) *would_go = coordinator_.would_go(knowledge, excluded, held);
 
   const Eigen::Vector2d ball = c.ball_known ? c.ball : Eigen::Vector2d(0, 0);
   // roles: the goalie, the interceptor, then defender and supporters by number

@@ -1,8 +1,12 @@
 #include "midsize/agents/time_model.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#include <type_traits>
+#include <utility>
 
 namespace midsize::agents {
 namespace {
@@ -45,21 +49,88 @@ double time_to_point(const MotionLimits& l, const RobotMotion& r, double x, doub
          accelerate_time(dist, turn > 0.3 ? 0.0 : along, l.max_accel_mps2, l.max_speed_mps);
 }
 
+namespace {
+
+Interception search_interception(const MotionLimits& l, const RobotMotion& r, const BallMotion& b);
+
+// The coordination judges every strategy with every time model each cycle,
+// and the analytic and learned models both start from this search: the same
+// question comes several times a cycle. A few recent answers per thread,
+// keyed by the inputs' exact bits, answer it again (a pure function: cached
+// or not, the result is the same).
+struct Question {
+  MotionLimits limits;
+  RobotMotion robot;
+  BallMotion ball;
+  bool operator==(const Question& o) const { return std::memcmp(this, &o, sizeof(Question)) == 0; }
+};
+static_assert(std::is_trivially_copyable_v<Question> && sizeof(Question) == 16 * sizeof(double),
+              "no padding: the questions compare by their bytes");
+
+}  // namespace
+
 Interception intercept_ball(const MotionLimits& l, const RobotMotion& r, const BallMotion& b) {
+  constexpr std::size_t kRecent = 32;
+  thread_local std::array<std::pair<Question, Interception>, kRecent> recent{};
+  thread_local std::size_t filled = 0, next = 0;
+  Question q;
+  std::memset(&q, 0, sizeof q);
+  q.limits = l;
+  q.robot = r;
+  q.ball = b;
+  for (std::size_t k = 0; k < filled; ++k)
+    if (recent[k].first == q) return recent[k].second;
+  const Interception at = search_interception(l, r, b);
+  recent[next] = {q, at};
+  next = (next + 1) % kRecent;
+  filled = std::min(filled + 1, kRecent);
+  return at;
+}
+
+namespace {
+
+Interception search_interception(const MotionLimits& l, const RobotMotion& r, const BallMotion& b) {
   const double speed = std::hypot(b.vx_mps, b.vy_mps);
   const double stop_s = b.deceleration_mps2 > 0 ? speed / b.deceleration_mps2 : 10.0;
   const double ux = speed > 1e-9 ? b.vx_mps / speed : 0.0;
   const double uy = speed > 1e-9 ? b.vy_mps / speed : 0.0;
+  // A cheap bound skips most steps exactly: time_to_point is at least the
+  // lag plus the distance at top speed (0 within reach), and that bound less
+  // t falls by at most (1 + ball speed / top speed) per second — so from a
+  // step whose bound exceeds t by e, the steps within e / that rate cannot
+  // meet the ball either (a 0.1 % margin for rounding).
+  const double top = std::max(l.max_speed_mps, 1e-9);
+  const double fall_rate = 1.0 + speed / top;
+  double skip_until = -1.0;
   Interception at;
   for (double t = 0.0; t <= 10.0; t += 0.02) {
     const double s = std::min(t, stop_s);
     const double travelled = speed * s - 0.5 * b.deceleration_mps2 * s * s;
     at = {t, b.x_m + ux * travelled, b.y_m + uy * travelled};
+    if (t < skip_until) continue;
+    const double dist = std::hypot(at.x_m - r.x_m, at.y_m - r.y_m) - l.reach_m;
+    const double bound = dist > 0.0 ? l.response_lag_s + dist / top : 0.0;
+    if (bound > t) {
+      skip_until = t + 0.999 * (bound - t) / fall_rate;
+      continue;
+    }
+    if (t >= stop_s) {
+      // the ball lies still from here on: the robot's time to it is one
+      // number, and the first step of the same grid that reaches it is the answer
+      const double need = time_to_point(l, r, at.x_m, at.y_m);
+      for (; t <= 10.0; t += 0.02) {
+        at.time_s = t;
+        if (need <= t) return at;
+      }
+      break;
+    }
     if (time_to_point(l, r, at.x_m, at.y_m) <= t) return at;
   }
   at.time_s = 10.0;  // not within 10 s: where the ball is then
   return at;
 }
+
+}  // namespace
 
 double time_to_ball(const MotionLimits& l, const RobotMotion& r, const BallMotion& b) {
   return intercept_ball(l, r, b).time_s;

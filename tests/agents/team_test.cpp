@@ -50,6 +50,8 @@ TEST(Radio, AFullMessageFitsTheBudget) {
   v1::SharedBelief m = b.to_shared();
   m.set_sequence(4000000);
   m.set_intention(v1::INTENTION_APPROACH_BALL);
+  m.set_session_ms(3'600'000);
+  for (int k = 0; k < 4; ++k) m.add_approach_times_ms(3'600'000);  // the longest plausible times
   ASSERT_TRUE(m.has_ball());
   ASSERT_EQ(m.opponents_size(), 4);
   EXPECT_LE(ag::encode(m).size(), ag::kSharedBeliefBudgetBytes);
@@ -70,7 +72,13 @@ TEST(Radio, GarbageWrongSendersAndStaleMessagesAreIgnoredAndCounted) {
   v1::SharedBelief far = m;
   far.mutable_pose()->set_x_mm(9'000'000);
   EXPECT_FALSE(inbox.accept(radio(far, 10.0), 10.0));
-  EXPECT_EQ(inbox.counters().garbage, 3u);
+  v1::SharedBelief slow = m;
+  slow.add_approach_times_ms(3'600'001);  // over an hour to the ball
+  EXPECT_FALSE(inbox.accept(radio(slow, 10.0), 10.0));
+  v1::SharedBelief many = m;
+  for (int k = 0; k < 5; ++k) many.add_approach_times_ms(1000);  // one more than there are models
+  EXPECT_FALSE(inbox.accept(radio(many, 10.0), 10.0));
+  EXPECT_EQ(inbox.counters().garbage, 5u);
   EXPECT_TRUE(inbox.accept(radio(m, 10.0), 10.0));
   EXPECT_FALSE(inbox.accept(radio(m, 10.0), 10.05));  // repeated sequence
   v1::SharedBelief old = m;
@@ -185,6 +193,79 @@ TEST(Coordination, TeammatesOnCommonGroundAgreeAndTheFastestGoes) {
   ASSERT_EQ(k2.times.size(), 2u);
   ASSERT_EQ(k3.times.size(), 2u);
   EXPECT_DOUBLE_EQ(k2.times[0].time_s, k3.times[0].time_s);
+}
+
+// The four strategies decide from what each is given (the seed's Fig. 7.12
+// models): robot 2 is 4 m from the ball, teammate 3 half a metre.
+TEST(Coordination, EachStrategyDecidesFromWhatItIsGiven) {
+  const v1::Welcome w2 = welcome(2), w3 = welcome(3);
+  const ag::Roster r2 = ag::Roster::of(w2), r3 = ag::Roster::of(w3);
+  std::vector<std::shared_ptr<const ag::TeamTimeModels>> all;
+  for (const std::string& name : ag::time_model_names()) {
+    auto m = ag::TeamTimeModels::named(name, {"agilo"});
+    ASSERT_TRUE(m) << m.error().message();
+    all.push_back(std::make_shared<const ag::TeamTimeModels>(std::move(*m)));
+  }
+  const int analytic = 1;
+  auto goes = [&](const ag::WouldGo& w, ag::Strategy s) {
+    EXPECT_TRUE(w.judged & (1u << ag::WouldGo::bit(s, analytic)));
+    return (w.go & (1u << ag::WouldGo::bit(s, analytic))) != 0;
+  };
+  auto seeing_three = [](v1::Percept p) {
+    v1::SeenRobot* t = p.add_teammates();
+    t->set_number(3);
+    t->mutable_position()->set_x(1.5);
+    t->mutable_position()->set_y(0.0);
+    return p;
+  };
+  // heard, not seen: only the strategy without the radio thinks robot 2 the quickest
+  {
+    ag::BeliefState b2(w2), p2(w2), b3(w3);
+    ag::Coordinator c2(r2), c3(r3);
+    c2.set_all_time_models(all);
+    c3.set_all_time_models(all);
+    b3.update(percept(1.0, 1.5, 0.0, true, 2.0, 0.0));
+    v1::SharedBelief m3 = b3.to_shared();
+    m3.set_sequence(1);
+    for (std::uint32_t ms : c3.own_times_ms(b3)) m3.add_approach_times_ms(ms);
+    ASSERT_EQ(m3.approach_times_ms_size(), 4);
+    for (double t : {1.0, 1.05}) {
+      b2.update(percept(t, -2.0, 0.0, true, 2.0, 0.0));
+      p2.update(percept(t, -2.0, 0.0, true, 2.0, 0.0));
+      if (t == 1.0) {
+        b2.hear(m3, 1.0);
+        c2.heard(m3, 1.0);
+      }
+    }
+    const ag::WouldGo w = c2.would_go({b2, p2}, {}, std::nullopt);
+    EXPECT_FALSE(goes(w, ag::Strategy::kCommonGround));
+    EXPECT_FALSE(goes(w, ag::Strategy::kExplicit));
+    EXPECT_FALSE(goes(w, ag::Strategy::kImplicitSharedBelief));
+    EXPECT_TRUE(goes(w, ag::Strategy::kImplicitNoComm));
+    EXPECT_EQ(w.judged, 0xffffu);  // four strategies by four models, the learned one included
+    c2.set_strategy(ag::Strategy::kImplicitNoComm);
+    ag::Coordination acting = c2.assess(ag::Knowledge{b2, p2}, std::nullopt);
+    c2.choose(acting);
+    EXPECT_EQ(acting.interceptor, 2u);
+  }
+  // seen, never heard (past the radio timeout): the implicit strategies see
+  // that robot 3 is nearer; explicit and common ground count on messages only
+  {
+    ag::BeliefState b2(w2), p2(w2);
+    ag::Coordinator c2(r2);
+    c2.set_all_time_models(all);
+    for (double t : {2.0, 2.05}) {
+      b2.update(seeing_three(percept(t, -2.0, 0.0, true, 2.0, 0.0)));
+      p2.update(seeing_three(percept(t, -2.0, 0.0, true, 2.0, 0.0)));
+    }
+    const ag::WouldGo w = c2.would_go({b2, p2}, {}, std::nullopt);
+    EXPECT_TRUE(goes(w, ag::Strategy::kCommonGround));
+    EXPECT_TRUE(goes(w, ag::Strategy::kExplicit));
+    EXPECT_FALSE(goes(w, ag::Strategy::kImplicitSharedBelief));
+    EXPECT_FALSE(goes(w, ag::Strategy::kImplicitNoComm));
+  }
+  EXPECT_EQ(ag::strategy_named("implicit-shared-belief"), ag::Strategy::kImplicitSharedBelief);
+  EXPECT_FALSE(ag::strategy_named("telepathy"));
 }
 
 TEST(Coordination, TheTieBreakKeepsTheCurrentInterceptorThenPrefersTheHigherNumber) {

@@ -52,6 +52,11 @@ struct BotOptions {
   double radio_interval_s = 0.1;  // the match's radio.min_interval_s
   bool telemetry = true;          // attach Telemetry to every Command
   std::string time_model = "analytic";  // the coordination's utility: one of time_model_names()
+  std::string coordination = "common-ground";  // who goes for the ball: one of strategy_names()
+  // judge every strategy with every time model each cycle and record it in
+  // the telemetry (Telemetry.would_go); off by default: it costs about three
+  // times the bot's own coordination (docs/bots.md)
+  bool record_strategies = false;
 };
 
 /// One robot's mind across cycles; usable in-process without a transport.
@@ -76,11 +81,13 @@ class Bot {
   Roster roster_;
   BotOptions options_;
   BeliefState belief_;
+  BeliefState perception_only_;  // the same percepts without the radio (implicit-no-comm)
   RadioInbox inbox_;
   TeamPlay team_;
   std::unique_ptr<Brain> brain_;
   Plan plan_;
   Coordination coordination_;
+  WouldGo would_go_;
   std::uint32_t sequence_ = 0;
   std::uint32_t session_ms_ = 0;  // sim time this bot joined at: a restarted one sends a later one
   double last_sent_s_ = -1e9;

@@ -16,11 +16,13 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <array>
 #include <map>
 #include <memory>
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "midsize/agents/action_models.hpp"
@@ -70,6 +72,37 @@ struct Coordination {
   bool ball_lost = false;  // nobody knows the ball now: `ball` is where the team last knew it
 };
 
+/// How a robot decides who goes for the ball (docs/bots.md; the seed's
+/// Ch. 7.4.2, Fig. 7.12, plus midsize's common ground).
+enum class Strategy : std::uint8_t {
+  kCommonGround,         // everyone's latest message and a team ball fused from them: on a
+                         // perfect radio every robot computes from the same numbers
+  kExplicit,             // each robot sends its own time; it goes when its own is the best it heard
+  kImplicitNoComm,       // every time from what the robot itself perceives, no radio
+  kImplicitSharedBelief  // its own time from its belief; each teammate's from its (fused) belief
+                         // of that teammate: its own sight, else the teammate's latest message
+};
+inline constexpr int kStrategyCount = 4;
+/// The names `--coordination` takes, in Strategy order.
+const std::vector<std::string>& strategy_names();
+std::optional<Strategy> strategy_named(std::string_view name);
+
+/// What a robot knows, as every strategy needs it: its belief (own percepts
+/// and the radio) and the same percepts without the radio.
+struct Knowledge {
+  const BeliefState& belief;
+  const BeliefState& perception_only;
+};
+
+/// What every strategy with every time model would have this robot do
+/// (Telemetry.would_go): bit 4·strategy + model, models in
+/// time_model_names() order.
+struct WouldGo {
+  std::uint32_t go = 0;      // the pairs that name this robot the interceptor
+  std::uint32_t judged = 0;  // the pairs that could be judged (a missing learned model cannot)
+  static int bit(Strategy s, int model) { return 4 * static_cast<int>(s) + model; }
+};
+
 class Coordinator {
  public:
   explicit Coordinator(const Roster& roster, double margin_s = 0.15, double timeout_s = 1.0)
@@ -83,10 +116,23 @@ class Coordinator {
   /// referee's spot at a set piece).
   Coordination assess(const BeliefState& belief,
                       const std::optional<Eigen::Vector2d>& ball_at = std::nullopt);
+  /// The same by the robot's strategy (`set_strategy`) and time model.
+  Coordination assess(const Knowledge& knowledge, const std::optional<Eigen::Vector2d>& ball_at);
+  /// Every field player's time as `strategy` sees it with `models`; nobody chosen.
+  Coordination assess(Strategy strategy, const TeamTimeModels& models, const Knowledge& knowledge,
+                      const std::optional<Eigen::Vector2d>& ball_at);
   /// Chooses the interceptor among the assessed players not `excluded` (a set
   /// piece's kicker after its kick): the fastest, the current one while it is
   /// within the margin of the fastest, ties to the higher number.
   void choose(Coordination& c, const std::set<std::uint32_t>& excluded = {});
+  /// Every strategy with every time model of `set_all_time_models`, each
+  /// with its own tie-break memory: whom each would name, as bits.
+  WouldGo would_go(const Knowledge& knowledge, const std::set<std::uint32_t>& excluded,
+                   const std::optional<Eigen::Vector2d>& ball_at);
+  /// This robot's own time to the ball under each model of
+  /// `set_all_time_models` (ms, at least 1; 0: no such model) — its radio
+  /// message's approach_times_ms; empty when it knows no ball.
+  std::vector<std::uint32_t> own_times_ms(const BeliefState& belief) const;
   /// assess, then choose.
   Coordination decide(const BeliefState& belief, const std::set<std::uint32_t>& excluded = {},
                       const std::optional<Eigen::Vector2d>& ball_at = std::nullopt) {
@@ -104,6 +150,13 @@ class Coordinator {
   /// the analytic model unless set).
   void set_time_models(std::shared_ptr<const TeamTimeModels> models) { time_models_ = std::move(models); }
   const TeamTimeModels& time_models() const { return *time_models_; }
+  /// One per name of time_model_names(), in that order; null where a model
+  /// could not be had (a type without a learned model).
+  void set_all_time_models(std::vector<std::shared_ptr<const TeamTimeModels>> models) {
+    all_models_ = std::move(models);
+  }
+  void set_strategy(Strategy strategy) { strategy_ = strategy; }
+  Strategy strategy() const { return strategy_; }
 
  private:
   struct Heard {
@@ -111,10 +164,29 @@ class Coordinator {
     double sent_s = 0;
   };
   void remember(const v1::SharedBelief& message, double sent_s);
+  /// Each field player's latest message sent before now and within the timeout.
+  std::map<std::uint32_t, const v1::SharedBelief*> latest_heard(double now) const;
+  Coordination common_ground(const TeamTimeModels& models, const BeliefState& belief,
+                             const std::optional<Eigen::Vector2d>& ball_at);
+  void choose(Coordination& c, const std::set<std::uint32_t>& excluded, std::uint32_t& previous) const;
+  /// Whom a strategy other than common ground judges, and from what: the
+  /// ball, the motions it puts into a time model (in number order), and the
+  /// teammates whose own word it takes (explicit).
+  struct Subjects {
+    Coordination base;
+    std::vector<std::pair<std::uint32_t, RobotMotion>> judged;
+    std::vector<std::pair<std::uint32_t, const v1::SharedBelief*>> told;
+  };
+  Subjects subjects(Strategy strategy, const Knowledge& knowledge,
+                    const std::optional<Eigen::Vector2d>& ball_at) const;
+  Coordination judge(const Subjects& subjects, const TeamTimeModels& models) const;
   const Roster& roster_;
   double margin_s_, timeout_s_;
   bool radio_ = true;
   std::shared_ptr<const TeamTimeModels> time_models_ = std::make_shared<TeamTimeModels>();
+  std::vector<std::shared_ptr<const TeamTimeModels>> all_models_;
+  Strategy strategy_ = Strategy::kCommonGround;
+  std::array<std::uint32_t, 4 * kStrategyCount> previous_by_pair_{};  // would_go's tie-break memories
   std::map<std::uint32_t, std::vector<Heard>> heard_;  // the last few per sender
   std::uint32_t previous_ = 0;
   std::optional<Eigen::Vector2d> last_ball_;  // the team ball when it was last known
@@ -168,7 +240,13 @@ class TeamPlay {
   explicit TeamPlay(const Roster& roster) : roster_(roster), coordinator_(roster) {}
   Coordinator& coordinator() { return coordinator_; }
   /// One cycle: the coordination (for telemetry) and this robot's plan.
-  Plan plan(const BeliefState& belief, const v1::RefereeState& referee, Coordination& coordination);
+  Plan plan(const BeliefState& belief, const v1::RefereeState& referee, Coordination& coordination) {
+    return plan(Knowledge{belief, belief}, referee, coordination);
+  }
+  /// The same by the coordinator's strategy; with `would_go`, also what every
+  /// strategy and time model would have had this robot do.
+  Plan plan(const Knowledge& knowledge, const v1::RefereeState& referee, Coordination& coordination,
+            WouldGo* would_go = nullptr);
   /// `p` moved to where the rules allow this robot (outside the keep-away disc, own half).
   Eigen::Vector2d legal(const Eigen::Vector2d& p, const RefereeRules& rules, bool goalie) const;
 
