@@ -30,8 +30,8 @@ if(NOT MIDSIZE_FUZZ)
   target_include_directories(midsize_models_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/models)
   gtest_discover_tests(midsize_models_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
-  # the episode runner and Chapter 4 in small (with the WEKA cross-check on gathered episodes)
-  add_executable(midsize_experiments_tests experiments/episodes_test.cpp)
+  # the episode runner, Chapters 4 and 7 in small (with the WEKA cross-check on gathered episodes)
+  add_executable(midsize_experiments_tests experiments/episodes_test.cpp experiments/ch7_test.cpp)
   target_link_libraries(midsize_experiments_tests PRIVATE midsize::experiments midsize::models
     midsize::agents nlohmann_json::nlohmann_json GTest::gtest_main)
   target_include_directories(midsize_experiments_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/models)

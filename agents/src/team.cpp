@@ -232,6 +232,7 @@ WouldGo Coordinator::would_go(const Knowledge& knowledge, const std::set<std::ui
                            : judge(given, *all_models_[m]);
       choose(c, excluded, previous_by_pair_[static_cast<std::size_t>(bit)]);
       w.judged |= 1u << bit;
+      w.named[static_cast<std::size_t>(bit)] = c.interceptor;
       if (c.interceptor == roster_.number) w.go |= 1u << bit;
     }
   }

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "midsize/experiments/ch4.hpp"
+#include "midsize/experiments/ch7.hpp"
 #include "midsize/experiments/episodes.hpp"
 #include "midsize/experiments/import.hpp"
 #include "midsize/models/dataset.hpp"
@@ -108,7 +109,7 @@ int main(int argc, char** argv) {
   auto* reproduce = app.add_subcommand("reproduce", "reproduce a chapter of the dissertation");
   std::string chapter;
   bool no_plots = false;
-  reproduce->add_option("chapter", chapter, "ch4")->required()->check(CLI::IsMember({"ch4"}));
+  reproduce->add_option("chapter", chapter, "ch4 or ch7")->required()->check(CLI::IsMember({"ch4", "ch7"}));
   reproduce->add_option("--seed", seed, "master seed");
   reproduce->add_option("--jobs", jobs, "threads (the results do not depend on it)")->check(CLI::PositiveNumber);
   reproduce->add_option("--out", out, "output directory (default results/ch4)");
@@ -122,6 +123,15 @@ int main(int argc, char** argv) {
   reproduce->add_option("--curve-seeds", curve_seeds, "Fig. 4.6 seeds per point")->check(CLI::PositiveNumber);
   std::vector<int> curve_episodes;
   reproduce->add_option("--curve-episodes", curve_episodes, "Fig. 4.6 values of n_e");
+  int ch7_configurations = 1000;
+  double ch7_dynamic_s = 1800;
+  std::vector<std::string> ch7_teams;
+  reproduce->add_option("--configurations", ch7_configurations,
+                        "ch7: static configurations per team and ball (default 1000)")->check(CLI::PositiveNumber);
+  reproduce->add_option("--dynamic-s", ch7_dynamic_s, "ch7: simulated seconds of the dynamic experiment per team (default 1800)")
+      ->check(CLI::PositiveNumber);
+  reproduce->add_option("--teams", ch7_teams, "ch7: teams (homogeneous, mixed, mixed_2_1; default all)")
+      ->check(CLI::IsMember({"homogeneous", "mixed", "mixed_2_1"}));
 
   try {
     app.parse(argc, argv);
@@ -242,6 +252,21 @@ int main(int argc, char** argv) {
     if (auto ok = models::write_text_file(out, models::to_json(*d)); !ok) return fail(ok.error());
     std::printf("%zu examples of %zu features, target '%s'%s\n", d->size(), d->dimensions(),
                 d->target.c_str(), d->nominal() ? " (nominal)" : "");
+    return 0;
+  }
+  if (*reproduce && chapter == "ch7") {
+    experiments::Ch7Options o;
+    o.seed = seed;
+    o.jobs = jobs;
+    if (!out.empty()) o.out_dir = out;
+    o.plots = !no_plots;
+    o.static_configurations = ch7_configurations;
+    o.dynamic_s = ch7_dynamic_s;
+    if (!ch7_teams.empty()) o.teams = ch7_teams;
+    o.progress = [](const std::string& line) { std::fprintf(stderr, "midsize-learn: %s\n", line.c_str()); };
+    auto summary = experiments::reproduce_ch7(o);
+    if (!summary) return fail(summary.error());
+    std::printf("%s", summary->c_str());
     return 0;
   }
   if (*reproduce) {

@@ -165,16 +165,7 @@ class Chain {
     return s;
   }
 
-  // the ball at the handler: just in front of the robot, within the mouth
-  bool ball_at_handler() const {
-    const sim::RobotState& r = sim_->state().robots[0];
-    const sim::RobotTypeDef& t = model_.type_of(sim::RobotId{0});
-    const double dx = sim_->state().ball.position.x - r.pose.x, dy = sim_->state().ball.position.y - r.pose.y;
-    const double ahead = dx * std::cos(r.pose.theta) + dy * std::sin(r.pose.theta);
-    const double side = -dx * std::sin(r.pose.theta) + dy * std::cos(r.pose.theta);
-    return ahead > 0 && ahead <= 0.5 * t.length_m + model_.ball.radius_m + 0.05 &&
-           std::abs(side) <= 0.5 * t.handler_mouth_m;
-  }
+  bool ball_at_handler() const { return detail::ball_at_handler(*sim_, model_, sim::RobotId{0}); }
 
   bool reached(const Goal& g) const {
     // a kick is the ball at the plate, even when it is gone by the cycle's end

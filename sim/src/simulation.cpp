@@ -543,6 +543,13 @@ void Simulation::restore(const SimulationSnapshot& snapshot) {
     Impl::set_body(m.physics.robots[i], d.bodies[i + 1]);
 }
 
+void Simulation::reseed_noise(std::uint64_t seed) {
+  for (std::size_t i = 0; i < impl_->command_rng.size(); ++i) {
+    impl_->command_rng[i] = detail::Rng(seed, Stream::kCommandNoise, i);
+    impl_->perception_rng[i] = detail::Rng(seed, Stream::kPerception, i);
+  }
+}
+
 std::unique_ptr<Simulation> Simulation::clone() const {
   auto copy = std::make_unique<Simulation>(model_);
   copy->restore(snapshot());

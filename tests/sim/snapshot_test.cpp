@@ -118,3 +118,26 @@ TEST(Snapshot, ARobotPlacedDrivingKeepsDriving) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Snapshot, ReseededNoiseRunsAnotherWayAndTheSameSeedTheSameWay) {
+  const ms::MatchModel m = contested_match();
+  ms::Simulation sim(m);
+  run(sim, ms::ScriptKind::kContested, 100);
+  const ms::SimulationSnapshot snap = sim.snapshot();
+  sim.restore(snap);  // restored runs are compared with restored runs (contacts begin again)
+  const auto as_before = run(sim, ms::ScriptKind::kContested, 50);
+  sim.restore(snap);
+  sim.reseed_noise(7);
+  const auto reseeded = run(sim, ms::ScriptKind::kContested, 50);
+  sim.restore(snap);
+  sim.reseed_noise(7);
+  const auto again = run(sim, ms::ScriptKind::kContested, 50);
+  EXPECT_NE(as_before.back(), reseeded.back());  // other command and sensor noise
+  EXPECT_EQ(reseeded, again);                    // the same seed: the same run
+  sim.restore(snap);  // a restore brings the snapshot's own streams back
+  EXPECT_EQ(run(sim, ms::ScriptKind::kContested, 50), as_before);
+}
+
+}  // namespace

@@ -5,6 +5,8 @@
 
 #include "midsize/agents/time_model.hpp"
 #include "midsize/sim/match_loader.hpp"
+#include "midsize/sim/simulation.hpp"
+#include <cmath>
 
 namespace midsize::experiments::detail {
 
@@ -22,6 +24,18 @@ inline agents::MotionLimits limits_of(const sim::RobotTypeDef& t, double ball_ra
   m.response_lag_s = t.response_lag_s;
   m.reach_m = 0.5 * t.length_m + ball_radius_m;
   return m;
+}
+
+/// The ball at the robot's handler: just in front of it, within the mouth
+/// (an approachBall's end).
+inline bool ball_at_handler(const sim::Simulation& sim, const sim::MatchModel& model, sim::RobotId robot) {
+  const sim::RobotState& r = sim.state().robots[robot.value];
+  const sim::RobotTypeDef& t = model.type_of(robot);
+  const double dx = sim.state().ball.position.x - r.pose.x, dy = sim.state().ball.position.y - r.pose.y;
+  const double ahead = dx * std::cos(r.pose.theta) + dy * std::sin(r.pose.theta);
+  const double side = -dx * std::sin(r.pose.theta) + dy * std::cos(r.pose.theta);
+  return ahead > 0 && ahead <= 0.5 * t.length_m + model.ball.radius_m + 0.05 &&
+         std::abs(side) <= 0.5 * t.handler_mouth_m;
 }
 
 }  // namespace midsize::experiments::detail

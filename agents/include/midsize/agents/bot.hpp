@@ -76,6 +76,9 @@ class Bot {
   std::uint64_t radio_bytes_sent() const { return radio_bytes_; }
   const Plan& last_plan() const { return plan_; }
   const Coordination& last_coordination() const { return coordination_; }
+  /// What every strategy and time model would have done this cycle (with
+  /// BotOptions::record_strategies; else empty).
+  const WouldGo& last_would_go() const { return would_go_; }
 
  private:
   Roster roster_;

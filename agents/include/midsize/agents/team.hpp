@@ -100,6 +100,9 @@ struct Knowledge {
 struct WouldGo {
   std::uint32_t go = 0;      // the pairs that name this robot the interceptor
   std::uint32_t judged = 0;  // the pairs that could be judged (a missing learned model cannot)
+  // whom each pair names (0: nobody), by bit: what an in-process experiment
+  // reads to judge agreement and "the quickest"; not sent in the telemetry
+  std::array<std::uint32_t, 4 * kStrategyCount> named{};
   static int bit(Strategy s, int model) { return 4 * static_cast<int>(s) + model; }
 };
 

@@ -100,6 +100,11 @@ class Simulation {
   /// Touching contacts begin again at the first step after a restore.
   SimulationSnapshot snapshot() const;
   void restore(const SimulationSnapshot& snapshot);
+  /// From now on, the command and perception noise of every robot drawn
+  /// from `seed`'s streams instead (the state, the Gauss–Markov errors and
+  /// the radio's own draws stay): a counterfactual run again under other
+  /// noise, to measure how repeatable its outcome is.
+  void reseed_noise(std::uint64_t seed);
   /// A new simulation of the same model in this one's state.
   std::unique_ptr<Simulation> clone() const;
 

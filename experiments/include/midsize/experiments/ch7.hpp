@@ -1,0 +1,57 @@
+#pragma once
+/// The dissertation's Chapter 7 reproduced (docs/experiments.md): implicit
+/// coordination of ball interception, judged on the real bots running in
+/// this process on the simulator, radio and perception included.
+///
+/// - dynamic (Q1): the field players navigate at random, never to the
+///   ball, which is re-placed every 10 s; what every strategy and time model
+///   would decide is sampled at 10 Hz — do the robots agree on who goes?
+/// - static (Q2, Q3): robots at rest and a ball; every robot decides, then
+///   each robot's real approach is rolled out from a snapshot of that
+///   instant (it approaches, the others stand) — did they name the quickest?
+///
+/// The work comes in units (a dynamic segment, a static configuration),
+/// each simulated from a seed derived from (master seed, team, unit) alone:
+/// the results do not depend on --jobs.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "midsize/sim/result.hpp"
+
+namespace midsize::experiments {
+
+struct Ch7Options {
+  std::uint64_t seed = 2007;  // the master seed
+  int jobs = 1;               // threads; the results do not depend on it
+  std::string out_dir = "results/ch7";
+  std::string config_dir;     // "" = the shipped config (matches/ch7-*.yaml, models/)
+  /// The teams: any of "homogeneous" (three AGILO), "mixed" (AGILO + Sparrow),
+  /// "mixed_2_1" (two AGILO + a Sparrow; beyond the seed).
+  std::vector<std::string> teams = {"homogeneous", "mixed", "mixed_2_1"};
+  double dynamic_s = 1800;     // per team: the seed's half hour, 18 000 samples at 10 Hz
+  double segment_s = 60;       // a dynamic unit: its own simulation
+  double ball_replace_s = 10;  // the dynamic ball is re-placed this often
+  int static_configurations = 1000;  // per team and ball (the seed's fixed ball, a random one)
+  double warm_up_s = 1.0;      // before anything is sampled: filters settle, messages flow
+  double approach_timeout_s = 20;  // a roll-out not at the ball by then: that robot cannot reach it
+  double tie_s = 0.05;         // measured times this close count as a tie
+  /// The ceiling of "chose the quickest": in the first this many fixed-ball
+  /// configurations every roll-out runs `ceiling_repeats` more times under
+  /// other noise; no decision taken before it can name the quickest more
+  /// often than the likeliest quickest robot turns out quickest.
+  int ceiling_configurations = 200;
+  int ceiling_repeats = 4;
+  bool others_stand = true;    // the seed's roll-out; false: the others leave the field (an ablation)
+  bool plots = true;
+  std::function<void(const std::string&)> progress;  // one line per step; may be empty
+};
+
+/// Runs the chapter's Table 7.1 experiments and writes results/ch7/
+/// (table_7_1.json, static_decisions.csv, PNGs, run.json). Returns the
+/// printed summary, the seed's figure beside ours.
+Result<std::string> reproduce_ch7(const Ch7Options& options);
+
+}  // namespace midsize::experiments

@@ -1,0 +1,742 @@
+#include "midsize/experiments/ch7.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <thread>
+
+#include "detail/draws.hpp"
+#include "detail/lab.hpp"
+#include "detail/plot.hpp"
+#include "midsize/agents/action_models.hpp"
+#include "midsize/agents/agilo.hpp"
+#include "midsize/agents/bot.hpp"
+#include "midsize/agents/match.hpp"
+#include "midsize/agents/sparrow.hpp"
+#include "midsize/sim/match_loader.hpp"
+#include "midsize/sim/simulation.hpp"
+#include "midsize/wire/convert.hpp"
+
+namespace midsize::experiments {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+constexpr double kPi = std::numbers::pi;
+constexpr int kPairs = 4 * agents::kStrategyCount;  // every strategy with every time model
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kClearance_m = 1.0;  // robots start this far from each other and from the ball
+constexpr double kInset_m = 0.5;      // and this far inside the field lines
+
+// The seed's Table 7.1 (p. 120): shared belief, three AGILO / AGILO + Sparrow.
+struct SeedCell {
+  double agree, quickest;
+};
+const std::map<std::string, SeedCell> kSeedModel = {{"homogeneous", {0.99, 0.96}}, {"mixed", {0.96, 0.92}}};
+const std::map<std::string, SeedCell> kSeedDistance = {{"homogeneous", {0.99, 0.81}}, {"mixed", {0.95, 0.68}}};
+
+std::string match_file_of(const std::string& team) {
+  if (team == "homogeneous") return "ch7-homogeneous";
+  if (team == "mixed") return "ch7-mixed";
+  if (team == "mixed_2_1") return "ch7-mixed-2-1";
+  return "";
+}
+
+// what every (strategy, time model) pair decided, summed over samples
+struct PairCounts {
+  std::uint64_t samples = 0;  // every robot could judge
+  std::uint64_t agree = 0;    // every robot named the same interceptor
+  std::uint64_t some_named_nobody = 0;  // a disagreement in which a robot named nobody (it knew no ball)
+  std::array<std::uint64_t, 5> going{};  // robots naming themselves: 0, 1, 2, 3, 4+
+  std::uint64_t decisions = 0;  // static: robot decisions judged against the roll-outs
+  std::uint64_t correct = 0;    // named a robot whose measured time is within the tie of the quickest
+  std::uint64_t ties = 0;       // of those, another robot was within the tie of the named one
+  void add(const PairCounts& o) {
+    samples += o.samples;
+    agree += o.agree;
+    some_named_nobody += o.some_named_nobody;
+    for (std::size_t k = 0; k < going.size(); ++k) going[k] += o.going[k];
+    decisions += o.decisions;
+    correct += o.correct;
+    ties += o.ties;
+  }
+};
+
+struct UnitResult {
+  std::array<PairCounts, kPairs> pairs{};
+  double abs_error_sum_s = 0;  // the playing pair's predicted times against the roll-outs
+  std::uint64_t predictions = 0;
+  std::uint64_t unreachable = 0;  // roll-outs that timed out
+  std::uint64_t unmeasurable = 0;  // static configurations nobody reached the ball in
+  std::uint64_t ball_unknown = 0;  // samples (configurations) in which no robot knew the ball: not judged
+  double ceiling_sum = 0;          // the likeliest quickest robot's share of the repeated roll-outs
+  std::uint64_t ceiling_n = 0;
+  double sim_s = 0;
+  std::string csv;  // static: one row per robot
+  void add(const UnitResult& o) {
+    for (std::size_t k = 0; k < pairs.size(); ++k) pairs[k].add(o.pairs[k]);
+    abs_error_sum_s += o.abs_error_sum_s;
+    predictions += o.predictions;
+    unreachable += o.unreachable;
+    unmeasurable += o.unmeasurable;
+    ball_unknown += o.ball_unknown;
+    ceiling_sum += o.ceiling_sum;
+    ceiling_n += o.ceiling_n;
+    sim_s += o.sim_s;
+    csv += o.csv;
+  }
+};
+
+// a brain that stands: the robot still perceives, talks and decides
+class StandBrain final : public agents::Brain {
+ public:
+  agents::Action act(const agents::Situation&) override { return {}; }
+};
+
+// the dynamic experiment's navigation: to the goal it is given, from its
+// own belief, with its type's own action (goToPose / goToPosition)
+struct NavigationGoal {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  double theta_rad = 0;
+};
+class NavigateBrain final : public agents::Brain {
+ public:
+  NavigateBrain(const agents::MotionLimits& limits, bool agilo, std::shared_ptr<const NavigationGoal> goal)
+      : limits_(limits), agilo_(agilo), goal_(std::move(goal)) {}
+  agents::Action act(const agents::Situation& s) override {
+    const Eigen::Vector3d pose = s.belief.own_pose();
+    if (agilo_) return agents::agilo::go_to_pose(limits_, pose, {goal_->position, goal_->theta_rad, 0.0});
+    return agents::sparrow::go_to_position(limits_, pose, goal_->position);
+  }
+
+ private:
+  agents::MotionLimits limits_;
+  bool agilo_;
+  std::shared_ptr<const NavigationGoal> goal_;
+};
+
+double distance_to_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+// The team on the field: one simulation, one real bot per field player,
+// each cycle every robot's percept to its bot in id order, its command
+// (radio message included) back to the simulation.
+class TeamLab {
+ public:
+  TeamLab(const sim::MatchModel& model, std::uint64_t seed, detail::Draws& draws) : model_(model), draws_(draws) {
+    model_.seed = seed;  // the simulation's own noise streams
+    sim_ = std::make_unique<sim::Simulation>(model_);
+    for (sim::RobotId id : model_.teams[0].robots) robots_.push_back(id);
+    options_.radio_interval_s = model_.radio.min_interval_s;
+    options_.time_model = "learned";
+    options_.coordination = "implicit-shared-belief";
+    options_.record_strategies = true;
+  }
+
+  sim::Simulation& sim() { return *sim_; }
+  const sim::MatchModel& model() const { return model_; }
+  std::size_t size() const { return robots_.size(); }
+  sim::RobotId id(std::size_t k) const { return robots_[k]; }
+  std::uint32_t number(std::size_t k) const { return static_cast<std::uint32_t>(model_.robots[robots_[k].value].number); }
+  const sim::RobotTypeDef& type(std::size_t k) const { return model_.type_of(robots_[k]); }
+  bool agilo(std::size_t k) const {
+    return agents::bot_for_type(type(k).name, type(k).handler == sim::BallHandler::kGuideRail) ==
+           agents::BotKind::kAgilo;
+  }
+  agents::Bot& bot(std::size_t k) { return *bots_[k]; }
+
+  double random_angle() { return draws_.uniform(-kPi, kPi); }
+  Eigen::Vector2d random_point(double inset_m) {
+    const double hx = model_.field.half_length() - inset_m, hy = model_.field.half_width() - inset_m;
+    const double x = draws_.uniform(-hx, hx);
+    return {x, draws_.uniform(-hy, hy)};
+  }
+
+  /// Robots at rest at random poses, clear of each other and of `ball`.
+  void place_robots(const Eigen::Vector2d& ball) {
+    std::vector<Eigen::Vector2d> placed;
+    for (std::size_t k = 0; k < size(); ++k) {
+      Eigen::Vector2d p;
+      for (int attempt = 0;; ++attempt) {
+        p = random_point(kInset_m);
+        bool clear = (p - ball).norm() >= kClearance_m;
+        for (const Eigen::Vector2d& q : placed) clear = clear && (p - q).norm() >= kClearance_m;
+        if (clear || attempt > 200) break;
+      }
+      placed.push_back(p);
+      sim_->place_robot(robots_[k], {p.x(), p.y(), draws_.uniform(-kPi, kPi)});
+    }
+  }
+
+  /// A ball at rest, clear of every robot.
+  Eigen::Vector2d place_ball() {
+    Eigen::Vector2d b;
+    for (int attempt = 0;; ++attempt) {
+      b = random_point(kClearance_m);
+      bool clear = true;
+      for (sim::RobotId id : robots_) {
+        const sim::Pose2& p = sim_->state().robots[id.value].pose;
+        clear = clear && (b - Eigen::Vector2d(p.x, p.y)).norm() >= kClearance_m;
+      }
+      if (clear || attempt > 200) break;
+    }
+    sim_->place_ball({b.x(), b.y()});
+    return b;
+  }
+
+  v1::Welcome welcome(std::size_t k) const {
+    v1::Welcome w;
+    w.set_team(0);
+    w.set_number(number(k));
+    *w.mutable_match() = wire::match_info(model_, model_.mode);
+    return w;
+  }
+
+  /// Fresh bots, one per field player, with the brains `brain(k)` makes.
+  /// Their first percepts are of the world as placed: the cameras' delay
+  /// passes before they start (a percept describes the world its delay ago,
+  /// and the placement moved the robots and the ball there at once).
+  void start_bots(const std::function<std::unique_ptr<agents::Brain>(std::size_t)>& brain) {
+    double delay_s = 0;
+    for (const sim::RobotDef& r : model_.robots) delay_s = std::max(delay_s, r.perception.delay_s);
+    const double until_s = sim_->state().time_s + delay_s;
+    do sim_->advance_cycle();
+    while (sim_->state().time_s < until_s - 1e-9);
+    bots_.clear();
+    for (std::size_t k = 0; k < size(); ++k) {
+      agents::BotOptions o = options_;
+      const sim::PerceptionDef& seen = model_.robots[robots_[k].value].perception;
+      o.sensors.own_position_sigma_m = seen.own_position_sigma_m;
+      o.sensors.teammate_sigma_m = seen.teammate_sigma_m;
+      o.sensors.ball_sigma_m = seen.ball_sigma_m;
+      o.sensors.ball_sigma_per_m = seen.ball_sigma_per_m;
+      bots_.push_back(std::make_unique<agents::Bot>(welcome(k), [&brain, k](const agents::Roster&) { return brain(k); }, o));
+    }
+  }
+
+  /// One control cycle of every bot.
+  void cycle() {
+    replies_.resize(size());  // the commands' radio payloads are views of these until submitted
+    for (std::size_t k = 0; k < size(); ++k) {
+      v1::Percept p;
+      wire::to_wire(sim_->percept(robots_[k]), running(), p);
+      replies_[k] = bots_[k]->step(p);
+      sim_->submit(robots_[k], wire::from_wire(replies_[k]));
+    }
+    sim_->advance_cycle();
+  }
+
+  /// Robot k's approach to the ball from the present state, alone: a fresh
+  /// bot of its type (the real brain, knowing nothing of before), driven
+  /// from the true state as in the episodes its model was learned from;
+  /// the others stand. Its time until the ball is at its handler (or
+  /// kicked), or infinity after `timeout_s`.
+  double approach(std::size_t k, double timeout_s, bool others_stand) {
+    v1::Welcome w = welcome(k);
+    // the robot alone in its team: it goes, whoever else is nearer
+    auto* robots = w.mutable_match()->mutable_robots();
+    for (int i = robots->size() - 1; i >= 0; --i)
+      if (robots->Get(i).team() == 0 && robots->Get(i).number() != number(k)) robots->DeleteSubrange(i, 1);
+    agents::BotOptions o;
+    o.telemetry = false;
+    o.radio = false;
+    const agents::BotKind kind = agilo(k) ? agents::BotKind::kAgilo : agents::BotKind::kSparrow;
+    agents::Bot solo(w, agents::brain_factory(kind), o);
+    if (!others_stand)  // the ablation: the others wait outside the barrier
+      for (std::size_t j = 0; j < size(); ++j)
+        if (j != k)
+          sim_->place_robot(robots_[j], {-3.0 + static_cast<double>(j), model_.field.half_width() + model_.field.boundary_m + 1.0, 0});
+    const double t0 = sim_->state().time_s;
+    const std::uint64_t kicks = sim_->state().counters.kicks;
+    v1::Command reply;
+    for (;;) {
+      const double t = sim_->state().time_s - t0;
+      if (detail::ball_at_handler(*sim_, model_, robots_[k]) || sim_->state().counters.kicks != kicks) return t;
+      if (t >= timeout_s) return kInf;
+      sim::Percept p = sim_->percept(robots_[k]);
+      const sim::WorldState& world = sim_->state();
+      p.own_pose = world.robots[robots_[k].value].pose;
+      p.ball_seen = true;
+      p.ball_position = world.ball.position;
+      p.observed_time_s = world.time_s;
+      v1::Percept wp;
+      wire::to_wire(p, running(), wp);
+      reply = solo.step(wp);
+      for (std::size_t j = 0; j < size(); ++j)
+        sim_->submit(robots_[j], j == k ? wire::from_wire(reply) : sim::Command{});
+      sim_->advance_cycle();
+    }
+  }
+
+ private:
+  static const v1::RefereeState& running() {
+    static const v1::RefereeState r = [] {
+      v1::RefereeState s;
+      s.set_state(v1::GAME_STATE_RUNNING);
+      s.set_phase(v1::MATCH_PHASE_FIRST_HALF);
+      s.set_play(v1::PLAY_STATE_RUNNING);
+      return s;
+    }();
+    return r;
+  }
+
+  sim::MatchModel model_;
+  detail::Draws& draws_;
+  std::unique_ptr<sim::Simulation> sim_;
+  std::vector<sim::RobotId> robots_;
+  agents::BotOptions options_;
+  std::vector<std::unique_ptr<agents::Bot>> bots_;
+  std::vector<v1::Command> replies_;
+};
+
+// every pair's agreement and how many robots would go, from the bots' record
+// of this cycle; false (and nothing counted) when no robot knows the ball
+bool tally(TeamLab& lab, UnitResult& out) {
+  bool known = false;
+  for (std::size_t k = 0; k < lab.size(); ++k) known = known || lab.bot(k).belief().ball_known();
+  if (!known) return false;
+  std::array<PairCounts, kPairs>& pairs = out.pairs;
+  for (int b = 0; b < kPairs; ++b) {
+    bool judged = true;
+    for (std::size_t k = 0; k < lab.size(); ++k) judged = judged && (lab.bot(k).last_would_go().judged >> b & 1u);
+    if (!judged) continue;
+    PairCounts& c = pairs[static_cast<std::size_t>(b)];
+    ++c.samples;
+    const std::uint32_t first = lab.bot(0).last_would_go().named[static_cast<std::size_t>(b)];
+    bool same = first != 0, nobody = false;
+    int going = 0;
+    for (std::size_t k = 0; k < lab.size(); ++k) {
+      const std::uint32_t named = lab.bot(k).last_would_go().named[static_cast<std::size_t>(b)];
+      same = same && named == first;
+      nobody = nobody || named == 0;
+      going += named == lab.number(k);
+    }
+    c.agree += same;
+    c.some_named_nobody += !same && nobody;
+    ++c.going[static_cast<std::size_t>(std::min(going, 4))];
+  }
+  return true;
+}
+
+const agents::TeamTimeModels& learned_models() {
+  static const agents::TeamTimeModels models = [] {
+    auto m = agents::TeamTimeModels::named("learned", {"agilo", "sparrow"});
+    return m ? std::move(*m) : agents::TeamTimeModels{};
+  }();
+  return models;
+}
+
+std::uint64_t unit_seed(std::uint64_t master, const std::string& team, const std::string& part) {
+  std::uint64_t h = master;
+  for (char ch : team + "/" + part) h = detail::chain_seed(h, static_cast<unsigned char>(ch));
+  return h;
+}
+
+class Chapter7 {
+ public:
+  explicit Chapter7(const Ch7Options& o) : o_(o) {}
+
+  Result<std::string> run() {
+    for (const std::string& team : o_.teams)
+      if (match_file_of(team).empty())
+        return Error{"unknown team '" + team + "' (homogeneous, mixed, mixed_2_1)"};
+    if (o_.static_configurations < 1 || o_.dynamic_s <= 0 || o_.segment_s <= 0 || o_.warm_up_s < 0)
+      return Error{"the static configurations and the dynamic time must be positive"};
+    std::error_code ec;
+    fs::create_directories(o_.out_dir, ec);
+    if (ec) return Error{"cannot create the output directory: " + ec.message(), o_.out_dir};
+    const auto started = std::chrono::steady_clock::now();
+    json table = json::object();
+    std::string csv = "team,ball,configuration,number,type,x_m,y_m,theta_rad,measured_s,predicted_true_s,predicted_self_s,"
+                      "named_learned,named_distance,pose_error_m,heading_error_rad,speed_belief_mps,ball_error_m,"
+                      "ball_speed_belief_mps\n";
+    std::string text = "Table 7.1: implicit coordination with shared belief (ours beside the seed's)\n";
+    for (const std::string& team : o_.teams) {
+      sim::LoadOptions load;
+      load.config_dir = o_.config_dir;
+      const std::string dir = o_.config_dir.empty() ? sim::default_config_dir() : o_.config_dir;
+      sim::LoadResult model = sim::load_match_file(dir + "/matches/" + match_file_of(team) + ".yaml", load);
+      if (!model) return model.error();
+      if (model->teams[0].robots.size() < 2)
+        return Error{"the team needs two field players or more", match_file_of(team)};
+      say(team + ": dynamic experiment, " + fixed(o_.dynamic_s, 0) + " s");
+      const int segments = static_cast<int>(std::ceil(o_.dynamic_s / o_.segment_s - 1e-9));
+      UnitResult dynamic = run_units(segments, [&](int k) { return dynamic_segment(*model, team, k, segments); });
+      say(team + ": static experiment, fixed ball, " + std::to_string(o_.static_configurations) + " configurations");
+      UnitResult fixed_ball = run_units(o_.static_configurations, [&](int k) { return configuration(*model, team, false, k); });
+      say(team + ": static experiment, random ball");
+      UnitResult random_ball = run_units(o_.static_configurations, [&](int k) { return configuration(*model, team, true, k); });
+      csv += fixed_ball.csv + random_ball.csv;
+      table[team] = team_json(dynamic, fixed_ball, random_ball);
+      text += summary(team, table[team]);
+      sim_s_ += dynamic.sim_s + fixed_ball.sim_s + random_ball.sim_s;
+    }
+    if (auto ok = save("table_7_1.json", table.dump(1) + "\n"); !ok) return ok.error();
+    if (auto ok = save("static_decisions.csv", csv); !ok) return ok.error();
+    if (auto ok = save("table_7_1.csv", table_csv(table)); !ok) return ok.error();
+    if (o_.plots) {
+      if (auto ok = detail::plot(o_.out_dir, "table_7_1", table_script()); !ok) return ok.error();
+    }
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    char host[256] = "unknown";
+    ::gethostname(host, sizeof host - 1);
+    json run = {{"wall_s", wall_s}, {"host", host}, {"jobs", o_.jobs}, {"seed", o_.seed}, {"sim_s", sim_s_}};
+    if (auto ok = save("run.json", run.dump(1) + "\n"); !ok) return ok.error();
+    return text;
+  }
+
+ private:
+  void say(const std::string& line) const {
+    if (o_.progress) o_.progress(line);
+  }
+
+  Result<bool> save(const std::string& name, const std::string& body) const {
+    const fs::path path = fs::path(o_.out_dir) / name;
+    std::ofstream out(path, std::ios::binary);
+    out << body;
+    if (!out) return Error{"cannot write", path.string()};
+    return true;
+  }
+
+  template <typename Unit>
+  UnitResult run_units(int count, Unit unit) {
+    std::vector<UnitResult> results(static_cast<std::size_t>(count));
+    std::atomic<int> next{0}, done{0};
+    const auto t0 = std::chrono::steady_clock::now();
+    auto worker = [&] {
+      for (int k; (k = next.fetch_add(1)) < count;) {
+        results[static_cast<std::size_t>(k)] = unit(k);
+        const int d = ++done;
+        if (d % std::max(1, count / 10) == 0 || d == count) {
+          const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          say("  " + std::to_string(d) + " / " + std::to_string(count) + ", " + fixed(d / std::max(s, 1e-9), 1) +
+              " a second, ETA " + fixed((count - d) * s / d, 0) + " s");
+        }
+      }
+    };
+    const int jobs = std::clamp(o_.jobs, 1, std::max(count, 1));
+    std::vector<std::thread> threads;
+    for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+    worker();
+    for (std::thread& t : threads) t.join();
+    UnitResult sum;
+    for (const UnitResult& r : results) sum.add(r);  // in unit order, whoever ran them
+    return sum;
+  }
+
+  // Q1: navigating at random, never to the ball; sampled at 10 Hz after the warm-up
+  UnitResult dynamic_segment(const sim::MatchModel& model, const std::string& team, int segment, int segments) {
+    UnitResult out;
+    const std::uint64_t seed = unit_seed(o_.seed, team, "dynamic");
+    detail::Draws draws(seed, static_cast<std::uint64_t>(segment));
+    TeamLab lab(model, detail::chain_seed(seed, static_cast<std::uint64_t>(segment)), draws);
+    Eigen::Vector2d ball = lab.random_point(kClearance_m);
+    lab.sim().place_ball({ball.x(), ball.y()});
+    lab.place_robots(ball);
+    std::vector<std::shared_ptr<NavigationGoal>> goals;
+    std::vector<double> goal_since(lab.size(), 0.0);
+    for (std::size_t k = 0; k < lab.size(); ++k) goals.push_back(std::make_shared<NavigationGoal>());
+    auto new_goal = [&](std::size_t k) {
+      // clear of the others' goals, and a straight way to it clear of the ball
+      const sim::Pose2& p = lab.sim().state().robots[lab.id(k).value].pose;
+      Eigen::Vector2d g;
+      for (int attempt = 0;; ++attempt) {
+        g = lab.random_point(kInset_m);
+        bool clear = distance_to_segment(ball, {p.x, p.y}, g) >= 0.6;
+        for (std::size_t j = 0; j < lab.size(); ++j)
+          if (j != k) clear = clear && (goals[j]->position - g).norm() >= kClearance_m;
+        if (clear || attempt > 200) break;
+      }
+      goals[k]->position = g;
+      goals[k]->theta_rad = lab.random_angle();
+      goal_since[k] = lab.sim().state().time_s;
+    };
+    for (std::size_t k = 0; k < lab.size(); ++k) new_goal(k);
+    lab.start_bots([&](std::size_t k) -> std::unique_ptr<agents::Brain> {
+      return std::make_unique<NavigateBrain>(detail::limits_of(lab.type(k), lab.model().ball.radius_m), lab.agilo(k),
+                                             goals[k]);
+    });
+    const double length_s = std::min(o_.segment_s, o_.dynamic_s - segment * o_.segment_s);
+    const double cycle_s = model.rates.control_cycle_s;
+    const auto warm_up = static_cast<long>(std::lround(o_.warm_up_s / cycle_s));
+    const auto cycles = static_cast<long>(std::lround(length_s / cycle_s));
+    const auto every = std::max(1L, std::lround(0.1 / cycle_s));  // 10 Hz
+    const auto replace = std::max(1L, std::lround(o_.ball_replace_s / cycle_s));
+    (void)segments;
+    for (long c = 0; c < warm_up + cycles; ++c) {
+      const long since = c - warm_up;
+      if (since > 0 && since % replace == 0) ball = lab.place_ball();
+      for (std::size_t k = 0; k < lab.size(); ++k) {
+        const sim::Pose2& p = lab.sim().state().robots[lab.id(k).value].pose;
+        const double now = lab.sim().state().time_s;
+        if ((goals[k]->position - Eigen::Vector2d(p.x, p.y)).norm() < 0.3 || now - goal_since[k] > 15) new_goal(k);
+      }
+      lab.cycle();
+      if (since >= 0 && since % every == 0 && !tally(lab, out)) ++out.ball_unknown;
+    }
+    out.sim_s = (warm_up + cycles) * cycle_s;
+    return out;
+  }
+
+  // Q2, Q3: robots at rest decide; then each one's approach is rolled out from that instant
+  UnitResult configuration(const sim::MatchModel& model, const std::string& team, bool random_ball, int index) {
+    UnitResult out;
+    const std::uint64_t seed = unit_seed(o_.seed, team, random_ball ? "static-random-ball" : "static-fixed-ball");
+    detail::Draws draws(seed, static_cast<std::uint64_t>(index));
+    TeamLab lab(model, detail::chain_seed(seed, static_cast<std::uint64_t>(index)), draws);
+    // the seed's fixed goal: the centre spot
+    const Eigen::Vector2d ball = random_ball ? lab.random_point(kClearance_m) : Eigen::Vector2d::Zero();
+    lab.sim().place_ball({ball.x(), ball.y()});
+    lab.place_robots(ball);
+    lab.start_bots([](std::size_t) { return std::make_unique<StandBrain>(); });
+    const auto warm_up = std::max(1L, std::lround(o_.warm_up_s / model.rates.control_cycle_s));
+    for (long c = 0; c < warm_up; ++c) lab.cycle();
+    if (!tally(lab, out)) {
+      // nobody sees the ball nor has heard of it: no decision to judge
+      out.ball_unknown = 1;
+      return out;
+    }
+    // what each decided, before anything moves
+    std::vector<agents::WouldGo> decided;
+    std::vector<std::vector<agents::Candidate>> predicted;
+    std::vector<sim::Pose2> poses;
+    std::vector<std::array<double, 5>> errors;  // of each robot's belief at the decision
+    for (std::size_t k = 0; k < lab.size(); ++k) {
+      poses.push_back(lab.sim().state().robots[lab.id(k).value].pose);
+      const agents::BeliefState& b = lab.bot(k).belief();
+      const Eigen::Vector3d own = b.own_pose();
+      const sim::Pose2& p = poses.back();
+      const agents::PointEstimate be = b.ball();
+      errors.push_back({std::hypot(own.x() - p.x, own.y() - p.y), std::abs(std::remainder(own.z() - p.theta, 2 * kPi)),
+                        b.own_speed_mps(), b.ball_known() ? (be.position - ball).norm() : -1.0,
+                        b.ball_known() ? be.velocity.norm() : -1.0});
+      decided.push_back(lab.bot(k).last_would_go());
+      predicted.push_back(lab.bot(k).last_coordination().times);
+    }
+    const sim::SimulationSnapshot at = lab.sim().snapshot();
+    std::vector<double> measured(lab.size(), kInf);
+    std::map<std::uint32_t, double> measured_by_number;
+    for (std::size_t k = 0; k < lab.size(); ++k) {
+      lab.sim().restore(at);
+      measured[k] = lab.approach(k, o_.approach_timeout_s, o_.others_stand);
+      measured_by_number[lab.number(k)] = measured[k];
+      out.unreachable += !std::isfinite(measured[k]);
+      out.sim_s += std::isfinite(measured[k]) ? measured[k] : o_.approach_timeout_s;
+    }
+    out.sim_s += o_.warm_up_s;
+    const double quickest = *std::min_element(measured.begin(), measured.end());
+    if (!random_ball && index < o_.ceiling_configurations && std::isfinite(quickest)) {
+      // the same instant again under other noise: how often each robot turns out quickest
+      std::vector<int> wins(lab.size(), 0);
+      auto count = [&](const std::vector<double>& t) {
+        const double best = *std::min_element(t.begin(), t.end());
+        for (std::size_t k = 0; k < t.size(); ++k) wins[k] += std::isfinite(best) && t[k] <= best + o_.tie_s;
+      };
+      count(measured);
+      for (int r = 1; r <= o_.ceiling_repeats; ++r) {
+        std::vector<double> again(lab.size(), kInf);
+        for (std::size_t k = 0; k < lab.size(); ++k) {
+          lab.sim().restore(at);
+          lab.sim().reseed_noise(detail::chain_seed(seed ^ static_cast<std::uint64_t>(index), static_cast<std::uint64_t>(r)));
+          again[k] = lab.approach(k, o_.approach_timeout_s, o_.others_stand);
+          out.sim_s += std::isfinite(again[k]) ? again[k] : o_.approach_timeout_s;
+        }
+        count(again);
+      }
+      out.ceiling_sum += *std::max_element(wins.begin(), wins.end()) / static_cast<double>(o_.ceiling_repeats + 1);
+      out.ceiling_n = 1;
+    }
+    if (!std::isfinite(quickest)) {
+      out.unmeasurable = 1;
+    } else {
+      for (int b = 0; b < kPairs; ++b) {
+        PairCounts& c = out.pairs[static_cast<std::size_t>(b)];
+        for (std::size_t k = 0; k < lab.size(); ++k) {
+          if (!(decided[k].judged >> b & 1u)) continue;
+          ++c.decisions;
+          const std::uint32_t named = decided[k].named[static_cast<std::size_t>(b)];
+          const auto it = measured_by_number.find(named);
+          if (it == measured_by_number.end() || !(it->second <= quickest + o_.tie_s)) continue;
+          ++c.correct;
+          for (const auto& [n, t] : measured_by_number)
+            if (n != named && std::abs(t - it->second) <= o_.tie_s) {
+              ++c.ties;
+              break;
+            }
+        }
+      }
+      // the playing pair (shared belief, learned): its predictions against the roll-outs
+      for (const auto& times : predicted)
+        for (const agents::Candidate& cand : times) {
+          const auto it = measured_by_number.find(cand.number);
+          if (it == measured_by_number.end() || !std::isfinite(it->second)) continue;
+          out.abs_error_sum_s += std::abs(cand.time_s - it->second);
+          ++out.predictions;
+        }
+    }
+    const int learned = agents::WouldGo::bit(agents::Strategy::kImplicitSharedBelief, 0);
+    const int distance = agents::WouldGo::bit(agents::Strategy::kImplicitSharedBelief, 3);
+    char row[320];
+    for (std::size_t k = 0; k < lab.size(); ++k) {
+      const sim::Pose2& p = poses[k];
+      // the learned model on the true state (its own error) and on the robot's belief (with estimation's)
+      const double on_truth = learned_models().time_to_ball(
+          lab.type(k).name, detail::limits_of(lab.type(k), model.ball.radius_m), {p.x, p.y, p.theta, 0, 0},
+          {ball.x(), ball.y(), 0, 0, model.ball.rolling_resistance * 9.81}, {model.field.half_length(), 0});
+      double on_belief = kInf;
+      for (const agents::Candidate& cand : predicted[k])
+        if (cand.number == lab.number(k)) on_belief = cand.time_s;
+      std::snprintf(row, sizeof row, "%s,%s,%d,%u,%s,%.3f,%.3f,%.3f,%s,%.2f,%s,%u,%u,%.3f,%.3f,%.3f,%.3f,%.3f\n", team.c_str(),
+                    random_ball ? "random" : "fixed", index, lab.number(k), lab.type(k).name.c_str(), p.x, p.y,
+                    p.theta, std::isfinite(measured[k]) ? fixed(measured[k], 2).c_str() : "", on_truth,
+                    std::isfinite(on_belief) ? fixed(on_belief, 2).c_str() : "",
+                    decided[k].named[static_cast<std::size_t>(learned)],
+                    decided[k].named[static_cast<std::size_t>(distance)], errors[k][0], errors[k][1], errors[k][2],
+                    errors[k][3], errors[k][4]);
+      out.csv += row;
+    }
+    return out;
+  }
+
+  static std::string fixed(double v, int decimals) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+    return buf;
+  }
+
+  // Wilson's score interval of a share, 95 %
+  static json ci95(std::uint64_t hits, std::uint64_t n) {
+    if (n == 0) return json::array({0.0, 1.0});
+    const double z = 1.959963984540054, p = static_cast<double>(hits) / static_cast<double>(n);
+    const double nn = static_cast<double>(n), d = 1 + z * z / nn;
+    const double centre = (p + z * z / (2 * nn)) / d, half = z * std::sqrt(p * (1 - p) / nn + z * z / (4 * nn * nn)) / d;
+    return json::array({std::max(0.0, centre - half), std::min(1.0, centre + half)});
+  }
+  static double share(std::uint64_t hits, std::uint64_t n) { return n ? static_cast<double>(hits) / static_cast<double>(n) : 0.0; }
+
+  static json cell(const PairCounts& dynamic, const PairCounts& fixed_ball, const PairCounts& random_ball) {
+    json intending = json::object();
+    for (std::size_t k = 0; k < dynamic.going.size(); ++k)
+      intending[k == 4 ? "4+" : std::to_string(k)] = share(dynamic.going[k], dynamic.samples);
+    return {{"agree", share(dynamic.agree, dynamic.samples)},
+            {"agree_ci95", ci95(dynamic.agree, dynamic.samples)},
+            {"n", dynamic.samples},
+            {"disagree_named_nobody", share(dynamic.some_named_nobody, dynamic.samples)},
+            {"intending", intending},
+            {"quickest", share(fixed_ball.correct, fixed_ball.decisions)},
+            {"quickest_ci95", ci95(fixed_ball.correct, fixed_ball.decisions)},
+            {"n_quickest", fixed_ball.decisions},
+            {"quickest_ties", share(fixed_ball.ties, fixed_ball.decisions)},
+            {"agree_static", share(fixed_ball.agree, fixed_ball.samples)},
+            {"quickest_random_ball", share(random_ball.correct, random_ball.decisions)},
+            {"quickest_random_ball_ci95", ci95(random_ball.correct, random_ball.decisions)},
+            {"n_quickest_random_ball", random_ball.decisions},
+            {"agree_static_random_ball", share(random_ball.agree, random_ball.samples)}};
+  }
+
+  json team_json(const UnitResult& dynamic, const UnitResult& fixed_ball, const UnitResult& random_ball) const {
+    auto pair = [](const UnitResult& r, agents::Strategy s, int m) -> const PairCounts& {
+      return r.pairs[static_cast<std::size_t>(agents::WouldGo::bit(s, m))];
+    };
+    const agents::Strategy shared = agents::Strategy::kImplicitSharedBelief;
+    json t = cell(pair(dynamic, shared, 0), pair(fixed_ball, shared, 0), pair(random_ball, shared, 0));
+    json by_model = json::object();
+    for (int m = 0; m < 4; ++m) {
+      std::string key = agents::time_model_names()[static_cast<std::size_t>(m)];
+      std::replace(key.begin(), key.end(), '-', '_');
+      by_model[key] = cell(pair(dynamic, shared, m), pair(fixed_ball, shared, m), pair(random_ball, shared, m));
+    }
+    t["by_time_model"] = by_model;
+    json by_strategy = json::object();  // the learned model under every strategy
+    for (int s = 0; s < agents::kStrategyCount; ++s) {
+      std::string key = agents::strategy_names()[static_cast<std::size_t>(s)];
+      std::replace(key.begin(), key.end(), '-', '_');
+      const auto strategy = static_cast<agents::Strategy>(s);
+      by_strategy[key] = cell(pair(dynamic, strategy, 0), pair(fixed_ball, strategy, 0), pair(random_ball, strategy, 0));
+    }
+    t["by_strategy"] = by_strategy;
+    const std::uint64_t predictions = fixed_ball.predictions + random_ball.predictions;
+    t["prediction_mae_s"] =
+        predictions ? (fixed_ball.abs_error_sum_s + random_ball.abs_error_sum_s) / static_cast<double>(predictions) : 0.0;
+    t["unreachable_approaches"] = fixed_ball.unreachable + random_ball.unreachable;
+    t["unmeasurable_configurations"] = fixed_ball.unmeasurable + random_ball.unmeasurable;
+    t["quickest_ceiling"] = fixed_ball.ceiling_n ? fixed_ball.ceiling_sum / static_cast<double>(fixed_ball.ceiling_n) : 0.0;
+    t["n_ceiling"] = fixed_ball.ceiling_n;
+    t["ball_unknown_samples"] = dynamic.ball_unknown;
+    t["ball_unknown_configurations"] = fixed_ball.ball_unknown;
+    t["ball_unknown_configurations_random_ball"] = random_ball.ball_unknown;
+    return t;
+  }
+
+  static std::string percent(double share) { return fixed(100 * share, 1) + " %"; }
+
+  std::string summary(const std::string& team, const json& t) const {
+    std::string s = "  " + team + " (dynamic " + std::to_string(t["n"].get<std::uint64_t>()) + " samples, static " +
+                    std::to_string(t["n_quickest"].get<std::uint64_t>()) + " decisions)\n";
+    const auto model = kSeedModel.find(team), distance = kSeedDistance.find(team);
+    auto seed = [](const std::map<std::string, SeedCell>::const_iterator& it, const std::map<std::string, SeedCell>& m,
+                   bool agree) { return it == m.end() ? std::string("—") : percent(agree ? it->second.agree : it->second.quickest); };
+    const json& d = t["by_time_model"]["distance"];
+    s += "    chose the same robot   learned " + percent(t["agree"].get<double>()) + " (seed " +
+         seed(model, kSeedModel, true) + ")   distance " + percent(d["agree"].get<double>()) + " (seed " +
+         seed(distance, kSeedDistance, true) + ")\n";
+    s += "    chose the quickest     learned " + percent(t["quickest"].get<double>()) + " (seed " +
+         seed(model, kSeedModel, false) + ")   distance " + percent(d["quickest"].get<double>()) + " (seed " +
+         seed(distance, kSeedDistance, false) + ")\n";
+    s += "    random ball: quickest  learned " + percent(t["quickest_random_ball"].get<double>()) + "   distance " +
+         percent(d["quickest_random_ball"].get<double>()) + "; learned model's MAE on the roll-outs " +
+         fixed(t["prediction_mae_s"].get<double>(), 3) + " s\n";
+    s += "    the ceiling of \"quickest\" (the likeliest quickest robot's share of " +
+         std::to_string(o_.ceiling_repeats + 1) + " roll-outs, " + std::to_string(t["n_ceiling"].get<std::uint64_t>()) +
+         " configurations): " + percent(t["quickest_ceiling"].get<double>()) + "\n";
+    return s;
+  }
+
+  static std::string table_csv(const json& table) {
+    std::string csv = "cell,seed,learned,distance\n";
+    for (const auto& [team, t] : table.items()) {
+      const auto model = kSeedModel.find(team);
+      for (const char* what : {"agree", "quickest"}) {
+        const bool agree = std::string(what) == "agree";
+        csv += team + " " + what + "," +
+               (model == kSeedModel.end() ? std::string("") : fixed(100 * (agree ? model->second.agree : model->second.quickest), 1)) + "," +
+               fixed(100 * t[what].get<double>(), 1) + "," +
+               fixed(100 * t["by_time_model"]["distance"][what].get<double>(), 1) + "\n";
+      }
+    }
+    return csv;
+  }
+
+  static std::string table_script() {
+    return "set title 'Table 7.1: implicit coordination with shared belief'\n"
+           "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.7\n"
+           "set boxwidth 0.9\nset ylabel 'share of decisions (%)'\nset yrange [0:105]\nset xtics rotate by -20\n"
+           "plot 'table_7_1.csv' using 2:xtic(1) title 'seed (learned model)', '' using 3 title 'ours, learned model', "
+           "'' using 4 title 'ours, distance'\n";
+  }
+
+  Ch7Options o_;
+  double sim_s_ = 0;
+};
+
+}  // namespace
+
+Result<std::string> reproduce_ch7(const Ch7Options& options) { return Chapter7(options).run(); }
+
+}  // namespace midsize::experiments

@@ -1,0 +1,118 @@
+// Chapter 7 in small: Table 7.1's experiments on the real bots in-process —
+// every result written, the same for any --jobs, the learned model ahead
+// of raw distance in choosing the quickest, a bad set-up refused.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "midsize/experiments/ch7.hpp"
+
+namespace midsize::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string out_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("midsize-ch7-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+std::string read(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Ch7Options small(int jobs, const std::string& name) {
+  Ch7Options o;
+  o.seed = 11;
+  o.jobs = jobs;
+  o.out_dir = out_dir(name);
+  o.dynamic_s = 20;
+  o.segment_s = 10;
+  o.static_configurations = 8;
+  o.plots = false;
+  return o;
+}
+
+TEST(Chapter7, ASmallRunWritesTable71ForEveryTeam) {
+  Ch7Options o = small(2, "small");
+  o.teams = {"homogeneous", "mixed"};
+  o.static_configurations = 40;
+  o.plots = true;
+  auto summary = reproduce_ch7(o);
+  ASSERT_TRUE(summary.ok()) << summary.error().message();
+  EXPECT_NE(summary->find("(seed 99.0 %)"), std::string::npos) << *summary;
+  for (const char* f : {"table_7_1.json", "table_7_1.csv", "table_7_1.png", "static_decisions.csv", "run.json"})
+    EXPECT_TRUE(fs::exists(fs::path(o.out_dir) / f)) << f;
+  const auto table = nlohmann::json::parse(read(fs::path(o.out_dir) / "table_7_1.json"));
+  double learned_quickest = 0, distance_quickest = 0;
+  for (const auto& [team, robots] : {std::pair{"homogeneous", 3}, std::pair{"mixed", 2}}) {
+    ASSERT_TRUE(table.contains(team)) << team;
+    const auto& t = table[team];
+    // 10 Hz over the sampled time, every robot's decision in every configuration,
+    // but for those in which no robot knew the ball
+    EXPECT_EQ(t["n"].get<int>() + t["ball_unknown_samples"].get<int>(), 200) << team;
+    EXPECT_GT(t["n"].get<int>(), 100) << team;
+    EXPECT_EQ(t["n_quickest"].get<int>() +
+                  robots * (t["unmeasurable_configurations"].get<int>() + t["ball_unknown_configurations"].get<int>()),
+              robots * 40)
+        << team;
+    EXPECT_GT(t["n_quickest"].get<int>(), robots * 10) << team;
+    for (const char* k : {"agree", "quickest", "agree_static", "quickest_random_ball", "quickest_ties"}) {
+      EXPECT_GE(t[k].get<double>(), 0.0) << team << " " << k;
+      EXPECT_LE(t[k].get<double>(), 1.0) << team << " " << k;
+    }
+    EXPECT_LE(t["agree_ci95"][0].get<double>(), t["agree"].get<double>());
+    EXPECT_GE(t["quickest_ci95"][1].get<double>(), t["quickest"].get<double>());
+    for (const char* m : {"learned", "analytic", "distance_over_speed", "distance"})
+      EXPECT_TRUE(t["by_time_model"].contains(m)) << team << " " << m;
+    for (const char* s : {"common_ground", "explicit", "implicit_no_comm", "implicit_shared_belief"})
+      EXPECT_TRUE(t["by_strategy"].contains(s)) << team << " " << s;
+    EXPECT_EQ(t["by_time_model"]["learned"]["quickest"], t["quickest"]);
+    EXPECT_EQ(t["by_strategy"]["implicit_shared_belief"]["agree"], t["agree"]);
+    // the learned model predicts the rolled-out approaches (Table 4.3: 0.85 s AGILO, 1.19 s Sparrow)
+    EXPECT_GT(t["prediction_mae_s"].get<double>(), 0.0);
+    EXPECT_LT(t["prediction_mae_s"].get<double>(), 1.5) << team;
+    learned_quickest += t["quickest"].get<double>() + t["quickest_random_ball"].get<double>();
+    distance_quickest += t["by_time_model"]["distance"]["quickest"].get<double>() +
+                         t["by_time_model"]["distance"]["quickest_random_ball"].get<double>();
+  }
+  // Q3: distance alone picks the quickest less often (the seed: 15 and 24 points less)
+  EXPECT_GT(learned_quickest, distance_quickest);
+  const auto run = nlohmann::json::parse(read(fs::path(o.out_dir) / "run.json"));
+  EXPECT_EQ(run["jobs"].get<int>(), 2);
+  EXPECT_GT(run["sim_s"].get<double>(), 0.0);
+}
+
+TEST(Chapter7, TheSameForAnyNumberOfJobs) {
+  Ch7Options one = small(1, "jobs1"), two = small(2, "jobs2");
+  one.teams = two.teams = {"mixed"};
+  ASSERT_TRUE(reproduce_ch7(one).ok());
+  ASSERT_TRUE(reproduce_ch7(two).ok());
+  for (const char* f : {"table_7_1.json", "static_decisions.csv", "table_7_1.csv"})
+    EXPECT_EQ(read(fs::path(one.out_dir) / f), read(fs::path(two.out_dir) / f)) << f;
+}
+
+TEST(Chapter7, AnUnknownTeamOrAnEmptyExperimentIsRefusedBeforeAnythingRuns) {
+  Ch7Options o = small(1, "bad");
+  o.teams = {"homogeneous", "five-a-side"};
+  auto r = reproduce_ch7(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("unknown team 'five-a-side'"), std::string::npos) << r.error().message();
+  EXPECT_FALSE(fs::exists(fs::path(o.out_dir) / "table_7_1.json"));
+  o.teams = {"mixed"};
+  o.static_configurations = 0;
+  r = reproduce_ch7(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("must be positive"), std::string::npos) << r.error().message();
+}
+
+}  // namespace
+}  // namespace midsize::experiments
