@@ -1,12 +1,13 @@
 // midsize-learn: gather episodes of an action, learn and evaluate action
 // models (M5′ model trees, C4.5 decision trees), show them, import data from
-// elsewhere, and reproduce the dissertation's Chapter 4.
+// elsewhere, and reproduce the dissertation's Chapters 4 and 7.
 //   midsize-learn gather --action goToPose --episodes 1000 --out DIR
 //   midsize-learn train --data DIR/examples.json --out model.json
 //   midsize-learn eval --model model.json --data test.json
 //   midsize-learn show --model model.json [--rules]
 //   midsize-learn import --csv FILE | --arff FILE  --out data.json
 //   midsize-learn reproduce ch4 [--out results/ch4]
+//   midsize-learn reproduce ch7 [--out results/ch7]
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -112,7 +113,7 @@ int main(int argc, char** argv) {
   reproduce->add_option("chapter", chapter, "ch4 or ch7")->required()->check(CLI::IsMember({"ch4", "ch7"}));
   reproduce->add_option("--seed", seed, "master seed");
   reproduce->add_option("--jobs", jobs, "threads (the results do not depend on it)")->check(CLI::PositiveNumber);
-  reproduce->add_option("--out", out, "output directory (default results/ch4)");
+  reproduce->add_option("--out", out, "output directory (default results/CHAPTER)");
   reproduce->add_flag("--no-plots", no_plots, "CSV and JSON only");
   int reproduce_episodes = 0, collision_runs = 1000, curve_seeds = 5, repeat_pairs = 300;
   reproduce->add_option("--episodes", reproduce_episodes, "n_e of every Table 4.3 row (default: 20000 goToPose, 2000 the others)")->check(CLI::PositiveNumber);
@@ -130,6 +131,13 @@ int main(int argc, char** argv) {
                         "ch7: static configurations per team and ball (default 1000)")->check(CLI::PositiveNumber);
   reproduce->add_option("--dynamic-s", ch7_dynamic_s, "ch7: simulated seconds of the dynamic experiment per team (default 1800)")
       ->check(CLI::PositiveNumber);
+  bool no_fig_7_12 = false;
+  double fig_7_12_cell_s = 300;
+  int fig_7_12_seeds = 3;
+  reproduce->add_flag("--no-fig-7-12", no_fig_7_12, "ch7: leave out the radio quality x field of view grid");
+  reproduce->add_option("--fig-7-12-cell-s", fig_7_12_cell_s, "ch7: simulated seconds per run of a Fig. 7.12 cell (default 300)")
+      ->check(CLI::PositiveNumber);
+  reproduce->add_option("--fig-7-12-seeds", fig_7_12_seeds, "ch7: runs per Fig. 7.12 cell (default 3)")->check(CLI::PositiveNumber);
   reproduce->add_option("--teams", ch7_teams, "ch7: teams (homogeneous, mixed, mixed_2_1; default all)")
       ->check(CLI::IsMember({"homogeneous", "mixed", "mixed_2_1"}));
 
@@ -254,37 +262,39 @@ int main(int argc, char** argv) {
                 d->target.c_str(), d->nominal() ? " (nominal)" : "");
     return 0;
   }
-  if (*reproduce && chapter == "ch7") {
-    experiments::Ch7Options o;
+  // what every chapter takes alike, and how its summary is printed
+  auto chapter_options = [&](auto& o) {
     o.seed = seed;
     o.jobs = jobs;
     if (!out.empty()) o.out_dir = out;
     o.plots = !no_plots;
-    o.static_configurations = ch7_configurations;
-    o.dynamic_s = ch7_dynamic_s;
-    if (!ch7_teams.empty()) o.teams = ch7_teams;
     o.progress = [](const std::string& line) { std::fprintf(stderr, "midsize-learn: %s\n", line.c_str()); };
-    auto summary = experiments::reproduce_ch7(o);
+  };
+  auto print_summary = [](const Result<std::string>& summary) {
     if (!summary) return fail(summary.error());
     std::printf("%s", summary->c_str());
     return 0;
+  };
+  if (*reproduce && chapter == "ch7") {
+    experiments::Ch7Options o;
+    chapter_options(o);
+    o.static_configurations = ch7_configurations;
+    o.dynamic_s = ch7_dynamic_s;
+    if (!ch7_teams.empty()) o.teams = ch7_teams;
+    o.fig_7_12 = !no_fig_7_12;
+    o.fig_7_12_cell_s = fig_7_12_cell_s;
+    o.fig_7_12_seeds = fig_7_12_seeds;
+    return print_summary(experiments::reproduce_ch7(o));
   }
   if (*reproduce) {
     experiments::Ch4Options o;
-    o.seed = seed;
-    o.jobs = jobs;
-    if (!out.empty()) o.out_dir = out;
-    o.plots = !no_plots;
+    chapter_options(o);
     o.episodes = reproduce_episodes;
     o.collision_runs = collision_runs;
     o.repeat_pairs = repeat_pairs;
     o.curve_seeds = curve_seeds;
     if (!curve_episodes.empty()) o.curve_episodes = curve_episodes;
-    o.progress = [](const std::string& line) { std::fprintf(stderr, "midsize-learn: %s\n", line.c_str()); };
-    auto summary = experiments::reproduce_ch4(o);
-    if (!summary) return fail(summary.error());
-    std::printf("%s", summary->c_str());
-    return 0;
+    return print_summary(experiments::reproduce_ch4(o));
   }
   return 2;
 }

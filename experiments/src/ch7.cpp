@@ -358,6 +358,12 @@ class Chapter7 {
         return Error{"unknown team '" + team + "' (homogeneous, mixed, mixed_2_1)"};
     if (o_.static_configurations < 1 || o_.dynamic_s <= 0 || o_.segment_s <= 0 || o_.warm_up_s < 0)
       return Error{"the static configurations and the dynamic time must be positive"};
+    for (double fov : o_.fovs_deg)
+      if (!(fov >= 0 && fov <= 360)) return Error{"a field of view of " + fixed(fov, 1) + " deg is outside 0 to 360 deg"};
+    for (double q : o_.qualities)
+      if (!(q >= 0 && q <= 1)) return Error{"a radio quality of " + fixed(q, 2) + " is outside 0 to 1"};
+    if (o_.fig_7_12 && (o_.fig_7_12_seeds < 1 || o_.fig_7_12_cell_s <= 0 || o_.qualities.empty() || o_.fovs_deg.empty()))
+      return Error{"Fig. 7.12 needs qualities, fields of view, seeds and a positive time a cell"};
     std::error_code ec;
     fs::create_directories(o_.out_dir, ec);
     if (ec) return Error{"cannot create the output directory: " + ec.message(), o_.out_dir};
@@ -377,7 +383,10 @@ class Chapter7 {
         return Error{"the team needs two field players or more", match_file_of(team)};
       say(team + ": dynamic experiment, " + fixed(o_.dynamic_s, 0) + " s");
       const int segments = static_cast<int>(std::ceil(o_.dynamic_s / o_.segment_s - 1e-9));
-      UnitResult dynamic = run_units(segments, [&](int k) { return dynamic_segment(*model, team, k, segments); });
+      UnitResult dynamic = run_units(segments, [&](int k) {
+        return dynamic_run(*model, unit_seed(o_.seed, team, "dynamic"), k,
+                           std::min(o_.segment_s, o_.dynamic_s - k * o_.segment_s));
+      });
       say(team + ": static experiment, fixed ball, " + std::to_string(o_.static_configurations) + " configurations");
       UnitResult fixed_ball = run_units(o_.static_configurations, [&](int k) { return configuration(*model, team, false, k); });
       say(team + ": static experiment, random ball");
@@ -386,6 +395,11 @@ class Chapter7 {
       table[team] = team_json(dynamic, fixed_ball, random_ball);
       text += summary(team, table[team]);
       sim_s_ += dynamic.sim_s + fixed_ball.sim_s + random_ball.sim_s;
+    }
+    if (o_.fig_7_12) {
+      auto grid = fig_7_12();
+      if (!grid) return grid.error();
+      text += *grid;
     }
     if (auto ok = save("table_7_1.json", table.dump(1) + "\n"); !ok) return ok.error();
     if (auto ok = save("static_decisions.csv", csv); !ok) return ok.error();
@@ -416,6 +430,13 @@ class Chapter7 {
 
   template <typename Unit>
   UnitResult run_units(int count, Unit unit) {
+    UnitResult sum;
+    for (const UnitResult& r : each_unit(count, unit)) sum.add(r);  // in unit order, whoever ran them
+    return sum;
+  }
+
+  template <typename Unit>
+  std::vector<UnitResult> each_unit(int count, Unit unit) {
     std::vector<UnitResult> results(static_cast<std::size_t>(count));
     std::atomic<int> next{0}, done{0};
     const auto t0 = std::chrono::steady_clock::now();
@@ -435,15 +456,13 @@ class Chapter7 {
     for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
     worker();
     for (std::thread& t : threads) t.join();
-    UnitResult sum;
-    for (const UnitResult& r : results) sum.add(r);  // in unit order, whoever ran them
-    return sum;
+    return results;
   }
 
   // Q1: navigating at random, never to the ball; sampled at 10 Hz after the warm-up
-  UnitResult dynamic_segment(const sim::MatchModel& model, const std::string& team, int segment, int segments) {
+  // `length_s` of it, after the warm-up, in a simulation of its own from (seed, segment)
+  UnitResult dynamic_run(const sim::MatchModel& model, std::uint64_t seed, int segment, double length_s) {
     UnitResult out;
-    const std::uint64_t seed = unit_seed(o_.seed, team, "dynamic");
     detail::Draws draws(seed, static_cast<std::uint64_t>(segment));
     TeamLab lab(model, detail::chain_seed(seed, static_cast<std::uint64_t>(segment)), draws);
     Eigen::Vector2d ball = lab.random_point(kClearance_m);
@@ -472,13 +491,11 @@ class Chapter7 {
       return std::make_unique<NavigateBrain>(detail::limits_of(lab.type(k), lab.model().ball.radius_m), lab.agilo(k),
                                              goals[k]);
     });
-    const double length_s = std::min(o_.segment_s, o_.dynamic_s - segment * o_.segment_s);
     const double cycle_s = model.rates.control_cycle_s;
     const auto warm_up = static_cast<long>(std::lround(o_.warm_up_s / cycle_s));
     const auto cycles = static_cast<long>(std::lround(length_s / cycle_s));
     const auto every = std::max(1L, std::lround(0.1 / cycle_s));  // 10 Hz
     const auto replace = std::max(1L, std::lround(o_.ball_replace_s / cycle_s));
-    (void)segments;
     for (long c = 0; c < warm_up + cycles; ++c) {
       const long since = c - warm_up;
       if (since > 0 && since % replace == 0) ball = lab.place_ball();
@@ -492,6 +509,109 @@ class Chapter7 {
     }
     out.sim_s = (warm_up + cycles) * cycle_s;
     return out;
+  }
+
+  // Q6: the homogeneous team under every radio quality and field of view
+  Result<std::string> fig_7_12() {
+    const std::string dir = o_.config_dir.empty() ? sim::default_config_dir() : o_.config_dir;
+    sim::LoadOptions load;
+    load.config_dir = o_.config_dir;
+    sim::LoadResult team = sim::load_match_file(dir + "/matches/ch7-homogeneous.yaml", load);
+    if (!team) return team.error();
+    const int q_count = static_cast<int>(o_.qualities.size()), f_count = static_cast<int>(o_.fovs_deg.size());
+    const int seeds = o_.fig_7_12_seeds, cells = q_count * f_count;
+    say("Fig. 7.12: " + std::to_string(cells) + " cells x " + std::to_string(seeds) + " runs of " +
+        fixed(o_.fig_7_12_cell_s, 0) + " s");
+    // every cell runs the same seeds: the same starts and goals, so cells differ by radio and camera only
+    const std::uint64_t seed = unit_seed(o_.seed, "homogeneous", "fig_7_12");
+    const std::vector<UnitResult> runs = each_unit(cells * seeds, [&](int u) {
+      sim::MatchModel m = *team;
+      m.radio.quality = o_.qualities[static_cast<std::size_t>(u / (f_count * seeds))];
+      m.radio.burstiness = 1.0;  // the seed's: the link is switched off, in both directions, for a while
+      const double fov = o_.fovs_deg[static_cast<std::size_t>(u / seeds % f_count)];
+      for (sim::RobotId id : m.teams[0].robots) m.robots[id.value].perception.fov_deg = fov;
+      return dynamic_run(m, seed, u % seeds, o_.fig_7_12_cell_s);
+    });
+    const std::vector<std::pair<agents::Strategy, std::string>> strategies = {
+        {agents::Strategy::kExplicit, "explicit"},
+        {agents::Strategy::kImplicitNoComm, "implicit_no_comm"},
+        {agents::Strategy::kImplicitSharedBelief, "implicit_shared_belief"},
+        {agents::Strategy::kCommonGround, "common_ground"}};
+    // success: exactly one robot intends; a sample in which nobody knows the ball fails
+    auto counts = [&](const UnitResult& r, agents::Strategy s) {
+      const PairCounts& c = r.pairs[static_cast<std::size_t>(agents::WouldGo::bit(s, 0))];
+      return std::pair<std::uint64_t, std::uint64_t>{c.going[1], c.samples + r.ball_unknown};
+    };
+    std::string csv = "strategy,quality,fov_deg,seed,success,n\n";
+    std::map<std::string, std::vector<std::pair<std::uint64_t, std::uint64_t>>> cell_sums;
+    for (const auto& [strategy, name] : strategies) {
+      auto& sums = cell_sums[name];
+      sums.assign(static_cast<std::size_t>(cells), {0, 0});
+      for (int u = 0; u < cells * seeds; ++u) {
+        const auto [success, n] = counts(runs[static_cast<std::size_t>(u)], strategy);
+        csv += name + "," + fixed(o_.qualities[static_cast<std::size_t>(u / (f_count * seeds))], 2) + "," +
+               fixed(o_.fovs_deg[static_cast<std::size_t>(u / seeds % f_count)], 0) + "," + std::to_string(u % seeds) +
+               "," + std::to_string(success) + "," + std::to_string(n) + "\n";
+        sums[static_cast<std::size_t>(u / seeds)].first += success;
+        sums[static_cast<std::size_t>(u / seeds)].second += n;
+      }
+    }
+    if (auto ok = save("fig_7_12.csv", csv); !ok) return ok.error();
+    std::string text = "Fig. 7.12: exactly one robot intends (%), homogeneous team, learned model; rows: field of view, "
+                       "columns: radio quality " + fixed(o_.qualities.front(), 1) + " .. " + fixed(o_.qualities.back(), 1) + "\n";
+    int worse = 0;
+    for (const auto& [strategy, name] : strategies) {
+      std::string heat = "quality,fov_deg,success_percent\n";
+      text += "  " + name + "\n";
+      for (int f = 0; f < f_count; ++f) {
+        char label[32];
+        std::snprintf(label, sizeof label, "    %5.0f deg ", o_.fovs_deg[static_cast<std::size_t>(f)]);
+        text += label;
+        for (int q = 0; q < q_count; ++q) {
+          const auto [success, n] = cell_sums[name][static_cast<std::size_t>(q * f_count + f)];
+          const double rate = share(success, n);
+          heat += fixed(o_.qualities[static_cast<std::size_t>(q)], 2) + "," +
+                  fixed(o_.fovs_deg[static_cast<std::size_t>(f)], 0) + "," + fixed(100 * rate, 2) + "\n";
+          char v[8];
+          std::snprintf(v, sizeof v, "%4.0f", 100 * rate);
+          text += v;
+        }
+        text += "\n";
+      }
+      if (auto ok = save("fig_7_12_" + name + ".csv", heat); !ok) return ok.error();
+    }
+    // the goal: shared belief nowhere significantly below the better of the seed's other two
+    for (int c = 0; c < cells; ++c) {
+      const auto [s, n] = cell_sums["implicit_shared_belief"][static_cast<std::size_t>(c)];
+      double best = 0;
+      for (const char* other : {"explicit", "implicit_no_comm"}) {
+        const auto [os, on] = cell_sums[other][static_cast<std::size_t>(c)];
+        best = std::max(best, share(os, on));
+      }
+      worse += ci95(s, n)[1].get<double>() < best;
+    }
+    text += "  cells where shared belief is significantly below the better of explicit and no-comm (95 %): " +
+            std::to_string(worse) + " of " + std::to_string(cells) + "\n";
+    if (o_.plots) {
+      if (auto ok = detail::plot(o_.out_dir, "fig_7_12", fig_7_12_script()); !ok) return ok.error();
+    }
+    return text;
+  }
+
+  std::string fig_7_12_script() const {
+    const double dq = o_.qualities.size() > 1 ? (o_.qualities.back() - o_.qualities.front()) / (o_.qualities.size() - 1) : 0.1;
+    const double df = o_.fovs_deg.size() > 1 ? (o_.fovs_deg.back() - o_.fovs_deg.front()) / (o_.fovs_deg.size() - 1) : 45;
+    std::string s = "set terminal pngcairo size 1500,520 font 'Sans,11'\nset output 'fig_7_12.png'\n"
+                    "set multiplot layout 1,3 title 'Fig. 7.12: exactly one robot intends (%), three AGILO, learned model'\n"
+                    "set xlabel 'communication quality'\nset ylabel 'field of view (deg)'\nset cbrange [0:100]\n"
+                    "set palette rgbformulae 22,13,10\nunset grid\n";
+    s += "set xrange [" + fixed(o_.qualities.front() - dq / 2, 3) + ":" + fixed(o_.qualities.back() + dq / 2, 3) + "]\n";
+    s += "set yrange [" + fixed(o_.fovs_deg.front() - df / 2, 1) + ":" + fixed(o_.fovs_deg.back() + df / 2, 1) + "]\n";
+    for (const auto& [name, title] : {std::pair{"explicit", "explicit"}, std::pair{"implicit_no_comm", "implicit, no communication"},
+                                      std::pair{"implicit_shared_belief", "implicit, shared belief"}})
+      s += std::string("set title '") + title + "'\nplot 'fig_7_12_" + name + ".csv' using 1:2:3 with image notitle\n";
+    s += "unset multiplot\n";
+    return s;
   }
 
   // Q2, Q3: robots at rest decide; then each one's approach is rolled out from that instant
@@ -709,14 +829,16 @@ class Chapter7 {
   }
 
   static std::string table_csv(const json& table) {
-    std::string csv = "cell,seed,learned,distance\n";
+    std::string csv = "cell,seed_learned,learned,seed_distance,distance\n";
     for (const auto& [team, t] : table.items()) {
-      const auto model = kSeedModel.find(team);
+      const auto model = kSeedModel.find(team), distance = kSeedDistance.find(team);
+      auto seed = [](const std::map<std::string, SeedCell>::const_iterator& it, const std::map<std::string, SeedCell>& m,
+                     bool agree) { return it == m.end() ? std::string("") : fixed(100 * (agree ? it->second.agree : it->second.quickest), 1); };
+      std::string label = team == "mixed_2_1" ? "mixed 2+1" : team;  // gnuplot reads _ as a subscript
       for (const char* what : {"agree", "quickest"}) {
         const bool agree = std::string(what) == "agree";
-        csv += team + " " + what + "," +
-               (model == kSeedModel.end() ? std::string("") : fixed(100 * (agree ? model->second.agree : model->second.quickest), 1)) + "," +
-               fixed(100 * t[what].get<double>(), 1) + "," +
+        csv += label + " " + what + "," + seed(model, kSeedModel, agree) + "," + fixed(100 * t[what].get<double>(), 1) +
+               "," + seed(distance, kSeedDistance, agree) + "," +
                fixed(100 * t["by_time_model"]["distance"][what].get<double>(), 1) + "\n";
       }
     }
@@ -727,8 +849,9 @@ class Chapter7 {
     return "set title 'Table 7.1: implicit coordination with shared belief'\n"
            "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.7\n"
            "set boxwidth 0.9\nset ylabel 'share of decisions (%)'\nset yrange [0:105]\nset xtics rotate by -20\n"
-           "plot 'table_7_1.csv' using 2:xtic(1) title 'seed (learned model)', '' using 3 title 'ours, learned model', "
-           "'' using 4 title 'ours, distance'\n";
+           "set key below horizontal\nset rmargin 10\n"
+           "plot 'table_7_1.csv' using 2:xtic(1) title 'seed, learned model', '' using 3 title 'ours, learned model', "
+           "'' using 4 title 'seed, distance', '' using 5 title 'ours, distance'\n";
   }
 
   Ch7Options o_;

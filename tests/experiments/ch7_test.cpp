@@ -7,7 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <sstream>
+#include <vector>
 
 #include "midsize/experiments/ch7.hpp"
 
@@ -37,6 +39,12 @@ Ch7Options small(int jobs, const std::string& name) {
   o.dynamic_s = 20;
   o.segment_s = 10;
   o.static_configurations = 8;
+  o.ceiling_configurations = 4;
+  o.ceiling_repeats = 2;
+  o.qualities = {0.0, 1.0};
+  o.fovs_deg = {90, 360};
+  o.fig_7_12_seeds = 2;
+  o.fig_7_12_cell_s = 10;
   o.plots = false;
   return o;
 }
@@ -49,7 +57,8 @@ TEST(Chapter7, ASmallRunWritesTable71ForEveryTeam) {
   auto summary = reproduce_ch7(o);
   ASSERT_TRUE(summary.ok()) << summary.error().message();
   EXPECT_NE(summary->find("(seed 99.0 %)"), std::string::npos) << *summary;
-  for (const char* f : {"table_7_1.json", "table_7_1.csv", "table_7_1.png", "static_decisions.csv", "run.json"})
+  for (const char* f : {"table_7_1.json", "table_7_1.csv", "table_7_1.png", "static_decisions.csv", "run.json",
+                        "fig_7_12.csv", "fig_7_12.png", "fig_7_12_explicit.csv", "fig_7_12_implicit_shared_belief.csv"})
     EXPECT_TRUE(fs::exists(fs::path(o.out_dir) / f)) << f;
   const auto table = nlohmann::json::parse(read(fs::path(o.out_dir) / "table_7_1.json"));
   double learned_quickest = 0, distance_quickest = 0;
@@ -86,6 +95,31 @@ TEST(Chapter7, ASmallRunWritesTable71ForEveryTeam) {
   }
   // Q3: distance alone picks the quickest less often (the seed: 15 and 24 points less)
   EXPECT_GT(learned_quickest, distance_quickest);
+  // Fig. 7.12 in long form: every strategy, cell and seed
+  std::istringstream grid(read(fs::path(o.out_dir) / "fig_7_12.csv"));
+  std::string line;
+  std::getline(grid, line);
+  EXPECT_EQ(line, "strategy,quality,fov_deg,seed,success,n");
+  std::map<std::string, std::pair<long, long>> by_cell;  // strategy,quality,fov → success, n
+  int rows = 0;
+  while (std::getline(grid, line)) {
+    ++rows;
+    std::vector<std::string> f;
+    std::stringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) f.push_back(c);
+    ASSERT_EQ(f.size(), 6u) << line;
+    EXPECT_EQ(std::stol(f[5]), 100) << line;  // 10 s at 10 Hz
+    EXPECT_LE(std::stol(f[4]), std::stol(f[5])) << line;
+    auto& cell = by_cell[f[0] + "," + f[1] + "," + f[2]];
+    cell.first += std::stol(f[4]);
+    cell.second += std::stol(f[5]);
+  }
+  EXPECT_EQ(rows, 4 * 2 * 2 * 2);
+  // without the radio the robots never hear each other: no-comm is the same at every quality
+  for (const char* fov : {"90", "360"})
+    EXPECT_EQ(by_cell[std::string("implicit_no_comm,0.00,") + fov], by_cell[std::string("implicit_no_comm,1.00,") + fov]);
+  // explicit lives on the radio: with it every robot hears the others' times, without it none
+  EXPECT_GT(by_cell["explicit,1.00,360"].first, by_cell["explicit,0.00,360"].first);
   const auto run = nlohmann::json::parse(read(fs::path(o.out_dir) / "run.json"));
   EXPECT_EQ(run["jobs"].get<int>(), 2);
   EXPECT_GT(run["sim_s"].get<double>(), 0.0);
@@ -96,11 +130,11 @@ TEST(Chapter7, TheSameForAnyNumberOfJobs) {
   one.teams = two.teams = {"mixed"};
   ASSERT_TRUE(reproduce_ch7(one).ok());
   ASSERT_TRUE(reproduce_ch7(two).ok());
-  for (const char* f : {"table_7_1.json", "static_decisions.csv", "table_7_1.csv"})
+  for (const char* f : {"table_7_1.json", "static_decisions.csv", "table_7_1.csv", "fig_7_12.csv"})
     EXPECT_EQ(read(fs::path(one.out_dir) / f), read(fs::path(two.out_dir) / f)) << f;
 }
 
-TEST(Chapter7, AnUnknownTeamOrAnEmptyExperimentIsRefusedBeforeAnythingRuns) {
+TEST(Chapter7, AnUnknownTeamAFieldOfViewBeyond360OrAnEmptyExperimentIsRefusedBeforeAnythingRuns) {
   Ch7Options o = small(1, "bad");
   o.teams = {"homogeneous", "five-a-side"};
   auto r = reproduce_ch7(o);
@@ -108,6 +142,12 @@ TEST(Chapter7, AnUnknownTeamOrAnEmptyExperimentIsRefusedBeforeAnythingRuns) {
   EXPECT_NE(r.error().message().find("unknown team 'five-a-side'"), std::string::npos) << r.error().message();
   EXPECT_FALSE(fs::exists(fs::path(o.out_dir) / "table_7_1.json"));
   o.teams = {"mixed"};
+  o.fovs_deg = {90, 400};
+  r = reproduce_ch7(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("field of view of 400.0 deg is outside 0 to 360 deg"), std::string::npos)
+      << r.error().message();
+  o.fovs_deg = {90};
   o.static_configurations = 0;
   r = reproduce_ch7(o);
   ASSERT_FALSE(r.ok());

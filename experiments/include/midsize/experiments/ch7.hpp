@@ -45,12 +45,21 @@ struct Ch7Options {
   int ceiling_configurations = 200;
   int ceiling_repeats = 4;
   bool others_stand = true;    // the seed's roll-out; false: the others leave the field (an ablation)
+  /// Fig. 7.12 (the homogeneous team): the radio's quality (outages only,
+  /// in both directions) × the cameras' field of view; every strategy is
+  /// recorded at once in each run, `fig_7_12_seeds` runs of
+  /// `fig_7_12_cell_s` a cell. Success: exactly one robot intends to go.
+  bool fig_7_12 = true;
+  std::vector<double> qualities = {0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+  std::vector<double> fovs_deg = {0, 45, 90, 135, 180, 225, 270, 315, 360};
+  int fig_7_12_seeds = 3;
+  double fig_7_12_cell_s = 300;
   bool plots = true;
   std::function<void(const std::string&)> progress;  // one line per step; may be empty
 };
 
-/// Runs the chapter's Table 7.1 experiments and writes results/ch7/
-/// (table_7_1.json, static_decisions.csv, PNGs, run.json). Returns the
+/// Runs the chapter's experiments and writes results/ch7/ (table_7_1.json,
+/// static_decisions.csv, fig_7_12.csv, PNGs, run.json). Returns the
 /// printed summary, the seed's figure beside ours.
 Result<std::string> reproduce_ch7(const Ch7Options& options);
 
