@@ -31,6 +31,9 @@ Bot::Bot(const v1::Welcome& welcome, const BrainFactory& brain, BotOptions optio
   const std::optional<Strategy> strategy = strategy_named(options.coordination);
   if (!strategy) throw std::invalid_argument("--coordination: no strategy named '" + options.coordination + "'");
   team_.coordinator().set_strategy(*strategy);
+  if (options.teammate_estimate_noise > 0)
+    team_.coordinator().set_estimate_noise(options.teammate_estimate_noise,
+                                           options.teammate_estimate_noise_seed ^ (0x9e37ULL * roster_.number));
   // every model too, for the telemetry's record of what each would have done
   // (a type without a learned model leaves that model out of the record)
   std::vector<std::shared_ptr<const TeamTimeModels>> all;

@@ -178,7 +178,14 @@ Coordinator::Subjects Coordinator::subjects(Strategy strategy, const Knowledge& 
     } else if (const auto t = std::find_if(seen.begin(), seen.end(),
                                            [&](const TeammateEstimate& e) { return e.number == n; });
                t != seen.end()) {
-      out.judged.push_back({n, teammate_motion(*t, c.ball)});
+      RobotMotion m = teammate_motion(*t, c.ball);
+      if (noise_sigma_m_ > 0) {
+        // the experiment's error on this robot's estimate of a teammate (Fig. 7.9): x, y in m, the heading in rad
+        m.x_m += noise_sigma_m_ * noise_.normal();
+        m.y_m += noise_sigma_m_ * noise_.normal();
+        m.theta_rad += noise_sigma_m_ * noise_.normal();
+      }
+      out.judged.push_back({n, m});
     }  // not known: it cannot be counted on
   }
   return out;

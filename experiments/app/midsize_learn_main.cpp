@@ -131,7 +131,8 @@ int main(int argc, char** argv) {
                         "ch7: static configurations per team and ball (default 1000)")->check(CLI::PositiveNumber);
   reproduce->add_option("--dynamic-s", ch7_dynamic_s, "ch7: simulated seconds of the dynamic experiment per team (default 1800)")
       ->check(CLI::PositiveNumber);
-  bool no_fig_7_12 = false;
+  bool no_fig_7_12 = false, no_fig_7_9 = false;
+  reproduce->add_flag("--no-fig-7-9", no_fig_7_9, "ch7: leave out the estimation-noise sweep");
   double fig_7_12_cell_s = 300;
   int fig_7_12_seeds = 3;
   reproduce->add_flag("--no-fig-7-12", no_fig_7_12, "ch7: leave out the radio quality x field of view grid");
@@ -281,6 +282,7 @@ int main(int argc, char** argv) {
     o.static_configurations = ch7_configurations;
     o.dynamic_s = ch7_dynamic_s;
     if (!ch7_teams.empty()) o.teams = ch7_teams;
+    o.fig_7_9 = !no_fig_7_9;
     o.fig_7_12 = !no_fig_7_12;
     o.fig_7_12_cell_s = fig_7_12_cell_s;
     o.fig_7_12_seeds = fig_7_12_seeds;

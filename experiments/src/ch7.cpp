@@ -151,6 +151,11 @@ class TeamLab {
 
   sim::Simulation& sim() { return *sim_; }
   const sim::MatchModel& model() const { return model_; }
+  /// Fig. 7.9's noise on the bots' estimates of each other (before start_bots).
+  void set_estimate_noise(double sigma, std::uint64_t seed) {
+    options_.teammate_estimate_noise = sigma;
+    options_.teammate_estimate_noise_seed = seed;
+  }
   std::size_t size() const { return robots_.size(); }
   sim::RobotId id(std::size_t k) const { return robots_[k]; }
   std::uint32_t number(std::size_t k) const { return static_cast<std::uint32_t>(model_.robots[robots_[k].value].number); }
@@ -360,6 +365,8 @@ class Chapter7 {
       return Error{"the static configurations and the dynamic time must be positive"};
     for (double fov : o_.fovs_deg)
       if (!(fov >= 0 && fov <= 360)) return Error{"a field of view of " + fixed(fov, 1) + " deg is outside 0 to 360 deg"};
+    for (double sigma : o_.noise_sigmas_m)
+      if (!(sigma >= 0 && sigma <= 10)) return Error{"a noise of " + fixed(sigma, 2) + " m is outside 0 to 10 m"};
     for (double q : o_.qualities)
       if (!(q >= 0 && q <= 1)) return Error{"a radio quality of " + fixed(q, 2) + " is outside 0 to 1"};
     if (o_.fig_7_12 && (o_.fig_7_12_seeds < 1 || o_.fig_7_12_cell_s <= 0 || o_.qualities.empty() || o_.fovs_deg.empty()))
@@ -395,6 +402,11 @@ class Chapter7 {
       table[team] = team_json(dynamic, fixed_ball, random_ball);
       text += summary(team, table[team]);
       sim_s_ += dynamic.sim_s + fixed_ball.sim_s + random_ball.sim_s;
+    }
+    if (o_.fig_7_9) {
+      auto bars = fig_7_9();
+      if (!bars) return bars.error();
+      text += *bars;
     }
     if (o_.fig_7_12) {
       auto grid = fig_7_12();
@@ -461,10 +473,14 @@ class Chapter7 {
 
   // Q1: navigating at random, never to the ball; sampled at 10 Hz after the warm-up
   // `length_s` of it, after the warm-up, in a simulation of its own from (seed, segment)
-  UnitResult dynamic_run(const sim::MatchModel& model, std::uint64_t seed, int segment, double length_s) {
+  // With `noise_sigma`, the robots' estimates of each other carry the Fig. 7.9 noise.
+  UnitResult dynamic_run(const sim::MatchModel& model, std::uint64_t seed, int segment, double length_s,
+                         double noise_sigma = 0) {
     UnitResult out;
     detail::Draws draws(seed, static_cast<std::uint64_t>(segment));
     TeamLab lab(model, detail::chain_seed(seed, static_cast<std::uint64_t>(segment)), draws);
+    if (noise_sigma > 0)
+      lab.set_estimate_noise(noise_sigma, detail::chain_seed(seed ^ 0xf179ULL, static_cast<std::uint64_t>(segment)));
     Eigen::Vector2d ball = lab.random_point(kClearance_m);
     lab.sim().place_ball({ball.x(), ball.y()});
     lab.place_robots(ball);
@@ -509,6 +525,60 @@ class Chapter7 {
     }
     out.sim_s = (warm_up + cycles) * cycle_s;
     return out;
+  }
+
+  // Q4: the homogeneous team's dynamic experiment again, the robots' estimates of each other noisier
+  Result<std::string> fig_7_9() {
+    const std::string dir = o_.config_dir.empty() ? sim::default_config_dir() : o_.config_dir;
+    sim::LoadOptions load;
+    load.config_dir = o_.config_dir;
+    sim::LoadResult team = sim::load_match_file(dir + "/matches/ch7-homogeneous.yaml", load);
+    if (!team) return team.error();
+    const int segments = static_cast<int>(std::ceil(o_.dynamic_s / o_.segment_s - 1e-9));
+    const int sigmas = static_cast<int>(o_.noise_sigmas_m.size());
+    say("Fig. 7.9: " + std::to_string(sigmas) + " noise levels x " + fixed(o_.dynamic_s, 0) + " s");
+    // the dynamic experiment's own runs (the same seeds): at sigma 0 they are Table 7.1's samples
+    const std::uint64_t seed = unit_seed(o_.seed, "homogeneous", "dynamic");
+    const std::vector<UnitResult> runs = each_unit(sigmas * segments, [&](int u) {
+      const int k = u % segments;
+      return dynamic_run(*team, seed, k, std::min(o_.segment_s, o_.dynamic_s - k * o_.segment_s),
+                         o_.noise_sigmas_m[static_cast<std::size_t>(u / segments)]);
+    });
+    std::string csv = "sigma_m,intending_0,intending_1,intending_2,intending_3,n\n";
+    std::string text = "Fig. 7.9: robots intending to go (0 / 1 / 2 / 3, %), three AGILO, shared belief, learned model,\n"
+                       "          noise of sigma on their estimates of each other (x, y in m; heading in rad)\n";
+    const std::size_t bit = static_cast<std::size_t>(agents::WouldGo::bit(agents::Strategy::kImplicitSharedBelief, 0));
+    for (int k = 0; k < sigmas; ++k) {
+      UnitResult sum;
+      for (int g = 0; g < segments; ++g) sum.add(runs[static_cast<std::size_t>(k * segments + g)]);
+      const PairCounts& c = sum.pairs[bit];
+      // a sample in which nobody knows the ball: nobody intends
+      const std::uint64_t n = c.samples + sum.ball_unknown;
+      const double shares[4] = {share(c.going[0] + sum.ball_unknown, n), share(c.going[1], n), share(c.going[2], n),
+                                share(c.going[3] + c.going[4], n)};
+      const double sigma = o_.noise_sigmas_m[static_cast<std::size_t>(k)];
+      csv += fixed(sigma, 2);
+      char line[160];
+      std::snprintf(line, sizeof line, "  sigma %.2f:  %5.1f %5.1f %5.1f %5.1f   (n %llu)\n", sigma, 100 * shares[0],
+                    100 * shares[1], 100 * shares[2], 100 * shares[3], static_cast<unsigned long long>(n));
+      text += line;
+      for (double v : shares) csv += "," + fixed(100 * v, 2);
+      csv += "," + std::to_string(n) + "\n";
+    }
+    if (auto ok = save("fig_7_9.csv", csv); !ok) return ok.error();
+    if (o_.plots) {
+      if (auto ok = detail::plot(o_.out_dir, "fig_7_9", fig_7_9_script()); !ok) return ok.error();
+    }
+    return text;
+  }
+
+  static std::string fig_7_9_script() {
+    return "set title 'Fig. 7.9: robots intending to approach the ball (three AGILO, shared belief)'\n"
+           "set style data histograms\nset style histogram rowstacked\nset style fill solid 0.8 border -1\n"
+           "set boxwidth 0.75\nset xlabel 'noise on the estimates of the teammates (sigma, m and rad)'\n"
+           "set ylabel 'share of samples (%)'\nset yrange [0:100]\nset key outside right\n"
+           "plot 'fig_7_9.csv' using 2:xtic(1) title '0', '' using 3 title '1 (success)', '' using 4 title '2', "
+           "'' using 5 title '3'\n";
   }
 
   // Q6: the homogeneous team under every radio quality and field of view

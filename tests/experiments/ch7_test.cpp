@@ -41,6 +41,7 @@ Ch7Options small(int jobs, const std::string& name) {
   o.static_configurations = 8;
   o.ceiling_configurations = 4;
   o.ceiling_repeats = 2;
+  o.noise_sigmas_m = {0.0, 0.5};
   o.qualities = {0.0, 1.0};
   o.fovs_deg = {90, 360};
   o.fig_7_12_seeds = 2;
@@ -58,7 +59,7 @@ TEST(Chapter7, ASmallRunWritesTable71ForEveryTeam) {
   ASSERT_TRUE(summary.ok()) << summary.error().message();
   EXPECT_NE(summary->find("(seed 99.0 %)"), std::string::npos) << *summary;
   for (const char* f : {"table_7_1.json", "table_7_1.csv", "table_7_1.png", "static_decisions.csv", "run.json",
-                        "fig_7_12.csv", "fig_7_12.png", "fig_7_12_explicit.csv", "fig_7_12_implicit_shared_belief.csv"})
+                        "fig_7_9.csv", "fig_7_9.png", "fig_7_12.csv", "fig_7_12.png", "fig_7_12_explicit.csv", "fig_7_12_implicit_shared_belief.csv"})
     EXPECT_TRUE(fs::exists(fs::path(o.out_dir) / f)) << f;
   const auto table = nlohmann::json::parse(read(fs::path(o.out_dir) / "table_7_1.json"));
   double learned_quickest = 0, distance_quickest = 0;
@@ -120,6 +121,24 @@ TEST(Chapter7, ASmallRunWritesTable71ForEveryTeam) {
     EXPECT_EQ(by_cell[std::string("implicit_no_comm,0.00,") + fov], by_cell[std::string("implicit_no_comm,1.00,") + fov]);
   // explicit lives on the radio: with it every robot hears the others' times, without it none
   EXPECT_GT(by_cell["explicit,1.00,360"].first, by_cell["explicit,0.00,360"].first);
+  // Fig. 7.9 at sigma 0 is the dynamic experiment's own samples (a sample nobody knew the ball in: 0 intending)
+  std::istringstream bars(read(fs::path(o.out_dir) / "fig_7_9.csv"));
+  std::getline(bars, line);
+  EXPECT_EQ(line, "sigma_m,intending_0,intending_1,intending_2,intending_3,n");
+  std::vector<std::vector<double>> levels;
+  while (std::getline(bars, line)) {
+    std::vector<double> f;
+    std::stringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) f.push_back(std::stod(c));
+    ASSERT_EQ(f.size(), 6u) << line;
+    EXPECT_NEAR(f[1] + f[2] + f[3] + f[4], 100.0, 0.05) << line;
+    EXPECT_EQ(f[5], 200) << line;
+    levels.push_back(f);
+  }
+  ASSERT_EQ(levels.size(), 2u);
+  const auto& h = table["homogeneous"];
+  const double judged = h["n"].get<double>(), all = judged + h["ball_unknown_samples"].get<double>();
+  EXPECT_NEAR(levels[0][2], 100 * h["intending"]["1"].get<double>() * judged / all, 0.01);
   const auto run = nlohmann::json::parse(read(fs::path(o.out_dir) / "run.json"));
   EXPECT_EQ(run["jobs"].get<int>(), 2);
   EXPECT_GT(run["sim_s"].get<double>(), 0.0);
@@ -130,7 +149,7 @@ TEST(Chapter7, TheSameForAnyNumberOfJobs) {
   one.teams = two.teams = {"mixed"};
   ASSERT_TRUE(reproduce_ch7(one).ok());
   ASSERT_TRUE(reproduce_ch7(two).ok());
-  for (const char* f : {"table_7_1.json", "static_decisions.csv", "table_7_1.csv", "fig_7_12.csv"})
+  for (const char* f : {"table_7_1.json", "static_decisions.csv", "table_7_1.csv", "fig_7_9.csv", "fig_7_12.csv"})
     EXPECT_EQ(read(fs::path(one.out_dir) / f), read(fs::path(two.out_dir) / f)) << f;
 }
 

@@ -57,6 +57,10 @@ struct BotOptions {
   // the telemetry (Telemetry.would_go); off by default: it costs about three
   // times the bot's own coordination (docs/bots.md)
   bool record_strategies = false;
+  // an experiment's knob (Fig. 7.9): noise on this robot's estimates of its
+  // teammates as the implicit strategies judge them (Coordinator::set_estimate_noise)
+  double teammate_estimate_noise = 0;  // sigma: m for x and y, rad for the heading
+  std::uint64_t teammate_estimate_noise_seed = 0;
 };
 
 /// One robot's mind across cycles; usable in-process without a transport.

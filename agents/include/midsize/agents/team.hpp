@@ -15,6 +15,7 @@
 /// it is not among them, the higher player number goes.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <array>
 #include <map>
@@ -160,6 +161,15 @@ class Coordinator {
   }
   void set_strategy(Strategy strategy) { strategy_ = strategy; }
   Strategy strategy() const { return strategy_; }
+  /// An experiment's knob (the seed's Fig. 7.9): Gaussian noise of `sigma`
+  /// added to this robot's estimate of every teammate it judges (x and y in
+  /// metres, the heading in radians, the same number), drawn afresh each
+  /// time from `seed`'s stream in teammate-number order. The implicit
+  /// strategies judge teammates; explicit and common ground take their word.
+  void set_estimate_noise(double sigma, std::uint64_t seed) {
+    noise_sigma_m_ = sigma;
+    noise_ = NoiseStream(seed);
+  }
 
  private:
   struct Heard {
@@ -183,9 +193,30 @@ class Coordinator {
   Subjects subjects(Strategy strategy, const Knowledge& knowledge,
                     const std::optional<Eigen::Vector2d>& ball_at) const;
   Coordination judge(const Subjects& subjects, const TeamTimeModels& models) const;
+  // splitmix64 and Box–Muller, so the draws do not depend on the standard library
+  class NoiseStream {
+   public:
+    explicit NoiseStream(std::uint64_t seed = 0) : state_(seed) {}
+    double normal() {
+      const double u1 = (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53;
+      const double u2 = static_cast<double>(next() >> 11) * 0x1.0p-53;
+      return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
+    }
+
+   private:
+    std::uint64_t next() {
+      std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      return z ^ (z >> 31);
+    }
+    std::uint64_t state_;
+  };
   const Roster& roster_;
   double margin_s_, timeout_s_;
   bool radio_ = true;
+  double noise_sigma_m_ = 0;
+  mutable NoiseStream noise_;
   std::shared_ptr<const TeamTimeModels> time_models_ = std::make_shared<TeamTimeModels>();
   std::vector<std::shared_ptr<const TeamTimeModels>> all_models_;
   Strategy strategy_ = Strategy::kCommonGround;

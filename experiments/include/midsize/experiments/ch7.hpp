@@ -45,6 +45,11 @@ struct Ch7Options {
   int ceiling_configurations = 200;
   int ceiling_repeats = 4;
   bool others_stand = true;    // the seed's roll-out; false: the others leave the field (an ablation)
+  /// Fig. 7.9 (the homogeneous team): the dynamic experiment again with
+  /// Gaussian noise of each sigma on every robot's estimates of its
+  /// teammates (x, y in m, the heading in rad), drawn per observer.
+  bool fig_7_9 = true;
+  std::vector<double> noise_sigmas_m = {0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
   /// Fig. 7.12 (the homogeneous team): the radio's quality (outages only,
   /// in both directions) × the cameras' field of view; every strategy is
   /// recorded at once in each run, `fig_7_12_seeds` runs of
@@ -59,7 +64,7 @@ struct Ch7Options {
 };
 
 /// Runs the chapter's experiments and writes results/ch7/ (table_7_1.json,
-/// static_decisions.csv, fig_7_12.csv, PNGs, run.json). Returns the
+/// static_decisions.csv, fig_7_9.csv, fig_7_12.csv, PNGs, run.json). Returns the
 /// printed summary, the seed's figure beside ours.
 Result<std::string> reproduce_ch7(const Ch7Options& options);
 
