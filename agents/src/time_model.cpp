@@ -73,11 +73,7 @@ Interception intercept_ball(const MotionLimits& l, const RobotMotion& r, const B
   constexpr std::size_t kRecent = 32;
   thread_local std::array<std::pair<Question, Interception>, kRecent> recent{};
   thread_local std::size_t filled = 0, next = 0;
-  Question q;
-  std::memset(&q, 0, sizeof q);
-  q.limits = l;
-  q.robot = r;
-  q.ball = b;
+  const Question q{l, r, b};  // no padding (asserted above): every byte is an input's
   for (std::size_t k = 0; k < filled; ++k)
     if (recent[k].first == q) return recent[k].second;
   const Interception at = search_interception(l, r, b);
