@@ -381,10 +381,7 @@ class Chapter7 {
                       "ball_speed_belief_mps\n";
     std::string text = "Table 7.1: implicit coordination with shared belief (ours beside the seed's)\n";
     for (const std::string& team : o_.teams) {
-      sim::LoadOptions load;
-      load.config_dir = o_.config_dir;
-      const std::string dir = o_.config_dir.empty() ? sim::default_config_dir() : o_.config_dir;
-      sim::LoadResult model = sim::load_match_file(dir + "/matches/" + match_file_of(team) + ".yaml", load);
+      sim::LoadResult model = load_team(team);
       if (!model) return model.error();
       if (model->teams[0].robots.size() < 2)
         return Error{"the team needs two field players or more", match_file_of(team)};
@@ -428,6 +425,14 @@ class Chapter7 {
   }
 
  private:
+  // a team's shipped match file (config/matches/ch7-*.yaml)
+  sim::LoadResult load_team(const std::string& team) const {
+    sim::LoadOptions load;
+    load.config_dir = o_.config_dir;
+    const std::string dir = o_.config_dir.empty() ? sim::default_config_dir() : o_.config_dir;
+    return sim::load_match_file(dir + "/matches/" + match_file_of(team) + ".yaml", load);
+  }
+
   void say(const std::string& line) const {
     if (o_.progress) o_.progress(line);
   }
@@ -529,10 +534,7 @@ class Chapter7 {
 
   // Q4: the homogeneous team's dynamic experiment again, the robots' estimates of each other noisier
   Result<std::string> fig_7_9() {
-    const std::string dir = o_.config_dir.empty() ? sim::default_config_dir() : o_.config_dir;
-    sim::LoadOptions load;
-    load.config_dir = o_.config_dir;
-    sim::LoadResult team = sim::load_match_file(dir + "/matches/ch7-homogeneous.yaml", load);
+    sim::LoadResult team = load_team("homogeneous");
     if (!team) return team.error();
     const int segments = static_cast<int>(std::ceil(o_.dynamic_s / o_.segment_s - 1e-9));
     const int sigmas = static_cast<int>(o_.noise_sigmas_m.size());
@@ -562,8 +564,9 @@ class Chapter7 {
       std::snprintf(line, sizeof line, "  sigma %.2f:  %5.1f %5.1f %5.1f %5.1f   (n %llu)\n", sigma, 100 * shares[0],
                     100 * shares[1], 100 * shares[2], 100 * shares[3], static_cast<unsigned long long>(n));
       text += line;
-      for (double v : shares) csv += "," + fixed(100 * v, 2);
-      csv += "," + std::to_string(n) + "\n";
+      // appended piece by piece: "," + a temporary trips GCC 12's -Wrestrict (a false positive)
+      for (double v : shares) (csv += ',') += fixed(100 * v, 2);
+      ((csv += ',') += std::to_string(n)) += '\n';
     }
     if (auto ok = save("fig_7_9.csv", csv); !ok) return ok.error();
     if (o_.plots) {
@@ -583,10 +586,7 @@ class Chapter7 {
 
   // Q6: the homogeneous team under every radio quality and field of view
   Result<std::string> fig_7_12() {
-    const std::string dir = o_.config_dir.empty() ? sim::default_config_dir() : o_.config_dir;
-    sim::LoadOptions load;
-    load.config_dir = o_.config_dir;
-    sim::LoadResult team = sim::load_match_file(dir + "/matches/ch7-homogeneous.yaml", load);
+    sim::LoadResult team = load_team("homogeneous");
     if (!team) return team.error();
     const int q_count = static_cast<int>(o_.qualities.size()), f_count = static_cast<int>(o_.fovs_deg.size());
     const int seeds = o_.fig_7_12_seeds, cells = q_count * f_count;
