@@ -71,6 +71,10 @@ int main(int argc, char** argv) {
   app.add_option("--time-model", time_model,
                  "the bots' coordination utility: learned, analytic, distance-over-speed or distance")
       ->capture_default_str();
+  bool record_strategies = false;
+  app.add_flag("--record-strategies", record_strategies,
+               "every bot records, each cycle, whom each strategy with each time model would send "
+               "(Telemetry.would_go; costs the bots' CPU)");
   app.add_flag("--eval", eval, "print the midsize-replay eval report of the match");
   app.add_option("--join-timeout", join_timeout_s,
                  "wall seconds the server waits for every bot to join")
@@ -168,6 +172,7 @@ int main(int argc, char** argv) {
         "--number", std::to_string(r.number), "--token", tokens[t]};
     if (no_radio) args.push_back("--no-radio");
     args.insert(args.end(), {"--time-model", time_model, "--coordination", coordination});
+    if (record_strategies) args.push_back("--record-strategies");
     const fs::path log =
         logs / ("team" + std::to_string(t) + "_" + std::to_string(r.number) + ".log");
     bots.push_back({name, log,

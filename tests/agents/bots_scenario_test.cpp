@@ -435,6 +435,37 @@ TEST(BotScenario, MidsizeMatchFailsWhenTheLogCouldNotBeWritten) {
   EXPECT_NE(out.find("_incomplete.mslog"), std::string::npos) << out;
 }
 
+// --record-strategies reaches every bot: each one's telemetry says what
+// every strategy with every time model would have it do; without it, nothing
+TEST(BotScenario, MidsizeMatchPassesRecordStrategiesToEveryBot) {
+  for (const bool record : {true, false}) {
+    const std::string dir = temp_dir(record ? "record_strategies" : "no_record_strategies");
+    std::vector<std::string> args = {kBin + "/midsize-match", "--half", "5", "--record-dir", dir + "/m"};
+    if (record) args.push_back("--record-strategies");
+    mt::ChildProcess match(args, dir + "/match.err");
+    ASSERT_EQ(match.wait_exit(std::chrono::seconds(120)), 0) << match.stderr_text();
+    auto log = log_named_in(match.first_line() + match.rest_of_stdout());
+    ASSERT_TRUE(log);
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> judged;  // (team, number) -> cycles with a record
+    int commands = 0;
+    v1::LogRecord rec;
+    while (log->next(rec)) {
+      if (!rec.has_input() || !rec.input().has_command()) continue;
+      v1::Telemetry t;
+      if (!t.ParseFromString(rec.input().command().telemetry())) continue;
+      ++commands;
+      if (t.would_go_judged() != 0) ++judged[{rec.input().team(), rec.input().number()}];
+    }
+    ASSERT_GT(commands, 1000);
+    if (record) {
+      ASSERT_EQ(judged.size(), 8u);  // every robot of both teams
+      for (const auto& [robot, cycles] : judged) EXPECT_GT(cycles, 100) << robot.first << " #" << robot.second;
+    } else {
+      EXPECT_TRUE(judged.empty());
+    }
+  }
+}
+
 TEST(BotScenario, MidsizeMatchRefusesABadMatchFileBeforeAnythingStarts) {
   const std::string dir = temp_dir("badfile");
   std::ofstream(dir + "/bad.yaml")
