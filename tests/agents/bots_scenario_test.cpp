@@ -369,7 +369,10 @@ TEST(BotScenario, ABotWhoseConnectionDropsRejoinsAndPlaysOn) {
        "Solo", "--number", "2", "--token", server.token(0)},
       temp_dir("drop") + "/bot.err");
   EXPECT_EQ(bot.wait_exit(std::chrono::seconds(60)), 0) << bot.stderr_text();
-  EXPECT_EQ(relay.connections(), 2);
+  // the re-join may take another attempt: a server that has not yet seen the
+  // old connection close answers ROBOT_CLAIMED, and the bot tries again (under load)
+  EXPECT_GE(relay.connections(), 2);
+  EXPECT_LE(relay.connections(), 1 + 8);  // the first, then at most its 8 attempts to re-join
   EXPECT_NE(bot.stderr_text().find("reconnects 1"), std::string::npos) << bot.stderr_text();
   auto log = log_of(server);
   ASSERT_TRUE(log);
