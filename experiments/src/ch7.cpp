@@ -15,6 +15,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <thread>
 
 #include "detail/draws.hpp"
@@ -46,6 +47,13 @@ struct SeedCell {
 };
 const std::map<std::string, SeedCell> kSeedModel = {{"homogeneous", {0.99, 0.96}}, {"mixed", {0.96, 0.92}}};
 const std::map<std::string, SeedCell> kSeedDistance = {{"homogeneous", {0.99, 0.81}}, {"mixed", {0.95, 0.68}}};
+
+// a seed figure of a team (agreement or "quickest"), when the seed has the team
+std::optional<double> seed_share(const std::map<std::string, SeedCell>& table, const std::string& team, bool agree) {
+  const auto it = table.find(team);
+  if (it == table.end()) return std::nullopt;
+  return agree ? it->second.agree : it->second.quickest;
+}
 
 std::string match_file_of(const std::string& team) {
   if (team == "homogeneous") return "ch7-homogeneous";
@@ -879,16 +887,17 @@ class Chapter7 {
   std::string summary(const std::string& team, const json& t) const {
     std::string s = "  " + team + " (dynamic " + std::to_string(t["n"].get<std::uint64_t>()) + " samples, static " +
                     std::to_string(t["n_quickest"].get<std::uint64_t>()) + " decisions)\n";
-    const auto model = kSeedModel.find(team), distance = kSeedDistance.find(team);
-    auto seed = [](const std::map<std::string, SeedCell>::const_iterator& it, const std::map<std::string, SeedCell>& m,
-                   bool agree) { return it == m.end() ? std::string("—") : percent(agree ? it->second.agree : it->second.quickest); };
+    auto seed = [&team](const std::map<std::string, SeedCell>& table, bool agree) {
+      const auto v = seed_share(table, team, agree);
+      return v ? percent(*v) : std::string("—");
+    };
     const json& d = t["by_time_model"]["distance"];
     s += "    chose the same robot   learned " + percent(t["agree"].get<double>()) + " (seed " +
-         seed(model, kSeedModel, true) + ")   distance " + percent(d["agree"].get<double>()) + " (seed " +
-         seed(distance, kSeedDistance, true) + ")\n";
+         seed(kSeedModel, true) + ")   distance " + percent(d["agree"].get<double>()) + " (seed " +
+         seed(kSeedDistance, true) + ")\n";
     s += "    chose the quickest     learned " + percent(t["quickest"].get<double>()) + " (seed " +
-         seed(model, kSeedModel, false) + ")   distance " + percent(d["quickest"].get<double>()) + " (seed " +
-         seed(distance, kSeedDistance, false) + ")\n";
+         seed(kSeedModel, false) + ")   distance " + percent(d["quickest"].get<double>()) + " (seed " +
+         seed(kSeedDistance, false) + ")\n";
     s += "    random ball: quickest  learned " + percent(t["quickest_random_ball"].get<double>()) + "   distance " +
          percent(d["quickest_random_ball"].get<double>()) + "; learned model's MAE on the roll-outs " +
          fixed(t["prediction_mae_s"].get<double>(), 3) + " s\n";
@@ -901,14 +910,15 @@ class Chapter7 {
   static std::string table_csv(const json& table) {
     std::string csv = "cell,seed_learned,learned,seed_distance,distance\n";
     for (const auto& [team, t] : table.items()) {
-      const auto model = kSeedModel.find(team), distance = kSeedDistance.find(team);
-      auto seed = [](const std::map<std::string, SeedCell>::const_iterator& it, const std::map<std::string, SeedCell>& m,
-                     bool agree) { return it == m.end() ? std::string("") : fixed(100 * (agree ? it->second.agree : it->second.quickest), 1); };
+      auto seed = [&team](const std::map<std::string, SeedCell>& table, bool agree) {
+        const auto v = seed_share(table, team, agree);
+        return v ? fixed(100 * *v, 1) : std::string();
+      };
       std::string label = team == "mixed_2_1" ? "mixed 2+1" : team;  // gnuplot reads _ as a subscript
       for (const char* what : {"agree", "quickest"}) {
         const bool agree = std::string(what) == "agree";
-        csv += label + " " + what + "," + seed(model, kSeedModel, agree) + "," + fixed(100 * t[what].get<double>(), 1) +
-               "," + seed(distance, kSeedDistance, agree) + "," +
+        csv += label + " " + what + "," + seed(kSeedModel, agree) + "," + fixed(100 * t[what].get<double>(), 1) +
+               "," + seed(kSeedDistance, agree) + "," +
                fixed(100 * t["by_time_model"]["distance"][what].get<double>(), 1) + "\n";
       }
     }
