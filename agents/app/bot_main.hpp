@@ -74,8 +74,20 @@ inline int bot_main(
       ->capture_default_str();
   app.add_flag("--record-strategies", options.bot.record_strategies,
                "record in the telemetry what every coordination strategy and time model would do");
+  std::string failure_tree;
+  app.add_option("--failure-tree", failure_tree,
+                 "a coordination-failure tree (JSON, e.g. results/ch7/fig_7_10_homogeneous.json): where it "
+                 "predicts failure, the higher number of the two best goes");
   app.add_option("--goto", go_to, goto_help);
   CLI11_PARSE(app, argc, argv);
+  if (!failure_tree.empty()) {
+    auto predictor = FailurePredictor::from_file(failure_tree);
+    if (!predictor) {
+      std::cerr << program << ": --failure-tree: " << predictor.error().message() << "\n";
+      return 2;
+    }
+    options.bot.failure_prediction = std::make_shared<const FailurePredictor>(std::move(*predictor));
+  }
   if (!strategy_named(options.bot.coordination)) {
     std::cerr << program
               << ": --coordination must be common-ground, explicit, implicit-no-comm or implicit-shared-belief, not '"

@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "master seed (default: the match file's)");
   app.add_flag("--no-radio", no_radio, "bots neither send nor hear the team radio");
-  std::string time_model = "analytic", coordination = "common-ground";
+  std::string time_model = "learned", coordination = "common-ground";
   app.add_option("--coordination", coordination,
                  "who goes for the ball: common-ground, explicit, implicit-no-comm or implicit-shared-belief")
       ->capture_default_str();

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
+#include <mutex>
 
 #include "detail/geometry.hpp"
 #include "midsize/models/dataset.hpp"
@@ -150,6 +152,25 @@ const std::vector<std::string>& time_model_names() {
   return names;
 }
 
+namespace {
+
+// Every bot of a process (an experiment builds thousands) shares one parsed
+// copy of a shipped model: the files do not change while it runs.
+Result<std::shared_ptr<const TimeModel>> shipped_learned_model(const std::string& robot_type) {
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const TimeModel>> loaded;
+  const std::string file = shipped_model_file(robot_type, "approachBall");
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = loaded.find(file); it != loaded.end()) return it->second;
+  auto model = learned_time_model(file);
+  if (!model) return model.error();
+  std::shared_ptr<const TimeModel> shared(std::move(*model));
+  loaded.emplace(file, shared);
+  return shared;
+}
+
+}  // namespace
+
 TeamTimeModels::TeamTimeModels() : name_("analytic"), shared_(analytic_time_model()) {}
 
 Result<TeamTimeModels> TeamTimeModels::named(std::string_view name, const std::vector<std::string>& robot_types) {
@@ -172,9 +193,9 @@ Result<TeamTimeModels> TeamTimeModels::named(std::string_view name, const std::v
   for (const std::string& type : robot_types) {
     if (std::any_of(out.by_type_.begin(), out.by_type_.end(), [&](const auto& e) { return e.first == type; }))
       continue;
-    auto model = learned_time_model(shipped_model_file(type, "approachBall"));
+    auto model = shipped_learned_model(type);
     if (!model) return model.error();
-    out.by_type_.emplace_back(type, std::shared_ptr<const TimeModel>(std::move(*model)));
+    out.by_type_.emplace_back(type, std::move(*model));
   }
   return out;
 }

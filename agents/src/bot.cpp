@@ -31,11 +31,14 @@ Bot::Bot(const v1::Welcome& welcome, const BrainFactory& brain, BotOptions optio
   const std::optional<Strategy> strategy = strategy_named(options.coordination);
   if (!strategy) throw std::invalid_argument("--coordination: no strategy named '" + options.coordination + "'");
   team_.coordinator().set_strategy(*strategy);
+  team_.coordinator().set_failure_prediction(options.failure_prediction);
   if (options.teammate_estimate_noise > 0)
     team_.coordinator().set_estimate_noise(options.teammate_estimate_noise,
                                            options.teammate_estimate_noise_seed ^ (0x9e37ULL * roster_.number));
   // every model too, for the telemetry's record of what each would have done
-  // (a type without a learned model leaves that model out of the record)
+  // and the explicit strategy's message (a type without a learned model
+  // leaves that model out); not loaded where neither needs them
+  if (!options.record_strategies && *strategy != Strategy::kExplicit) return;
   std::vector<std::shared_ptr<const TeamTimeModels>> all;
   for (const std::string& name : time_model_names()) {
     auto m = TeamTimeModels::named(name, types);

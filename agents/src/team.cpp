@@ -167,11 +167,15 @@ Coordinator::Subjects Coordinator::subjects(Strategy strategy, const Knowledge& 
     return out;  // no ball: nobody to choose
   }
   const auto seen = strategy == Strategy::kExplicit ? std::vector<TeammateEstimate>{} : b.teammates();
-  const auto heard = strategy == Strategy::kExplicit ? latest_heard(b.now_s())
-                                                     : std::map<std::uint32_t, const v1::SharedBelief*>{};
+  const auto heard = strategy == Strategy::kImplicitNoComm ? std::map<std::uint32_t, const v1::SharedBelief*>{}
+                                                           : latest_heard(b.now_s());
   for (std::uint32_t n : roster_.field_players()) {
     if (n == roster_.number) {
       out.judged.push_back({n, own_motion(b)});
+    } else if (const auto h = heard.find(n);
+               strategy == Strategy::kImplicitSharedBelief && h != heard.end() && !h->second->has_ball()) {
+      // its shared belief says it knows no ball: it cannot go for it, however near it is
+      continue;
     } else if (strategy == Strategy::kExplicit) {
       // its own word for its own time, or nothing
       if (const auto h = heard.find(n); h != heard.end()) out.told.push_back({n, h->second});
@@ -237,7 +241,7 @@ WouldGo Coordinator::would_go(const Knowledge& knowledge, const std::set<std::ui
       Coordination c = strategy == Strategy::kCommonGround
                            ? common_ground(*all_models_[m], knowledge.belief, ball_at)
                            : judge(given, *all_models_[m]);
-      choose(c, excluded, previous_by_pair_[static_cast<std::size_t>(bit)]);
+      choose(c, excluded, previous_by_pair_[static_cast<std::size_t>(bit)], strategy == Strategy::kCommonGround);
       w.judged |= 1u << bit;
       w.named[static_cast<std::size_t>(bit)] = c.interceptor;
       if (c.interceptor == roster_.number) w.go |= 1u << bit;
@@ -348,25 +352,44 @@ Coordination Coordinator::common_ground(const TeamTimeModels& models, const Beli
 }
 
 void Coordinator::choose(Coordination& c, const std::set<std::uint32_t>& excluded) {
-  choose(c, excluded, previous_);
+  choose(c, excluded, previous_, strategy_ == Strategy::kCommonGround);
+  if (!failure_prediction_) return;
+  std::vector<Candidate> eligible;
+  for (const Candidate& t : c.times)
+    if (!excluded.contains(t.number)) eligible.push_back(t);
+  c.failure_predicted = failure_prediction_->predicts_failure(eligible, roster_.number);
+  if (c.failure_predicted) {
+    c.interceptor = FailurePredictor::locker_room_choice(eligible);
+    previous_ = {c.interceptor, 0, 0};
+  }
 }
 
-void Coordinator::choose(Coordination& c, const std::set<std::uint32_t>& excluded,
-                         std::uint32_t& previous) const {
+void Coordinator::choose(Coordination& c, const std::set<std::uint32_t>& excluded, Memory& memory,
+                         bool dwell) const {
   std::vector<Candidate> eligible;
   for (const Candidate& t : c.times)
     if (!excluded.contains(t.number)) eligible.push_back(t);
   if (eligible.empty()) {
-    c.interceptor = previous = 0;
+    c.interceptor = 0;
+    memory = {};
     return;
   }
   double best = eligible.front().time_s;
   for (const Candidate& t : eligible) best = std::min(best, t.time_s);
+  const bool current_eligible = std::any_of(eligible.begin(), eligible.end(),
+                                            [&](const Candidate& t) { return t.number == memory.interceptor; });
   const auto keep = std::find_if(eligible.begin(), eligible.end(), [&](const Candidate& t) {
-    return t.number == previous && t.time_s <= best + margin_s_;
+    return t.number == memory.interceptor && t.time_s <= best + margin_s_;
   });
-  c.interceptor = keep != eligible.end() ? previous : choose_interceptor(eligible, margin_s_);
-  previous = c.interceptor;
+  const std::uint32_t wanted = keep != eligible.end() ? memory.interceptor : choose_interceptor(eligible, margin_s_);
+  if (!dwell || wanted == memory.interceptor || !current_eligible || memory.interceptor == 0) {
+    memory = {wanted, 0, 0};  // no current one (or it is out): the choice at once
+  } else {
+    // beaten for long enough, by whichever challenger: the choice of now
+    memory.challenger = wanted;
+    if (++memory.challenger_cycles >= dwell_cycles_) memory = {wanted, 0, 0};
+  }
+  c.interceptor = memory.interceptor;
 }
 
 Eigen::Vector2d way_point(const Eigen::Vector2d& from, const Eigen::Vector2d& to,

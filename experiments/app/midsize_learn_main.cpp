@@ -124,6 +124,10 @@ int main(int argc, char** argv) {
   reproduce->add_option("--curve-seeds", curve_seeds, "Fig. 4.6 seeds per point")->check(CLI::PositiveNumber);
   std::vector<int> curve_episodes;
   reproduce->add_option("--curve-episodes", curve_episodes, "Fig. 4.6 values of n_e");
+  std::vector<int> approach_min_examples;
+  reproduce->add_option("--approach-min-examples", approach_min_examples,
+                        "ch4: the values of WEKA's -M the approachBall row chooses among with n_i (default 4 20 100)")
+      ->check(CLI::Range(2, 100000));
   int ch7_configurations = 1000;
   double ch7_dynamic_s = 1800;
   std::vector<std::string> ch7_teams;
@@ -131,8 +135,14 @@ int main(int argc, char** argv) {
                         "ch7: static configurations per team and ball (default 1000)")->check(CLI::PositiveNumber);
   reproduce->add_option("--dynamic-s", ch7_dynamic_s, "ch7: simulated seconds of the dynamic experiment per team (default 1800)")
       ->check(CLI::PositiveNumber);
-  bool no_fig_7_12 = false, no_fig_7_9 = false;
+  bool no_fig_7_12 = false, no_fig_7_9 = false, no_failure_prediction = false;
   reproduce->add_flag("--no-fig-7-9", no_fig_7_9, "ch7: leave out the estimation-noise sweep");
+  reproduce->add_flag("--no-failure-prediction", no_failure_prediction,
+                      "ch7: leave out Q5 (Figs. 7.10, 7.11 and the locker-room fallback)");
+  std::vector<double> fallback_sigmas_m;
+  reproduce->add_option("--fallback-sigmas", fallback_sigmas_m,
+                        "ch7: the Fig. 7.9 noises (m) the fallback is measured at (default 0.5)")
+      ->check(CLI::Range(0.0, 10.0));
   double fig_7_12_cell_s = 300;
   int fig_7_12_seeds = 3;
   reproduce->add_flag("--no-fig-7-12", no_fig_7_12, "ch7: leave out the radio quality x field of view grid");
@@ -283,6 +293,8 @@ int main(int argc, char** argv) {
     o.dynamic_s = ch7_dynamic_s;
     if (!ch7_teams.empty()) o.teams = ch7_teams;
     o.fig_7_9 = !no_fig_7_9;
+    o.failure_prediction = !no_failure_prediction;
+    if (!fallback_sigmas_m.empty()) o.fallback_sigmas_m = fallback_sigmas_m;
     o.fig_7_12 = !no_fig_7_12;
     o.fig_7_12_cell_s = fig_7_12_cell_s;
     o.fig_7_12_seeds = fig_7_12_seeds;
@@ -295,6 +307,7 @@ int main(int argc, char** argv) {
     o.collision_runs = collision_runs;
     o.repeat_pairs = repeat_pairs;
     o.curve_seeds = curve_seeds;
+    if (!approach_min_examples.empty()) o.approach_ball_min_examples = approach_min_examples;
     if (!curve_episodes.empty()) o.curve_episodes = curve_episodes;
     return print_summary(experiments::reproduce_ch4(o));
   }

@@ -213,12 +213,22 @@ class Chapter4 {
                 {"mae_floor_s", mean / 2}};
   }
 
+  // WEKA's M5P defaults but -M: approachBall (no seed row) chooses it with
+  // n_i — its times are noisy (a start run twice differs by 0.4–0.6 s, the
+  // floor) and leaves of a few examples fit that noise
+  static models::ModelTreeOptions tree_options(int min_examples) {
+    models::ModelTreeOptions options;
+    options.min_examples = min_examples;
+    return options;
+  }
+
   Result<json> table_row(Action action, const std::string& robot) {
     const std::string stem = robot + "_" + name(action);
     const int factor = action == Action::kDribbleBall ? std::max(1, o_.dribble_gather_factor) : 1;
-    const int n_e = factor * (o_.episodes > 0                  ? o_.episodes
-                              : action == Action::kGoToPose ? o_.go_to_pose_episodes
-                                                            : o_.other_episodes);
+    const int n_e = factor * (o_.episodes > 0                     ? o_.episodes
+                              : action == Action::kGoToPose     ? o_.go_to_pose_episodes
+                              : action == Action::kApproachBall ? o_.approach_ball_episodes
+                                                                : o_.other_episodes);
     say("Table 4.3: gathering " + std::to_string(n_e) + " " + stem + " episodes");
     const std::uint64_t set = action == Action::kGoToPose       ? 1
                               : action == Action::kGoToPosition ? 2
@@ -233,37 +243,44 @@ class Chapter4 {
     const models::Dataset validation = examples(s.validation, action, 1);
     // n_i chosen on the first quarter without peeking at the last (§4.3)
     say("Table 4.3: " + stem + ": choosing n_i");
-    std::string sweep_csv = "n_i,train_examples,validation_mae_s\n";
-    int best_ni = 1;
+    // approachBall chooses WEKA's -M on the same quarter, with n_i (tree_options)
+    const std::vector<int> leaf_sizes = action == Action::kApproachBall ? o_.approach_ball_min_examples : std::vector<int>{4};
+    std::string sweep_csv = "n_i,train_examples,validation_mae_s" + std::string(leaf_sizes.size() > 1 ? ",min_examples" : "") + "\n";
+    int best_ni = 1, best_leaf = 4;
     double best_mae = 1e300;
     json sweep = json::array();
     // the sweep's trainings are independent: they share the jobs
-    std::vector<double> sweep_mae(kExamplesPerEpisode.size());
-    std::vector<std::size_t> sweep_examples(kExamplesPerEpisode.size());
-    parallel(kExamplesPerEpisode.size(), [&](std::size_t k) {
-      const models::Dataset train = examples(s.train, action, kExamplesPerEpisode[k]);
-      sweep_examples[k] = train.size();
-      sweep_mae[k] = models::ModelTree::train(train).mae(validation);
+    const std::size_t cells = kExamplesPerEpisode.size() * leaf_sizes.size();
+    std::vector<double> sweep_mae(cells);
+    std::vector<std::size_t> sweep_examples(cells);
+    parallel(cells, [&](std::size_t c) {
+      const models::Dataset train = examples(s.train, action, kExamplesPerEpisode[c / leaf_sizes.size()]);
+      sweep_examples[c] = train.size();
+      sweep_mae[c] = models::ModelTree::train(train, tree_options(leaf_sizes[c % leaf_sizes.size()])).mae(validation);
     });
-    for (std::size_t k = 0; k < kExamplesPerEpisode.size(); ++k) {
-      const int ni = kExamplesPerEpisode[k];
-      const double mae = sweep_mae[k];
-      sweep_csv += ni_name(ni) + "," + std::to_string(sweep_examples[k]) + "," + fixed(mae, 4) + "\n";
-      sweep.push_back({{"n_i", ni_name(ni)}, {"train_examples", sweep_examples[k]}, {"validation_mae_s", mae}});
+    for (std::size_t c = 0; c < cells; ++c) {
+      const int ni = kExamplesPerEpisode[c / leaf_sizes.size()], leaf = leaf_sizes[c % leaf_sizes.size()];
+      const double mae = sweep_mae[c];
+      sweep_csv += ni_name(ni) + "," + std::to_string(sweep_examples[c]) + "," + fixed(mae, 4) +
+                   (leaf_sizes.size() > 1 ? "," + std::to_string(leaf) : std::string()) + "\n";
+      sweep.push_back({{"n_i", ni_name(ni)}, {"train_examples", sweep_examples[c]}, {"validation_mae_s", mae}});
+      if (leaf_sizes.size() > 1) sweep.back()["min_examples"] = leaf;
       if (mae < best_mae - 1e-12) {
         best_mae = mae;
         best_ni = ni;
+        best_leaf = leaf;
       }
     }
     if (auto ok = save("ni_sweep_" + stem + ".csv", sweep_csv); !ok) return ok.error();
     const std::vector<Episode> three_quarters = joined(s.train, s.validation);
     const models::Dataset train = examples(three_quarters, action, best_ni);
     const models::Dataset test = examples(s.test, action, 1);
-    const models::ModelTree tree = models::ModelTree::train(train);
+    const models::ModelTree tree = models::ModelTree::train(train, tree_options(best_leaf));
     if (action == Action::kGoToPose) goto_pose_tree_ = tree;
     const Errors ours = errors_of(test, [&](std::size_t i) { return tree.predict(test.row(i)); });
     // the model shipped to the bots is trained on all n_e episodes (the seed's step 3)
-    const models::ModelTree final_tree = models::ModelTree::train(examples(gathered->episodes, action, best_ni));
+    const models::ModelTree final_tree =
+        models::ModelTree::train(examples(gathered->episodes, action, best_ni), tree_options(best_leaf));
     if (auto ok = save("models/" + stem + ".json", final_tree.to_json()); !ok) return ok.error();
     // baselines on the same test episodes
     sim::LoadResult lab = sim::load_match_file(detail::lab_file({}, robot));
@@ -323,6 +340,7 @@ class Chapter4 {
                 {"mean_duration_s", t_bar},
                 {"gather_sim_s", t_bar * reached_train},
                 {"chosen_n_i", ni_name(best_ni)},
+                {"min_examples", best_leaf},
                 {"train_examples", train.size()},
                 {"test_episodes", test.size()},
                 {"mae_s", ours.mae},
@@ -348,7 +366,8 @@ class Chapter4 {
     summary_ += "  t * 3/4 n_e    seed " + std::string(shown.sim_time) + "   ours " +
                 hmm(t_bar * reached_train) + " (h:mm of sim time)\n";
     summary_ += "  MAE            seed " + fixed(shown.mae_s, 2) + " s ours " + fixed(ours.mae, 3) +
-                " s (" + fixed(100 * ours.mae / t_bar, 1) + " % of t; n_i " + ni_name(best_ni) + ", " +
+                " s (" + fixed(100 * ours.mae / t_bar, 1) + " % of t; n_i " + ni_name(best_ni) +
+                (leaf_sizes.size() > 1 ? ", -M " + std::to_string(best_leaf) : std::string()) + ", " +
                 std::to_string(tree.leaves()) + " leaves)\n";
     summary_ += "  baselines      distance/top speed " + fixed(naive.mae, 3) + " s, analytic " +
                 fixed(analytic.mae, 3) + " s, linear " + fixed(regression.mae, 3) +

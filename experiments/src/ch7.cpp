@@ -24,8 +24,11 @@
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/agilo.hpp"
 #include "midsize/agents/bot.hpp"
+#include "midsize/agents/failure_prediction.hpp"
 #include "midsize/agents/match.hpp"
 #include "midsize/agents/sparrow.hpp"
+#include "midsize/models/dataset.hpp"
+#include "midsize/models/decision_tree.hpp"
 #include "midsize/sim/match_loader.hpp"
 #include "midsize/sim/simulation.hpp"
 #include "midsize/wire/convert.hpp"
@@ -93,6 +96,13 @@ struct UnitResult {
   std::uint64_t ceiling_n = 0;
   double sim_s = 0;
   std::string csv;  // static: one row per robot
+  // dynamic: what the robots really decided (their own strategy and time
+  // model, and the failure fallback when it is on), sample by sample
+  std::array<std::uint64_t, 5> acted_going{};  // robots going: 0, 1, 2, 3, 4+ (samples some robot knows the ball in)
+  std::uint64_t acted_samples = 0, acted_fallbacks = 0;  // samples; robot decisions made by the fallback
+  // Q5's examples: per sample and robot that knows the ball, that robot's
+  // FailurePredictor::features, then 1 when exactly one robot went, else 0
+  std::vector<double> failure_rows;
   void add(const UnitResult& o) {
     for (std::size_t k = 0; k < pairs.size(); ++k) pairs[k].add(o.pairs[k]);
     abs_error_sum_s += o.abs_error_sum_s;
@@ -104,6 +114,10 @@ struct UnitResult {
     ceiling_n += o.ceiling_n;
     sim_s += o.sim_s;
     csv += o.csv;
+    for (std::size_t k = 0; k < acted_going.size(); ++k) acted_going[k] += o.acted_going[k];
+    acted_samples += o.acted_samples;
+    acted_fallbacks += o.acted_fallbacks;
+    failure_rows.insert(failure_rows.end(), o.failure_rows.begin(), o.failure_rows.end());
   }
 };
 
@@ -163,6 +177,10 @@ class TeamLab {
   void set_estimate_noise(double sigma, std::uint64_t seed) {
     options_.teammate_estimate_noise = sigma;
     options_.teammate_estimate_noise_seed = seed;
+  }
+  /// Q5's on-line fallback for every bot (before start_bots); null: none.
+  void set_failure_prediction(std::shared_ptr<const agents::FailurePredictor> predictor) {
+    options_.failure_prediction = std::move(predictor);
   }
   std::size_t size() const { return robots_.size(); }
   sim::RobotId id(std::size_t k) const { return robots_[k]; }
@@ -347,6 +365,41 @@ bool tally(TeamLab& lab, UnitResult& out) {
   return true;
 }
 
+// what the robots really decided this sample, and Q5's examples from it
+void tally_acted(TeamLab& lab, UnitResult& out) {
+  bool known = false;
+  for (std::size_t k = 0; k < lab.size(); ++k) known = known || lab.bot(k).belief().ball_known();
+  if (!known) return;  // nobody can go for a ball nobody knows: counted as ball_unknown
+  int going = 0;
+  for (std::size_t k = 0; k < lab.size(); ++k) {
+    const agents::Coordination& c = lab.bot(k).last_coordination();
+    going += lab.bot(k).belief().ball_known() && c.interceptor == lab.number(k);
+    out.acted_fallbacks += c.failure_predicted;
+  }
+  ++out.acted_samples;
+  ++out.acted_going[static_cast<std::size_t>(std::min(going, 4))];
+  for (std::size_t k = 0; k < lab.size(); ++k) {
+    const agents::Coordination& c = lab.bot(k).last_coordination();
+    if (!lab.bot(k).belief().ball_known() || c.times.empty()) continue;
+    const std::vector<double> x = agents::FailurePredictor::features(c.times, lab.number(k));
+    out.failure_rows.insert(out.failure_rows.end(), x.begin(), x.end());
+    out.failure_rows.push_back(going == 1 ? 1.0 : 0.0);
+  }
+}
+
+// Q5's examples as a table for the C4.5 learner
+models::Dataset failure_dataset(const std::vector<double>& rows) {
+  models::Dataset d;
+  d.relation = "coordination_failure";
+  d.features = agents::FailurePredictor::feature_names();
+  d.target = "outcome";
+  d.classes = agents::FailurePredictor::class_names();
+  const std::size_t width = d.features.size() + 1;
+  for (std::size_t i = 0; i + width <= rows.size(); i += width)
+    d.add(std::span<const double>(rows.data() + i, d.features.size()), rows[i + width - 1]);
+  return d;
+}
+
 const agents::TeamTimeModels& learned_models() {
   static const agents::TeamTimeModels models = [] {
     auto m = agents::TeamTimeModels::named("learned", {"agilo", "sparrow"});
@@ -373,8 +426,13 @@ class Chapter7 {
       return Error{"the static configurations and the dynamic time must be positive"};
     for (double fov : o_.fovs_deg)
       if (!(fov >= 0 && fov <= 360)) return Error{"a field of view of " + fixed(fov, 1) + " deg is outside 0 to 360 deg"};
-    for (double sigma : o_.noise_sigmas_m)
-      if (!(sigma >= 0 && sigma <= 10)) return Error{"a noise of " + fixed(sigma, 2) + " m is outside 0 to 10 m"};
+    for (const auto* sigmas : {&o_.noise_sigmas_m, &o_.fallback_sigmas_m})
+      for (double sigma : *sigmas)
+        if (!(sigma >= 0 && sigma <= 10)) return Error{"a noise of " + fixed(sigma, 2) + " m is outside 0 to 10 m"};
+    if (o_.failure_prediction && !o_.fallback_sigmas_m.empty() &&
+        (o_.fallback_costs.empty() ||
+         std::any_of(o_.fallback_costs.begin(), o_.fallback_costs.end(), [](double c) { return !(c > 0); })))
+      return Error{"the fallback needs costs of a missed failure, each above 0"};
     for (double q : o_.qualities)
       if (!(q >= 0 && q <= 1)) return Error{"a radio quality of " + fixed(q, 2) + " is outside 0 to 1"};
     if (o_.fig_7_12 && (o_.fig_7_12_seeds < 1 || o_.fig_7_12_cell_s <= 0 || o_.qualities.empty() || o_.fovs_deg.empty()))
@@ -388,6 +446,7 @@ class Chapter7 {
                       "named_learned,named_distance,pose_error_m,heading_error_rad,speed_belief_mps,ball_error_m,"
                       "ball_speed_belief_mps\n";
     std::string text = "Table 7.1: implicit coordination with shared belief (ours beside the seed's)\n";
+    std::map<std::string, std::vector<UnitResult>> dynamic_segments;  // Q5 learns from them
     for (const std::string& team : o_.teams) {
       sim::LoadResult model = load_team(team);
       if (!model) return model.error();
@@ -395,10 +454,14 @@ class Chapter7 {
         return Error{"the team needs two field players or more", match_file_of(team)};
       say(team + ": dynamic experiment, " + fixed(o_.dynamic_s, 0) + " s");
       const int segments = static_cast<int>(std::ceil(o_.dynamic_s / o_.segment_s - 1e-9));
-      UnitResult dynamic = run_units(segments, [&](int k) {
+      std::vector<UnitResult> segment_results = each_unit(segments, [&](int k) {
         return dynamic_run(*model, unit_seed(o_.seed, team, "dynamic"), k,
                            std::min(o_.segment_s, o_.dynamic_s - k * o_.segment_s));
       });
+      UnitResult dynamic;
+      for (const UnitResult& r : segment_results) dynamic.add(r);
+      if (team == "homogeneous") noisy_runs_[0.0] = dynamic;  // Fig. 7.9's sigma 0: the same runs
+      dynamic_segments[team] = std::move(segment_results);
       say(team + ": static experiment, fixed ball, " + std::to_string(o_.static_configurations) + " configurations");
       UnitResult fixed_ball = run_units(o_.static_configurations, [&](int k) { return configuration(*model, team, false, k); });
       say(team + ": static experiment, random ball");
@@ -412,6 +475,11 @@ class Chapter7 {
       auto bars = fig_7_9();
       if (!bars) return bars.error();
       text += *bars;
+    }
+    if (o_.failure_prediction) {
+      auto q5 = failure_prediction(dynamic_segments);
+      if (!q5) return q5.error();
+      text += *q5;
     }
     if (o_.fig_7_12) {
       auto grid = fig_7_12();
@@ -487,13 +555,15 @@ class Chapter7 {
   // Q1: navigating at random, never to the ball; sampled at 10 Hz after the warm-up
   // `length_s` of it, after the warm-up, in a simulation of its own from (seed, segment)
   // With `noise_sigma`, the robots' estimates of each other carry the Fig. 7.9 noise.
+  // With `fallback`, the robots fall back on the locker-room agreement where it predicts failure (Q5).
   UnitResult dynamic_run(const sim::MatchModel& model, std::uint64_t seed, int segment, double length_s,
-                         double noise_sigma = 0) {
+                         double noise_sigma = 0, std::shared_ptr<const agents::FailurePredictor> fallback = nullptr) {
     UnitResult out;
     detail::Draws draws(seed, static_cast<std::uint64_t>(segment));
     TeamLab lab(model, detail::chain_seed(seed, static_cast<std::uint64_t>(segment)), draws);
     if (noise_sigma > 0)
       lab.set_estimate_noise(noise_sigma, detail::chain_seed(seed ^ 0xf179ULL, static_cast<std::uint64_t>(segment)));
+    lab.set_failure_prediction(std::move(fallback));
     Eigen::Vector2d ball = lab.random_point(kClearance_m);
     lab.sim().place_ball({ball.x(), ball.y()});
     lab.place_robots(ball);
@@ -534,7 +604,10 @@ class Chapter7 {
         if ((goals[k]->position - Eigen::Vector2d(p.x, p.y)).norm() < 0.3 || now - goal_since[k] > 15) new_goal(k);
       }
       lab.cycle();
-      if (since >= 0 && since % every == 0 && !tally(lab, out)) ++out.ball_unknown;
+      if (since >= 0 && since % every == 0) {
+        if (!tally(lab, out)) ++out.ball_unknown;
+        tally_acted(lab, out);
+      }
     }
     out.sim_s = (warm_up + cycles) * cycle_s;
     return out;
@@ -554,27 +627,30 @@ class Chapter7 {
       return dynamic_run(*team, seed, k, std::min(o_.segment_s, o_.dynamic_s - k * o_.segment_s),
                          o_.noise_sigmas_m[static_cast<std::size_t>(u / segments)]);
     });
-    std::string csv = "sigma_m,intending_0,intending_1,intending_2,intending_3,n\n";
+    std::string csv = "sigma_m,intending_0,intending_1,intending_2,intending_3,n,ball_unknown\n";
     std::string text = "Fig. 7.9: robots intending to go (0 / 1 / 2 / 3, %), three AGILO, shared belief, learned model,\n"
                        "          noise of sigma on their estimates of each other (x, y in m; heading in rad)\n";
     const std::size_t bit = static_cast<std::size_t>(agents::WouldGo::bit(agents::Strategy::kImplicitSharedBelief, 0));
     for (int k = 0; k < sigmas; ++k) {
       UnitResult sum;
       for (int g = 0; g < segments; ++g) sum.add(runs[static_cast<std::size_t>(k * segments + g)]);
+      noisy_runs_[o_.noise_sigmas_m[static_cast<std::size_t>(k)]] = sum;
       const PairCounts& c = sum.pairs[bit];
-      // a sample in which nobody knows the ball: nobody intends
-      const std::uint64_t n = c.samples + sum.ball_unknown;
-      const double shares[4] = {share(c.going[0] + sum.ball_unknown, n), share(c.going[1], n), share(c.going[2], n),
+      // as Table 7.1: the samples some robot knows the ball in (the others are counted apart)
+      const std::uint64_t n = c.samples;
+      const double shares[4] = {share(c.going[0], n), share(c.going[1], n), share(c.going[2], n),
                                 share(c.going[3] + c.going[4], n)};
       const double sigma = o_.noise_sigmas_m[static_cast<std::size_t>(k)];
       csv += fixed(sigma, 2);
       char line[160];
-      std::snprintf(line, sizeof line, "  sigma %.2f:  %5.1f %5.1f %5.1f %5.1f   (n %llu)\n", sigma, 100 * shares[0],
-                    100 * shares[1], 100 * shares[2], 100 * shares[3], static_cast<unsigned long long>(n));
+      std::snprintf(line, sizeof line, "  sigma %.2f:  %5.1f %5.1f %5.1f %5.1f   (n %llu; %llu more in which no robot knew the ball)\n",
+                    sigma, 100 * shares[0], 100 * shares[1], 100 * shares[2], 100 * shares[3],
+                    static_cast<unsigned long long>(n), static_cast<unsigned long long>(sum.ball_unknown));
       text += line;
       // appended piece by piece: "," + a temporary trips GCC 12's -Wrestrict (a false positive)
       for (double v : shares) (csv += ',') += fixed(100 * v, 2);
-      ((csv += ',') += std::to_string(n)) += '\n';
+      ((csv += ',') += std::to_string(n)) += ',';
+      (csv += std::to_string(sum.ball_unknown)) += '\n';
     }
     if (auto ok = save("fig_7_9.csv", csv); !ok) return ok.error();
     if (o_.plots) {
@@ -590,6 +666,237 @@ class Chapter7 {
            "set ylabel 'share of samples (%)'\nset yrange [0:100]\nset key outside right\n"
            "plot 'fig_7_9.csv' using 2:xtic(1) title '0', '' using 3 title '1 (success)', '' using 4 title '2', "
            "'' using 5 title '3'\n";
+  }
+
+  // The homogeneous team's dynamic runs at a Fig. 7.9 noise: Fig. 7.9's own when it ran them
+  const UnitResult& noisy_runs(const sim::MatchModel& team, double sigma) {
+    if (auto it = noisy_runs_.find(sigma); it != noisy_runs_.end()) return it->second;
+    const int segments = static_cast<int>(std::ceil(o_.dynamic_s / o_.segment_s - 1e-9));
+    const std::uint64_t seed = unit_seed(o_.seed, "homogeneous", "dynamic");
+    return noisy_runs_[sigma] = run_units(segments, [&](int k) {
+             return dynamic_run(team, seed, k, std::min(o_.segment_s, o_.dynamic_s - k * o_.segment_s), sigma);
+           });
+  }
+
+  // J48's defaults, as the seed's WEKA; `missed_failure_cost` > 1 weights
+  // the Fail examples up (J48 with a cost matrix, by re-weighting)
+  static models::DecisionTree failure_tree(const models::Dataset& data, double missed_failure_cost = 1) {
+    models::DecisionTreeOptions options;
+    if (missed_failure_cost != 1) options.costs = {{0, missed_failure_cost}, {1, 0}};
+    return models::DecisionTree::train(data, options);
+  }
+
+  // Q5 (Figs. 7.10, 7.11): when does implicit coordination fail, and does
+  // falling back on the locker-room agreement where it is predicted help?
+  Result<std::string> failure_prediction(const std::map<std::string, std::vector<UnitResult>>& dynamic) {
+    json report = json::object();
+    std::string trees, text = "Fig. 7.10: predicting that coordination fails (more or fewer than one robot goes),\n"
+                              "           a C4.5 tree per team from the dynamic samples (ours; the seed gives no accuracy)\n";
+    std::shared_ptr<const agents::FailurePredictor> homogeneous;
+    for (const auto& [team, segments] : dynamic) {
+      // held out: learned on the even segments, judged on the odd ones
+      std::vector<double> even, odd, all;
+      for (std::size_t k = 0; k < segments.size(); ++k) {
+        std::vector<double>& half = k % 2 == 0 ? even : odd;
+        half.insert(half.end(), segments[k].failure_rows.begin(), segments[k].failure_rows.end());
+        all.insert(all.end(), segments[k].failure_rows.begin(), segments[k].failure_rows.end());
+      }
+      const models::Dataset data = failure_dataset(all), train = failure_dataset(even), test = failure_dataset(odd);
+      if (data.size() == 0 || train.size() == 0) continue;
+      const models::DecisionTree held = failure_tree(train);
+      const models::DecisionTree tree = failure_tree(data);
+      std::uint64_t success = 0, test_success = 0;
+      for (double y : data.y) success += y > 0.5;
+      for (double y : test.y) test_success += y > 0.5;
+      const double majority = test.size() ? std::max(share(test_success, test.size()), 1 - share(test_success, test.size())) : 0.0;
+      const double accuracy = test.size() ? held.accuracy(test) : 0.0;
+      const auto confusion = test.size() ? held.confusion(test) : std::vector<std::vector<std::size_t>>{};
+      report[team] = {{"examples", data.size()},
+                      {"success_share", share(success, data.size())},
+                      {"held_out_examples", test.size()},
+                      {"held_out_accuracy", accuracy},
+                      {"held_out_majority_accuracy", majority},
+                      {"held_out_confusion", confusion},
+                      {"leaves", tree.leaves()}};
+      trees += "=== " + team + ": " + std::to_string(data.size()) + " examples (a robot's view of a sample), " +
+               fixed(100 * share(success, data.size()), 1) + " % Success; held out " + fixed(100 * accuracy, 1) +
+               " % correct against " + fixed(100 * majority, 1) + " % for always the majority\n" + tree.to_weka_string() + "\n";
+      if (auto ok = save("fig_7_10_" + team + ".json", tree.to_json() + "\n"); !ok) return ok.error();
+      // the examples too, for WEKA (J48 on this ARFF grows the same tree)
+      if (auto ok = save("fig_7_10_" + team + ".arff", models::to_arff(data)); !ok) return ok.error();
+      char line[200];
+      std::snprintf(line, sizeof line, "  %-12s %6zu examples, %4.1f %% Success, %zu leaves; held out %4.1f %% correct (majority %4.1f %%)\n",
+                    team.c_str(), data.size(), 100 * share(success, data.size()), tree.leaves(), 100 * accuracy, 100 * majority);
+      text += line;
+      if (team == "homogeneous") {
+        auto p = agents::FailurePredictor::of(tree);
+        if (!p) return p.error();
+        homogeneous = std::make_shared<const agents::FailurePredictor>(std::move(*p));
+      }
+    }
+    if (auto ok = save("fig_7_10_tree.txt", trees); !ok) return ok.error();
+    // on line, at the Fig. 7.9 noises: a tree from that noise's runs, then fresh runs with and without it
+    sim::LoadResult team = load_team("homogeneous");
+    if (!team) return team.error();
+    json fallbacks = json::array();
+    std::shared_ptr<const agents::FailurePredictor> online;  // the first fallback's tree
+    text += "  the locker-room fallback on line (three AGILO, fresh runs, the same with and without it):\n";
+    const int segments = static_cast<int>(std::ceil(o_.dynamic_s / o_.segment_s - 1e-9));
+    for (double sigma : o_.fallback_sigmas_m) {
+      say("Q5: the fallback at noise " + fixed(sigma, 2) + " m");
+      const models::Dataset data = failure_dataset(noisy_runs(*team, sigma).failure_rows);
+      if (data.size() == 0) continue;
+      if (auto ok = save("fallback_sigma_" + fixed(sigma, 2) + ".arff", models::to_arff(data)); !ok) return ok.error();
+      // the cost of a missed failure against a needless fallback, chosen on
+      // validation runs of their own seeds; the test runs then judge it
+      auto predictor_at = [&](double cost) -> Result<std::shared_ptr<const agents::FailurePredictor>> {
+        auto p = agents::FailurePredictor::of(failure_tree(data, cost));
+        if (!p) return p.error();
+        return std::make_shared<const agents::FailurePredictor>(std::move(*p));
+      };
+      auto runs_with = [&](const std::string& part, const std::vector<std::shared_ptr<const agents::FailurePredictor>>& trees) {
+        const std::uint64_t seed = unit_seed(o_.seed, "homogeneous", part);
+        const int count = static_cast<int>(trees.size());
+        const std::vector<UnitResult> runs = each_unit(count * segments, [&](int u) {
+          const int k = u % segments;
+          return dynamic_run(*team, seed, k, std::min(o_.segment_s, o_.dynamic_s - k * o_.segment_s), sigma,
+                             trees[static_cast<std::size_t>(u / segments)]);
+        });
+        std::vector<UnitResult> sums(trees.size());
+        for (int u = 0; u < count * segments; ++u) sums[static_cast<std::size_t>(u / segments)].add(runs[static_cast<std::size_t>(u)]);
+        for (const UnitResult& r : sums) sim_s_ += r.sim_s;
+        return sums;
+      };
+      auto failures = [](const UnitResult& r) { return r.acted_samples - r.acted_going[1]; };
+      std::vector<std::shared_ptr<const agents::FailurePredictor>> candidates;
+      for (double cost : o_.fallback_costs) {
+        auto p = predictor_at(cost);
+        if (!p) return p.error();
+        candidates.push_back(*p);
+      }
+      const std::vector<UnitResult> validation = runs_with("fallback-validation", candidates);
+      std::size_t chosen = 0;
+      json swept = json::array();
+      for (std::size_t k = 0; k < validation.size(); ++k) {
+        swept.push_back({{"cost", o_.fallback_costs[k]},
+                         {"failures", share(failures(validation[k]), validation[k].acted_samples)},
+                         {"leaves", candidates[k]->tree().leaves()}});
+        if (share(failures(validation[k]), validation[k].acted_samples) <
+            share(failures(validation[chosen]), validation[chosen].acted_samples))
+          chosen = k;
+      }
+      const auto shared = candidates[chosen];
+      if (!online) online = shared;
+      if (auto ok = save("fallback_sigma_" + fixed(sigma, 2) + "_tree.json", shared->tree().to_json() + "\n"); !ok)
+        return ok.error();
+      const std::vector<UnitResult> test = runs_with("fallback-test", {nullptr, shared});
+      const UnitResult& without = test[0];
+      const UnitResult& with = test[1];
+      const double before = share(failures(without), without.acted_samples), after = share(failures(with), with.acted_samples);
+      fallbacks.push_back({{"sigma_m", sigma},
+                           {"tree_examples", data.size()},
+                           {"validation", swept},
+                           {"cost", o_.fallback_costs[chosen]},
+                           {"tree_leaves", shared->tree().leaves()},
+                           {"n", without.acted_samples},
+                           {"failures_without", before},
+                           {"failures_without_ci95", ci95(failures(without), without.acted_samples)},
+                           {"failures_with", after},
+                           {"failures_with_ci95", ci95(failures(with), with.acted_samples)},
+                           {"failures_ratio", before > 0 ? after / before : 0.0},
+                           {"intending_without", intending(without)},
+                           {"intending_with", intending(with)},
+                           {"fallback_decisions", share(with.acted_fallbacks, with.acted_samples * 3)}});
+      std::string costs;
+      for (std::size_t k = 0; k < validation.size(); ++k)
+        costs += (k ? ", " : "") + fixed(o_.fallback_costs[k], 0) + ": " +
+                 fixed(100 * share(failures(validation[k]), validation[k].acted_samples), 1) + " %";
+      text += "    sigma " + fixed(sigma, 2) + " m, failures on the validation runs by the cost of a missed failure: " + costs + "\n";
+      char line[240];
+      std::snprintf(line, sizeof line,
+                    "    sigma %.2f m, test runs, cost %.0f: failures %4.1f %% without, %4.1f %% with (x %.2f; goal x 0.50), "
+                    "the fallback decided %4.1f %% of the decisions (n %llu)\n",
+                    sigma, o_.fallback_costs[chosen], 100 * before, 100 * after, before > 0 ? after / before : 0.0,
+                    100 * share(with.acted_fallbacks, with.acted_samples * 3),
+                    static_cast<unsigned long long>(without.acted_samples));
+      text += line;
+    }
+    report["fallback"] = fallbacks;
+    if (auto ok = save("failure_prediction.json", report.dump(1) + "\n"); !ok) return ok.error();
+    // Fig. 7.11 shows the tree used on line (the first fallback's), else Fig. 7.10's
+    if (online) homogeneous = online;
+    if (homogeneous) {
+      auto drawn = fig_7_11(*team, *homogeneous, online ? "the tree used on line at noise " + fixed(o_.fallback_sigmas_m.front(), 2) + " m" : "Fig. 7.10's homogeneous tree");
+      if (!drawn) return drawn.error();
+      text += *drawn;
+    }
+    return text;
+  }
+
+  static json intending(const UnitResult& r) {
+    json out = json::object();
+    for (std::size_t k = 0; k < r.acted_going.size(); ++k)
+      out[k == 4 ? "4+" : std::to_string(k)] = share(r.acted_going[k], r.acted_samples);
+    return out;
+  }
+
+  // Fig. 7.11: three AGILO standing, the ball rolling slowly left to right;
+  // every 5 cm of its way who goes by the learned model on the true state,
+  // and where the tree predicts that coordination may fail
+  Result<std::string> fig_7_11(const sim::MatchModel& team, const agents::FailurePredictor& predictor,
+                               const std::string& which) {
+    const std::array<sim::Pose2, 3> robots = {sim::Pose2{-2.6, -1.3, 0.6}, sim::Pose2{-0.2, 1.5, -1.4},
+                                              sim::Pose2{2.0, -1.1, 2.4}};
+    const std::size_t n = std::min<std::size_t>(robots.size(), team.teams[0].robots.size());
+    const double speed = 0.5, decel = team.ball.rolling_resistance * 9.81;
+    std::string csv = "ball_x_m,ball_y_m,robot_x_m,robot_y_m,line\n";  // line 1: the one who goes; 2: a confused pair
+    std::string robots_csv = "x_m,y_m,dx,dy,number\n";
+    for (std::size_t k = 0; k < n; ++k)
+      robots_csv += fixed(robots[k].x, 2) + "," + fixed(robots[k].y, 2) + "," + fixed(0.4 * std::cos(robots[k].theta), 3) +
+                    "," + fixed(0.4 * std::sin(robots[k].theta), 3) + "," + std::to_string(k + 1) + "\n";
+    int predicted_fail = 0, points = 0;
+    for (double x = -4.0; x <= 4.0 + 1e-9; x += 0.05, ++points) {
+      std::vector<agents::Candidate> times;
+      for (std::size_t k = 0; k < n; ++k) {
+        const sim::RobotTypeDef& type = team.type_of(team.teams[0].robots[k]);
+        times.push_back({static_cast<std::uint32_t>(k + 1),
+                         learned_models().time_to_ball(type.name, detail::limits_of(type, team.ball.radius_m),
+                                                       {robots[k].x, robots[k].y, robots[k].theta, 0, 0},
+                                                       {x, 0, speed, 0, decel}, {team.field.half_length(), 0})});
+      }
+      bool fail = false;  // any robot's view (its own rank differs) predicts failure
+      for (std::size_t k = 0; k < n; ++k) fail = fail || predictor.predicts_failure(times, static_cast<std::uint32_t>(k + 1));
+      predicted_fail += fail;
+      std::vector<agents::Candidate> ranked = times;
+      std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.time_s < b.time_s; });
+      for (std::size_t i = 0; i < (fail ? std::min<std::size_t>(2, ranked.size()) : 1); ++i) {
+        const sim::Pose2& r = robots[ranked[i].number - 1];
+        csv += fixed(x, 2) + ",0," + fixed(r.x, 2) + "," + fixed(r.y, 2) + (fail ? ",2\n" : ",1\n");
+      }
+    }
+    if (auto ok = save("fig_7_11.csv", csv); !ok) return ok.error();
+    if (auto ok = save("fig_7_11_robots.csv", robots_csv); !ok) return ok.error();
+    if (o_.plots) {
+      const double hx = team.field.half_length(), hy = team.field.half_width();
+      std::string script =
+          "set terminal pngcairo size 1000,660 font 'Sans,11'\nset output 'fig_7_11.png'\n"
+          "set title 'Fig. 7.11: who goes as the ball rolls left to right (every 5 cm); red dashed: failure predicted'\n"
+          "set size ratio -1\nunset grid\nset key below\n"
+          "set xrange [" + fixed(-hx - 0.3, 1) + ":" + fixed(hx + 0.3, 1) + "]\nset yrange [" + fixed(-hy - 0.3, 1) + ":" +
+          fixed(hy + 0.3, 1) + "]\n"
+          "set object 1 rect from " + fixed(-hx, 2) + "," + fixed(-hy, 2) + " to " + fixed(hx, 2) + "," + fixed(hy, 2) +
+          " fs empty border lc rgb 'black'\n"
+          "plot 'fig_7_11.csv' using 1:($5==1?$2:NaN):($3-$1):($4-$2) with vectors nohead lw 1 lc rgb '#2e8b57' "
+          "title 'only one robot goes', "
+          "'' using 1:($5==2?$2:NaN):($3-$1):($4-$2) with vectors nohead dt 2 lw 1 lc rgb '#d62728' "
+          "title 'coordination predicted to fail', "
+          "'fig_7_11_robots.csv' using 1:2:3:4 with vectors lw 3 lc rgb 'black' title 'robots (heading)', "
+          "'' using 1:2:(sprintf('%d', $5)) with labels offset 1.2,1.2 notitle\n";
+      if (auto ok = detail::plot(o_.out_dir, "fig_7_11", script); !ok) return ok.error();
+    }
+    return "Fig. 7.11: " + which + " on a ball rolling at " + fixed(speed, 1) +
+           " m/s past three standing AGILO: failure predicted at " + std::to_string(predicted_fail) + " of " +
+           std::to_string(points) + " points\n";
   }
 
   // Q6: the homogeneous team under every radio quality and field of view
@@ -936,6 +1243,7 @@ class Chapter7 {
 
   Ch7Options o_;
   double sim_s_ = 0;
+  std::map<double, UnitResult> noisy_runs_;  // the homogeneous dynamic runs at each Fig. 7.9 noise
 };
 
 }  // namespace

@@ -120,7 +120,10 @@ class Chain {
       g.v_mps = 0;
     }
     if (options_.action == Action::kApproachBall) {
-      g.v_mps = draws_.uniform(0.0, options_.max_ball_speed_mps);  // the ball's speed
+      // the ball's speed: still (a dead ball, a set piece) or rolling; both drawn, whichever is used
+      const bool still = draws_.uniform(0.0, 1.0) < options_.still_ball_share;
+      const double rolling = draws_.uniform(0.0, options_.max_ball_speed_mps);
+      g.v_mps = still ? 0.0 : rolling;
       g.target_x_m = model_.field.half_length();  // the bot shoots at the opponents' goal
       g.target_y_m = 0;
       g.limits = limits_;
@@ -233,11 +236,33 @@ class Chain {
     belief_->update(p);
   }
 
+  // approachBall's run-up: a random command for a random time (drawn from
+  // the chain's stream), so the approach starts in motion
+  void run_up() {
+    if (options_.action != Action::kApproachBall || options_.approach_run_up_max_s <= 0 ||
+        options_.approach_run_up_share <= 0)
+      return;
+    // drawn whether or not it runs up, so one choice does not shift the later draws
+    const bool runs_up = draws_.uniform(0.0, 1.0) < options_.approach_run_up_share;
+    const double length_s = draws_.uniform(0.0, options_.approach_run_up_max_s);
+    const sim::RobotTypeDef& type = model_.type_of(sim::RobotId{0});
+    sim::Command c;
+    c.v_mps = draws_.uniform(-type.max_reverse_speed_mps, type.max_speed_mps);
+    c.omega_radps = draws_.uniform(-type.max_omega_radps, type.max_omega_radps);
+    if (!runs_up) return;
+    const double until_s = sim_->state().time_s + length_s;
+    while (sim_->state().time_s < until_s - 1e-9) {
+      sim_->submit(sim::RobotId{0}, c);
+      sim_->advance_cycle();
+    }
+  }
+
   Episode episode(std::uint32_t index) {
     Episode e;
     e.chain = chain_;
     e.index = index;
     e.action = options_.action;
+    run_up();
     e.goal = next_goal();
     const double t0 = sim_->state().time_s;
     sim::Vec2 ball_start{};

@@ -235,10 +235,15 @@ class Evaluator {
 
   void tally_interceptors() {
     for (int t = 0; t < 2; ++t) {
-      std::uint64_t base = 0, none = 0, one = 0, more = 0, agreed = 0;
+      std::uint64_t base = 0, none = 0, one = 0, more = 0, agreed = 0, switches = 0;
+      std::size_t going_last = n_;  // the last robot seen going alone (n_: none yet)
       for (std::size_t c = 0; c < cycles_.size(); ++c) {
-        if (!cycles_[c].free_ball) continue;
+        if (!cycles_[c].free_ball) {
+          going_last = n_;  // a stoppage or a possession ends the run
+          continue;
+        }
         int reporting = 0, approaching = 0, voters = 0;
+        std::size_t going = n_;
         int named = -1;
         bool agree = true;
         for (std::size_t k = 0; k < n_; ++k) {
@@ -246,7 +251,10 @@ class Evaluator {
           const Report& rep = reports_[c * n_ + k];
           if (rep.intention == kNoReport) continue;
           ++reporting;
-          if (rep.intention == v1::INTENTION_APPROACH_BALL) ++approaching;
+          if (rep.intention == v1::INTENTION_APPROACH_BALL) {
+            ++approaching;
+            going = k;
+          }
           if (!rep.field_player) continue;  // the goalie predicts nobody's time
           ++voters;
           if (named < 0) named = rep.interceptor;
@@ -255,7 +263,11 @@ class Evaluator {
         if (reporting == 0) continue;
         ++base;
         if (approaching == 0) ++none;
-        if (approaching == 1) ++one;
+        if (approaching == 1) {
+          ++one;
+          switches += going_last != n_ && going_last != going;
+          going_last = going;
+        }
         if (approaching >= 2) ++more;
         if (voters > 0 && agree) ++agreed;
       }
@@ -267,6 +279,7 @@ class Evaluator {
       te.single_interceptor_rate = static_cast<double>(one) / b;
       te.interceptors_2plus_rate = static_cast<double>(more) / b;
       te.agreement_rate = static_cast<double>(agreed) / b;
+      te.interceptor_switches_per_min = static_cast<double>(switches) / (b * cycle_s_ / 60.0);
     }
   }
 
@@ -356,6 +369,7 @@ nlohmann::json to_json(const MatchEvaluation& e) {
                      {"single_interceptor_rate", round_to(t.single_interceptor_rate, 1e-4)},
                      {"interceptors_2plus_rate", round_to(t.interceptors_2plus_rate, 1e-4)},
                      {"agreement_rate", round_to(t.agreement_rate, 1e-4)},
+                     {"interceptor_switches_per_min", round_to(t.interceptor_switches_per_min, 1e-3)},
                      {"possession_s", round_to(t.possession_s, 1e-3)},
                      {"radio_messages", t.radio_messages},
                      {"radio_delivery_rate", round_to(t.radio_delivery_rate, 1e-4)},
@@ -420,12 +434,13 @@ std::string to_text(const MatchEvaluation& e) {
         r.loc_err_p95_m, r.heading_err_mean_deg, r.heading_err_p95_deg, ball, r.possession_s);
   }
   out +=
-      "\nteams         free-ball cycles  0 going  1 going  2+ going  agreement"
+      "\nteams         free-ball cycles  0 going  1 going  2+ going  agreement  switches/min"
       "  possession s  radio delivered  radio B/s\n";
   for (const TeamEvaluation& t : e.teams) {
-    add("  %-12s %16llu  %7.3f  %7.3f  %8.3f  %9.3f  %12.2f  %15.3f  %9.0f\n", t.name.c_str(),
+    add("  %-12s %16llu  %7.3f  %7.3f  %8.3f  %9.3f  %12.1f  %12.2f  %15.3f  %9.0f\n", t.name.c_str(),
         static_cast<unsigned long long>(t.free_ball_cycles), t.interceptors_0_rate,
-        t.single_interceptor_rate, t.interceptors_2plus_rate, t.agreement_rate, t.possession_s,
+        t.single_interceptor_rate, t.interceptors_2plus_rate, t.agreement_rate,
+        t.interceptor_switches_per_min, t.possession_s,
         t.radio_delivery_rate, t.radio_bytes_per_s);
   }
   if (e.detection_frames == 0) {

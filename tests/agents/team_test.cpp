@@ -290,12 +290,54 @@ TEST(Coordination, AnExcludedPlayerIsJudgedButNotChosen) {
   c.times = {{2, 1.40}, {3, 1.50}, {4, 3.0}};  // 3 is within 0.15 s of 2: it keeps the ball
   coordinator.choose(c);
   EXPECT_EQ(c.interceptor, 3u);
+  // on common ground 3 gives way once it has been beaten for ten decisions in a row
   c.times = {{2, 1.0}, {3, 1.5}, {4, 3.0}};
+  for (int k = 1; k < 10; ++k) {
+    coordinator.choose(c);
+    EXPECT_EQ(c.interceptor, 3u) << k;
+  }
   coordinator.choose(c);
   EXPECT_EQ(c.interceptor, 2u);
   c.times = {{2, 1.0}};
   coordinator.choose(c, {2});  // nobody may go
   EXPECT_EQ(c.interceptor, 0u);
+}
+
+// A learned model's prediction jumps; on common ground the team keeps its
+// interceptor through a short jump, and the count starts again when the
+// current one is the choice again. The implicit strategies choose afresh.
+TEST(Coordination, OnCommonGroundTheInterceptorGivesWayOnlyOnceBeatenForHalfASecond) {
+  const v1::Welcome w2 = welcome(2);
+  const ag::Roster r2 = ag::Roster::of(w2);
+  ag::Coordinator coordinator(r2);
+  ag::Coordination c;
+  c.ball_known = true;
+  c.times = {{2, 1.0}, {3, 2.0}};
+  coordinator.choose(c);
+  EXPECT_EQ(c.interceptor, 2u);
+  const std::vector<ag::Candidate> jumped = {{2, 3.0}, {3, 2.0}}, back = {{2, 1.0}, {3, 2.0}};
+  for (int k = 0; k < 9; ++k) {
+    c.times = jumped;
+    coordinator.choose(c);
+    EXPECT_EQ(c.interceptor, 2u) << k;
+  }
+  c.times = back;
+  coordinator.choose(c);
+  EXPECT_EQ(c.interceptor, 2u);
+  c.times = jumped;  // a new count: one decision is not ten
+  coordinator.choose(c);
+  EXPECT_EQ(c.interceptor, 2u);
+  coordinator.choose(c, {2});  // the current one may not go: the next at once
+  EXPECT_EQ(c.interceptor, 3u);
+
+  ag::Coordinator implicit(r2);
+  implicit.set_strategy(ag::Strategy::kImplicitSharedBelief);
+  c.times = back;
+  implicit.choose(c);
+  EXPECT_EQ(c.interceptor, 2u);
+  c.times = jumped;
+  implicit.choose(c);
+  EXPECT_EQ(c.interceptor, 3u);
 }
 
 TEST(TeamPlay, RobotsKeepTheRefereesDistancesAndStandStillOnStop) {

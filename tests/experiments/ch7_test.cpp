@@ -59,7 +59,9 @@ TEST(Chapter7, ASmallRunWritesTable71ForEveryTeam) {
   ASSERT_TRUE(summary.ok()) << summary.error().message();
   EXPECT_NE(summary->find("(seed 99.0 %)"), std::string::npos) << *summary;
   for (const char* f : {"table_7_1.json", "table_7_1.csv", "table_7_1.png", "static_decisions.csv", "run.json",
-                        "fig_7_9.csv", "fig_7_9.png", "fig_7_12.csv", "fig_7_12.png", "fig_7_12_explicit.csv", "fig_7_12_implicit_shared_belief.csv"})
+                        "fig_7_9.csv", "fig_7_9.png", "fig_7_12.csv", "fig_7_12.png", "fig_7_12_explicit.csv", "fig_7_12_implicit_shared_belief.csv",
+                        "fig_7_10_tree.txt", "fig_7_10_homogeneous.json", "fig_7_10_homogeneous.arff", "failure_prediction.json",
+                        "fig_7_11.csv", "fig_7_11.png"})
     EXPECT_TRUE(fs::exists(fs::path(o.out_dir) / f)) << f;
   const auto table = nlohmann::json::parse(read(fs::path(o.out_dir) / "table_7_1.json"));
   double learned_quickest = 0, distance_quickest = 0;
@@ -121,24 +123,49 @@ TEST(Chapter7, ASmallRunWritesTable71ForEveryTeam) {
     EXPECT_EQ(by_cell[std::string("implicit_no_comm,0.00,") + fov], by_cell[std::string("implicit_no_comm,1.00,") + fov]);
   // explicit lives on the radio: with it every robot hears the others' times, without it none
   EXPECT_GT(by_cell["explicit,1.00,360"].first, by_cell["explicit,0.00,360"].first);
-  // Fig. 7.9 at sigma 0 is the dynamic experiment's own samples (a sample nobody knew the ball in: 0 intending)
+  // Fig. 7.9 at sigma 0 is the dynamic experiment's own samples (those some robot knew the ball in)
   std::istringstream bars(read(fs::path(o.out_dir) / "fig_7_9.csv"));
   std::getline(bars, line);
-  EXPECT_EQ(line, "sigma_m,intending_0,intending_1,intending_2,intending_3,n");
+  EXPECT_EQ(line, "sigma_m,intending_0,intending_1,intending_2,intending_3,n,ball_unknown");
   std::vector<std::vector<double>> levels;
   while (std::getline(bars, line)) {
     std::vector<double> f;
     std::stringstream cells(line);
     for (std::string c; std::getline(cells, c, ',');) f.push_back(std::stod(c));
-    ASSERT_EQ(f.size(), 6u) << line;
+    ASSERT_EQ(f.size(), 7u) << line;
     EXPECT_NEAR(f[1] + f[2] + f[3] + f[4], 100.0, 0.05) << line;
-    EXPECT_EQ(f[5], 200) << line;
+    EXPECT_EQ(f[5] + f[6], 200) << line;
     levels.push_back(f);
   }
   ASSERT_EQ(levels.size(), 2u);
   const auto& h = table["homogeneous"];
-  const double judged = h["n"].get<double>(), all = judged + h["ball_unknown_samples"].get<double>();
-  EXPECT_NEAR(levels[0][2], 100 * h["intending"]["1"].get<double>() * judged / all, 0.01);
+  EXPECT_EQ(levels[0][5], h["n"].get<double>());
+  EXPECT_NEAR(levels[0][2], 100 * h["intending"]["1"].get<double>(), 0.01);
+  // Q5: a tree per team from the dynamic samples, and the fallback judged on line at sigma 0.5
+  const auto q5 = nlohmann::json::parse(read(fs::path(o.out_dir) / "failure_prediction.json"));
+  for (const char* team : {"homogeneous", "mixed"}) {
+    ASSERT_TRUE(q5.contains(team)) << team;
+    EXPECT_GT(q5[team]["examples"].get<int>(), 100) << team;
+    EXPECT_GE(q5[team]["held_out_accuracy"].get<double>(), 0.0);
+    EXPECT_LE(q5[team]["held_out_accuracy"].get<double>(), 1.0);
+  }
+  ASSERT_EQ(q5["fallback"].size(), 1u);
+  const auto& fallback = q5["fallback"][0];
+  EXPECT_EQ(fallback["sigma_m"].get<double>(), 0.5);
+  EXPECT_EQ(fallback["validation"].size(), o.fallback_costs.size());
+  for (const char* k : {"failures_without", "failures_with", "fallback_decisions"}) {
+    EXPECT_GE(fallback[k].get<double>(), 0.0) << k;
+    EXPECT_LE(fallback[k].get<double>(), 1.0) << k;
+  }
+  EXPECT_GT(fallback["n"].get<int>(), 100);
+  // Fig. 7.11: a line to the one who goes, or two to a confused pair, every 5 cm from -4 m to 4 m
+  std::istringstream lines(read(fs::path(o.out_dir) / "fig_7_11.csv"));
+  std::getline(lines, line);
+  EXPECT_EQ(line, "ball_x_m,ball_y_m,robot_x_m,robot_y_m,line");
+  int drawn = 0;
+  while (std::getline(lines, line)) ++drawn;
+  EXPECT_GE(drawn, 161);
+  EXPECT_LE(drawn, 2 * 161);
   const auto run = nlohmann::json::parse(read(fs::path(o.out_dir) / "run.json"));
   EXPECT_EQ(run["jobs"].get<int>(), 2);
   EXPECT_GT(run["sim_s"].get<double>(), 0.0);
@@ -149,7 +176,8 @@ TEST(Chapter7, TheSameForAnyNumberOfJobs) {
   one.teams = two.teams = {"mixed"};
   ASSERT_TRUE(reproduce_ch7(one).ok());
   ASSERT_TRUE(reproduce_ch7(two).ok());
-  for (const char* f : {"table_7_1.json", "static_decisions.csv", "table_7_1.csv", "fig_7_9.csv", "fig_7_12.csv"})
+  for (const char* f : {"table_7_1.json", "static_decisions.csv", "table_7_1.csv", "fig_7_9.csv", "fig_7_12.csv",
+                        "fig_7_10_tree.txt", "failure_prediction.json", "fig_7_11.csv"})
     EXPECT_EQ(read(fs::path(one.out_dir) / f), read(fs::path(two.out_dir) / f)) << f;
 }
 
@@ -167,6 +195,16 @@ TEST(Chapter7, AnUnknownTeamAFieldOfViewBeyond360OrAnEmptyExperimentIsRefusedBef
   EXPECT_NE(r.error().message().find("field of view of 400.0 deg is outside 0 to 360 deg"), std::string::npos)
       << r.error().message();
   o.fovs_deg = {90};
+  o.fallback_costs = {1, 0};
+  r = reproduce_ch7(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("each above 0"), std::string::npos) << r.error().message();
+  o.fallback_costs = {1};
+  o.fallback_sigmas_m = {-0.5};
+  r = reproduce_ch7(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("a noise of -0.50 m is outside 0 to 10 m"), std::string::npos) << r.error().message();
+  o.fallback_sigmas_m = {0.5};
   o.static_configurations = 0;
   r = reproduce_ch7(o);
   ASSERT_FALSE(r.ok());

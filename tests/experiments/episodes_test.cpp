@@ -222,8 +222,8 @@ std::string recorded_match() {
   sim::LoadResult m = sim::load_match_file(sim::default_config_dir() + "/matches/mixed-vs-agilo.yaml");
   EXPECT_TRUE(m.ok());
   sim::MatchModel model = *m;
-  model.referee.half_duration_s = 30;
-  model.duration_s = 2 * 30 + model.referee.half_time_break_s + 1;
+  model.referee.half_duration_s = 60;
+  model.duration_s = 2 * 60 + model.referee.half_time_break_s + 1;
   agents::InProcessOptions o;
   // a directory of this process's own: ctest runs the tests of this file side by side
   o.record_dir = (std::filesystem::temp_directory_path() /

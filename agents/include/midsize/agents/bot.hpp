@@ -51,7 +51,7 @@ struct BotOptions {
   bool radio = true;              // send and hear SharedBelief messages
   double radio_interval_s = 0.1;  // the match's radio.min_interval_s
   bool telemetry = true;          // attach Telemetry to every Command
-  std::string time_model = "analytic";  // the coordination's utility: one of time_model_names()
+  std::string time_model = "learned";  // the coordination's utility: one of time_model_names()
   std::string coordination = "common-ground";  // who goes for the ball: one of strategy_names()
   // judge every strategy with every time model each cycle and record it in
   // the telemetry (Telemetry.would_go); off by default: it costs about three
@@ -61,6 +61,9 @@ struct BotOptions {
   // teammates as the implicit strategies judge them (Coordinator::set_estimate_noise)
   double teammate_estimate_noise = 0;  // sigma: m for x and y, rad for the heading
   std::uint64_t teammate_estimate_noise_seed = 0;
+  // the seed's Q5: predict that coordination may fail and fall back on the
+  // locker-room agreement (Coordinator::set_failure_prediction); null: never
+  std::shared_ptr<const FailurePredictor> failure_prediction;
 };
 
 /// One robot's mind across cycles; usable in-process without a transport.

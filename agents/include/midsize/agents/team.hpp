@@ -28,6 +28,7 @@
 
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/belief.hpp"
+#include "midsize/agents/failure_prediction.hpp"
 #include "midsize/agents/time_model.hpp"
 #include "midsize/v1/midsize.pb.h"
 #include "midsize/v1/team.pb.h"
@@ -71,6 +72,9 @@ struct Coordination {
   std::uint32_t interceptor = 0;  // 0: nobody (no ball known)
   bool common_ground = false;     // every field player's time came from the radio
   bool ball_lost = false;  // nobody knows the ball now: `ball` is where the team last knew it
+  // the robot's failure predictor said this choice may fail, and the
+  // locker-room agreement chose instead (Coordinator::set_failure_prediction)
+  bool failure_predicted = false;
 };
 
 /// How a robot decides who goes for the ball (docs/bots.md; the seed's
@@ -109,8 +113,8 @@ struct WouldGo {
 
 class Coordinator {
  public:
-  explicit Coordinator(const Roster& roster, double margin_s = 0.15, double timeout_s = 1.0)
-      : roster_(roster), margin_s_(margin_s), timeout_s_(timeout_s) {}
+  explicit Coordinator(const Roster& roster, double margin_s = 0.15, double timeout_s = 1.0, int dwell_cycles = 10)
+      : roster_(roster), margin_s_(margin_s), timeout_s_(timeout_s), dwell_cycles_(dwell_cycles) {}
   /// The robot's own message, as it went out at `sent_s`.
   void sent(const v1::SharedBelief& message, double sent_s) { remember(message, sent_s); }
   /// A teammate's accepted message.
@@ -127,7 +131,16 @@ class Coordinator {
                       const std::optional<Eigen::Vector2d>& ball_at);
   /// Chooses the interceptor among the assessed players not `excluded` (a set
   /// piece's kicker after its kick): the fastest, the current one while it is
-  /// within the margin of the fastest, ties to the higher number.
+  /// within the margin of the fastest, ties to the higher number. On common
+  /// ground a current interceptor still eligible gives way only once it has
+  /// been beaten for `dwell_cycles` decisions in a row: a learned model's
+  /// prediction jumps where the robot crosses a leaf's border, and without
+  /// that the team changes its mind several times a second (docs/bots.md).
+  /// Every robot keeps the same memory there, from the same numbers; the
+  /// other strategies judge from beliefs that differ, where memories of
+  /// their own would part, and choose afresh — unless the
+  /// failure predictor (if set) predicts that this may fail: then the higher
+  /// number of the two best.
   void choose(Coordination& c, const std::set<std::uint32_t>& excluded = {});
   /// Every strategy with every time model of `set_all_time_models`, each
   /// with its own tie-break memory: whom each would name, as bits.
@@ -144,7 +157,7 @@ class Coordinator {
     choose(c, excluded);
     return c;
   }
-  void forget_interceptor() { previous_ = 0; }
+  void forget_interceptor() { previous_ = {}; }
   /// With the radio (the default), a teammate silent beyond the radio timeout
   /// is no candidate even when it is seen: a dead or cut-off robot standing
   /// near play would be named interceptor and never go. Without the radio,
@@ -160,6 +173,11 @@ class Coordinator {
     all_models_ = std::move(models);
   }
   void set_strategy(Strategy strategy) { strategy_ = strategy; }
+  /// The seed's Q5 fallback for the robot's own choice (not the record of
+  /// what the other strategies would do); null: none (the default).
+  void set_failure_prediction(std::shared_ptr<const FailurePredictor> predictor) {
+    failure_prediction_ = std::move(predictor);
+  }
   Strategy strategy() const { return strategy_; }
   /// An experiment's knob (the seed's Fig. 7.9): Gaussian noise of `sigma`
   /// added to this robot's estimate of every teammate it judges (x and y in
@@ -181,7 +199,13 @@ class Coordinator {
   std::map<std::uint32_t, const v1::SharedBelief*> latest_heard(double now) const;
   Coordination common_ground(const TeamTimeModels& models, const BeliefState& belief,
                              const std::optional<Eigen::Vector2d>& ball_at);
-  void choose(Coordination& c, const std::set<std::uint32_t>& excluded, std::uint32_t& previous) const;
+  /// A tie-break memory: the current interceptor, and the challenger that
+  /// would replace it with how many decisions in a row it has.
+  struct Memory {
+    std::uint32_t interceptor = 0, challenger = 0;
+    int challenger_cycles = 0;
+  };
+  void choose(Coordination& c, const std::set<std::uint32_t>& excluded, Memory& memory, bool dwell) const;
   /// Whom a strategy other than common ground judges, and from what: the
   /// ball, the motions it puts into a time model (in number order), and the
   /// teammates whose own word it takes (explicit).
@@ -214,15 +238,17 @@ class Coordinator {
   };
   const Roster& roster_;
   double margin_s_, timeout_s_;
+  int dwell_cycles_;
   bool radio_ = true;
   double noise_sigma_m_ = 0;
   mutable NoiseStream noise_;
   std::shared_ptr<const TeamTimeModels> time_models_ = std::make_shared<TeamTimeModels>();
   std::vector<std::shared_ptr<const TeamTimeModels>> all_models_;
+  std::shared_ptr<const FailurePredictor> failure_prediction_;
   Strategy strategy_ = Strategy::kCommonGround;
-  std::array<std::uint32_t, 4 * kStrategyCount> previous_by_pair_{};  // would_go's tie-break memories
+  std::array<Memory, 4 * kStrategyCount> previous_by_pair_{};  // would_go's tie-break memories
   std::map<std::uint32_t, std::vector<Heard>> heard_;  // the last few per sender
-  std::uint32_t previous_ = 0;
+  Memory previous_;
   std::optional<Eigen::Vector2d> last_ball_;  // the team ball when it was last known
   double last_ball_s_ = -1e9;
 };

@@ -18,7 +18,13 @@ struct Ch4Options {
   std::string out_dir = "results/ch4";
   int episodes = 0;               // n_e of every Table 4.3 row; 0: each row's default below
   int go_to_pose_episodes = 20000;  // the error still falls at 2000 (Fig. 4.6); gathering is cheap here
-  int other_episodes = 2000;        // goToPosition, approachBall
+  int other_episodes = 2000;        // goToPosition
+  // approachBall starts in motion (GatherOptions::approach_run_up_max_s): the
+  // wider space of starts needs more episodes than a start at rest
+  int approach_ball_episodes = 10000;
+  // its model trees' fewest examples to split (WEKA's -M, 4 its default),
+  // chosen with n_i on the validation quarter
+  std::vector<int> approach_ball_min_examples = {4, 20, 100};
   // dribbleBall gathers this many times n_e (and as many repeat pairs): about
   // three in four dribbles lose the ball in the passive rail (dropped, counted)
   int dribble_gather_factor = 4;

@@ -50,6 +50,18 @@ struct Ch7Options {
   /// teammates (x, y in m, the heading in rad), drawn per observer.
   bool fig_7_9 = true;
   std::vector<double> noise_sigmas_m = {0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+  /// Q5 (Figs. 7.10, 7.11): a C4.5 tree per team learned from its dynamic
+  /// samples predicts "more or fewer than one robot goes" from the times a
+  /// robot predicts; then, at each of `fallback_sigmas_m` (the Fig. 7.9
+  /// noise), a tree learned from that noise's runs is used on line by every
+  /// robot (the locker-room fallback) in fresh runs, against the same runs
+  /// without it.
+  bool failure_prediction = true;
+  std::vector<double> fallback_sigmas_m = {0.5};
+  /// The cost of a missed failure (a needless fallback costs 1) the trees
+  /// are learned with; the one with the fewest failures on validation runs
+  /// (seeds of their own) is judged on the test runs.
+  std::vector<double> fallback_costs = {1, 2, 3, 4, 6, 8};
   /// Fig. 7.12 (the homogeneous team): the radio's quality (outages only,
   /// in both directions) × the cameras' field of view; every strategy is
   /// recorded at once in each run, `fig_7_12_seeds` runs of
@@ -64,7 +76,8 @@ struct Ch7Options {
 };
 
 /// Runs the chapter's experiments and writes results/ch7/ (table_7_1.json,
-/// static_decisions.csv, fig_7_9.csv, fig_7_12.csv, PNGs, run.json). Returns the
+/// static_decisions.csv, fig_7_9.csv, fig_7_10_tree.txt, failure_prediction.json,
+/// fig_7_11.csv, fig_7_12.csv, PNGs, run.json). Returns the
 /// printed summary, the seed's figure beside ours.
 Result<std::string> reproduce_ch7(const Ch7Options& options);
 

@@ -82,6 +82,15 @@ struct GatherOptions {
   double goal_inset_m = 0.5;      // goals at least this far inside the field lines
   double max_goal_speed_mps = 1.0;
   double max_ball_speed_mps = 2.0;  // approachBall: the ball rolls at 0 to this
+  double still_ball_share = 0.5;    // approachBall: of the balls (drawn), this share lies still
+  /// approachBall: before an approach (of every `approach_run_up_share`,
+  /// drawn) the robot drives a random command (speed from full reverse to
+  /// full forward, any turn rate) for 0 to `approach_run_up_max_s`, so that
+  /// approaches start in motion too, as a bot in play decides while it
+  /// drives; the others start where the last approach left the robot, at
+  /// its ball, nearly at rest. A share of 0: every approach from there.
+  double approach_run_up_max_s = 1.5;
+  double approach_run_up_share = 0.5;
   std::string config_dir;         // "" = the shipped config
   /// 0: the simulation's noise of a chain derives from (seed, chain). Else
   /// from (seed, chain, this) too: the same starts and goals (they come from

@@ -37,6 +37,10 @@ struct TeamEvaluation {
   double single_interceptor_rate = 0.0;  // exactly one does
   double interceptors_2plus_rate = 0.0;  // two or more do
   double agreement_rate = 0.0;           // every reporting robot names the same interceptor
+  /// How often the one robot going for a free ball changes to another, per
+  /// minute of free-ball play: a team that keeps changing its mind wastes
+  /// its approaches (cycles with none or several going are skipped over).
+  double interceptor_switches_per_min = 0.0;
   double possession_s = 0.0;
   // the team radio over the whole recording
   std::uint64_t radio_messages = 0;
