@@ -115,6 +115,15 @@ int main(int argc, char** argv) {
   reproduce->add_option("--jobs", jobs, "threads (the results do not depend on it)")->check(CLI::PositiveNumber);
   reproduce->add_option("--out", out, "output directory (default results/CHAPTER)");
   reproduce->add_flag("--no-plots", no_plots, "CSV and JSON only");
+  std::string shard;
+  reproduce->add_option("--shard", shard,
+                        "ch7: run only shard i of n (1 <= i <= n) into --out; join them with `midsize-learn merge`");
+
+  auto* merge = app.add_subcommand("merge", "join the shards of one sharded run into the results of the whole run");
+  std::vector<std::string> shard_dirs;
+  merge->add_option("shards", shard_dirs, "the shards' output directories (each with shard.json)")->required();
+  merge->add_option("--out", out, "output directory (default results/ch7)");
+  merge->add_option("--jobs", jobs, "threads")->check(CLI::PositiveNumber);
   int reproduce_episodes = 0, collision_runs = 1000, curve_seeds = 5, repeat_pairs = 300;
   reproduce->add_option("--episodes", reproduce_episodes, "n_e of every Table 4.3 row (default: 20000 goToPose, 2000 the others)")->check(CLI::PositiveNumber);
   reproduce->add_option("--collision-runs", collision_runs, "Table 4.4 training (and test) runs")->check(CLI::PositiveNumber);
@@ -286,9 +295,31 @@ int main(int argc, char** argv) {
     std::printf("%s", summary->c_str());
     return 0;
   };
+  if (*merge) {
+    auto progress = [](const std::string& line) { std::fprintf(stderr, "midsize-learn: %s\n", line.c_str()); };
+    return print_summary(experiments::merge_ch7(shard_dirs, out.empty() ? "results/ch7" : out, jobs, progress));
+  }
+  if (*reproduce && !shard.empty() && chapter != "ch7") {
+    std::fprintf(stderr, "midsize-learn: --shard: only ch7 runs in shards so far\n");
+    return 2;
+  }
   if (*reproduce && chapter == "ch7") {
     experiments::Ch7Options o;
     chapter_options(o);
+    if (!shard.empty()) {
+      int i = 0, n = 0;
+      char rest = 0;
+      if (std::sscanf(shard.c_str(), "%d/%d%c", &i, &n, &rest) != 2) {
+        std::fprintf(stderr, "midsize-learn: --shard must be i/n (shard i of n, 1 <= i <= n), not '%s'\n", shard.c_str());
+        return 2;
+      }
+      if (n < 1 || i < 1 || i > n) {
+        std::fprintf(stderr, "midsize-learn: --shard %s does not exist: shard i/n needs 1 <= i <= n\n", shard.c_str());
+        return 2;
+      }
+      o.shard_index = i;
+      o.shard_count = n;
+    }
     o.static_configurations = ch7_configurations;
     o.dynamic_s = ch7_dynamic_s;
     if (!ch7_teams.empty()) o.teams = ch7_teams;

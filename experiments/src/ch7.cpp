@@ -12,6 +12,9 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -120,6 +123,150 @@ struct UnitResult {
     failure_rows.insert(failure_rows.end(), o.failure_rows.begin(), o.failure_rows.end());
   }
 };
+
+// A unit's result as it is kept in units.jsonl: every run reads its units
+// back through this, so a merged run is the whole run byte for byte.
+json unit_json(const UnitResult& r) {
+  json pairs = json::array();
+  for (const PairCounts& c : r.pairs)
+    pairs.push_back({c.samples, c.agree, c.some_named_nobody, c.going, c.decisions, c.correct, c.ties});
+  return {{"pairs", pairs},
+          {"abs_error_sum_s", r.abs_error_sum_s},
+          {"predictions", r.predictions},
+          {"unreachable", r.unreachable},
+          {"unmeasurable", r.unmeasurable},
+          {"ball_unknown", r.ball_unknown},
+          {"ceiling_sum", r.ceiling_sum},
+          {"ceiling_n", r.ceiling_n},
+          {"sim_s", r.sim_s},
+          {"csv", r.csv},
+          {"acted_going", r.acted_going},
+          {"acted_samples", r.acted_samples},
+          {"acted_fallbacks", r.acted_fallbacks},
+          {"failure_rows", r.failure_rows}};
+}
+
+UnitResult unit_of(const json& j) {
+  UnitResult r;
+  const json& pairs = j.at("pairs");
+  for (std::size_t k = 0; k < r.pairs.size() && k < pairs.size(); ++k) {
+    const json& c = pairs[k];
+    PairCounts& p = r.pairs[k];
+    p.samples = c[0];
+    p.agree = c[1];
+    p.some_named_nobody = c[2];
+    p.going = c[3].get<std::array<std::uint64_t, 5>>();
+    p.decisions = c[4];
+    p.correct = c[5];
+    p.ties = c[6];
+  }
+  r.abs_error_sum_s = j.at("abs_error_sum_s");
+  r.predictions = j.at("predictions");
+  r.unreachable = j.at("unreachable");
+  r.unmeasurable = j.at("unmeasurable");
+  r.ball_unknown = j.at("ball_unknown");
+  r.ceiling_sum = j.at("ceiling_sum");
+  r.ceiling_n = j.at("ceiling_n");
+  r.sim_s = j.at("sim_s");
+  r.csv = j.at("csv");
+  r.acted_going = j.at("acted_going").get<std::array<std::uint64_t, 5>>();
+  r.acted_samples = j.at("acted_samples");
+  r.acted_fallbacks = j.at("acted_fallbacks");
+  r.failure_rows = j.at("failure_rows").get<std::vector<double>>();
+  return r;
+}
+
+// FNV-1a, 64 bits: the fingerprint of a run's set-up and build, and a unit's shard
+std::uint64_t fnv(std::string_view bytes, std::uint64_t h = 0xcbf29ce484222325ULL) {
+  for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ULL;
+  return h;
+}
+
+std::string hex(std::uint64_t v) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+std::string file_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Everything that decides a unit's result: the options (not --jobs, not
+// the output), this program (any change of the code), the shipped config
+json options_json(const Ch7Options& o) {
+  return {{"seed", o.seed},
+          {"config_dir", o.config_dir},
+          {"teams", o.teams},
+          {"dynamic_s", o.dynamic_s},
+          {"segment_s", o.segment_s},
+          {"ball_replace_s", o.ball_replace_s},
+          {"static_configurations", o.static_configurations},
+          {"warm_up_s", o.warm_up_s},
+          {"approach_timeout_s", o.approach_timeout_s},
+          {"tie_s", o.tie_s},
+          {"ceiling_configurations", o.ceiling_configurations},
+          {"ceiling_repeats", o.ceiling_repeats},
+          {"others_stand", o.others_stand},
+          {"fig_7_9", o.fig_7_9},
+          {"noise_sigmas_m", o.noise_sigmas_m},
+          {"failure_prediction", o.failure_prediction},
+          {"fallback_sigmas_m", o.fallback_sigmas_m},
+          {"fallback_costs", o.fallback_costs},
+          {"fig_7_12", o.fig_7_12},
+          {"qualities", o.qualities},
+          {"fovs_deg", o.fovs_deg},
+          {"fig_7_12_seeds", o.fig_7_12_seeds},
+          {"fig_7_12_cell_s", o.fig_7_12_cell_s},
+          {"plots", o.plots}};
+}
+
+Ch7Options options_of(const json& j) {
+  Ch7Options o;
+  o.seed = j.at("seed");
+  o.config_dir = j.at("config_dir");
+  o.teams = j.at("teams").get<std::vector<std::string>>();
+  o.dynamic_s = j.at("dynamic_s");
+  o.segment_s = j.at("segment_s");
+  o.ball_replace_s = j.at("ball_replace_s");
+  o.static_configurations = j.at("static_configurations");
+  o.warm_up_s = j.at("warm_up_s");
+  o.approach_timeout_s = j.at("approach_timeout_s");
+  o.tie_s = j.at("tie_s");
+  o.ceiling_configurations = j.at("ceiling_configurations");
+  o.ceiling_repeats = j.at("ceiling_repeats");
+  o.others_stand = j.at("others_stand");
+  o.fig_7_9 = j.at("fig_7_9");
+  o.noise_sigmas_m = j.at("noise_sigmas_m").get<std::vector<double>>();
+  o.failure_prediction = j.at("failure_prediction");
+  o.fallback_sigmas_m = j.at("fallback_sigmas_m").get<std::vector<double>>();
+  o.fallback_costs = j.at("fallback_costs").get<std::vector<double>>();
+  o.fig_7_12 = j.at("fig_7_12");
+  o.qualities = j.at("qualities").get<std::vector<double>>();
+  o.fovs_deg = j.at("fovs_deg").get<std::vector<double>>();
+  o.fig_7_12_seeds = j.at("fig_7_12_seeds");
+  o.fig_7_12_cell_s = j.at("fig_7_12_cell_s");
+  o.plots = j.at("plots");
+  return o;
+}
+
+std::string fingerprint(const Ch7Options& o) {
+  std::uint64_t h = fnv(options_json(o).dump());
+  h = fnv(file_bytes("/proc/self/exe"), h);
+  const fs::path config = o.config_dir.empty() ? fs::path(sim::default_config_dir()) : fs::path(o.config_dir);
+  std::vector<fs::path> files;
+  for (const char* dir : {"matches", "models"}) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(config / dir, ec))
+      if (e.is_regular_file()) files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const fs::path& f : files) h = fnv(f.filename().string() + "\n" + file_bytes(f), h);
+  return hex(h);
+}
 
 // a brain that stands: the robot still perceives, talks and decides
 class StandBrain final : public agents::Brain {
@@ -381,8 +528,9 @@ void tally_acted(TeamLab& lab, UnitResult& out) {
   for (std::size_t k = 0; k < lab.size(); ++k) {
     const agents::Coordination& c = lab.bot(k).last_coordination();
     if (!lab.bot(k).belief().ball_known() || c.times.empty()) continue;
-    const std::vector<double> x = agents::FailurePredictor::features(c.times, lab.number(k));
-    out.failure_rows.insert(out.failure_rows.end(), x.begin(), x.end());
+    // to the microsecond: a tenth of the size in units.jsonl, and no figure of ours needs more
+    for (double v : agents::FailurePredictor::features(c.times, lab.number(k)))
+      out.failure_rows.push_back(std::round(v * 1e6) / 1e6);
     out.failure_rows.push_back(going == 1 ? 1.0 : 0.0);
   }
 }
@@ -417,6 +565,9 @@ std::uint64_t unit_seed(std::uint64_t master, const std::string& team, const std
 class Chapter7 {
  public:
   explicit Chapter7(const Ch7Options& o) : o_(o) {}
+  /// The merge: every unit from the shards, nothing computed, run.json listing their runs.
+  Chapter7(const Ch7Options& o, std::map<std::string, json> units, json shard_runs)
+      : o_(o), store_(std::move(units)), merging_(true), shard_runs_(std::move(shard_runs)) {}
 
   Result<std::string> run() {
     for (const std::string& team : o_.teams)
@@ -437,9 +588,15 @@ class Chapter7 {
       if (!(q >= 0 && q <= 1)) return Error{"a radio quality of " + fixed(q, 2) + " is outside 0 to 1"};
     if (o_.fig_7_12 && (o_.fig_7_12_seeds < 1 || o_.fig_7_12_cell_s <= 0 || o_.qualities.empty() || o_.fovs_deg.empty()))
       return Error{"Fig. 7.12 needs qualities, fields of view, seeds and a positive time a cell"};
+    if (o_.shard_count < 1 || o_.shard_index < 1 || o_.shard_index > o_.shard_count)
+      return Error{"a shard " + std::to_string(o_.shard_index) + "/" + std::to_string(o_.shard_count) +
+                   " does not exist: shard i/n needs 1 <= i <= n"};
     std::error_code ec;
     fs::create_directories(o_.out_dir, ec);
     if (ec) return Error{"cannot create the output directory: " + ec.message(), o_.out_dir};
+    if (!merging_) {
+      if (auto ok = open_store(); !ok) return ok.error();
+    }
     const auto started = std::chrono::steady_clock::now();
     json table = json::object();
     std::string csv = "team,ball,configuration,number,type,x_m,y_m,theta_rad,measured_s,predicted_true_s,predicted_self_s,"
@@ -454,18 +611,21 @@ class Chapter7 {
         return Error{"the team needs two field players or more", match_file_of(team)};
       say(team + ": dynamic experiment, " + fixed(o_.dynamic_s, 0) + " s");
       const int segments = static_cast<int>(std::ceil(o_.dynamic_s / o_.segment_s - 1e-9));
-      std::vector<UnitResult> segment_results = each_unit(segments, [&](int k) {
+      std::vector<UnitResult> segment_results = each_unit(team + "/dynamic", segments, [&](int k) {
         return dynamic_run(*model, unit_seed(o_.seed, team, "dynamic"), k,
                            std::min(o_.segment_s, o_.dynamic_s - k * o_.segment_s));
-      });
+      }, true);
       UnitResult dynamic;
       for (const UnitResult& r : segment_results) dynamic.add(r);
-      if (team == "homogeneous") noisy_runs_[0.0] = dynamic;  // Fig. 7.9's sigma 0: the same runs
+      // Fig. 7.9's sigma 0: the same runs (a shard has only its share of them)
+      if (team == "homogeneous" && !shard()) noisy_runs_[0.0] = dynamic;
       dynamic_segments[team] = std::move(segment_results);
       say(team + ": static experiment, fixed ball, " + std::to_string(o_.static_configurations) + " configurations");
-      UnitResult fixed_ball = run_units(o_.static_configurations, [&](int k) { return configuration(*model, team, false, k); });
+      UnitResult fixed_ball =
+          run_units(team + "/static-fixed", o_.static_configurations, [&](int k) { return configuration(*model, team, false, k); });
       say(team + ": static experiment, random ball");
-      UnitResult random_ball = run_units(o_.static_configurations, [&](int k) { return configuration(*model, team, true, k); });
+      UnitResult random_ball =
+          run_units(team + "/static-random", o_.static_configurations, [&](int k) { return configuration(*model, team, true, k); });
       csv += fixed_ball.csv + random_ball.csv;
       table[team] = team_json(dynamic, fixed_ball, random_ball);
       text += summary(team, table[team]);
@@ -486,16 +646,28 @@ class Chapter7 {
       if (!grid) return grid.error();
       text += *grid;
     }
-    if (auto ok = save("table_7_1.json", table.dump(1) + "\n"); !ok) return ok.error();
-    if (auto ok = save("static_decisions.csv", csv); !ok) return ok.error();
-    if (auto ok = save("table_7_1.csv", table_csv(table)); !ok) return ok.error();
-    if (o_.plots) {
-      if (auto ok = detail::plot(o_.out_dir, "table_7_1", table_script()); !ok) return ok.error();
-    }
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     char host[256] = "unknown";
     ::gethostname(host, sizeof host - 1);
-    json run = {{"wall_s", wall_s}, {"host", host}, {"jobs", o_.jobs}, {"seed", o_.seed}, {"sim_s", sim_s_}};
+    json run = {{"wall_s", wall_s}, {"host", host}, {"jobs", o_.jobs}, {"seed", o_.seed}, {"sim_s", sim_s_},
+                {"units_computed", computed_}, {"units_resumed", resumed_}};
+    if (shard()) {
+      run["shard"] = std::to_string(o_.shard_index) + "/" + std::to_string(o_.shard_count);
+      json manifest = {{"format", "midsize-ch7-shard"}, {"fingerprint", fingerprint(o_)}, {"shard", o_.shard_index},
+                       {"of", o_.shard_count}, {"complete", true}, {"options", options_json(o_)}, {"run", run}};
+      if (auto ok = models::write_text_file((fs::path(o_.out_dir) / "shard.json").string(), manifest.dump(1) + "\n"); !ok)
+        return ok.error();
+      return "shard " + std::to_string(o_.shard_index) + "/" + std::to_string(o_.shard_count) + ": " +
+             std::to_string(computed_) + " units computed, " + std::to_string(resumed_) + " resumed, in " +
+             o_.out_dir + "; join the shards with midsize-learn merge\n";
+    }
+    if (auto ok = save("table_7_1.json", table.dump(1) + "\n"); !ok) return ok.error();
+    if (auto ok = save("static_decisions.csv", csv); !ok) return ok.error();
+    if (auto ok = save("table_7_1.csv", table_csv(table)); !ok) return ok.error();
+    if (plots()) {
+      if (auto ok = detail::plot(o_.out_dir, "table_7_1", table_script()); !ok) return ok.error();
+    }
+    if (merging_) run = {{"shards", shard_runs_}, {"merge", {{"wall_s", wall_s}, {"host", host}}}};
     if (auto ok = save("run.json", run.dump(1) + "\n"); !ok) return ok.error();
     return text;
   }
@@ -513,7 +685,47 @@ class Chapter7 {
     if (o_.progress) o_.progress(line);
   }
 
+  bool shard() const { return o_.shard_count > 1; }
+  // a shard writes its units and its manifest only
+  bool plots() const { return o_.plots && !shard(); }
+
+  // out_dir/units.jsonl: a header naming the run, then one finished unit a
+  // line, flushed as it finishes. Killed, a run resumes from the whole
+  // lines; a file of another set-up or build is started afresh.
+  Result<bool> open_store() {
+    const fs::path path = fs::path(o_.out_dir) / "units.jsonl";
+    const json header = {{"format", "midsize-ch7-units"}, {"fingerprint", fingerprint(o_)},
+                         {"shard", o_.shard_index}, {"of", o_.shard_count}};
+    bool resume = false;
+    std::string kept;
+    {
+      std::ifstream in(path, std::ios::binary);
+      std::string line;
+      if (in && std::getline(in, line)) {
+        const json h = json::parse(line, nullptr, false);
+        resume = !h.is_discarded() && h == header;
+        if (!resume) say("ch7: " + path.string() + " holds the units of another set-up or build: starting afresh");
+        if (resume) kept = line + "\n";
+        while (resume && std::getline(in, line)) {
+          if (in.eof()) break;  // a last line without its newline was cut off mid-write
+          const json u = json::parse(line, nullptr, false);
+          if (u.is_discarded() || !u.contains("key") || !u.contains("result")) break;
+          store_[u["key"].get<std::string>()] = u["result"];
+          kept += line + "\n";
+        }
+      }
+    }
+    resumed_available_ = store_.size();
+    if (resume && resumed_available_ > 0) say("ch7: resuming, " + std::to_string(resumed_available_) + " units done");
+    // rewritten whole (through a rename) without a torn tail, then appended to
+    if (auto ok = models::write_text_file(path.string(), resume ? kept : header.dump() + "\n"); !ok) return ok.error();
+    store_out_.open(path, std::ios::binary | std::ios::app);
+    if (!store_out_) return Error{"cannot append to", path.string()};
+    return true;
+  }
+
   Result<bool> save(const std::string& name, const std::string& body) const {
+    if (shard()) return true;
     const fs::path path = fs::path(o_.out_dir) / name;
     std::ofstream out(path, std::ios::binary);
     out << body;
@@ -522,29 +734,60 @@ class Chapter7 {
   }
 
   template <typename Unit>
-  UnitResult run_units(int count, Unit unit) {
+  UnitResult run_units(const std::string& phase, int count, Unit unit) {
     UnitResult sum;
-    for (const UnitResult& r : each_unit(count, unit)) sum.add(r);  // in unit order, whoever ran them
+    for (const UnitResult& r : each_unit(phase, count, unit)) sum.add(r);  // in unit order, whoever ran them
     return sum;
   }
 
+  // The `count` units of `phase`: each from units.jsonl when it is there,
+  // else run here if it is this shard's (or `everywhere(k)`: what every
+  // shard needs whole, as the fallback's training runs), else left empty.
+  // Q5's examples are kept only with `keep_rows`. Every result is read back
+  // from its JSON, so a merged run sees exactly what the whole run saw.
   template <typename Unit>
-  std::vector<UnitResult> each_unit(int count, Unit unit) {
+  std::vector<UnitResult> each_unit(const std::string& phase, int count, Unit unit, bool keep_rows = false,
+                                    const std::function<bool(int)>& everywhere = {}) {
     std::vector<UnitResult> results(static_cast<std::size_t>(count));
+    std::vector<int> todo;
+    for (int k = 0; k < count; ++k) {
+      const std::string key = phase + "/" + std::to_string(k);
+      if (const auto it = store_.find(key); it != store_.end()) {
+        results[static_cast<std::size_t>(k)] = unit_of(it->second);
+        ++resumed_;
+      } else if (merging_) {
+        throw std::runtime_error("the shards hold no unit '" + key + "': a shard's units.jsonl is incomplete");
+      } else if (!shard() || fnv(key) % static_cast<std::uint64_t>(o_.shard_count) ==
+                                 static_cast<std::uint64_t>(o_.shard_index - 1) ||
+                 (everywhere && everywhere(k))) {
+        todo.push_back(k);
+      }
+    }
+    const int total = static_cast<int>(todo.size());
     std::atomic<int> next{0}, done{0};
     const auto t0 = std::chrono::steady_clock::now();
     auto worker = [&] {
-      for (int k; (k = next.fetch_add(1)) < count;) {
-        results[static_cast<std::size_t>(k)] = unit(k);
+      for (int i; (i = next.fetch_add(1)) < total;) {
+        const int k = todo[static_cast<std::size_t>(i)];
+        UnitResult r = unit(k);
+        if (!keep_rows) r.failure_rows.clear();
+        json j = unit_json(r);
+        results[static_cast<std::size_t>(k)] = unit_of(j);
+        {
+          const std::lock_guard<std::mutex> lock(store_mutex_);
+          store_out_ << json{{"key", phase + "/" + std::to_string(k)}, {"result", std::move(j)}}.dump() << '\n';
+          store_out_.flush();
+          ++computed_;
+        }
         const int d = ++done;
-        if (d % std::max(1, count / 10) == 0 || d == count) {
-          const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          say("  " + std::to_string(d) + " / " + std::to_string(count) + ", " + fixed(d / std::max(s, 1e-9), 1) +
-              " a second, ETA " + fixed((count - d) * s / d, 0) + " s");
+        if (d % std::max(1, total / 10) == 0 || d == total) {
+          const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          say("  " + std::to_string(d) + " / " + std::to_string(total) + ", " + fixed(d / std::max(secs, 1e-9), 1) +
+              " a second, ETA " + fixed((total - d) * secs / d, 0) + " s");
         }
       }
     };
-    const int jobs = std::clamp(o_.jobs, 1, std::max(count, 1));
+    const int jobs = std::clamp(o_.jobs, 1, std::max(total, 1));
     std::vector<std::thread> threads;
     for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
     worker();
@@ -622,11 +865,24 @@ class Chapter7 {
     say("Fig. 7.9: " + std::to_string(sigmas) + " noise levels x " + fixed(o_.dynamic_s, 0) + " s");
     // the dynamic experiment's own runs (the same seeds): at sigma 0 they are Table 7.1's samples
     const std::uint64_t seed = unit_seed(o_.seed, "homogeneous", "dynamic");
-    const std::vector<UnitResult> runs = each_unit(sigmas * segments, [&](int u) {
-      const int k = u % segments;
-      return dynamic_run(*team, seed, k, std::min(o_.segment_s, o_.dynamic_s - k * o_.segment_s),
-                         o_.noise_sigmas_m[static_cast<std::size_t>(u / segments)]);
-    });
+    // a noise the fallback learns from is needed whole by every shard, and its examples kept
+    auto trains_fallback = [&](int u) {
+      const double sigma = o_.noise_sigmas_m[static_cast<std::size_t>(u / segments)];
+      return o_.failure_prediction &&
+             std::find(o_.fallback_sigmas_m.begin(), o_.fallback_sigmas_m.end(), sigma) != o_.fallback_sigmas_m.end();
+    };
+    std::vector<UnitResult> runs(static_cast<std::size_t>(sigmas * segments));
+    for (int k = 0; k < sigmas; ++k) {
+      const bool whole = trains_fallback(k * segments);
+      const std::vector<UnitResult> level = each_unit(
+          "fig_7_9/" + fixed(o_.noise_sigmas_m[static_cast<std::size_t>(k)], 2), segments,
+          [&](int g) {
+            return dynamic_run(*team, seed, g, std::min(o_.segment_s, o_.dynamic_s - g * o_.segment_s),
+                               o_.noise_sigmas_m[static_cast<std::size_t>(k)]);
+          },
+          whole, [whole](int) { return whole; });
+      std::copy(level.begin(), level.end(), runs.begin() + k * segments);
+    }
     std::string csv = "sigma_m,intending_0,intending_1,intending_2,intending_3,n,ball_unknown\n";
     std::string text = "Fig. 7.9: robots intending to go (0 / 1 / 2 / 3, %), three AGILO, shared belief, learned model,\n"
                        "          noise of sigma on their estimates of each other (x, y in m; heading in rad)\n";
@@ -634,7 +890,7 @@ class Chapter7 {
     for (int k = 0; k < sigmas; ++k) {
       UnitResult sum;
       for (int g = 0; g < segments; ++g) sum.add(runs[static_cast<std::size_t>(k * segments + g)]);
-      noisy_runs_[o_.noise_sigmas_m[static_cast<std::size_t>(k)]] = sum;
+      if (!shard() || trains_fallback(k * segments)) noisy_runs_[o_.noise_sigmas_m[static_cast<std::size_t>(k)]] = sum;
       const PairCounts& c = sum.pairs[bit];
       // as Table 7.1: the samples some robot knows the ball in (the others are counted apart)
       const std::uint64_t n = c.samples;
@@ -653,7 +909,7 @@ class Chapter7 {
       (csv += std::to_string(sum.ball_unknown)) += '\n';
     }
     if (auto ok = save("fig_7_9.csv", csv); !ok) return ok.error();
-    if (o_.plots) {
+    if (plots()) {
       if (auto ok = detail::plot(o_.out_dir, "fig_7_9", fig_7_9_script()); !ok) return ok.error();
     }
     return text;
@@ -673,9 +929,13 @@ class Chapter7 {
     if (auto it = noisy_runs_.find(sigma); it != noisy_runs_.end()) return it->second;
     const int segments = static_cast<int>(std::ceil(o_.dynamic_s / o_.segment_s - 1e-9));
     const std::uint64_t seed = unit_seed(o_.seed, "homogeneous", "dynamic");
-    return noisy_runs_[sigma] = run_units(segments, [&](int k) {
-             return dynamic_run(team, seed, k, std::min(o_.segment_s, o_.dynamic_s - k * o_.segment_s), sigma);
-           });
+    UnitResult sum;
+    for (const UnitResult& r :
+         each_unit("fallback-train/" + fixed(sigma, 2), segments,
+                   [&](int k) { return dynamic_run(team, seed, k, std::min(o_.segment_s, o_.dynamic_s - k * o_.segment_s), sigma); },
+                   true, [](int) { return true; }))
+      sum.add(r);
+    return noisy_runs_[sigma] = sum;
   }
 
   // J48's defaults, as the seed's WEKA; `missed_failure_cost` > 1 weights
@@ -754,14 +1014,16 @@ class Chapter7 {
         if (!p) return p.error();
         return std::make_shared<const agents::FailurePredictor>(std::move(*p));
       };
-      auto runs_with = [&](const std::string& part, const std::vector<std::shared_ptr<const agents::FailurePredictor>>& trees) {
+      // every shard runs the validation whole: the test runs depend on the choice it makes
+      auto runs_with = [&](const std::string& part, const std::vector<std::shared_ptr<const agents::FailurePredictor>>& trees,
+                           bool whole) {
         const std::uint64_t seed = unit_seed(o_.seed, "homogeneous", part);
         const int count = static_cast<int>(trees.size());
-        const std::vector<UnitResult> runs = each_unit(count * segments, [&](int u) {
+        const std::vector<UnitResult> runs = each_unit("fallback/" + fixed(sigma, 2) + "/" + part, count * segments, [&](int u) {
           const int k = u % segments;
           return dynamic_run(*team, seed, k, std::min(o_.segment_s, o_.dynamic_s - k * o_.segment_s), sigma,
                              trees[static_cast<std::size_t>(u / segments)]);
-        });
+        }, false, [whole](int) { return whole; });
         std::vector<UnitResult> sums(trees.size());
         for (int u = 0; u < count * segments; ++u) sums[static_cast<std::size_t>(u / segments)].add(runs[static_cast<std::size_t>(u)]);
         for (const UnitResult& r : sums) sim_s_ += r.sim_s;
@@ -774,7 +1036,7 @@ class Chapter7 {
         if (!p) return p.error();
         candidates.push_back(*p);
       }
-      const std::vector<UnitResult> validation = runs_with("fallback-validation", candidates);
+      const std::vector<UnitResult> validation = runs_with("fallback-validation", candidates, true);
       std::size_t chosen = 0;
       json swept = json::array();
       for (std::size_t k = 0; k < validation.size(); ++k) {
@@ -789,7 +1051,7 @@ class Chapter7 {
       if (!online) online = shared;
       if (auto ok = save("fallback_sigma_" + fixed(sigma, 2) + "_tree.json", shared->tree().to_json() + "\n"); !ok)
         return ok.error();
-      const std::vector<UnitResult> test = runs_with("fallback-test", {nullptr, shared});
+      const std::vector<UnitResult> test = runs_with("fallback-test", {nullptr, shared}, false);
       const UnitResult& without = test[0];
       const UnitResult& with = test[1];
       const double before = share(failures(without), without.acted_samples), after = share(failures(with), with.acted_samples);
@@ -876,7 +1138,7 @@ class Chapter7 {
     }
     if (auto ok = save("fig_7_11.csv", csv); !ok) return ok.error();
     if (auto ok = save("fig_7_11_robots.csv", robots_csv); !ok) return ok.error();
-    if (o_.plots) {
+    if (plots()) {
       const double hx = team.field.half_length(), hy = team.field.half_width();
       std::string script =
           "set terminal pngcairo size 1000,660 font 'Sans,11'\nset output 'fig_7_11.png'\n"
@@ -909,7 +1171,7 @@ class Chapter7 {
         fixed(o_.fig_7_12_cell_s, 0) + " s");
     // every cell runs the same seeds: the same starts and goals, so cells differ by radio and camera only
     const std::uint64_t seed = unit_seed(o_.seed, "homogeneous", "fig_7_12");
-    const std::vector<UnitResult> runs = each_unit(cells * seeds, [&](int u) {
+    const std::vector<UnitResult> runs = each_unit("fig_7_12", cells * seeds, [&](int u) {
       sim::MatchModel m = *team;
       m.radio.quality = o_.qualities[static_cast<std::size_t>(u / (f_count * seeds))];
       m.radio.burstiness = 1.0;  // the seed's: the link is switched off, in both directions, for a while
@@ -977,7 +1239,7 @@ class Chapter7 {
     }
     text += "  cells where shared belief is significantly below the better of explicit and no-comm (95 %): " +
             std::to_string(worse) + " of " + std::to_string(cells) + "\n";
-    if (o_.plots) {
+    if (plots()) {
       if (auto ok = detail::plot(o_.out_dir, "fig_7_12", fig_7_12_script()); !ok) return ok.error();
     }
     return text;
@@ -1244,10 +1506,75 @@ class Chapter7 {
   Ch7Options o_;
   double sim_s_ = 0;
   std::map<double, UnitResult> noisy_runs_;  // the homogeneous dynamic runs at each Fig. 7.9 noise
+  std::map<std::string, json> store_;        // finished units by key (units.jsonl, or the shards')
+  std::size_t resumed_available_ = 0;
+  std::ofstream store_out_;
+  std::mutex store_mutex_;
+  bool merging_ = false;
+  json shard_runs_;
+  int computed_ = 0, resumed_ = 0;
 };
 
 }  // namespace
 
 Result<std::string> reproduce_ch7(const Ch7Options& options) { return Chapter7(options).run(); }
+
+Result<std::string> merge_ch7(const std::vector<std::string>& shard_dirs, const std::string& out_dir, int jobs,
+                              const std::function<void(const std::string&)>& progress) {
+  if (shard_dirs.empty()) return Error{"no shard directories to merge"};
+  std::vector<json> manifests;
+  for (const std::string& dir : shard_dirs) {
+    const fs::path file = fs::path(dir) / "shard.json";
+    auto text = models::read_text_file(file.string());
+    if (!text) return Error{"not a finished shard of a ch7 run (no shard.json: run it, or run it again to resume)", dir};
+    json m = json::parse(*text, nullptr, false);
+    if (m.is_discarded() || m.value("format", "") != "midsize-ch7-shard" || !m.value("complete", false))
+      return Error{"not a finished shard of a ch7 run (shard.json unreadable or unfinished)", dir};
+    manifests.push_back(std::move(m));
+  }
+  const int n = manifests.front()["of"];
+  std::vector<std::string> owner(static_cast<std::size_t>(n) + 1);
+  for (std::size_t k = 0; k < manifests.size(); ++k) {
+    const json& m = manifests[k];
+    if (m["fingerprint"] != manifests.front()["fingerprint"])
+      return Error{"a shard of another run: its set-up or build differs from " + shard_dirs.front() + "'s", shard_dirs[k]};
+    if (m["of"].get<int>() != n)
+      return Error{"a shard of " + std::to_string(m["of"].get<int>()) + ", the others are of " + std::to_string(n), shard_dirs[k]};
+    const int i = m["shard"];
+    if (i < 1 || i > n) return Error{"shard " + std::to_string(i) + "/" + std::to_string(n) + " does not exist", shard_dirs[k]};
+    if (!owner[static_cast<std::size_t>(i)].empty())
+      return Error{"shard " + std::to_string(i) + "/" + std::to_string(n) + " given twice (also " +
+                       owner[static_cast<std::size_t>(i)] + ")",
+                   shard_dirs[k]};
+    owner[static_cast<std::size_t>(i)] = shard_dirs[k];
+  }
+  for (int i = 1; i <= n; ++i)
+    if (owner[static_cast<std::size_t>(i)].empty())
+      return Error{"shard " + std::to_string(i) + "/" + std::to_string(n) + " is missing: the merge needs all " + std::to_string(n)};
+  Ch7Options o = options_of(manifests.front()["options"]);
+  o.out_dir = out_dir;
+  o.jobs = jobs;
+  o.progress = progress;
+  if (fingerprint(o) != manifests.front()["fingerprint"].get<std::string>())
+    return Error{"the shards were run by another build of midsize-learn or with another config: merge with the same one"};
+  std::map<std::string, json> units;
+  json runs = json::array();
+  for (std::size_t k = 0; k < manifests.size(); ++k) {
+    runs.push_back(manifests[k]["run"]);
+    std::ifstream in(fs::path(shard_dirs[k]) / "units.jsonl", std::ios::binary);
+    std::string line;
+    std::getline(in, line);  // the header: the manifest has vouched for it
+    while (std::getline(in, line)) {
+      const json u = json::parse(line, nullptr, false);
+      if (u.is_discarded() || !u.contains("key")) return Error{"an unreadable line in units.jsonl", shard_dirs[k]};
+      units[u["key"].get<std::string>()] = u["result"];
+    }
+  }
+  try {
+    return Chapter7(o, std::move(units), std::move(runs)).run();
+  } catch (const std::exception& e) {
+    return Error{e.what(), out_dir};
+  }
+}
 
 }  // namespace midsize::experiments

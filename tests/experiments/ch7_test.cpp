@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <algorithm>
 #include <map>
 #include <sstream>
 #include <vector>
@@ -179,6 +180,101 @@ TEST(Chapter7, TheSameForAnyNumberOfJobs) {
   for (const char* f : {"table_7_1.json", "static_decisions.csv", "table_7_1.csv", "fig_7_9.csv", "fig_7_12.csv",
                         "fig_7_10_tree.txt", "failure_prediction.json", "fig_7_11.csv"})
     EXPECT_EQ(read(fs::path(one.out_dir) / f), read(fs::path(two.out_dir) / f)) << f;
+}
+
+// The result files a run writes (run.json and units.jsonl are the run's own)
+std::vector<std::string> result_files(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name != "run.json" && name != "units.jsonl") names.push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+Ch7Options tiny(const std::string& name) {
+  Ch7Options o = small(2, name);
+  o.teams = {"mixed"};
+  o.static_configurations = 4;
+  o.ceiling_configurations = 2;
+  o.fig_7_12_seeds = 1;
+  o.fig_7_12_cell_s = 5;
+  o.fallback_costs = {1, 8};
+  return o;
+}
+
+TEST(Chapter7, TwoShardsMergeIntoExactlyTheWholeRunAndAKilledRunResumes) {
+  const Ch7Options whole = tiny("whole");
+  ASSERT_TRUE(reproduce_ch7(whole).ok());
+  std::vector<std::string> dirs;
+  for (int i = 1; i <= 2; ++i) {
+    Ch7Options shard = tiny("shard" + std::to_string(i));
+    shard.shard_index = i;
+    shard.shard_count = 2;
+    auto r = reproduce_ch7(shard);
+    ASSERT_TRUE(r.ok()) << r.error().message();
+    EXPECT_TRUE(fs::exists(fs::path(shard.out_dir) / "shard.json"));
+    EXPECT_FALSE(fs::exists(fs::path(shard.out_dir) / "table_7_1.json"));  // a shard writes no results
+    dirs.push_back(shard.out_dir);
+  }
+  const std::string merged = out_dir("merged");
+  auto m = merge_ch7(dirs, merged);
+  ASSERT_TRUE(m.ok()) << m.error().message();
+  const std::vector<std::string> files = result_files(whole.out_dir);
+  EXPECT_EQ(result_files(merged), files);
+  EXPECT_GT(files.size(), 10u);
+  for (const std::string& f : files)
+    EXPECT_EQ(read(fs::path(merged) / f), read(fs::path(whole.out_dir) / f)) << f;
+  const auto run = nlohmann::json::parse(read(fs::path(merged) / "run.json"));
+  EXPECT_EQ(run["shards"].size(), 2u);
+
+  // killed mid-write: half the units kept, the last line cut off; the run resumes from the rest
+  const Ch7Options again = tiny("resumed");
+  fs::create_directories(again.out_dir);
+  std::string units = read(fs::path(whole.out_dir) / "units.jsonl");
+  std::size_t cut = units.size() / 2;
+  units.resize(cut);  // most likely inside a line
+  std::ofstream(fs::path(again.out_dir) / "units.jsonl", std::ios::binary) << units;
+  ASSERT_TRUE(reproduce_ch7(again).ok());
+  const auto resumed = nlohmann::json::parse(read(fs::path(again.out_dir) / "run.json"));
+  EXPECT_GT(resumed["units_resumed"].get<int>(), 0);
+  EXPECT_GT(resumed["units_computed"].get<int>(), 0);
+  for (const std::string& f : files)
+    EXPECT_EQ(read(fs::path(again.out_dir) / f), read(fs::path(whole.out_dir) / f)) << f;
+}
+
+TEST(Chapter7, AShardThatDoesNotExistOrShardsThatDoNotMakeOneRunAreRefused) {
+  Ch7Options o = tiny("badshard");
+  o.shard_index = 3;
+  o.shard_count = 2;
+  auto r = reproduce_ch7(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("a shard 3/2 does not exist"), std::string::npos) << r.error().message();
+  EXPECT_FALSE(fs::exists(fs::path(o.out_dir) / "units.jsonl"));
+
+  auto none = merge_ch7({out_dir("nothing-here")}, out_dir("merge-none"));
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.error().message().find("no shard.json"), std::string::npos) << none.error().message();
+
+  // shard 1 of one run, shard 2 of another (another seed)
+  Ch7Options one = tiny("mix1"), two = tiny("mix2");
+  one.fig_7_12 = two.fig_7_12 = false;
+  one.shard_index = 1;
+  two.shard_index = 2;
+  one.shard_count = two.shard_count = 2;
+  two.seed = 12;
+  ASSERT_TRUE(reproduce_ch7(one).ok());
+  ASSERT_TRUE(reproduce_ch7(two).ok());
+  auto mixed = merge_ch7({one.out_dir, two.out_dir}, out_dir("merge-mixed"));
+  ASSERT_FALSE(mixed.ok());
+  EXPECT_NE(mixed.error().message().find("a shard of another run"), std::string::npos) << mixed.error().message();
+  auto missing = merge_ch7({one.out_dir}, out_dir("merge-missing"));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message().find("shard 2/2 is missing"), std::string::npos) << missing.error().message();
+  auto twice = merge_ch7({one.out_dir, one.out_dir}, out_dir("merge-twice"));
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.error().message().find("given twice"), std::string::npos) << twice.error().message();
 }
 
 TEST(Chapter7, AnUnknownTeamAFieldOfViewBeyond360OrAnEmptyExperimentIsRefusedBeforeAnythingRuns) {

@@ -72,6 +72,12 @@ struct Ch7Options {
   int fig_7_12_seeds = 3;
   double fig_7_12_cell_s = 300;
   bool plots = true;
+  /// A share of the work (docs/experiments.md): shard i of n (1 ≤ i ≤ n)
+  /// runs the units whose key hashes to it and writes them, with shard.json,
+  /// into out_dir and no results; `merge_ch7` joins n such shards into
+  /// exactly the results of the whole run. Every run keeps its finished
+  /// units in out_dir/units.jsonl and, killed, resumes from them.
+  int shard_index = 1, shard_count = 1;
   std::function<void(const std::string&)> progress;  // one line per step; may be empty
 };
 
@@ -80,5 +86,12 @@ struct Ch7Options {
 /// fig_7_11.csv, fig_7_12.csv, PNGs, run.json). Returns the
 /// printed summary, the seed's figure beside ours.
 Result<std::string> reproduce_ch7(const Ch7Options& options);
+
+/// Joins the shard directories of one sharded run (the same set-up and
+/// build, every shard from 1 to n, each finished) into `out_dir`: the same
+/// result files, byte for byte, as the run without shards; run.json lists
+/// the shards' own. Refuses anything else, naming the problem.
+Result<std::string> merge_ch7(const std::vector<std::string>& shard_dirs, const std::string& out_dir,
+                              int jobs = 1, const std::function<void(const std::string&)>& progress = {});
 
 }  // namespace midsize::experiments
