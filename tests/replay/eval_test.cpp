@@ -69,7 +69,11 @@ v1::Telemetry telemetry_for(int number, std::uint64_t cycle, const midsize::sim:
     t.mutable_ball()->mutable_position()->set_y(w.ball.position.y + kBallOffsetM);
   }
   const std::uint64_t phase = cycle % 10;
-  const bool approach = number == 2 ? phase <= 8 : (phase == 7 || phase == 8);
+  // in the second half of phase A the lone approacher alternates: blue 2 in
+  // phases 0..3, blue 3 in 4..6 (both in 7, 8, nobody in 9, as before)
+  const bool late = cycle >= kPhaseA / 2;
+  const bool approach = number == 2 ? (late ? phase <= 3 || phase == 7 || phase == 8 : phase <= 8)
+                                    : (late ? phase >= 4 && phase <= 8 : phase == 7 || phase == 8);
   t.set_intention(approach ? v1::INTENTION_APPROACH_BALL : v1::INTENTION_SUPPORT);
   if (phase == 9) t.set_intention(v1::INTENTION_SUPPORT);
   for (std::uint32_t mate : {2u, 3u}) {
@@ -176,6 +180,10 @@ TEST_F(Eval, InterceptorRatesAndAgreementCountFreeBallCycles) {
   EXPECT_NEAR(blue.interceptors_2plus_rate, 0.2, 1e-9);  // phases 7, 8
   EXPECT_NEAR(blue.interceptors_0_rate, 0.1, 1e-9);      // phase 9
   EXPECT_NEAR(blue.agreement_rate, 0.8, 1e-9);           // blue 3 names itself every 5th
+  // ten periods of the second half: to blue 3 in each, back to blue 2 in all but the first,
+  // over 200 free-ball cycles of 0.05 s; two going or none in between passes over
+  EXPECT_NEAR(blue.interceptor_switches_per_min, 19 / (200 * 0.05 / 60), 1e-9);
+  EXPECT_EQ(e.teams[1].interceptor_switches_per_min, 0.0);
   EXPECT_EQ(e.teams[1].free_ball_cycles, 0u) << "red reports no telemetry";
 }
 
@@ -205,6 +213,7 @@ TEST_F(Eval, JsonAndTextCarryTheFigures) {
   EXPECT_EQ(j["match"]["teams"][0], "blue");
   EXPECT_EQ(j["robots"].size(), 4u);
   EXPECT_NEAR(j["teams"][0]["single_interceptor_rate"].get<double>(), 0.7, 1e-9);
+  EXPECT_NEAR(j["teams"][0]["interceptor_switches_per_min"].get<double>(), 114.0, 1e-3);
   EXPECT_NEAR(j["robots"][1]["ball_err_mean_m"].get<double>(), 0.2, 1e-4);
   EXPECT_EQ(j["file"]["truncated"], false);
   const std::string text = mr::to_text(e);
