@@ -1,6 +1,7 @@
 #include "midsize/agents/team.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -204,20 +205,19 @@ Coordination Coordinator::judge(const Subjects& subjects, const TeamTimeModels& 
   const auto& names = time_model_names();
   const auto model_index = static_cast<int>(
       std::find(names.begin(), names.end(), std::string(models.name())) - names.begin());
-  // in player-number order, as every robot lists them
+  // in player-number order, as every robot lists them: the told up to `before`, then the judged
   auto told = subjects.told.begin();
-  for (const auto& [n, motion] : subjects.judged) {
-    for (; told != subjects.told.end() && told->first < n; ++told) {
+  auto add_told_before = [&](std::uint32_t before) {
+    for (; told != subjects.told.end() && told->first < before; ++told)
       if (model_index < told->second->approach_times_ms_size() && told->second->approach_times_ms(model_index) > 0)
         c.times.push_back({told->first, told->second->approach_times_ms(model_index) / 1000.0});
-    }
+  };
+  for (const auto& [n, motion] : subjects.judged) {
+    add_told_before(n);
     const Teammate& mate = roster_.members.at(n);
     c.times.push_back({n, models.time_to_ball(mate.type.name(), mate.limits, motion, ball, target)});
   }
-  for (; told != subjects.told.end(); ++told) {
-    if (model_index < told->second->approach_times_ms_size() && told->second->approach_times_ms(model_index) > 0)
-      c.times.push_back({told->first, told->second->approach_times_ms(model_index) / 1000.0});
-  }
+  add_told_before(std::numeric_limits<std::uint32_t>::max());
   return c;
 }
 

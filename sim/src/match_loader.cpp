@@ -96,6 +96,28 @@ class Section {
 
   Section child(const std::string& key) const { return Section(src_, get(key), path_ + "." + key); }
 
+  /// Reads one of the named values under `key` (the names in the order a
+  /// refusal lists them: "a, b or c").
+  template <typename E>
+  bool choice(const std::string& key, std::initializer_list<std::pair<std::string_view, E>> names, E& out) const {
+    std::string name;
+    if (!text(key, name)) return false;
+    for (const auto& [n, value] : names)
+      if (n == name) {
+        out = value;
+        return true;
+      }
+    std::string list;
+    std::size_t k = 0;
+    for (const auto& [n, value] : names)
+      list += (k++ == 0 ? "" : k == names.size() ? " or " : ", ") + std::string(n);
+    // the match file's own sections by their names ('match.mode', not '<match file>.match.mode')
+    const std::string_view top = "<match file>.";
+    const std::string shown = path_.rfind(top, 0) == 0 ? path_.substr(top.size()) : path_;
+    src_.fail(get(key), "'" + shown + "." + key + "' is '" + name + "', must be " + list);
+    return false;
+  }
+
   /// Reads a finite number in [lo, hi] (open at an end when `*_open`).
   bool number(const std::string& key, double& out, double lo, double hi, bool lo_open = false,
               bool hi_open = false) const {
@@ -264,17 +286,8 @@ void read_robot_type(const Section& s, RobotTypeDef& t) {
 
   const Section handler = s.child("handler");
   handler.allow_only({"kind", "depth_m", "mouth_m", "throat_m"});
-  std::string kind;
-  if (handler.text("kind", kind)) {
-    if (kind == "guide_rail") {
-      t.handler = BallHandler::kGuideRail;
-    } else if (kind == "front_pocket") {
-      t.handler = BallHandler::kFrontPocket;
-    } else {
-      s.source().fail(handler.get("kind"), "'" + handler.path() + ".kind' is '" + kind +
-                                               "', must be guide_rail or front_pocket");
-    }
-  }
+  handler.choice("kind", {{"guide_rail", BallHandler::kGuideRail}, {"front_pocket", BallHandler::kFrontPocket}},
+                 t.handler);
   handler.number("depth_m", t.handler_depth_m, 0.0, 0.3);
   handler.positive("mouth_m", t.handler_mouth_m);
   handler.positive("throat_m", t.handler_throat_m);
@@ -505,16 +518,7 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
       src.fail(n, "'match.seed' must be a non-negative integer below 2^64");
     }
   }
-  std::string mode;
-  if (match.text("mode", mode)) {
-    if (mode == "sync") {
-      m.mode = MatchMode::kSync;
-    } else if (mode == "realtime") {
-      m.mode = MatchMode::kRealtime;
-    } else {
-      src.fail(match.get("mode"), "'match.mode' is '" + mode + "', must be sync or realtime");
-    }
-  }
+  match.choice("mode", {{"sync", MatchMode::kSync}, {"realtime", MatchMode::kRealtime}}, m.mode);
   match.positive("duration_s", m.duration_s);
 
   // field: a preset file, then the match's overrides
@@ -564,19 +568,8 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
                       "possession_gap_s", "refbox_ports", "refbox_team_ids"});
   {
     RefereeDef& r = m.referee;
-    std::string rmode;
-    if (referee.text("mode", rmode)) {
-      if (rmode == "active") {
-        r.mode = RefereeMode::kActive;
-      } else if (rmode == "passive") {
-        r.mode = RefereeMode::kPassive;
-      } else if (rmode == "off") {
-        r.mode = RefereeMode::kOff;
-      } else {
-        src.fail(referee.get("mode"),
-                 "'referee.mode' is '" + rmode + "', must be active, passive or off");
-      }
-    }
+    referee.choice("mode", {{"active", RefereeMode::kActive}, {"passive", RefereeMode::kPassive}, {"off", RefereeMode::kOff}},
+                   r.mode);
     referee.positive("half_duration_s", r.half_duration_s);
     referee.non_negative("half_time_break_s", r.half_time_break_s);
     referee.non_negative("restart_delay_s", r.restart_delay_s);
@@ -691,31 +684,12 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
     td.color = ti == 0 ? TeamColor::kCyan : TeamColor::kMagenta;
     team.text("name", td.name);
     team.text("token", td.token);
-    std::string color;
-    if (team.text("color", color)) {
-      if (color == "cyan") {
-        td.color = TeamColor::kCyan;
-      } else if (color == "magenta") {
-        td.color = TeamColor::kMagenta;
-      } else {
-        src.fail(team.get("color"),
-                 "'" + team.path() + ".color' is '" + color + "', must be cyan or magenta");
-      }
-    }
-    std::string goalie;
-    if (team.text("goalie", goalie)) {
-      if (goalie == "lowest") {
-        td.goalie = GoalieRule::kLowestNumber;
-      } else if (goalie == "none") {
-        td.goalie = GoalieRule::kNone;
-      } else {
-        src.fail(team.get("goalie"),
-                 "'" + team.path() + ".goalie' is '" + goalie + "', must be lowest or none");
-      }
-    }
+    team.choice("color", {{"cyan", TeamColor::kCyan}, {"magenta", TeamColor::kMagenta}}, td.color);
+    team.choice("goalie", {{"lowest", GoalieRule::kLowestNumber}, {"none", GoalieRule::kNone}}, td.goalie);
     if (ti == 1 && td.color == m.teams[0].color) {
+      // named from the colour itself: a team may have its colour by default
       src.fail(team.get("color") ? team.get("color") : team.node(),
-               "both teams have the colour " + color);
+               std::string("both teams have the colour ") + (td.color == TeamColor::kCyan ? "cyan" : "magenta"));
     }
     if (ti == 1 && td.name == m.teams[0].name) {
       src.fail(team.get("name") ? team.get("name") : team.node(),

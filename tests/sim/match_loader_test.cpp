@@ -88,6 +88,25 @@ TEST(MatchLoader, ATeamWithoutAGoalieSpreadsEveryRobotOverItsHalf) {
   EXPECT_GT(e.line, 0);
 }
 
+// A team's colour, goalie rule, the match's and the referee's modes and a
+// handler's kind are each one of a few names; another is refused naming them
+// all, and two teams of one colour name it even when one has it by default.
+TEST(MatchLoader, ANameNotAmongAKeysChoicesIsRefusedListingThem) {
+  const std::string robots = "[{number: 1, type: agilo}]";
+  std::string yaml = match_yaml(robots, "[{number: 1, type: agilo}]");
+  yaml.replace(yaml.find("{name: a, "), 10, "{name: a, color: magenta, ");
+  midsize::Error e = expect_refused(yaml);
+  EXPECT_NE(e.reason.find("both teams have the colour magenta"), std::string::npos) << e.reason;
+  yaml.replace(yaml.find("color: magenta"), 14, "color: yellow");
+  e = expect_refused(yaml);
+  EXPECT_NE(e.reason.find("'teams[0].color' is 'yellow', must be cyan or magenta"), std::string::npos) << e.reason;
+  e = expect_refused("match: {seed: 7, mode: turbo}\nfield: {preset: msl}\nteams:\n  - {name: a, robots: []}\n  - {name: b, robots: []}\n");
+  EXPECT_NE(e.reason.find("'match.mode' is 'turbo', must be sync or realtime"), std::string::npos) << e.reason;
+  e = expect_refused(match_yaml(robots, "[]", "referee: {mode: strict}\n"));
+  EXPECT_NE(e.reason.find("'referee.mode' is 'strict', must be active, passive or off"), std::string::npos) << e.reason;
+  EXPECT_GT(e.line, 0);
+}
+
 TEST(MatchLoader, InlineTypeDerivesFromAShippedType) {
   const ms::MatchModel m = midsize::test::load_or_fail(
       "robot_types:\n  quick: {base: agilo, drive: {max_speed_mps: 1.9}}\n" +
