@@ -653,7 +653,7 @@ class Chapter7 {
                 {"units_computed", computed_}, {"units_resumed", resumed_}};
     if (shard()) {
       run["shard"] = std::to_string(o_.shard_index) + "/" + std::to_string(o_.shard_count);
-      json manifest = {{"format", "midsize-ch7-shard"}, {"fingerprint", fingerprint(o_)}, {"shard", o_.shard_index},
+      json manifest = {{"format", "midsize-ch7-shard"}, {"fingerprint", fingerprint_}, {"shard", o_.shard_index},
                        {"of", o_.shard_count}, {"complete", true}, {"options", options_json(o_)}, {"run", run}};
       if (auto ok = models::write_text_file((fs::path(o_.out_dir) / "shard.json").string(), manifest.dump(1) + "\n"); !ok)
         return ok.error();
@@ -694,7 +694,8 @@ class Chapter7 {
   // lines; a file of another set-up or build is started afresh.
   Result<bool> open_store() {
     const fs::path path = fs::path(o_.out_dir) / "units.jsonl";
-    const json header = {{"format", "midsize-ch7-units"}, {"fingerprint", fingerprint(o_)},
+    fingerprint_ = fingerprint(o_);  // reads this program once a run
+    const json header = {{"format", "midsize-ch7-units"}, {"fingerprint", fingerprint_},
                          {"shard", o_.shard_index}, {"of", o_.shard_count}};
     bool resume = false;
     std::string kept;
@@ -1513,6 +1514,7 @@ class Chapter7 {
   bool merging_ = false;
   json shard_runs_;
   int computed_ = 0, resumed_ = 0;
+  std::string fingerprint_;  // of this run's set-up and build (open_store)
 };
 
 }  // namespace
