@@ -31,9 +31,13 @@ if(NOT MIDSIZE_FUZZ)
   gtest_discover_tests(midsize_models_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
   # the episode runner, Chapters 4 and 7 in small (with the WEKA cross-check on gathered episodes)
-  add_executable(midsize_experiments_tests experiments/episodes_test.cpp experiments/ch7_test.cpp)
+  add_executable(midsize_experiments_tests experiments/episodes_test.cpp experiments/ch7_test.cpp
+    experiments/oracle_test.cpp experiments/series_test.cpp)
   target_link_libraries(midsize_experiments_tests PRIVATE midsize::experiments midsize::models
-    midsize::agents nlohmann_json::nlohmann_json GTest::gtest_main)
+    midsize::agents midsize::replay nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(midsize_experiments_tests PRIVATE
+    MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  add_dependencies(midsize_experiments_tests midsize-replay)
   target_include_directories(midsize_experiments_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/models)
   gtest_discover_tests(midsize_experiments_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400)
   # Chapter 7 in shards on GNU parallel's slots, merged, equals the whole run; the Slurm script's shards
@@ -81,7 +85,7 @@ if(NOT MIDSIZE_FUZZ)
   target_link_libraries(midsize-minimal-bot PRIVATE midsize::agents)
   add_executable(midsize_bots_scenario_tests agents/bots_scenario_test.cpp)
   target_link_libraries(midsize_bots_scenario_tests PRIVATE midsize::replay midsize::client midsize::proto
-    midsize_test_support GTest::gtest_main)
+    midsize_test_support nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(midsize_bots_scenario_tests PRIVATE
     MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(midsize_bots_scenario_tests midsize-server midsize-agilo midsize-sparrow midsize-match

@@ -24,6 +24,7 @@
 #include "detail/draws.hpp"
 #include "detail/lab.hpp"
 #include "detail/plot.hpp"
+#include "detail/rollout.hpp"
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/agilo.hpp"
 #include "midsize/agents/bot.hpp"
@@ -426,53 +427,19 @@ class TeamLab {
   /// the others stand. Its time until the ball is at its handler (or
   /// kicked), or infinity after `timeout_s`.
   double approach(std::size_t k, double timeout_s, bool others_stand) {
-    v1::Welcome w = welcome(k);
-    // the robot alone in its team: it goes, whoever else is nearer
-    auto* robots = w.mutable_match()->mutable_robots();
-    for (int i = robots->size() - 1; i >= 0; --i)
-      if (robots->Get(i).team() == 0 && robots->Get(i).number() != number(k)) robots->DeleteSubrange(i, 1);
-    agents::BotOptions o;
-    o.telemetry = false;
-    o.radio = false;
-    const agents::BotKind kind = agilo(k) ? agents::BotKind::kAgilo : agents::BotKind::kSparrow;
-    agents::Bot solo(w, agents::brain_factory(kind), o);
     if (!others_stand)  // the ablation: the others wait outside the barrier
       for (std::size_t j = 0; j < size(); ++j)
         if (j != k)
           sim_->place_robot(robots_[j], {-3.0 + static_cast<double>(j), model_.field.half_width() + model_.field.boundary_m + 1.0, 0});
-    const double t0 = sim_->state().time_s;
-    const std::uint64_t kicks = sim_->state().counters.kicks;
-    v1::Command reply;
-    for (;;) {
-      const double t = sim_->state().time_s - t0;
-      if (detail::ball_at_handler(*sim_, model_, robots_[k]) || sim_->state().counters.kicks != kicks) return t;
-      if (t >= timeout_s) return kInf;
-      sim::Percept p = sim_->percept(robots_[k]);
-      const sim::WorldState& world = sim_->state();
-      p.own_pose = world.robots[robots_[k].value].pose;
-      p.ball_seen = true;
-      p.ball_position = world.ball.position;
-      p.observed_time_s = world.time_s;
-      v1::Percept wp;
-      wire::to_wire(p, running(), wp);
-      reply = solo.step(wp);
-      for (std::size_t j = 0; j < size(); ++j)
-        sim_->submit(robots_[j], j == k ? wire::from_wire(reply) : sim::Command{});
-      sim_->advance_cycle();
-    }
+    std::vector<sim::RobotId> standing;
+    for (std::size_t j = 0; j < size(); ++j)
+      if (j != k) standing.push_back(robots_[j]);
+    return detail::roll_out_approach(*sim_, model_, detail::solo_welcome(welcome(k).match(), 0, number(k)), robots_[k],
+                                     standing, running(), timeout_s);
   }
 
  private:
-  static const v1::RefereeState& running() {
-    static const v1::RefereeState r = [] {
-      v1::RefereeState s;
-      s.set_state(v1::GAME_STATE_RUNNING);
-      s.set_phase(v1::MATCH_PHASE_FIRST_HALF);
-      s.set_play(v1::PLAY_STATE_RUNNING);
-      return s;
-    }();
-    return r;
-  }
+  static const v1::RefereeState& running() { return detail::running_play(); }
 
   sim::MatchModel model_;
   detail::Draws& draws_;

@@ -2,7 +2,12 @@
 //
 //   midsize-replay info FILE       teams, types, seed, duration, score, events, reproducible
 //   midsize-replay validate FILE   re-simulates and reports the first divergent cycle
-//   midsize-replay eval FILE [--json]      beliefs, interceptors, agreement, radio
+//   midsize-replay eval FILE [--json] [--oracle REPORT]
+//                                          beliefs, interceptors, agreement, radio (and
+//                                          "chose the quickest" from the oracle's report)
+//   midsize-replay oracle FILE [--out REPORT] [--every S] [--jobs N]
+//                                          who really was quickest: roll-outs at sampled
+//                                          free-ball cycles (REPORT: FILE's .oracle.json)
 //   midsize-replay groundtruth FILE [--json] [--out NEW.mslog]
 //                                          the camera frames the match would have produced
 //   midsize-replay play FILE [--speed X] [--from T] [--port P] [--control-token T] [--hold]
@@ -13,12 +18,18 @@
 //
 // Exit status: 0 fine (also for a log that ends early, as a killed server's
 // does: every whole record reads); 1 the log is damaged (info, eval, export)
-// or the re-simulation diverges (validate); 2 not a readable log or bad arguments.
+// or the re-simulation diverges (validate, oracle); 2 not a readable log or bad arguments
+// (an oracle report of another recording included).
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 
+#include "midsize/experiments/oracle.hpp"
 #include "midsize/replay/analysis.hpp"
 #include "midsize/replay/eval.hpp"
 #include "midsize/replay/groundtruth.hpp"
@@ -91,16 +102,88 @@ int export_tables(const std::string& file, const std::string& dir) {
   return log->report().damaged_stretches > 0 ? 1 : 0;
 }
 
-int eval(const std::string& file, bool json) {
+/// Where `oracle` writes its report of a recording, and `eval` looks for it.
+std::string default_oracle_path(const std::string& file) {
+  std::filesystem::path p(file);
+  if (p.extension() == ".mslog") p.replace_extension();
+  return p.string() + ".oracle.json";
+}
+
+int eval(const std::string& file, bool json, std::string oracle) {
   auto log = open_or_say(file);
   if (!log) return 2;
-  const mr::MatchEvaluation e = mr::evaluate(*log);
+  mr::MatchEvaluation e = mr::evaluate(*log);
+  const bool asked = !oracle.empty();
+  if (!asked) oracle = default_oracle_path(file);
+  if (asked || std::filesystem::exists(oracle)) {
+    std::ifstream in(oracle);
+    if (!in) {
+      std::cerr << "midsize-replay: cannot read the oracle report " << oracle << ": "
+                << std::strerror(errno) << "\n";
+      return 2;
+    }
+    const nlohmann::json report = nlohmann::json::parse(in, nullptr, false);
+    if (auto why = mr::add_oracle(e, report, mr::recording_identity(*log))) {
+      std::cerr << "midsize-replay: " << oracle << ": " << *why << "\n";
+      return 2;
+    }
+  }
   if (json) {
     std::printf("%s\n", mr::to_json(e).dump(2).c_str());
   } else {
     std::fputs(mr::to_text(e).c_str(), stdout);
   }
   return log->report().damaged_stretches > 0 ? 1 : 0;
+}
+
+int oracle(const std::string& file, std::string out, midsize::experiments::OracleOptions options) {
+  if (!(options.every_s > 0) || !(options.tie_s >= 0) || !(options.approach_timeout_s > 0) ||
+      options.jobs < 1 || options.jobs > 256) {
+    std::cerr << "midsize-replay: oracle needs --every > 0 s, --tie >= 0 s, --timeout > 0 s and "
+                 "--jobs 1 to 256\n";
+    return 2;
+  }
+  auto log = open_or_say(file);
+  if (!log) return 2;
+  if (out.empty()) out = default_oracle_path(file);
+  options.progress = [](const std::string& line) { std::cerr << "midsize-replay: " << line << "\n"; };
+  const auto report = midsize::experiments::judge_recording(*log, options);
+  if (!report) {
+    std::cerr << "midsize-replay: " << report.error().message() << "\n";
+    return 1;
+  }
+  const std::string tmp = out + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << report->dump(1) << "\n";
+    if (!f.flush()) {
+      std::cerr << "midsize-replay: cannot write " << tmp << ": " << std::strerror(errno) << "\n";
+      return 1;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, out, ec);
+  if (ec) {
+    std::cerr << "midsize-replay: cannot write " << out << ": " << ec.message() << "\n";
+    return 1;
+  }
+  for (const auto& team : (*report)["teams"]) {
+    const std::uint64_t n = team["decisions"];
+    if (n == 0) {
+      std::printf("%s: no decision judged (%llu samples)\n", team["name"].get<std::string>().c_str(),
+                  static_cast<unsigned long long>(team["samples"].get<std::uint64_t>()));
+      continue;
+    }
+    std::printf("%s: chose the quickest in %.1f %% of %llu decisions (%llu ties, %llu named nobody) "
+                "at %llu samples\n",
+                team["name"].get<std::string>().c_str(), 100.0 * team["quickest_rate"].get<double>(),
+                static_cast<unsigned long long>(n),
+                static_cast<unsigned long long>(team["ties"].get<std::uint64_t>()),
+                static_cast<unsigned long long>(team["named_nobody"].get<std::uint64_t>()),
+                static_cast<unsigned long long>(team["samples"].get<std::uint64_t>()));
+  }
+  std::printf("report: %s\n", out.c_str());
+  return 0;
 }
 
 int play(const std::string& file, const mr::PlayerOptions& options) {
@@ -171,6 +254,24 @@ int main(int argc, char** argv) {
   CLI::App* eval_cmd = app.add_subcommand("eval", "beliefs, interceptors, agreement, radio");
   eval_cmd->add_option("file", file, "match log (.mslog)")->required();
   eval_cmd->add_flag("--json", json, "one JSON object (docs/recording.md lists the keys)");
+  std::string oracle_report;
+  eval_cmd->add_option("--oracle", oracle_report,
+                       "the oracle's report to join in (default: FILE's .oracle.json when it exists)");
+  midsize::experiments::OracleOptions oracle_opt;
+  std::string oracle_out;
+  CLI::App* oracle_cmd = app.add_subcommand(
+      "oracle", "who really was quickest: each field player's approach rolled out at sampled cycles");
+  oracle_cmd->add_option("file", file, "match log (.mslog)")->required();
+  oracle_cmd->add_option("--out", oracle_out, "the report (default: FILE's .oracle.json)");
+  oracle_cmd->add_option("--every", oracle_opt.every_s, "a sample at most this often in free-ball play, s")
+      ->capture_default_str();
+  oracle_cmd->add_option("--tie", oracle_opt.tie_s, "measured times this close count as a tie, s")
+      ->capture_default_str();
+  oracle_cmd->add_option("--timeout", oracle_opt.approach_timeout_s,
+                         "a roll-out not at the ball by then: that robot cannot reach it, s")
+      ->capture_default_str();
+  oracle_cmd->add_option("--jobs", oracle_opt.jobs, "threads (the report does not depend on it)")
+      ->capture_default_str();
   std::string gt_out;
   CLI::App* gt_cmd = app.add_subcommand(
       "groundtruth", "re-simulate with the match's cameras: the frames and their accuracy");
@@ -208,7 +309,12 @@ int main(int argc, char** argv) {
   at_opt->needs(png_opt);
   video_opt->excludes(png_opt);
   render_cmd->add_option("--width", width_px, "picture width, px")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints the help or the problem
+    return code == 0 ? 0 : 2;      // bad usage is 2, as every bad input
+  }
   if (info_cmd->parsed()) return info(file);
   if (render_cmd->parsed()) {
     if (png.empty() && video.empty()) {
@@ -234,7 +340,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (export_cmd->parsed()) return export_tables(file, csv_dir);
-  if (eval_cmd->parsed()) return eval(file, json);
+  if (eval_cmd->parsed()) return eval(file, json, oracle_report);
+  if (oracle_cmd->parsed()) return oracle(file, oracle_out, oracle_opt);
   if (play_cmd->parsed()) return play(file, play_opt);
   if (gt_cmd->parsed()) return groundtruth(file, json, gt_out);
   return validate(file);

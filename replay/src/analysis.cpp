@@ -156,6 +156,24 @@ std::optional<Resimulation::Divergence> Resimulation::feed(const v1::LogRecord& 
   return std::nullopt;
 }
 
+nlohmann::json recording_identity(wire::LogReader& log) {
+  const v1::LogHeader& h = log.header();
+  std::uint64_t worlds = 0, last_cycle = 0, last_hash = 0;
+  log.rewind();
+  v1::LogRecord r;
+  while (log.next(r)) {
+    if (!r.has_world()) continue;
+    ++worlds;
+    last_cycle = r.world().frame().cycle();
+    last_hash = r.world().hash();
+  }
+  log.rewind();
+  char hash[24];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(last_hash));
+  return {{"match", h.match().name()}, {"seed", h.seed()},         {"started_utc", h.started_utc()},
+          {"world_records", worlds},   {"last_cycle", last_cycle}, {"last_state_hash", hash}};
+}
+
 ValidationResult validate(wire::LogReader& log) {
   ValidationResult out;
   const Result<sim::MatchModel> model = sim::decode_model(log.header().match_model());

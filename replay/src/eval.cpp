@@ -78,7 +78,7 @@ class Evaluator {
     ball_err_.resize(n_);
     if (Result<sim::MatchModel> decoded = sim::decode_model(header.match_model())) {
       model_ = std::move(*decoded);
-      possession_gap_s_ = model_->referee.possession_gap_s;
+      possession_ = Possession(model_->referee.possession_gap_s);
       cycle_s_ = model_->rates.control_cycle_s;
       cameras_ = groundtruth::cameras_of(model_->groundtruth);
     }
@@ -171,34 +171,20 @@ class Evaluator {
     if (n_ == 0) return;
     const std::size_t c = slot_for(f.cycle());
     CycleTruth& cycle = cycles_[c];
-    std::uint64_t touching = 0;
     const int robots = std::min<int>(f.robots_size(), static_cast<int>(n_));
     for (int k = 0; k < robots; ++k) {
       const v1::RobotStateMsg& r = f.robots(k);
       truth_[c * n_ + static_cast<std::size_t>(k)] = {static_cast<float>(r.pose().x()),
                                                       static_cast<float>(r.pose().y()),
                                                       static_cast<float>(r.pose().theta())};
-      if (r.touching_ball()) touching |= std::uint64_t{1} << k;
     }
     cycle.ball_x = static_cast<float>(f.ball().position().x());
     cycle.ball_y = static_cast<float>(f.ball().position().y());
     cycle.recorded = true;
-    // possession as the referee judges it: the one robot touching the ball,
-    // kept through contact gaps up to possession_gap_s; two touching: contested
-    const double t = f.sim_time_s();
-    const int touching_count = std::popcount(touching);
-    if (touching_count == 1) {
-      possessor_ = std::countr_zero(touching);
-      last_touch_s_ = t;
-    } else if (touching_count > 1) {
-      possessor_ = -1;
-    } else if (possessor_ >= 0 && t - last_touch_s_ > possession_gap_s_) {
-      possessor_ = -1;
-    }
-    if (possessor_ >= 0) ++possession_cycles_[static_cast<std::size_t>(possessor_)];
-    const bool running =
-        f.state() == v1::GAME_STATE_RUNNING && f.referee().play() == v1::PLAY_STATE_RUNNING;
-    cycle.free_ball = running && touching_count == 0 && possessor_ < 0;
+    possession_.add(f);
+    const int holder = possession_.holder();
+    if (holder >= 0 && static_cast<std::size_t>(holder) < n_) ++possession_cycles_[static_cast<std::size_t>(holder)];
+    cycle.free_ball = possession_.free_ball();
   }
 
   void command(const v1::InputRecord& in) {
@@ -292,9 +278,7 @@ class Evaluator {
   std::vector<Truth> truth_;                             // [slot * robots + robot]
   std::vector<Report> reports_;                          // [slot * robots + robot]
   std::vector<std::uint64_t> possession_cycles_;
-  int possessor_ = -1;
-  double last_touch_s_ = -1e9;
-  double possession_gap_s_ = 0.3;
+  Possession possession_{0.3};
   double cycle_s_ = 0.01;
   v1::RadioRecord last_radio_[2];
   std::optional<sim::MatchModel> model_;
@@ -312,6 +296,44 @@ MatchEvaluation evaluate(wire::LogReader& log) {
   v1::LogRecord r;
   while (log.next(r)) ev.add(r);
   return ev.finish(log.report());
+}
+
+void Possession::add(const v1::WorldFrame& f) {
+  mask_ = 0;
+  for (int k = 0; k < f.robots_size() && k < 64; ++k)
+    if (f.robots(k).touching_ball()) mask_ |= std::uint64_t{1} << k;
+  touching_ = std::popcount(mask_);
+  const double t = f.sim_time_s();
+  if (touching_ == 1) {
+    holder_ = std::countr_zero(mask_);
+    last_touch_s_ = t;
+  } else if (touching_ > 1) {
+    holder_ = -1;  // contested
+  } else if (holder_ >= 0 && t - last_touch_s_ > gap_s_) {
+    holder_ = -1;
+  }
+  running_ = f.state() == v1::GAME_STATE_RUNNING && f.referee().play() == v1::PLAY_STATE_RUNNING;
+}
+
+std::optional<std::string> add_oracle(MatchEvaluation& e, const nlohmann::json& report,
+                                      const nlohmann::json& identity) {
+  if (!report.is_object() || !report.contains("recording") || !report.contains("teams") ||
+      !report["teams"].is_array() || report["teams"].size() != 2)
+    return "not an oracle report (midsize-replay oracle writes one): it lacks \"recording\" or two \"teams\"";
+  if (report["recording"] != identity)
+    return "the oracle report is of another recording: it names " + report["recording"].dump() +
+           ", this recording is " + identity.dump();
+  try {
+    for (int t = 0; t < 2; ++t) {
+      const nlohmann::json& team = report["teams"][static_cast<std::size_t>(t)];
+      e.teams[t].quickest_decisions = team.at("decisions").get<std::uint64_t>();
+      e.teams[t].quickest_ties = team.at("ties").get<std::uint64_t>();
+      e.teams[t].quickest_rate = e.teams[t].quickest_decisions ? team.at("quickest_rate").get<double>() : -1.0;
+    }
+  } catch (const nlohmann::json::exception& x) {
+    return std::string("the oracle report's teams are not readable: ") + x.what();
+  }
+  return std::nullopt;
 }
 
 namespace {
@@ -371,6 +393,8 @@ nlohmann::json to_json(const MatchEvaluation& e) {
                      {"agreement_rate", round_to(t.agreement_rate, 1e-4)},
                      {"interceptor_switches_per_min", round_to(t.interceptor_switches_per_min, 1e-3)},
                      {"possession_s", round_to(t.possession_s, 1e-3)},
+                     {"quickest_rate", t.quickest_rate < 0 ? json(nullptr) : json(round_to(t.quickest_rate, 1e-4))},
+                     {"quickest_decisions", t.quickest_decisions},
                      {"radio_messages", t.radio_messages},
                      {"radio_delivery_rate", round_to(t.radio_delivery_rate, 1e-4)},
                      {"radio_bytes_per_s", round_to(t.radio_bytes_per_s, 0.1)}});
@@ -442,6 +466,18 @@ std::string to_text(const MatchEvaluation& e) {
         t.single_interceptor_rate, t.interceptors_2plus_rate, t.agreement_rate,
         t.interceptor_switches_per_min, t.possession_s,
         t.radio_delivery_rate, t.radio_bytes_per_s);
+  }
+  if (e.teams[0].quickest_decisions + e.teams[1].quickest_decisions > 0) {
+    out += "\nchose the quickest (the oracle's roll-outs)\n";
+    for (const TeamEvaluation& t : e.teams) {
+      if (t.quickest_decisions == 0) {
+        add("  %-12s no decision judged\n", t.name.c_str());
+        continue;
+      }
+      add("  %-12s %5.1f %% of %llu decisions (%llu of them ties)\n", t.name.c_str(),
+          100.0 * t.quickest_rate, static_cast<unsigned long long>(t.quickest_decisions),
+          static_cast<unsigned long long>(t.quickest_ties));
+    }
   }
   if (e.detection_frames == 0) {
     out += "\nground truth: no detection frames in this recording\n";

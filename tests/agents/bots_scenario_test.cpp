@@ -24,6 +24,8 @@
 #include <string>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "child_process.hpp"
 #include "midsize/client/connection.hpp"
 #include "midsize/replay/eval.hpp"
@@ -199,6 +201,72 @@ TEST(BotScenario, AWholeMatchCoordinatesInterceptionAndReportsTheLogsResult) {
     EXPECT_EQ(t.radio_delivery_rate, 1.0) << t.name;
   }
   for (const mr::RobotEvaluation& r : e.robots) EXPECT_GT(r.telemetry_cycles, 1000u) << r.number;
+  // the oracle judged the decisions: its report lies beside the log, and the
+  // printed share is the report's
+  EXPECT_NE(out.find("chose the quickest in"), std::string::npos) << out;
+  const auto at = out.find("log: ");
+  std::string report = out.substr(at + 5, out.find('\n', at) - at - 5);
+  report.replace(report.rfind(".mslog"), 6, ".oracle.json");
+  EXPECT_TRUE(std::filesystem::exists(report)) << report;
+}
+
+// A series over two seeds under two time models: every match played and
+// recorded, pooled figures and the Mann-Whitney comparison in the report.
+TEST(BotScenario, ASeriesComparesTwoOptionSetsOverSeedsWithANamedTest) {
+  const std::string dir = temp_dir("series");
+  mt::ChildProcess match({kBin + "/midsize-match", "--half", "15", "--seeds", "1-2", "--jobs", "2", "--compare",
+                          "--time-model learned", "--time-model distance", "--record-dir", dir},
+                         dir + "/series.err");
+  ASSERT_EQ(match.wait_exit(std::chrono::seconds(300)), 0) << match.stderr_text();
+  const std::string out = match.first_line() + match.rest_of_stdout();
+  EXPECT_NE(out.find("--time-model learned against --time-model distance"), std::string::npos) << out;
+  EXPECT_NE(match.stderr_text().find("4 / 4 matches"), std::string::npos) << match.stderr_text();
+  std::ifstream in(dir + "/series.json");
+  const nlohmann::json report = nlohmann::json::parse(in);
+  ASSERT_EQ(report["series"].size(), 2u);
+  for (const auto& series : report["series"]) {
+    ASSERT_EQ(series["matches"].size(), 2u) << series["label"];
+    for (int k = 0; k < 2; ++k) {
+      const auto& m = series["matches"][k];
+      EXPECT_EQ(m["seed"], k + 1) << "in seed order";
+      auto log = midsize::wire::LogReader::open(m["log"].get<std::string>());
+      ASSERT_TRUE(log.ok());
+      EXPECT_EQ(log->header().seed(), static_cast<std::uint64_t>(k + 1));
+      const mr::MatchEvaluation e = mr::evaluate(*log);
+      EXPECT_EQ(m["teams"][0]["goals"], e.summary.score[0]);
+      EXPECT_EQ(m["teams"][1]["goals"], e.summary.score[1]);
+    }
+    EXPECT_TRUE(series["pooled"]["both_teams"].contains("free_ball_to_possession_s"));
+  }
+  const auto& test = report["comparison"]["measures"]["both_teams"]["free_ball_to_possession_s"];
+  EXPECT_NE(test["test"].get<std::string>().find("Mann-Whitney"), std::string::npos);
+  EXPECT_GE(test["p"].get<double>(), 0.0);
+  EXPECT_LE(test["p"].get<double>(), 1.0);
+}
+
+// A series asked for wrongly is refused before any process starts, naming the problem.
+TEST(BotScenario, ASeriesWithBadSeedsOrOptionSetsIsRefusedNamingTheProblem) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--seeds", "5-1"}, "runs backwards"},
+      {{"--seeds", "1,x"}, "not a seed"},
+      {{"--seeds", "1,1"}, "given twice"},
+      {{"--seeds", "1", "--seed", "3"}, "exclude each other"},
+      {{"--compare", "--time-model distance", "--time-model learned"}, "--seeds"},
+      {{"--seeds", "1", "--compare", "--bogus 1", "--time-model distance"}, "--compare '--bogus 1'"},
+      {{"--seeds", "1", "--compare", "--time-model nope", "--time-model distance"}, "--time-model must be"},
+      {{"--seeds", "1", "--compare", "--time-model distance"}, "two option sets"},
+      {{"--seeds", "1", "--jobs", "0"}, "--jobs"},
+  };
+  int k = 0;
+  for (const auto& [extra, why] : cases) {
+    const std::string dir = temp_dir("bad_series_" + std::to_string(k++));
+    std::vector<std::string> args = {kBin + "/midsize-match", "--record-dir", dir + "/m"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    mt::ChildProcess match(args, dir + "/err");
+    EXPECT_EQ(match.wait_exit(std::chrono::seconds(30)), 2) << why;
+    EXPECT_NE(match.stderr_text().find(why), std::string::npos) << match.stderr_text();
+    EXPECT_FALSE(std::filesystem::exists(dir + "/m")) << "nothing ran: " << why;
+  }
 }
 
 TEST(BotScenario, WithoutTheRadioRobotsStillPlayOnTheirOwnSensors) {

@@ -3,6 +3,8 @@
 // seed defines them, the collision runs, and the whole chapter's files.
 #include <gtest/gtest.h>
 
+#include "recorded_match.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -216,23 +218,7 @@ namespace midsize::experiments {
 namespace {
 
 // a short recorded match of the real bots, in-process
-std::string recorded_match() {
-  static std::string path;
-  if (!path.empty()) return path;
-  sim::LoadResult m = sim::load_match_file(sim::default_config_dir() + "/matches/mixed-vs-agilo.yaml");
-  EXPECT_TRUE(m.ok());
-  sim::MatchModel model = *m;
-  model.referee.half_duration_s = 60;
-  model.duration_s = 2 * 60 + model.referee.half_time_break_s + 1;
-  agents::InProcessOptions o;
-  // a directory of this process's own: ctest runs the tests of this file side by side
-  o.record_dir = (std::filesystem::temp_directory_path() /
-                  ("midsize-import-test-" + std::to_string(::getpid()))).string();
-  std::filesystem::remove_all(o.record_dir);
-  std::filesystem::create_directories(o.record_dir);
-  path = agents::play_in_process(model, o).log_path;
-  return path;
-}
+std::string recorded_match() { return testing::recorded_match(60); }
 
 TEST(Import, ApproachEpisodesAreCutOutOfARecordedMatch) {
   auto all = approach_episodes_from_log(recorded_match());

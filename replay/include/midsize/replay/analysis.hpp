@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "midsize/match/match_core.hpp"
 #include "midsize/wire/log.hpp"
 
@@ -78,6 +80,11 @@ class Resimulation {
   match::MatchCore core_;
   std::uint64_t cycles_checked_ = 0;
 };
+
+/// A recording's identity (match, seed, start, world records, the last
+/// world record's cycle and state hash): what a report computed from it
+/// (the oracle's) names, so that it is never read against another.
+nlohmann::json recording_identity(wire::LogReader& log);
 
 /// Re-simulates the match from the recorded model, seed and inputs, and
 /// compares the world after every recorded cycle (state hash, ball and robot

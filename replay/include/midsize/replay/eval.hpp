@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,12 @@ struct TeamEvaluation {
   /// its approaches (cycles with none or several going are skipped over).
   double interceptor_switches_per_min = 0.0;
   double possession_s = 0.0;
+  /// From the oracle's report (`midsize-replay oracle`), when one is joined
+  /// in (add_oracle): of the field players' decisions at its sampled
+  /// cycles, the share that named the robot whose rolled-out approach was
+  /// quickest (within the report's tie); -1 without a report.
+  double quickest_rate = -1.0;
+  std::uint64_t quickest_decisions = 0, quickest_ties = 0;
   // the team radio over the whole recording
   std::uint64_t radio_messages = 0;
   double radio_delivery_rate = 0.0;  // (message, teammate) pairs that arrived, of those sent
@@ -67,8 +74,38 @@ struct MatchEvaluation {
   groundtruth::Accuracy groundtruth;   // their accuracy against the state they were taken at
 };
 
+/// Possession as the referee judges it, world frame by world frame: the one
+/// robot touching the ball in the last physics step of a cycle holds it,
+/// and keeps it through contact gaps up to `gap_s`; two touching contest
+/// it. The ball is free in running play when nobody touches or holds it.
+/// What eval, the oracle and match series count by.
+class Possession {
+ public:
+  explicit Possession(double gap_s) : gap_s_(gap_s) {}
+  void add(const v1::WorldFrame& frame);
+  /// The index (into the frame's robots) of the robot holding the ball, or -1.
+  int holder() const { return holder_; }
+  int touching() const { return touching_; }  // robots touching the ball this cycle
+  std::uint64_t touching_mask() const { return mask_; }  // bit k: robot k of the frame (k < 64)
+  bool running() const { return running_; }    // the referee's play is running
+  bool free_ball() const { return running_ && touching_ == 0 && holder_ < 0; }
+
+ private:
+  double gap_s_;
+  int holder_ = -1, touching_ = 0;
+  std::uint64_t mask_ = 0;
+  double last_touch_s_ = -1e9;
+  bool running_ = false;
+};
+
 /// One pass over the log.
 MatchEvaluation evaluate(wire::LogReader& log);
+/// Joins the oracle's report of this recording in (each team's
+/// quickest_rate). The problem in words when `report` is not an oracle
+/// report or is one of another recording (its identity differs from
+/// recording_identity(log)).
+std::optional<std::string> add_oracle(MatchEvaluation& e, const nlohmann::json& report,
+                                      const nlohmann::json& identity);
 
 /// The report as JSON (`eval --json`): the keys docs/recording.md lists.
 nlohmann::json to_json(const MatchEvaluation& e);
