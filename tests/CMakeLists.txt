@@ -40,11 +40,11 @@ if(NOT MIDSIZE_FUZZ)
   add_dependencies(midsize_experiments_tests midsize-replay)
   target_include_directories(midsize_experiments_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/models)
   gtest_discover_tests(midsize_experiments_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400)
-  # Chapter 7 in shards on GNU parallel's slots, merged, equals the whole run; the Slurm script's shards
-  add_test(NAME Chapter7.ShardsOnGnuParallelMergeIntoTheWholeRunAndSlurmGivesEveryShardOnce
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/ch7_shards.sh $<TARGET_FILE:midsize-learn>
-      ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/ch7_shards)
-  set_tests_properties(Chapter7.ShardsOnGnuParallelMergeIntoTheWholeRunAndSlurmGivesEveryShardOnce PROPERTIES TIMEOUT 600)
+  # Chapters 7 and 4 in shards on GNU parallel's slots, merged, equal the whole runs; the Slurm script's shards
+  add_test(NAME Chapters.ShardsOnGnuParallelMergeIntoTheWholeRunAndSlurmGivesEveryShardOnce
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/chapter_shards.sh $<TARGET_FILE:midsize-learn>
+      ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/chapter_shards)
+  set_tests_properties(Chapters.ShardsOnGnuParallelMergeIntoTheWholeRunAndSlurmGivesEveryShardOnce PROPERTIES TIMEOUT 600)
 
   # the match core, and the served, in-process and re-simulated match agreeing
   add_executable(midsize_match_tests match/match_core_test.cpp match/consistency_scenario_test.cpp)

@@ -117,12 +117,12 @@ int main(int argc, char** argv) {
   reproduce->add_flag("--no-plots", no_plots, "CSV and JSON only");
   std::string shard;
   reproduce->add_option("--shard", shard,
-                        "ch7: run only shard i of n (1 <= i <= n) into --out; join them with `midsize-learn merge`");
+                        "run only shard i of n (1 <= i <= n) into --out; join them with `midsize-learn merge`");
 
   auto* merge = app.add_subcommand("merge", "join the shards of one sharded run into the results of the whole run");
   std::vector<std::string> shard_dirs;
   merge->add_option("shards", shard_dirs, "the shards' output directories (each with shard.json)")->required();
-  merge->add_option("--out", out, "output directory (default results/ch7)");
+  merge->add_option("--out", out, "output directory (default results/CHAPTER, the shards' chapter)");
   merge->add_option("--jobs", jobs, "threads")->check(CLI::PositiveNumber);
   int reproduce_episodes = 0, collision_runs = 1000, curve_seeds = 5, repeat_pairs = 300;
   reproduce->add_option("--episodes", reproduce_episodes, "n_e of every Table 4.3 row (default: 20000 goToPose, 2000 the others)")->check(CLI::PositiveNumber);
@@ -297,29 +297,30 @@ int main(int argc, char** argv) {
   };
   if (*merge) {
     auto progress = [](const std::string& line) { std::fprintf(stderr, "midsize-learn: %s\n", line.c_str()); };
+    // the chapter is the first shard's; read_shards refuses any other
+    const std::string of = experiments::shard_chapter(shard_dirs.front());
+    if (of == "ch4")
+      return print_summary(experiments::merge_ch4(shard_dirs, out.empty() ? "results/ch4" : out, progress));
     return print_summary(experiments::merge_ch7(shard_dirs, out.empty() ? "results/ch7" : out, jobs, progress));
   }
-  if (*reproduce && !shard.empty() && chapter != "ch7") {
-    std::fprintf(stderr, "midsize-learn: --shard: only ch7 runs in shards so far\n");
-    return 2;
+  // --shard i/n, the same for every chapter
+  int shard_index = 1, shard_count = 1;
+  if (*reproduce && !shard.empty()) {
+    char rest = 0;
+    if (std::sscanf(shard.c_str(), "%d/%d%c", &shard_index, &shard_count, &rest) != 2) {
+      std::fprintf(stderr, "midsize-learn: --shard must be i/n (shard i of n, 1 <= i <= n), not '%s'\n", shard.c_str());
+      return 2;
+    }
+    if (shard_count < 1 || shard_index < 1 || shard_index > shard_count) {
+      std::fprintf(stderr, "midsize-learn: --shard %s does not exist: shard i/n needs 1 <= i <= n\n", shard.c_str());
+      return 2;
+    }
   }
   if (*reproduce && chapter == "ch7") {
     experiments::Ch7Options o;
     chapter_options(o);
-    if (!shard.empty()) {
-      int i = 0, n = 0;
-      char rest = 0;
-      if (std::sscanf(shard.c_str(), "%d/%d%c", &i, &n, &rest) != 2) {
-        std::fprintf(stderr, "midsize-learn: --shard must be i/n (shard i of n, 1 <= i <= n), not '%s'\n", shard.c_str());
-        return 2;
-      }
-      if (n < 1 || i < 1 || i > n) {
-        std::fprintf(stderr, "midsize-learn: --shard %s does not exist: shard i/n needs 1 <= i <= n\n", shard.c_str());
-        return 2;
-      }
-      o.shard_index = i;
-      o.shard_count = n;
-    }
+    o.shard_index = shard_index;
+    o.shard_count = shard_count;
     o.static_configurations = ch7_configurations;
     o.dynamic_s = ch7_dynamic_s;
     if (!ch7_teams.empty()) o.teams = ch7_teams;
@@ -340,6 +341,8 @@ int main(int argc, char** argv) {
     o.curve_seeds = curve_seeds;
     if (!approach_min_examples.empty()) o.approach_ball_min_examples = approach_min_examples;
     if (!curve_episodes.empty()) o.curve_episodes = curve_episodes;
+    o.shard_index = shard_index;
+    o.shard_count = shard_count;
     return print_summary(experiments::reproduce_ch4(o));
   }
   return 2;

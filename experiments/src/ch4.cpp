@@ -9,12 +9,17 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <utility>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
 #include "detail/draws.hpp"
 #include "detail/lab.hpp"
 #include "detail/plot.hpp"
+#include "detail/shards.hpp"
 #include "midsize/experiments/episodes.hpp"
 #include "midsize/models/decision_tree.hpp"
 #include "midsize/models/model_tree.hpp"
@@ -111,35 +116,105 @@ std::string fixed(double v, int decimals) {
   return buf;
 }
 
+// The options a unit's result depends on (not --jobs, not the output, not
+// the shard): what a run's fingerprint and a merge's set-up are made of.
+json options_json(const Ch4Options& o) {
+  return {{"seed", o.seed},
+          {"episodes", o.episodes},
+          {"go_to_pose_episodes", o.go_to_pose_episodes},
+          {"other_episodes", o.other_episodes},
+          {"approach_ball_episodes", o.approach_ball_episodes},
+          {"approach_ball_min_examples", o.approach_ball_min_examples},
+          {"dribble_gather_factor", o.dribble_gather_factor},
+          {"collision_runs", o.collision_runs},
+          {"repeat_pairs", o.repeat_pairs},
+          {"curve_seeds", o.curve_seeds},
+          {"curve_episodes", o.curve_episodes},
+          {"plots", o.plots}};
+}
+
+Ch4Options options_of(const json& j) {
+  Ch4Options o;
+  o.seed = j.at("seed");
+  o.episodes = j.at("episodes");
+  o.go_to_pose_episodes = j.at("go_to_pose_episodes");
+  o.other_episodes = j.at("other_episodes");
+  o.approach_ball_episodes = j.at("approach_ball_episodes");
+  o.approach_ball_min_examples = j.at("approach_ball_min_examples").get<std::vector<int>>();
+  o.dribble_gather_factor = j.at("dribble_gather_factor");
+  o.collision_runs = j.at("collision_runs");
+  o.repeat_pairs = j.at("repeat_pairs");
+  o.curve_seeds = j.at("curve_seeds");
+  o.curve_episodes = j.at("curve_episodes").get<std::vector<int>>();
+  o.plots = j.at("plots");
+  return o;
+}
+
 class Chapter4 {
  public:
   explicit Chapter4(const Ch4Options& o) : o_(o) {}
+
+  /// `store`: finished units (a merge's, from the shards); `runs`: the shards' run.json.
+  Chapter4(const Ch4Options& o, std::map<std::string, json> store, json runs)
+      : o_(o), store_(std::move(store)), merged_runs_(std::move(runs)), merging_(true) {}
 
   Result<std::string> run() {
     std::error_code ec;
     fs::create_directories(fs::path(o_.out_dir) / "models", ec);
     if (ec) return Error{"cannot create the output directory: " + ec.message(), o_.out_dir};
+    if (o_.shard_count < 1 || o_.shard_index < 1 || o_.shard_index > o_.shard_count)
+      return Error{"a shard " + std::to_string(o_.shard_index) + "/" + std::to_string(o_.shard_count) +
+                   " does not exist: shard i/n needs 1 <= i <= n"};
     const auto started = std::chrono::steady_clock::now();
-    json rows = json::array();
-    for (auto [action, robot] : {std::pair{Action::kGoToPose, "agilo"}, std::pair{Action::kGoToPosition, "sparrow"},
-                                 std::pair{Action::kDribbleBall, "agilo"}, std::pair{Action::kApproachBall, "agilo"},
-                                 std::pair{Action::kApproachBall, "sparrow"}}) {
-      auto row = table_row(action, robot);
-      if (!row) return row.error();
-      rows.push_back(std::move(*row));
+    if (!merging_)
+      if (auto ok = open_store(); !ok) return ok.error();
+    int computed = 0, resumed = 0;
+    for (const auto& [key, work] : units()) {
+      if (store_.contains(key)) {
+        resumed += !merging_;
+        continue;
+      }
+      if (merging_) return Error{"the shards hold no unit '" + key + "': a shard's units.jsonl is incomplete"};
+      if (shard() && detail::owner_of(key, o_.shard_count) != o_.shard_index) continue;
+      unit_ = {{"key", key}, {"sections", json::object()}, {"row", nullptr}, {"plots", json::array()},
+               {"files", json::array()}};
+      summary_.clear();
+      if (auto ok = work(); !ok) return ok.error();
+      if (auto ok = keep(unit_); !ok) return ok.error();
+      ++computed;
     }
-    if (auto ok = save("table_4_3.json", json{{"rows", rows}}.dump(1) + "\n"); !ok) return ok.error();
-    if (auto ok = feature_spaces(); !ok) return ok.error();
-    if (auto ok = learning_curves(); !ok) return ok.error();
-    if (auto ok = collision(); !ok) return ok.error();
-    const double wall_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     char host[256] = "unknown";
     ::gethostname(host, sizeof host - 1);
-    json run = {{"wall_s", wall_s}, {"host", host}, {"jobs", o_.jobs}, {"seed", o_.seed}};
-    if (auto ok = save("run.json", run.dump(1) + "\n"); !ok) return ok.error();
-    summary_ += "\nwrote " + o_.out_dir + "/ in " + fixed(wall_s, 1) + " s\n";
-    return summary_;
+    const json run = {{"wall_s", wall_s}, {"host", host}, {"jobs", o_.jobs}, {"seed", o_.seed}};
+    if (shard()) {
+      const json manifest = {{"format", "midsize-ch4-shard"}, {"complete", true}, {"fingerprint", fingerprint_},
+                             {"shard", o_.shard_index}, {"of", o_.shard_count}, {"options", options_json(o_)},
+                             {"run", run}};
+      if (auto ok = save_file("shard.json", manifest.dump(1) + "\n"); !ok) return ok.error();
+      return "shard " + std::to_string(o_.shard_index) + "/" + std::to_string(o_.shard_count) + ": " +
+             std::to_string(computed) + " units computed, " + std::to_string(resumed) + " resumed, in " +
+             fixed(wall_s, 1) + " s; join the shards with `midsize-learn merge`\n";
+    }
+    // the results, from the units in their order: pictures, tables, the summary
+    json rows = json::array();
+    std::string summary;
+    for (const auto& [key, work] : units()) {
+      const json& u = store_.at(key);
+      if (o_.plots)
+        for (const json& p : u["plots"])
+          if (auto ok = detail::plot(o_.out_dir, p[0].get<std::string>(), p[1].get<std::string>()); !ok) return ok.error();
+      if (!u["row"].is_null()) rows.push_back(u["row"]);
+    }
+    for (const char* section : {"row", "fig_4_3", "fig_4_6", "table_4_4"})
+      for (const auto& [key, work] : units())
+        summary += store_.at(key)["sections"].value(section, "");
+    if (auto ok = save_file("table_4_3.json", json{{"rows", rows}}.dump(1) + "\n"); !ok) return ok.error();
+    const json run_file = merging_ ? json{{"merged", merged_runs_}, {"merge", run}} : run;
+    if (auto ok = save_file("run.json", run_file.dump(1) + "\n"); !ok) return ok.error();
+    summary += "\nwrote " + o_.out_dir + "/ in " + fixed(wall_s, 1) + " s" +
+               (resumed ? " (" + std::to_string(resumed) + " units resumed)" : std::string()) + "\n";
+    return summary;
   }
 
  private:
@@ -160,8 +235,97 @@ class Chapter4 {
     if (o_.progress) o_.progress(line);
   }
 
-  Result<bool> save(const std::string& name, const std::string& text) {
+  bool shard() const { return o_.shard_count > 1; }
+
+  // The chapter's units, in the order their results are assembled; each
+  // writes its files and fills unit_ (its summary sections, its Table 4.3
+  // row, its pictures to draw).
+  std::vector<std::pair<std::string, std::function<Result<bool>()>>> units() {
+    std::vector<std::pair<std::string, std::function<Result<bool>()>>> out;
+    for (auto [action, robot] : {std::pair{Action::kGoToPose, "agilo"}, std::pair{Action::kGoToPosition, "sparrow"},
+                                 std::pair{Action::kDribbleBall, "agilo"}, std::pair{Action::kApproachBall, "agilo"},
+                                 std::pair{Action::kApproachBall, "sparrow"}}) {
+      out.emplace_back(std::string("row/") + robot + "/" + name(action), [this, action, robot]() -> Result<bool> {
+        auto row = table_row(action, robot);
+        if (!row) return row.error();
+        unit_["row"] = std::move(*row);
+        unit_["sections"]["row"] = std::exchange(summary_, {});
+        if (action != Action::kGoToPose) return true;
+        // Fig. 4.3 learns from the goToPose row's episodes: the same unit
+        if (auto ok = feature_spaces(); !ok) return ok.error();
+        unit_["sections"]["fig_4_3"] = std::exchange(summary_, {});
+        return true;
+      });
+    }
+    out.emplace_back("fig_4_6", [this]() -> Result<bool> {
+      if (auto ok = learning_curves(); !ok) return ok.error();
+      unit_["sections"]["fig_4_6"] = std::exchange(summary_, {});
+      return true;
+    });
+    out.emplace_back("table_4_4", [this]() -> Result<bool> {
+      if (auto ok = collision(); !ok) return ok.error();
+      unit_["sections"]["table_4_4"] = std::exchange(summary_, {});
+      return true;
+    });
+    return out;
+  }
+
+  // out_dir/units.jsonl: a header naming the run, then one finished unit a
+  // line (its files written before it). Killed, a run resumes from the whole
+  // lines whose files are all there; a file of another set-up or build is
+  // started afresh.
+  Result<bool> open_store() {
+    const fs::path path = fs::path(o_.out_dir) / "units.jsonl";
+    fingerprint_ = detail::run_fingerprint(options_json(o_).dump(), "");
+    const json header = {{"format", "midsize-ch4-units"}, {"fingerprint", fingerprint_},
+                         {"shard", o_.shard_index}, {"of", o_.shard_count}};
+    std::string kept;
+    {
+      std::ifstream in(path, std::ios::binary);
+      std::string line;
+      if (in && std::getline(in, line) && json::parse(line, nullptr, false) == header) {
+        kept = line + "\n";
+        while (std::getline(in, line)) {
+          const json u = json::parse(line, nullptr, false);
+          if (u.is_discarded() || !u.contains("key")) break;  // a line cut short by a kill: the rest is lost
+          bool whole = true;
+          for (const json& f : u["files"]) whole = whole && fs::exists(fs::path(o_.out_dir) / f.get<std::string>());
+          if (!whole) continue;
+          store_[u["key"].get<std::string>()] = u;
+          kept += line + "\n";
+        }
+      }
+    }
+    if (kept.empty()) kept = header.dump() + "\n";
+    if (auto ok = models::write_text_file(path.string(), kept); !ok) return ok.error();
+    store_out_.open(path, std::ios::app | std::ios::binary);
+    if (!store_out_) return Error{"cannot append to units.jsonl", path.string()};
+    return true;
+  }
+
+  Result<bool> keep(const json& unit) {
+    store_out_ << unit.dump() << "\n";
+    store_out_.flush();
+    if (!store_out_) return Error{"cannot append to units.jsonl", (fs::path(o_.out_dir) / "units.jsonl").string()};
+    store_[unit["key"].get<std::string>()] = unit;
+    return true;
+  }
+
+  // a file of the chapter's results, outside any unit
+  Result<bool> save_file(const std::string& name, const std::string& text) {
     return models::write_text_file((fs::path(o_.out_dir) / name).string(), text);
+  }
+
+  // a file of the unit being computed
+  Result<bool> save(const std::string& name, const std::string& text) {
+    unit_["files"].push_back(name);
+    return save_file(name, text);
+  }
+
+  // a picture of the unit, drawn when the results are assembled (after every unit's files)
+  Result<bool> plot(const std::string& name, const std::string& script) {
+    unit_["plots"].push_back(json::array({name, script}));
+    return true;
   }
 
   Result<Gathered> gather_set(Action action, int episodes, std::uint64_t set, bool ball = false,
@@ -378,9 +542,9 @@ class Chapter4 {
       row["repeatability"] = *floor;
     }
     if (o_.plots) {
-      if (auto ok = detail::plot(o_.out_dir, "fig_4_5_" + stem, detail::ni_sweep_script("ni_sweep_" + stem + ".csv", stem)); !ok)
+      if (auto ok = plot("fig_4_5_" + stem, detail::ni_sweep_script("ni_sweep_" + stem + ".csv", stem)); !ok)
         return ok.error();
-      if (auto ok = detail::plot(o_.out_dir, "predicted_vs_measured_" + stem, detail::scatter_script("predictions_" + stem + ".csv", stem)); !ok)
+      if (auto ok = plot("predicted_vs_measured_" + stem, detail::scatter_script("predictions_" + stem + ".csv", stem)); !ok)
         return ok.error();
     }
     if (action == Action::kGoToPose) {
@@ -426,8 +590,8 @@ class Chapter4 {
                 fixed(goto_pose_tree_.predict(behind), 2) + " s; segments seed 5 ours " +
                 std::to_string(segments) + "\n  the rule at 0 deg: " + the_rule + "\n";
     if (o_.plots) {
-      if (auto ok = detail::plot(o_.out_dir, "fig_4_7_cartesian", detail::angle_script("fig_4_7.csv", false)); !ok) return ok.error();
-      if (auto ok = detail::plot(o_.out_dir, "fig_4_7_polar", detail::angle_script("fig_4_7.csv", true)); !ok) return ok.error();
+      if (auto ok = plot("fig_4_7_cartesian", detail::angle_script("fig_4_7.csv", false)); !ok) return ok.error();
+      if (auto ok = plot("fig_4_7_polar", detail::angle_script("fig_4_7.csv", true)); !ok) return ok.error();
     }
     return true;
   }
@@ -448,7 +612,7 @@ class Chapter4 {
     }
     if (auto ok = save("fig_4_3.csv", csv); !ok) return ok.error();
     if (o_.plots)
-      if (auto ok = detail::plot(o_.out_dir, "fig_4_3", detail::bars_script("fig_4_3.csv")); !ok) return ok.error();
+      if (auto ok = plot("fig_4_3", detail::bars_script("fig_4_3.csv")); !ok) return ok.error();
     return true;
   }
 
@@ -490,8 +654,8 @@ class Chapter4 {
     summary_ += "Fig. 4.6 learning curves: fig_4_6.csv (mean MAE of " + std::to_string(o_.curve_seeds) +
                 " seeds per n_e and n_i)\n";
     if (o_.plots) {
-      if (auto ok = detail::plot(o_.out_dir, "fig_4_6a", detail::curve_script("fig_4_6.csv", false)); !ok) return ok.error();
-      if (auto ok = detail::plot(o_.out_dir, "fig_4_6b", detail::curve_script("fig_4_6.csv", true)); !ok) return ok.error();
+      if (auto ok = plot("fig_4_6a", detail::curve_script("fig_4_6.csv", false)); !ok) return ok.error();
+      if (auto ok = plot("fig_4_6b", detail::curve_script("fig_4_6.csv", true)); !ok) return ok.error();
     }
     return true;
   }
@@ -572,12 +736,18 @@ class Chapter4 {
       }
     if (auto ok = save("fig_4_8.csv", regions); !ok) return ok.error();
     if (o_.plots)
-      if (auto ok = detail::plot(o_.out_dir, "fig_4_8", detail::regions_script("fig_4_8.csv")); !ok) return ok.error();
+      if (auto ok = plot("fig_4_8", detail::regions_script("fig_4_8.csv")); !ok) return ok.error();
     return true;
   }
 
   Ch4Options o_;
-  std::string summary_;
+  std::string summary_;  // the unit's summary section being written
+  json unit_;            // the unit being computed
+  std::map<std::string, json> store_;  // finished units by key (units.jsonl, or the shards')
+  json merged_runs_;
+  bool merging_ = false;
+  std::ofstream store_out_;
+  std::string fingerprint_;
   models::ModelTree goto_pose_tree_;
   Split goto_pose_split_;
   int goto_pose_ni_ = 1;
@@ -586,5 +756,43 @@ class Chapter4 {
 }  // namespace
 
 Result<std::string> reproduce_ch4(const Ch4Options& options) { return Chapter4(options).run(); }
+
+std::string shard_chapter(const std::string& dir) { return detail::chapter_of_shard(dir); }
+
+Result<std::string> merge_ch4(const std::vector<std::string>& shard_dirs, const std::string& out_dir,
+                              const std::function<void(const std::string&)>& progress) {
+  std::vector<std::string> dirs;
+  auto read = detail::read_shards(shard_dirs, "ch4", dirs);
+  if (!read) return read.error();
+  const std::vector<json>& manifests = *read;
+  Ch4Options o = options_of(manifests.front()["options"]);
+  o.out_dir = out_dir;
+  o.progress = progress;
+  if (detail::run_fingerprint(options_json(o).dump(), "") != manifests.front()["fingerprint"].get<std::string>())
+    return Error{"the shards were run by another build of midsize-learn or with another config: merge with the same one"};
+  std::error_code ec;
+  fs::create_directories(fs::path(out_dir) / "models", ec);
+  if (ec) return Error{"cannot create the output directory: " + ec.message(), out_dir};
+  // every shard's own units, their files copied beside each other
+  const int n = manifests.front()["of"];
+  std::map<std::string, json> units;
+  json runs = json::array();
+  for (std::size_t k = 0; k < manifests.size(); ++k) {
+    runs.push_back(manifests[k]["run"]);
+    auto lines = detail::read_units(dirs[k]);
+    if (!lines) return lines.error();
+    for (const json& u : *lines) {
+      if (detail::owner_of(u["key"].get<std::string>(), n) != static_cast<int>(k) + 1)
+        continue;  // (a unit is taken from its own shard only)
+      for (const json& f : u["files"]) {
+        const std::string name = f.get<std::string>();
+        fs::copy_file(fs::path(dirs[k]) / name, fs::path(out_dir) / name, fs::copy_options::overwrite_existing, ec);
+        if (ec) return Error{"cannot copy " + name + ": " + ec.message(), dirs[k]};
+      }
+      units[u["key"].get<std::string>()] = u;
+    }
+  }
+  return Chapter4(o, std::move(units), std::move(runs)).run();
+}
 
 }  // namespace midsize::experiments

@@ -25,6 +25,7 @@
 #include "detail/lab.hpp"
 #include "detail/plot.hpp"
 #include "detail/rollout.hpp"
+#include "detail/shards.hpp"
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/agilo.hpp"
 #include "midsize/agents/bot.hpp"
@@ -177,24 +178,8 @@ UnitResult unit_of(const json& j) {
   return r;
 }
 
-// FNV-1a, 64 bits: the fingerprint of a run's set-up and build, and a unit's shard
-std::uint64_t fnv(std::string_view bytes, std::uint64_t h = 0xcbf29ce484222325ULL) {
-  for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ULL;
-  return h;
-}
-
-std::string hex(std::uint64_t v) {
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
-std::string file_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using detail::fnv;
+using detail::hex;
 
 // Everything that decides a unit's result: the options (not --jobs, not
 // the output), this program (any change of the code), the shipped config
@@ -254,20 +239,7 @@ Ch7Options options_of(const json& j) {
   return o;
 }
 
-std::string fingerprint(const Ch7Options& o) {
-  std::uint64_t h = fnv(options_json(o).dump());
-  h = fnv(file_bytes("/proc/self/exe"), h);
-  const fs::path config = o.config_dir.empty() ? fs::path(sim::default_config_dir()) : fs::path(o.config_dir);
-  std::vector<fs::path> files;
-  for (const char* dir : {"matches", "models"}) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(config / dir, ec))
-      if (e.is_regular_file()) files.push_back(e.path());
-  }
-  std::sort(files.begin(), files.end());
-  for (const fs::path& f : files) h = fnv(f.filename().string() + "\n" + file_bytes(f), h);
-  return hex(h);
-}
+std::string fingerprint(const Ch7Options& o) { return detail::run_fingerprint(options_json(o).dump(), o.config_dir); }
 
 // a brain that stands: the robot still perceives, talks and decides
 class StandBrain final : public agents::Brain {
@@ -1490,36 +1462,10 @@ Result<std::string> reproduce_ch7(const Ch7Options& options) { return Chapter7(o
 
 Result<std::string> merge_ch7(const std::vector<std::string>& shard_dirs, const std::string& out_dir, int jobs,
                               const std::function<void(const std::string&)>& progress) {
-  if (shard_dirs.empty()) return Error{"no shard directories to merge"};
-  std::vector<json> manifests;
-  for (const std::string& dir : shard_dirs) {
-    const fs::path file = fs::path(dir) / "shard.json";
-    auto text = models::read_text_file(file.string());
-    if (!text) return Error{"not a finished shard of a ch7 run (no shard.json: run it, or run it again to resume)", dir};
-    json m = json::parse(*text, nullptr, false);
-    if (m.is_discarded() || m.value("format", "") != "midsize-ch7-shard" || !m.value("complete", false))
-      return Error{"not a finished shard of a ch7 run (shard.json unreadable or unfinished)", dir};
-    manifests.push_back(std::move(m));
-  }
-  const int n = manifests.front()["of"];
-  std::vector<std::string> owner(static_cast<std::size_t>(n) + 1);
-  for (std::size_t k = 0; k < manifests.size(); ++k) {
-    const json& m = manifests[k];
-    if (m["fingerprint"] != manifests.front()["fingerprint"])
-      return Error{"a shard of another run: its set-up or build differs from " + shard_dirs.front() + "'s", shard_dirs[k]};
-    if (m["of"].get<int>() != n)
-      return Error{"a shard of " + std::to_string(m["of"].get<int>()) + ", the others are of " + std::to_string(n), shard_dirs[k]};
-    const int i = m["shard"];
-    if (i < 1 || i > n) return Error{"shard " + std::to_string(i) + "/" + std::to_string(n) + " does not exist", shard_dirs[k]};
-    if (!owner[static_cast<std::size_t>(i)].empty())
-      return Error{"shard " + std::to_string(i) + "/" + std::to_string(n) + " given twice (also " +
-                       owner[static_cast<std::size_t>(i)] + ")",
-                   shard_dirs[k]};
-    owner[static_cast<std::size_t>(i)] = shard_dirs[k];
-  }
-  for (int i = 1; i <= n; ++i)
-    if (owner[static_cast<std::size_t>(i)].empty())
-      return Error{"shard " + std::to_string(i) + "/" + std::to_string(n) + " is missing: the merge needs all " + std::to_string(n)};
+  std::vector<std::string> dirs;
+  auto read = detail::read_shards(shard_dirs, "ch7", dirs);
+  if (!read) return read.error();
+  const std::vector<json>& manifests = *read;
   Ch7Options o = options_of(manifests.front()["options"]);
   o.out_dir = out_dir;
   o.jobs = jobs;
@@ -1530,14 +1476,9 @@ Result<std::string> merge_ch7(const std::vector<std::string>& shard_dirs, const 
   json runs = json::array();
   for (std::size_t k = 0; k < manifests.size(); ++k) {
     runs.push_back(manifests[k]["run"]);
-    std::ifstream in(fs::path(shard_dirs[k]) / "units.jsonl", std::ios::binary);
-    std::string line;
-    std::getline(in, line);  // the header: the manifest has vouched for it
-    while (std::getline(in, line)) {
-      const json u = json::parse(line, nullptr, false);
-      if (u.is_discarded() || !u.contains("key")) return Error{"an unreadable line in units.jsonl", shard_dirs[k]};
-      units[u["key"].get<std::string>()] = u["result"];
-    }
+    auto lines = detail::read_units(dirs[k]);
+    if (!lines) return lines.error();
+    for (json& u : *lines) units[u["key"].get<std::string>()] = std::move(u["result"]);
   }
   try {
     return Chapter7(o, std::move(units), std::move(runs)).run();

@@ -211,6 +211,117 @@ TEST(Chapter4, ASmallRunWritesEveryResult) {
   EXPECT_TRUE(models::ModelTree::from_json(text.str()).ok());
 }
 
+// Chapter 4 at its smallest: what the shard tests run three times
+Ch4Options tiny_ch4(const std::string& name, std::uint64_t seed = 5) {
+  Ch4Options o;
+  o.seed = seed;
+  o.jobs = 2;
+  o.out_dir = (std::filesystem::temp_directory_path() / ("midsize-ch4-" + name + "-" + std::to_string(::getpid()))).string();
+  std::filesystem::remove_all(o.out_dir);
+  o.episodes = 40;
+  o.collision_runs = 40;
+  o.repeat_pairs = 10;
+  o.curve_seeds = 1;
+  o.curve_episodes = {20, 40};
+  o.approach_ball_min_examples = {4};
+  o.plots = false;
+  return o;
+}
+
+// every result file of `a` is in `b` with the same bytes (run.json and units.jsonl apart); how many
+int same_results(const std::string& a, const std::string& b) {
+  int n = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(a)) {
+    if (!e.is_regular_file()) continue;
+    const std::string name = std::filesystem::relative(e.path(), a).string();
+    if (name == "run.json" || name == "units.jsonl") continue;
+    std::ifstream x(e.path(), std::ios::binary), y(std::filesystem::path(b) / name, std::ios::binary);
+    std::stringstream sx, sy;
+    sx << x.rdbuf();
+    sy << y.rdbuf();
+    EXPECT_TRUE(y.good()) << name << " is missing from " << b;
+    EXPECT_EQ(sx.str(), sy.str()) << name << " differs";
+    ++n;
+  }
+  return n;
+}
+
+TEST(Chapter4, TwoShardsMergeIntoExactlyTheWholeRunAndAFinishedShardIsNotRunAgain) {
+  const Ch4Options whole = tiny_ch4("whole");
+  auto w = reproduce_ch4(whole);
+  ASSERT_TRUE(w.ok()) << w.error().message();
+  std::vector<std::string> shards;
+  for (int i : {2, 1}) {  // in any order
+    Ch4Options s = tiny_ch4("shard" + std::to_string(i));
+    s.shard_index = i;
+    s.shard_count = 2;
+    auto r = reproduce_ch4(s);
+    ASSERT_TRUE(r.ok()) << r.error().message();
+    EXPECT_NE(r->find("units computed"), std::string::npos) << *r;
+    EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(s.out_dir) / "table_4_3.json")) << "a shard writes no results";
+    shards.push_back(s.out_dir);
+    // again: everything of it is there already
+    auto again = reproduce_ch4(s);
+    ASSERT_TRUE(again.ok());
+    EXPECT_NE(again->find(": 0 units computed"), std::string::npos) << *again;
+  }
+  const std::string merged = tiny_ch4("merged").out_dir;
+  auto m = merge_ch4(shards, merged);
+  ASSERT_TRUE(m.ok()) << m.error().message();
+  EXPECT_GT(same_results(whole.out_dir, merged), 25);
+  EXPECT_EQ(same_results(merged, whole.out_dir), same_results(whole.out_dir, merged)) << "the same set of files";
+  EXPECT_EQ(w->substr(0, w->rfind("\nwrote")), m->substr(0, m->rfind("\nwrote"))) << "the same summary";
+  EXPECT_EQ(shard_chapter(shards.front()), "ch4");
+
+  // a run killed in the middle of writing a unit's line resumes from the whole ones
+  const std::filesystem::path units = std::filesystem::path(whole.out_dir) / "units.jsonl";
+  std::ifstream in(units, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string cut = text.str();
+  cut.resize(cut.size() - 40);  // the last line cut short
+  std::ofstream(units, std::ios::binary | std::ios::trunc) << cut;
+  const std::string before = tiny_ch4("before").out_dir;
+  std::filesystem::rename(whole.out_dir, before);
+  std::filesystem::create_directories(whole.out_dir);
+  std::filesystem::copy_file(std::filesystem::path(before) / "units.jsonl", units);
+  for (const auto& e : std::filesystem::recursive_directory_iterator(before))
+    if (e.is_regular_file() && e.path().filename() != "units.jsonl") {
+      const auto to = std::filesystem::path(whole.out_dir) / std::filesystem::relative(e.path(), before);
+      std::filesystem::create_directories(to.parent_path());
+      std::filesystem::copy_file(e.path(), to);
+    }
+  auto resumed = reproduce_ch4(whole);
+  ASSERT_TRUE(resumed.ok()) << resumed.error().message();
+  EXPECT_NE(resumed->find("(6 units resumed)"), std::string::npos) << *resumed;
+  EXPECT_GT(same_results(before, whole.out_dir), 25);
+}
+
+TEST(Chapter4, ShardsThatAreNotOneWholeRunAreRefusedNamingWhy) {
+  Ch4Options bad = tiny_ch4("bad");
+  bad.shard_index = 3;
+  bad.shard_count = 2;
+  auto r = reproduce_ch4(bad);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("a shard 3/2 does not exist"), std::string::npos) << r.error().message();
+  // shard 1 of one run and shard 2 of another (another seed), and a missing shard
+  Ch4Options one = tiny_ch4("one", 5), two = tiny_ch4("two", 6);
+  one.shard_count = two.shard_count = 2;
+  one.shard_index = 1;
+  two.shard_index = 2;
+  ASSERT_TRUE(reproduce_ch4(one).ok());
+  ASSERT_TRUE(reproduce_ch4(two).ok());
+  auto mixed = merge_ch4({one.out_dir, two.out_dir}, tiny_ch4("mixed").out_dir);
+  ASSERT_FALSE(mixed.ok());
+  EXPECT_NE(mixed.error().message().find("a shard of another run"), std::string::npos) << mixed.error().message();
+  auto missing = merge_ch4({one.out_dir}, tiny_ch4("missing").out_dir);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message().find("shard 2/2 is missing"), std::string::npos) << missing.error().message();
+  auto none = merge_ch4({tiny_ch4("nothing").out_dir}, tiny_ch4("nothing_out").out_dir);
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.error().message().find("no shard.json"), std::string::npos) << none.error().message();
+}
+
 }  // namespace
 }  // namespace midsize::experiments
 

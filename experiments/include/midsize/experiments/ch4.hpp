@@ -33,6 +33,14 @@ struct Ch4Options {
   int curve_seeds = 5;            // Fig. 4.6: seeds per point
   std::vector<int> curve_episodes = {50, 100, 200, 500, 1000, 2000};
   bool plots = true;              // PNGs with gnuplot
+  /// A share of the work (docs/experiments.md, "Shards, merge, resume"):
+  /// the chapter comes in seven units (each Table 4.3 row, Fig. 4.3 with
+  /// the goToPose row, Fig. 4.6, Table 4.4); shard i of n (1 ≤ i ≤ n) runs
+  /// the units whose key hashes to it and writes their files, units.jsonl
+  /// and shard.json into out_dir, no summary figures; `merge_ch4` joins n
+  /// such shards into exactly the results of the whole run. Every run keeps
+  /// its finished units in out_dir/units.jsonl and, killed, resumes from them.
+  int shard_index = 1, shard_count = 1;
   std::function<void(const std::string&)> progress;  // one line per step; may be empty
 };
 
@@ -40,5 +48,15 @@ struct Ch4Options {
 /// CSVs, PNGs, models/, run.json). Returns the printed summary (the seed's
 /// figure beside ours for every cell).
 Result<std::string> reproduce_ch4(const Ch4Options& options);
+
+/// The chapter ("ch4", "ch7") whose shard `dir` holds, from its shard.json; "" when none.
+std::string shard_chapter(const std::string& dir);
+
+/// Joins the shard directories of one sharded run (the same set-up and
+/// build, every shard from 1 to n, each finished) into `out_dir`: the same
+/// result files, byte for byte, as the run without shards; run.json lists
+/// the shards' own. Refuses anything else, naming the problem.
+Result<std::string> merge_ch4(const std::vector<std::string>& shard_dirs, const std::string& out_dir,
+                              const std::function<void(const std::string&)>& progress = {});
 
 }  // namespace midsize::experiments
