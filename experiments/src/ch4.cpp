@@ -279,34 +279,22 @@ class Chapter4 {
     fingerprint_ = detail::run_fingerprint(options_json(o_).dump(), "");
     const json header = {{"format", "midsize-ch4-units"}, {"fingerprint", fingerprint_},
                          {"shard", o_.shard_index}, {"of", o_.shard_count}};
-    std::string kept;
-    {
-      std::ifstream in(path, std::ios::binary);
-      std::string line;
-      if (in && std::getline(in, line) && json::parse(line, nullptr, false) == header) {
-        kept = line + "\n";
-        while (std::getline(in, line)) {
-          const json u = json::parse(line, nullptr, false);
-          if (u.is_discarded() || !u.contains("key")) break;  // a line cut short by a kill: the rest is lost
-          bool whole = true;
-          for (const json& f : u["files"]) whole = whole && fs::exists(fs::path(o_.out_dir) / f.get<std::string>());
-          if (!whole) continue;
-          store_[u["key"].get<std::string>()] = u;
-          kept += line + "\n";
-        }
-      }
+    auto opened = store_file_.open(path, header, [this](const json& u) {
+      for (const json& f : u["files"])
+        if (!fs::exists(fs::path(o_.out_dir) / f.get<std::string>())) return false;  // computed again
+      return true;
+    });
+    if (!opened) return opened.error();
+    if (opened->other_run) say("ch4: " + path.string() + " holds the units of another set-up or build: starting afresh");
+    for (json& u : opened->lines) {
+      const std::string key = u["key"];  // (before u is moved: json's assignment takes its value first)
+      store_[key] = std::move(u);
     }
-    if (kept.empty()) kept = header.dump() + "\n";
-    if (auto ok = models::write_text_file(path.string(), kept); !ok) return ok.error();
-    store_out_.open(path, std::ios::app | std::ios::binary);
-    if (!store_out_) return Error{"cannot append to units.jsonl", path.string()};
     return true;
   }
 
   Result<bool> keep(const json& unit) {
-    store_out_ << unit.dump() << "\n";
-    store_out_.flush();
-    if (!store_out_) return Error{"cannot append to units.jsonl", (fs::path(o_.out_dir) / "units.jsonl").string()};
+    if (auto ok = store_file_.append(unit); !ok) return ok.error();
     store_[unit["key"].get<std::string>()] = unit;
     return true;
   }
@@ -746,7 +734,7 @@ class Chapter4 {
   std::map<std::string, json> store_;  // finished units by key (units.jsonl, or the shards')
   json merged_runs_;
   bool merging_ = false;
-  std::ofstream store_out_;
+  detail::UnitStore store_file_;
   std::string fingerprint_;
   models::ModelTree goto_pose_tree_;
   Split goto_pose_split_;

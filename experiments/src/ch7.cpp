@@ -585,11 +585,12 @@ class Chapter7 {
       if (!grid) return grid.error();
       text += *grid;
     }
+    if (!store_error_.empty()) return Error{store_error_ + ": the run's units cannot be kept (nor resumed)"};
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     char host[256] = "unknown";
     ::gethostname(host, sizeof host - 1);
     json run = {{"wall_s", wall_s}, {"host", host}, {"jobs", o_.jobs}, {"seed", o_.seed}, {"sim_s", sim_s_},
-                {"units_computed", computed_}, {"units_resumed", resumed_}};
+                {"units_computed", computed_.load()}, {"units_resumed", resumed_}};
     if (shard()) {
       run["shard"] = std::to_string(o_.shard_index) + "/" + std::to_string(o_.shard_count);
       json manifest = {{"format", "midsize-ch7-shard"}, {"fingerprint", fingerprint_}, {"shard", o_.shard_index},
@@ -597,7 +598,7 @@ class Chapter7 {
       if (auto ok = models::write_text_file((fs::path(o_.out_dir) / "shard.json").string(), manifest.dump(1) + "\n"); !ok)
         return ok.error();
       return "shard " + std::to_string(o_.shard_index) + "/" + std::to_string(o_.shard_count) + ": " +
-             std::to_string(computed_) + " units computed, " + std::to_string(resumed_) + " resumed, in " +
+             std::to_string(computed_.load()) + " units computed, " + std::to_string(resumed_) + " resumed, in " +
              o_.out_dir + "; join the shards with midsize-learn merge\n";
     }
     if (auto ok = save("table_7_1.json", table.dump(1) + "\n"); !ok) return ok.error();
@@ -636,31 +637,15 @@ class Chapter7 {
     fingerprint_ = fingerprint(o_);  // reads this program once a run
     const json header = {{"format", "midsize-ch7-units"}, {"fingerprint", fingerprint_},
                          {"shard", o_.shard_index}, {"of", o_.shard_count}};
-    bool resume = false;
-    std::string kept;
-    {
-      std::ifstream in(path, std::ios::binary);
-      std::string line;
-      if (in && std::getline(in, line)) {
-        const json h = json::parse(line, nullptr, false);
-        resume = !h.is_discarded() && h == header;
-        if (!resume) say("ch7: " + path.string() + " holds the units of another set-up or build: starting afresh");
-        if (resume) kept = line + "\n";
-        while (resume && std::getline(in, line)) {
-          if (in.eof()) break;  // a last line without its newline was cut off mid-write
-          const json u = json::parse(line, nullptr, false);
-          if (u.is_discarded() || !u.contains("key") || !u.contains("result")) break;
-          store_[u["key"].get<std::string>()] = u["result"];
-          kept += line + "\n";
-        }
-      }
+    auto opened = store_file_.open(path, header, [](const json& u) { return u.contains("result"); });
+    if (!opened) return opened.error();
+    if (opened->other_run) say("ch7: " + path.string() + " holds the units of another set-up or build: starting afresh");
+    for (json& u : opened->lines) {
+      const std::string key = u["key"];  // (before the move: json's assignment takes its value first)
+      store_[key] = std::move(u["result"]);
     }
     resumed_available_ = store_.size();
-    if (resume && resumed_available_ > 0) say("ch7: resuming, " + std::to_string(resumed_available_) + " units done");
-    // rewritten whole (through a rename) without a torn tail, then appended to
-    if (auto ok = models::write_text_file(path.string(), resume ? kept : header.dump() + "\n"); !ok) return ok.error();
-    store_out_.open(path, std::ios::binary | std::ios::app);
-    if (!store_out_) return Error{"cannot append to", path.string()};
+    if (resumed_available_ > 0) say("ch7: resuming, " + std::to_string(resumed_available_) + " units done");
     return true;
   }
 
@@ -713,12 +698,11 @@ class Chapter7 {
         if (!keep_rows) r.failure_rows.clear();
         json j = unit_json(r);
         results[static_cast<std::size_t>(k)] = unit_of(j);
-        {
-          const std::lock_guard<std::mutex> lock(store_mutex_);
-          store_out_ << json{{"key", phase + "/" + std::to_string(k)}, {"result", std::move(j)}}.dump() << '\n';
-          store_out_.flush();
-          ++computed_;
+        if (auto ok = store_file_.append(json{{"key", phase + "/" + std::to_string(k)}, {"result", std::move(j)}}); !ok) {
+          const std::lock_guard<std::mutex> lock(store_error_mutex_);  // said when the run ends
+          if (store_error_.empty()) store_error_ = ok.error().message();
         }
+        ++computed_;
         const int d = ++done;
         if (d % std::max(1, total / 10) == 0 || d == total) {
           const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -1448,11 +1432,13 @@ class Chapter7 {
   std::map<double, UnitResult> noisy_runs_;  // the homogeneous dynamic runs at each Fig. 7.9 noise
   std::map<std::string, json> store_;        // finished units by key (units.jsonl, or the shards')
   std::size_t resumed_available_ = 0;
-  std::ofstream store_out_;
-  std::mutex store_mutex_;
+  detail::UnitStore store_file_;
+  std::string store_error_;  // the first unit that could not be kept: the run fails at its end
+  std::mutex store_error_mutex_;
   bool merging_ = false;
   json shard_runs_;
-  int computed_ = 0, resumed_ = 0;
+  std::atomic<int> computed_{0};  // units run here (from the workers)
+  int resumed_ = 0;
   std::string fingerprint_;  // of this run's set-up and build (open_store)
 };
 
@@ -1478,7 +1464,10 @@ Result<std::string> merge_ch7(const std::vector<std::string>& shard_dirs, const 
     runs.push_back(manifests[k]["run"]);
     auto lines = detail::read_units(dirs[k]);
     if (!lines) return lines.error();
-    for (json& u : *lines) units[u["key"].get<std::string>()] = std::move(u["result"]);
+    for (json& u : *lines) {
+      const std::string key = u["key"];
+      units[key] = std::move(u["result"]);
+    }
   }
   try {
     return Chapter7(o, std::move(units), std::move(runs)).run();

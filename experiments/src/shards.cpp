@@ -78,6 +78,42 @@ Result<std::vector<json>> read_shards(const std::vector<std::string>& dirs, cons
   return by_shard;
 }
 
+Result<UnitStore::Opened> UnitStore::open(const fs::path& path, const json& header,
+                                          const std::function<bool(const json&)>& usable) {
+  Opened out;
+  std::string kept = header.dump() + "\n";
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    if (in && std::getline(in, line)) {
+      const json h = json::parse(line, nullptr, false);
+      out.other_run = h.is_discarded() || h != header;
+      while (!out.other_run && std::getline(in, line)) {
+        if (in.eof()) break;  // a last line without its newline was cut off mid-write
+        json u = json::parse(line, nullptr, false);
+        if (u.is_discarded() || !u.contains("key")) break;
+        if (usable && !usable(u)) continue;
+        kept += line + "\n";
+        out.lines.push_back(std::move(u));
+      }
+    }
+  }
+  // rewritten whole (through a rename) without a torn tail, then appended to
+  if (auto ok = models::write_text_file(path.string(), kept); !ok) return ok.error();
+  path_ = path;
+  out_.open(path, std::ios::binary | std::ios::app);
+  if (!out_) return Error{"cannot append to units.jsonl", path.string()};
+  return out;
+}
+
+Result<bool> UnitStore::append(const json& line) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  out_ << line.dump() << '\n';
+  out_.flush();
+  if (!out_) return Error{"cannot append to units.jsonl", path_.string()};
+  return true;
+}
+
 Result<std::vector<json>> read_units(const std::string& dir) {
   std::ifstream in(fs::path(dir) / "units.jsonl", std::ios::binary);
   if (!in) return Error{"a finished shard without units.jsonl", dir};

@@ -5,6 +5,9 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -38,6 +41,31 @@ inline int owner_of(const std::string& key, int shard_count) {
 /// "ch7"): refused, naming the directory and the problem, otherwise.
 Result<std::vector<nlohmann::json>> read_shards(const std::vector<std::string>& dirs, const std::string& chapter,
                                                 std::vector<std::string>& dirs_by_shard);
+
+/// A run's finished units, OUT/units.jsonl: a header naming the run (its
+/// format and fingerprint, the shard), then one unit a line, flushed as it
+/// finishes. Killed, a run resumes from the whole lines; a file of another
+/// set-up or build is started afresh.
+class UnitStore {
+ public:
+  struct Opened {
+    std::vector<nlohmann::json> lines;  // the units kept, in file order
+    bool other_run = false;             // the file named another run: started afresh
+  };
+  /// Reads what `path` keeps for the run `header` names — each whole line
+  /// with a "key" that `usable` accepts (e.g. its files are all there); a
+  /// last line cut off mid-write, and what follows an unreadable line, are
+  /// dropped — rewrites the file with those alone, and appends from then on.
+  Result<Opened> open(const std::filesystem::path& path, const nlohmann::json& header,
+                      const std::function<bool(const nlohmann::json&)>& usable = {});
+  /// Appends a finished unit's line and flushes it; from any thread.
+  Result<bool> append(const nlohmann::json& line);
+
+ private:
+  std::filesystem::path path_;
+  std::ofstream out_;
+  std::mutex mutex_;
+};
 
 /// The unit lines of a finished shard's units.jsonl (after its header), or
 /// the problem naming the directory.
