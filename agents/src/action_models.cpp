@@ -122,7 +122,7 @@ std::vector<double> approach_ball_features(const MotionLimits& limits, const Rob
 
 std::unique_ptr<TimeModel> analytic_time_model() { return std::make_unique<Analytic>(); }
 
-Result<std::unique_ptr<TimeModel>> learned_time_model(const std::string& model_file) {
+Result<std::unique_ptr<TimeModel>> learned_time_model(const std::string& model_file, const std::string& robot_type) {
   auto text = models::read_text_file(model_file);
   if (!text) return text.error();
   auto tree = models::ModelTree::from_json(*text, model_file);
@@ -137,6 +137,11 @@ Result<std::unique_ptr<TimeModel>> learned_time_model(const std::string& model_f
                      "), approachBall's are (" + listed(approach_ball_feature_names()) + ")",
                  model_file};
   }
+  const auto& about = tree->about();
+  if (const auto action = about.find("action"); action != about.end() && action->second != "approachBall")
+    return Error{"a model of " + action->second + ", not of approachBall", model_file};
+  if (const auto robot = about.find("robot"); !robot_type.empty() && robot != about.end() && robot->second != robot_type)
+    return Error{"a model learned for robot type '" + robot->second + "', not for '" + robot_type + "'", model_file};
   return std::unique_ptr<TimeModel>(std::make_unique<Learned>(std::move(*tree)));
 }
 
@@ -162,7 +167,7 @@ Result<std::shared_ptr<const TimeModel>> shipped_learned_model(const std::string
   const std::string file = shipped_model_file(robot_type, "approachBall");
   const std::lock_guard<std::mutex> lock(mutex);
   if (auto it = loaded.find(file); it != loaded.end()) return it->second;
-  auto model = learned_time_model(file);
+  auto model = learned_time_model(file, robot_type);
   if (!model) return model.error();
   std::shared_ptr<const TimeModel> shared(std::move(*model));
   loaded.emplace(file, shared);

@@ -374,6 +374,12 @@ class Chapter4 {
     return options;
   }
 
+  // the robot type a row's model is for: the action's own, or approachBall's robot
+  static std::string robot_for_row(Action action, const std::string& robot) {
+    const std::string own = robot_of(action);
+    return own.empty() ? robot : own;
+  }
+
   Result<json> table_row(Action action, const std::string& robot) {
     const std::string stem = robot + "_" + name(action);
     const int factor = action == Action::kDribbleBall ? std::max(1, o_.dribble_gather_factor) : 1;
@@ -431,8 +437,9 @@ class Chapter4 {
     if (action == Action::kGoToPose) goto_pose_tree_ = tree;
     const Errors ours = errors_of(test, [&](std::size_t i) { return tree.predict(test.row(i)); });
     // the model shipped to the bots is trained on all n_e episodes (the seed's step 3)
-    const models::ModelTree final_tree =
+    models::ModelTree final_tree =
         models::ModelTree::train(examples(gathered->episodes, action, best_ni), tree_options(best_leaf));
+    final_tree.set_about({{"robot", robot_for_row(action, robot)}, {"action", name(action)}});  // the bots check it
     if (auto ok = save("models/" + stem + ".json", final_tree.to_json()); !ok) return ok.error();
     // baselines on the same test episodes
     sim::LoadResult lab = sim::load_match_file(detail::lab_file({}, robot));

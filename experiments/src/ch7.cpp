@@ -530,6 +530,12 @@ class Chapter7 {
     if (o_.shard_count < 1 || o_.shard_index < 1 || o_.shard_index > o_.shard_count)
       return Error{"a shard " + std::to_string(o_.shard_index) + "/" + std::to_string(o_.shard_count) +
                    " does not exist: shard i/n needs 1 <= i <= n"};
+    // every team's set-up, before anything runs
+    for (const std::string& team : o_.teams) {
+      sim::LoadResult model = load_team(team);
+      if (!model) return model.error();
+      if (auto bad = unfit(team, *model)) return *bad;
+    }
     std::error_code ec;
     fs::create_directories(o_.out_dir, ec);
     if (ec) return Error{"cannot create the output directory: " + ec.message(), o_.out_dir};
@@ -546,8 +552,6 @@ class Chapter7 {
     for (const std::string& team : o_.teams) {
       sim::LoadResult model = load_team(team);
       if (!model) return model.error();
-      if (model->teams[0].robots.size() < 2)
-        return Error{"the team needs two field players or more", match_file_of(team)};
       say(team + ": dynamic experiment, " + fixed(o_.dynamic_s, 0) + " s");
       const int segments = static_cast<int>(std::ceil(o_.dynamic_s / o_.segment_s - 1e-9));
       std::vector<UnitResult> segment_results = each_unit(team + "/dynamic", segments, [&](int k) {
@@ -619,6 +623,30 @@ class Chapter7 {
     load.config_dir = o_.config_dir;
     const std::string dir = o_.config_dir.empty() ? sim::default_config_dir() : o_.config_dir;
     return sim::load_match_file(dir + "/matches/" + match_file_of(team) + ".yaml", load);
+  }
+
+  // why a team's match file cannot run the experiments: too few field
+  // players, more than the field has spots for (the placements keep them
+  // kClearance_m apart and kInset_m inside the lines), or a robot type
+  // without its learned approachBall model (or with another type's)
+  std::optional<Error> unfit(const std::string& team, const sim::MatchModel& model) const {
+    const std::string file = match_file_of(team) + ".yaml";
+    const std::size_t players = model.teams[0].robots.size();
+    if (players < 2) return Error{"the team needs two field players or more", file};
+    const auto across = [&](double length_m) {
+      return static_cast<std::size_t>(std::floor((length_m - 2 * kInset_m) / kClearance_m + 1e-9)) + 1;
+    };
+    const std::size_t spots = across(model.field.length_m) * across(model.field.width_m) - 1;  // one for the ball
+    if (players > spots)
+      return Error{"team '" + team + "': " + std::to_string(players) + " field players, but the field has spots for only " +
+                       std::to_string(spots) + " (" + fixed(kClearance_m, 1) + " m apart, " + fixed(kInset_m, 1) +
+                       " m inside the lines, one for the ball)",
+                   file};
+    std::vector<std::string> types;
+    for (sim::RobotId id : model.teams[0].robots) types.push_back(model.type_of(id).name);
+    if (auto learned = agents::TeamTimeModels::named("learned", types); !learned)
+      return Error{"team '" + team + "': " + learned.error().message()};
+    return std::nullopt;
   }
 
   void say(const std::string& line) const {

@@ -419,6 +419,7 @@ std::string ModelTree::to_json() const {
   }
   json doc = {{"format", "midsize-model-tree"}, {"version", 1}, {"features", features_},
               {"target", target_}, {"nodes", std::move(nodes)}};
+  if (!about_.empty()) doc["about"] = about_;
   return doc.dump() + "\n";
 }
 
@@ -431,6 +432,13 @@ Result<ModelTree> ModelTree::from_json(std::string_view text, const std::string&
       !r.string_list(*parsed, "features", tree.features_) ||
       !r.string_field(*parsed, "target", tree.target_))
     return r.error();
+  if (const auto about = parsed->find("about"); about != parsed->end()) {
+    if (!about->is_object()) return Error{"\"about\": not an object of words", file};
+    for (const auto& [key, value] : about->items()) {
+      if (!value.is_string()) return Error{"\"about\"." + key + ": not a string", file};
+      tree.about_[key] = value.get<std::string>();
+    }
+  }
   const json* nodes = r.field(*parsed, "nodes", json::value_t::array);
   if (!nodes) return r.error();
   if (nodes->empty()) return Error{"\"nodes\": the tree has no nodes", file};

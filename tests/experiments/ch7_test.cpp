@@ -12,7 +12,10 @@
 #include <sstream>
 #include <vector>
 
+#include "midsize/agents/action_models.hpp"
 #include "midsize/experiments/ch7.hpp"
+#include "midsize/models/dataset.hpp"
+#include "midsize/sim/match_loader.hpp"
 
 namespace midsize::experiments {
 namespace {
@@ -305,6 +308,64 @@ TEST(Chapter7, AnUnknownTeamAFieldOfViewBeyond360OrAnEmptyExperimentIsRefusedBef
   r = reproduce_ch7(o);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message().find("must be positive"), std::string::npos) << r.error().message();
+}
+
+// A config of the user's own: a team of more field players than the field
+// has spots for is refused before anything runs
+TEST(Chapter7, ATeamTooBigForTheFieldIsRefusedBeforeAnythingRuns) {
+  const fs::path config = fs::temp_directory_path() / ("midsize-ch7-config-" + std::to_string(::getpid()));
+  fs::remove_all(config);
+  fs::copy(sim::default_config_dir(), config, fs::copy_options::recursive);
+  // eleven AGILO field players (a team's most) on a 3.9 m x 3 m field: 3 x 3 spots 1 m apart and
+  // 0.5 m inside the lines, one of them the ball's: 8
+  std::ifstream in(config / "matches/ch7-homogeneous.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  std::string robots;
+  for (int n = 1; n <= 11; ++n) robots += "      - {number: " + std::to_string(n) + ", type: agilo}\n";
+  const std::string three = "      - {number: 1, type: agilo}\n      - {number: 2, type: agilo}\n      - {number: 3, type: agilo}\n";
+  ASSERT_NE(yaml.find(three), std::string::npos);
+  yaml.replace(yaml.find(three), three.size(), robots);
+  const std::string lab = "  preset: seed-lab\n";
+  ASSERT_NE(yaml.find(lab), std::string::npos);
+  yaml.replace(yaml.find(lab), lab.size(),
+               "  preset: seed-lab\n  length_m: 3.9\n  width_m: 3.0\n  goal_width_m: 1.0\n  goal_area_width_m: 1.6\n"
+               "  goal_area_depth_m: 0.3\n  penalty_area_width_m: 2.4\n  penalty_area_depth_m: 0.8\n"
+               "  penalty_mark_distance_m: 0.7\n  centre_circle_radius_m: 0.4\n  corner_arc_radius_m: 0.25\n");
+  std::ofstream(config / "matches/ch7-homogeneous.yaml") << yaml;
+  Ch7Options o = small(1, "crowd");
+  o.config_dir = config.string();
+  o.teams = {"homogeneous"};
+  auto r = reproduce_ch7(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("11 field players, but the field has spots for only 8"), std::string::npos)
+      << r.error().message();
+  EXPECT_FALSE(fs::exists(fs::path(o.out_dir) / "units.jsonl")) << "nothing ran";
+}
+
+TEST(Chapter7, ALearnedModelOfAnotherRobotTypeIsRefusedNamingBoth) {
+  // the Sparrow's model where the AGILO's belongs: it says whom it was learned for
+  const std::string sparrow = sim::default_config_dir() + "/models/sparrow_approachBall.json";
+  const auto model = agents::learned_time_model(sparrow, "agilo");
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().message().find("learned for robot type 'sparrow', not for 'agilo'"), std::string::npos)
+      << model.error().message();
+  EXPECT_NE(model.error().message().find("sparrow_approachBall.json"), std::string::npos) << model.error().message();
+  EXPECT_TRUE(agents::learned_time_model(sparrow, "sparrow").ok());
+  // another action's model with approachBall's features is refused too
+  auto text = models::read_text_file(sparrow);
+  ASSERT_TRUE(text.ok());
+  std::string other = *text;
+  const std::string said = "\"action\":\"approachBall\"";
+  ASSERT_NE(other.find(said), std::string::npos);
+  other.replace(other.find(said), said.size(), "\"action\":\"dribbleBall\"");
+  const fs::path file = fs::temp_directory_path() / ("midsize-other-action-" + std::to_string(::getpid()) + ".json");
+  std::ofstream(file) << other;
+  const auto wrong = agents::learned_time_model(file.string(), "sparrow");
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(wrong.error().message().find("a model of dribbleBall, not of approachBall"), std::string::npos)
+      << wrong.error().message();
 }
 
 }  // namespace

@@ -121,6 +121,15 @@ TEST(ModelTree, JsonRoundTripPredictsTheSame) {
   ASSERT_TRUE(back.ok()) << back.error().message();
   for (std::size_t i = 0; i < d.size(); ++i) EXPECT_EQ(back->predict(d.row(i)), tree.predict(d.row(i)));
   EXPECT_EQ(back->to_rules_string(), tree.to_rules_string());
+  EXPECT_TRUE(back->about().empty());
+  // what it was learned for travels with it, and a tree that says nothing writes nothing
+  EXPECT_EQ(tree.to_json().find("about"), std::string::npos);
+  ModelTree said = tree;
+  said.set_about({{"robot", "agilo"}, {"action", "goToPose"}});
+  auto again = ModelTree::from_json(said.to_json(), "tree.json");
+  ASSERT_TRUE(again.ok()) << again.error().message();
+  EXPECT_EQ(again->about().at("robot"), "agilo");
+  EXPECT_EQ(again->about().at("action"), "goToPose");
 }
 
 struct BadTree {
@@ -160,6 +169,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadTree{"CoefficientCount", replaced(good_tree(), "[1,0]", "[1,0,3]"), "3 coefficients for 2 features"},
         BadTree{"NotANumber", replaced(good_tree(), "\"intercept\":2", "\"intercept\":\"x\""), "intercept"},
         BadTree{"NumberBeyondDouble", replaced(good_tree(), "\"intercept\":2", "\"intercept\":8e888"), "out of the range of a double"},
+        BadTree{"AboutNotAnObject", replaced(good_tree(), "\"target\":\"t\"", "\"target\":\"t\",\"about\":3"), "\"about\": not an object"},
+        BadTree{"AboutNotWords", replaced(good_tree(), "\"target\":\"t\"", "\"target\":\"t\",\"about\":{\"robot\":1}"), "\"about\".robot: not a string"},
         BadTree{"NoNodes", R"({"format":"midsize-model-tree","version":1,"features":["a"],"target":"t","nodes":[]})", "no nodes"},
         BadTree{"Orphan", replaced(good_tree(), "\"intercept\":2}]", "\"intercept\":2},{\"examples\":1,\"rms\":0,\"coefficients\":[0,0],\"intercept\":0}]"), "no node references it"}),
     [](const auto& info) { return info.param.name; });

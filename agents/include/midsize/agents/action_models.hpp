@@ -46,8 +46,11 @@ class TimeModel {
 /// Turn, then drive (time_model.hpp): what the bots use today.
 std::unique_ptr<TimeModel> analytic_time_model();
 /// A learned approachBall model tree. Refused, with the file and the reason,
-/// when it is not a model tree or its features are not approachBall's.
-Result<std::unique_ptr<TimeModel>> learned_time_model(const std::string& model_file);
+/// when it is not a model tree, its features are not approachBall's, or
+/// (with `robot_type`) it says it was learned for another robot type or
+/// action (its "about": robot, action; Chapter 4 writes them).
+Result<std::unique_ptr<TimeModel>> learned_time_model(const std::string& model_file,
+                                                      const std::string& robot_type = {});
 /// Where the shipped model of an action for a robot type lies:
 /// <config>/models/<type>_<action>.json.
 std::string shipped_model_file(const std::string& robot_type, const std::string& action);

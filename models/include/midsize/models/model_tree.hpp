@@ -18,6 +18,7 @@
 
 #include <cstddef>
 #include <span>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -83,6 +84,11 @@ class ModelTree {
   std::string to_rules_string(int decimals = 2) const;
 
   std::string to_json() const;
+  /// What the tree was learned for, in words the learner does not read
+  /// (e.g. robot and action): kept in the JSON as "about", checked by
+  /// whoever loads it. Empty for a tree that says nothing.
+  const std::map<std::string, std::string>& about() const { return about_; }
+  void set_about(std::map<std::string, std::string> about) { about_ = std::move(about); }
   /// Strict: a missing or wrong field, another version, a node that
   /// references a missing or earlier node, a feature index out of range, a
   /// non-finite number — refused with the file and the place.
@@ -91,6 +97,7 @@ class ModelTree {
  private:
   std::vector<std::string> features_;
   std::string target_;
+  std::map<std::string, std::string> about_;
   std::vector<Node> nodes_;  // nodes_[0] is the root; children after their parent
 };
 
