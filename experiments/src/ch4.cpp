@@ -12,6 +12,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <memory>
 #include <utility>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -235,6 +236,21 @@ class Chapter4 {
     if (o_.progress) o_.progress(line);
   }
 
+  // a gathering's progress: a line at every tenth of its episodes, with the rate and the time left
+  std::function<void(int, int)> gathering_progress() {
+    if (!o_.progress) return {};
+    const auto started = std::chrono::steady_clock::now();
+    auto next_tenth = std::make_shared<int>(1);
+    return [this, started, next_tenth](int done, int total) {
+      if (done * 10 < *next_tenth * total && done < total) return;
+      *next_tenth = done * 10 / std::max(total, 1) + 1;
+      const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      say("  " + std::to_string(done) + " / " + std::to_string(total) + " episodes, " +
+          fixed(done / std::max(wall_s, 1e-9), 0) + " a second, ETA " +
+          fixed(wall_s / std::max(done, 1) * (total - done), 0) + " s");
+    };
+  }
+
   bool shard() const { return o_.shard_count > 1; }
 
   // The chapter's units, in the order their results are assembled; each
@@ -323,6 +339,7 @@ class Chapter4 {
     g.robot = robot;
     g.episodes = episodes;
     g.jobs = o_.jobs;
+    g.progress = gathering_progress();
     g.seed = detail::chain_seed(o_.seed, set);  // one master seed, a stream per set
     g.ball_at_goal = ball;
     if (ball) g.ball_gap_m = g.position_tolerance_m;

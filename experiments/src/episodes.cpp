@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <mutex>
 #include <cmath>
 #include <numbers>
 #include <thread>
@@ -396,11 +397,18 @@ Result<Gathered> gather(const GatherOptions& options) {
   std::vector<std::vector<Episode>> results(static_cast<std::size_t>(chains));
   std::vector<double> seconds(static_cast<std::size_t>(chains), 0.0);
   std::atomic<int> next{0};
+  int episodes_done = 0;
+  std::mutex progress_mutex;
   auto worker = [&] {
     for (int c; (c = next.fetch_add(1)) < chains;) {
       const int count = std::min(options.chain_length, options.episodes - c * options.chain_length);
       Chain chain(*lab, options, static_cast<std::uint32_t>(c));
       results[static_cast<std::size_t>(c)] = chain.run(count, seconds[static_cast<std::size_t>(c)]);
+      if (options.progress) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        episodes_done += count;
+        options.progress(episodes_done, options.episodes);
+      }
     }
   };
   const int jobs = std::clamp(options.jobs, 1, chains);

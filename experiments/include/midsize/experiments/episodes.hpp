@@ -8,6 +8,7 @@
 /// or on how the chains are shared out.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,9 @@ struct GatherOptions {
   double approach_run_up_max_s = 1.5;
   double approach_run_up_share = 0.5;
   std::string config_dir;         // "" = the shipped config
+  /// Told, from the gathering threads one at a time, the episodes done of
+  /// all after each chain; may be empty.
+  std::function<void(int done, int total)> progress;
   /// 0: the simulation's noise of a chain derives from (seed, chain). Else
   /// from (seed, chain, this) too: the same starts and goals (they come from
   /// (seed, chain) alone) under other command and sensor noise — with chains
