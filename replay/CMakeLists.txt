@@ -7,7 +7,7 @@ add_library(midsize_replay src/analysis.cpp src/eval.cpp src/groundtruth.cpp src
   src/render.cpp)
 add_library(midsize::replay ALIAS midsize_replay)
 target_include_directories(midsize_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(midsize_replay PUBLIC midsize::wire midsize::match midsize::net midsize::sim
+target_link_libraries(midsize_replay PUBLIC midsize::wire midsize::match midsize::net midsize::web midsize::sim
   midsize::referee midsize::groundtruth
   nlohmann_json::nlohmann_json ${OpenCV_LIBS} PRIVATE Boost::headers)
 

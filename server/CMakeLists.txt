@@ -8,7 +8,7 @@ target_include_directories(midsize_server
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_server
   PUBLIC midsize::sim midsize::referee midsize::wire midsize::match midsize::net midsize::proto midsize::client
-    midsize::groundtruth
+    midsize::groundtruth midsize::web
     Boost::headers
   PRIVATE spdlog::spdlog)
 

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
+#include <boost/asio/ip/tcp.hpp>
 #include <boost/process.hpp>
 #include <chrono>
 #include <cstdio>
@@ -29,6 +30,7 @@
 #include "midsize/agents/team.hpp"
 #include "midsize/experiments/oracle.hpp"
 #include "midsize/experiments/series.hpp"
+#include "midsize/net/monitor.hpp"
 #include "midsize/replay/analysis.hpp"
 #include "midsize/replay/eval.hpp"
 #include "midsize/sim/match_loader.hpp"
@@ -166,7 +168,20 @@ struct Setup {
   std::vector<ag::BotKind> kinds;
   std::optional<double> half;
   double join_timeout_s = 20;
+  bool watch = false;  // realtime, with the web monitor on its default port (or a free one)
 };
+
+/// Whether a TCP port on loopback is free now (a moment later it may not be).
+bool port_free(std::uint16_t port) {
+  boost::asio::io_context io;
+  boost::asio::ip::tcp::acceptor a(io);
+  boost::system::error_code ec;
+  const boost::asio::ip::tcp::endpoint ep(boost::asio::ip::address_v4::loopback(), port);
+  a.open(ep.protocol(), ec);
+  if (!ec) a.set_option(boost::asio::ip::tcp::acceptor::reuse_address(true), ec);
+  if (!ec) a.bind(ep, ec);
+  return !ec;
+}
 
 struct Played {
   int failures = 0;
@@ -212,6 +227,14 @@ Played play_match(const Setup& setup, std::optional<std::uint64_t> seed, const B
                                           "--join-timeout",
                                           std::to_string(join_timeout_s)};
   if (half) server_args.insert(server_args.end(), {"--half", std::to_string(*half)});
+  if (setup.watch) {
+    // the monitor's usual address when it is free, so a browser tab left open finds it again
+    const std::uint16_t usual = midsize::net::kDefaultMonitorPort;
+    server_args.insert(server_args.end(), {"--mode", "realtime", "--http-port",
+                                           port_free(usual) ? std::to_string(usual) : "0"});
+  } else {
+    server_args.push_back("--no-http");
+  }
   if (seed) server_args.insert(server_args.end(), {"--seed", std::to_string(*seed)});
   const auto t0 = std::chrono::steady_clock::now();
   bp::ipstream server_out;
@@ -235,6 +258,14 @@ Played play_match(const Setup& setup, std::optional<std::uint64_t> seed, const B
   const std::string listen = field(ready, "listen=");
   const std::string port = listen.substr(listen.rfind(':') + 1);
   const std::string tokens[2] = {field(ready, "token0="), field(ready, "token1=")};
+  if (setup.watch) {
+    const std::string url = field(ready, "http=");
+    std::printf("midsize-match: watch it at %s (control token %s: paste it in the page, or open "
+                "%s#token=%s)\n",
+                url.c_str(), field(ready, "control_token=").c_str(), url.c_str(),
+                field(ready, "control_token=").c_str());
+    std::fflush(stdout);
+  }
 
   struct BotProcess {
     std::string name;
@@ -355,6 +386,9 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "master seed (default: the match file's)");
   add_bot_options(app, base);
   app.add_flag("--eval", eval, "print the midsize-replay eval report of the match");
+  bool watch = false;
+  app.add_flag("--watch", watch,
+               "play in realtime and print the web monitor's address (docs/monitor.md)");
   app.add_flag("--no-oracle", no_oracle,
                "do not judge the decisions with the oracle's roll-outs (\"chose the quickest\")");
   app.add_option("--seeds", seeds_text, "a series: one match per seed (1-10, 1,4,9, 1-3,7)");
@@ -449,6 +483,7 @@ int main(int argc, char** argv) {
   setup.kinds = ag::bots_of(*loaded);
   setup.half = half;
   setup.join_timeout_s = join_timeout_s;
+  setup.watch = watch;
   if (bin_dir.empty()) bin_dir = fs::canonical("/proc/self/exe").parent_path().string();
   setup.bin_dir = bin_dir;
   for (const char* exe : {"midsize-server", "midsize-agilo", "midsize-sparrow"}) {

@@ -194,9 +194,11 @@ int play(const std::string& file, const mr::PlayerOptions& options) {
     mr::Player player(std::move(*log), options);
     const std::uint16_t port = player.listen();
     // the ready line: what an observer needs to connect
-    std::printf("midsize-replay: playing %s (%.2f .. %.2f s) on %s:%u speed=%g control_token=%s\n",
-                file.c_str(), player.first_time_s(), player.last_time_s(),
-                options.bind_address.c_str(), port, options.speed, player.control_token().c_str());
+    std::printf(
+        "midsize-replay: playing %s (%.2f .. %.2f s) on %s:%u speed=%g control_token=%s http=%s\n",
+        file.c_str(), player.first_time_s(), player.last_time_s(), options.bind_address.c_str(),
+        port, options.speed, player.control_token().c_str(),
+        player.monitor_url().empty() ? "-" : player.monitor_url().c_str());
     std::fflush(stdout);
     const mr::PlayerStats st = player.run();
     std::printf("midsize-replay: played %llu frames to %llu sessions (%llu refused); file: %s\n",
@@ -284,7 +286,16 @@ int main(int argc, char** argv) {
   play_cmd->add_option("file", file, "match log (.mslog)")->required();
   play_cmd->add_option("--speed", play_opt.speed, "× sim time, 0.1 .. 100")->capture_default_str();
   play_cmd->add_option("--from", play_opt.from_s, "sim time to start at, s");
-  play_cmd->add_option("--port", play_opt.port, "TCP port (0: any free one)");
+  CLI::Option* play_port =
+      play_cmd->add_option("--port", play_opt.port, "TCP port (0: any free one)");
+  std::optional<std::uint16_t> play_http_port;
+  bool play_no_http = false;
+  play_cmd->add_option("--http-port", play_http_port,
+                       "the web monitor's port (default 28781, busy: it plays without it; 0 picks "
+                       "a free one, as --port 0 does)");
+  play_cmd->add_option("--http-bind", play_opt.http_bind_address,
+                       "address the web monitor listens on (default: that of --bind)");
+  play_cmd->add_flag("--no-http", play_no_http, "no web monitor");
   play_cmd->add_option("--bind", play_opt.bind_address, "address to listen on")
       ->capture_default_str();
   play_cmd->add_option("--control-token", play_opt.control_token,
@@ -342,7 +353,16 @@ int main(int argc, char** argv) {
   if (export_cmd->parsed()) return export_tables(file, csv_dir);
   if (eval_cmd->parsed()) return eval(file, json, oracle_report);
   if (oracle_cmd->parsed()) return oracle(file, oracle_out, oracle_opt);
-  if (play_cmd->parsed()) return play(file, play_opt);
+  if (play_cmd->parsed()) {
+    play_opt.http = !play_no_http;
+    if (play_http_port) {
+      play_opt.http_port = *play_http_port;
+      play_opt.http_port_required = *play_http_port != 0;
+    } else if (play_port->count() > 0 && play_opt.port == 0) {
+      play_opt.http_port = 0;
+    }
+    return play(file, play_opt);
+  }
   if (gt_cmd->parsed()) return groundtruth(file, json, gt_out);
   return validate(file);
 }

@@ -13,8 +13,12 @@
 #include <set>
 #include <stdexcept>
 
+#include "midsize/net/monitor.hpp"
 #include "midsize/net/session.hpp"
 #include "midsize/proto/frame.hpp"
+#include "midsize/replay/render.hpp"
+#include "midsize/web/assets.hpp"
+#include "midsize/wire/monitor_json.hpp"
 
 namespace midsize::replay {
 namespace {
@@ -32,6 +36,8 @@ struct Item {
   std::uint64_t cycle = 0;
   bool world = false;
   std::string frame;
+  std::string monitor;  // world frames, with a monitor: the page's frame (wire/monitor_json.hpp)
+  std::size_t event = 0;  // events: the index in `events`
 };
 
 std::string generated_token() {
@@ -96,6 +102,8 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
         proto::append_envelope_field(v1::Envelope::kWorldFieldNumber, bytes, item.frame);
         world_items.push_back(items.size());
       } else if (r.has_event()) {
+        item.event = events.size();
+        events.push_back(r.event());
         r.event().SerializeToString(&bytes);
         proto::append_envelope_field(v1::Envelope::kEventFieldNumber, bytes, item.frame);
       } else {
@@ -109,6 +117,55 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
     }
     speed = opt.speed;
     pos = world_index_at(opt.from_s);
+    if (opt.http) index_for_monitor(log);
+  }
+
+  /// Each world frame as the page gets it: the truth with what the robots
+  /// reported for that cycle and the cameras' detections (as `render` draws them).
+  void index_for_monitor(wire::LogReader& log) {
+    log.rewind();
+    FrameWalker walker(log);
+    v1::WorldFrame frame;
+    Reports reports;
+    std::size_t k = 0;
+    while (k < world_items.size() && walker.next(frame, reports)) {
+      const wire::TelemetryOf telemetry = [&](std::uint32_t team, std::uint32_t number)
+          -> const v1::Telemetry* {
+        const auto it = reports.find({team, number});
+        return it == reports.end() ? nullptr : &it->second;
+      };
+      items[world_items[k++]].monitor = wire::monitor_frame(frame, telemetry, walker.detections());
+    }
+  }
+
+  std::optional<std::string> open_monitor() {
+    if (!opt.http) return std::nullopt;
+    net::MonitorOptions mo;
+    mo.bind_address = opt.http_bind_address.empty() ? opt.bind_address : opt.http_bind_address;
+    mo.port = opt.http_port;
+    mo.control_token = token;
+    net::MonitorHooks hooks;
+    hooks.hello = [this] {
+      wire::MonitorSource source;
+      source.replay = true;
+      source.first_s = items[world_items.front()].t_s;
+      source.last_s = items[world_items.back()].t_s;
+      v1::MatchInfo info = match;
+      info.set_sim_time_s(now_sim_s());
+      return wire::monitor_hello(info, source, events);
+    };
+    hooks.frame = [this] {
+      const std::string& m = items[last_world].monitor;
+      return m.empty() ? std::string("{}") : m;
+    };
+    hooks.control = [this](const v1::ControlRequest& req) { return control(req); };
+    monitor = std::make_unique<net::Monitor>(io, mo, web::assets(), std::move(hooks));
+    if (auto err = monitor->listen()) {
+      monitor.reset();
+      if (opt.http_port_required) return "web monitor: " + *err;
+      std::fprintf(stderr, "midsize-replay: web monitor off: %s\n", err->c_str());
+    }
+    return std::nullopt;
   }
 
   /// The index in `items` of the first world frame at or after `t_s` (the last one if none).
@@ -133,6 +190,7 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
       throw std::runtime_error("cannot listen on " + opt.bind_address + ":" +
                                std::to_string(opt.port) + ": " + ec.message());
     }
+    if (auto err = open_monitor()) throw std::runtime_error(*err);
     return acceptor.local_endpoint().port();
   }
 
@@ -198,22 +256,24 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
 
   // --- control ---------------------------------------------------------------
 
-  std::string control(const v1::ControlRequest& req) {
+  /// A control request (a control session's, or the page's with the token): done or refused.
+  std::pair<bool, std::string> control(const v1::ControlRequest& req) {
+    auto answer = [](bool ok, std::string message) { return std::make_pair(ok, std::move(message)); };
     switch (req.request_case()) {
       case v1::ControlRequest::kPause:
         paused = true;
         timer.cancel();
-        return reply_frame(true, "paused at " + seconds(now_sim_s()));
+        return answer(true, "paused at " + seconds(now_sim_s()));
       case v1::ControlRequest::kResume:
-        if (finished()) return reply_frame(false, "the recording has been played to its end");
+        if (finished()) return answer(false, "the recording has been played to its end");
         paused = false;
         anchor();
         schedule();
-        return reply_frame(true, "playing from " + seconds(now_sim_s()));
+        return answer(true, "playing from " + seconds(now_sim_s()));
       case v1::ControlRequest::kStepCycles: {
-        if (!paused) return reply_frame(false, "step only while paused");
+        if (!paused) return answer(false, "step only while paused");
         if (req.step_cycles() == 0 || req.step_cycles() > 100000) {
-          return reply_frame(false, "step_cycles must be 1 .. 100000");
+          return answer(false, "step_cycles must be 1 .. 100000");
         }
         std::uint32_t sent = 0;
         while (!finished() && sent < req.step_cycles()) {
@@ -222,31 +282,31 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
         }
         // the events recorded with the last frame's cycle go with it
         while (!finished() && !items[pos].world) send_next();
-        return reply_frame(true, "stepped " + std::to_string(sent) + " cycles to " +
+        return answer(true, "stepped " + std::to_string(sent) + " cycles to " +
                                      seconds(items[last_world].t_s));
       }
       case v1::ControlRequest::kSpeed:
         if (!(req.speed() >= kMinSpeed && req.speed() <= kMaxSpeed)) {
-          return reply_frame(false, "speed must be between 0.1 and 100");
+          return answer(false, "speed must be between 0.1 and 100");
         }
         speed = req.speed();
         anchor();
         schedule();
-        return reply_frame(true, "speed " + std::to_string(speed));
+        return answer(true, "speed " + std::to_string(speed));
       case v1::ControlRequest::kSeekS: {
-        if (!std::isfinite(req.seek_s())) return reply_frame(false, "seek_s must be finite");
+        if (!std::isfinite(req.seek_s())) return answer(false, "seek_s must be finite");
         pos = world_index_at(req.seek_s());
         send_next();  // the frame sought for, at once, paused or not
         anchor();
         schedule();
-        return reply_frame(true, "at " + seconds(items[last_world].t_s) + ", cycle " +
+        return answer(true, "at " + seconds(items[last_world].t_s) + ", cycle " +
                                      std::to_string(items[last_world].cycle));
       }
       case v1::ControlRequest::kPlaceBall:
       case v1::ControlRequest::kPlaceRobot:
-        return reply_frame(false, "a replay cannot change the world: re-run the match instead");
+        return answer(false, "a replay cannot change the world: re-run the match instead");
       default:
-        return reply_frame(false, "empty control request");
+        return answer(false, "empty control request");
     }
   }
 
@@ -267,6 +327,8 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
   Clock::time_point anchor_wall;
   double anchor_sim_s = 0.0;
   std::set<std::shared_ptr<Session>> sessions;
+  std::vector<v1::MatchEvent> events;     // every recorded event, for the page's timeline
+  std::unique_ptr<net::Monitor> monitor;  // the web monitor; null without
   PlayerStats stats;
 };
 
@@ -389,7 +451,8 @@ class Player::Impl::Session : public std::enable_shared_from_this<Session> {
                          "control requests need the control role"));
         return true;
       }
-      send(p_.control(e.control()));
+      const auto [ok, what] = p_.control(e.control());
+      send(reply_frame(ok, what));
       return true;
     }
     send(error_frame(v1::ERROR_CODE_UNEXPECTED_MESSAGE,
@@ -438,6 +501,13 @@ void Player::Impl::send_next() {
   }
   ++pos;
   broadcast(item.frame);
+  if (monitor) {
+    if (item.world) {
+      monitor->frame_changed();
+    } else {
+      monitor->broadcast(wire::monitor_event(events[item.event]));
+    }
+  }
 }
 
 void Player::Impl::shutdown() {
@@ -447,6 +517,7 @@ void Player::Impl::shutdown() {
   signals.cancel();
   boost::system::error_code ec;
   acceptor.close(ec);
+  if (monitor) monitor->close();
   const std::vector<std::shared_ptr<Session>> all(sessions.begin(), sessions.end());
   for (const auto& s : all) s->close_after_flush();
   // the last frames get a moment to leave, then run() returns
@@ -466,6 +537,9 @@ PlayerStats Player::run() {
 }
 void Player::stop() {
   asio::post(impl_->io, [impl = impl_] { impl->shutdown(); });
+}
+std::string Player::monitor_url() const {
+  return impl_->monitor ? impl_->monitor->url() : std::string();
 }
 double Player::first_time_s() const { return impl_->items[impl_->world_items.front()].t_s; }
 double Player::last_time_s() const { return impl_->items[impl_->world_items.back()].t_s; }

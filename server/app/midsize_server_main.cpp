@@ -101,6 +101,14 @@ int main(int argc, char** argv) {
   app.add_flag("--ssl-vision-sim-time", ssl_sim_time,
                "t_capture and t_sent in sim time (default: Unix time, as the SSL-Vision protocol "
                "defines them)");
+  std::optional<std::uint16_t> http_port;
+  bool no_http = false;
+  app.add_option("--http-port", http_port,
+                 "the web monitor's port (default 28780, busy: the match runs without it; 0 picks "
+                 "a free one, as --port 0 does)");
+  app.add_option("--http-bind", opt.http_bind_address,
+                 "address the web monitor listens on (default: that of --bind)");
+  app.add_flag("--no-http", no_http, "no web monitor");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   CLI11_PARSE(app, argc, argv);
@@ -126,6 +134,13 @@ int main(int argc, char** argv) {
   }
   if (duration) model.duration_s = *duration;
   opt.refbox = !no_refbox;
+  opt.http = !no_http;
+  if (http_port) {
+    opt.http_port = *http_port;
+    opt.http_port_required = *http_port != 0;
+  } else if (opt.port == 0) {
+    opt.http_port = 0;  // side by side with other servers: every port a free one
+  }
   opt.groundtruth = groundtruth == "on"    ? midsize::server::ServerOptions::GroundTruth::kOn
                     : groundtruth == "off" ? midsize::server::ServerOptions::GroundTruth::kOff
                                            : midsize::server::ServerOptions::GroundTruth::kAuto;
@@ -175,14 +190,15 @@ int main(int argc, char** argv) {
   const auto& o = server.options();
   std::printf(
       "midsize-server ready: listen=%s:%u mode=%s match=%s token0=%s token1=%s control_token=%s "
-      "referee_token=%s refbox0=%u refbox1=%u log=%s groundtruth=%s\n",
+      "referee_token=%s refbox0=%u refbox1=%u log=%s groundtruth=%s http=%s\n",
       o.bind_address.c_str(), static_cast<unsigned>(server.port()),
       o.mode == ms::MatchMode::kSync ? "sync" : "realtime", model.name.c_str(),
       o.team_tokens[0].c_str(), o.team_tokens[1].c_str(), o.control_token.c_str(),
       o.referee_token.c_str(), static_cast<unsigned>(server.refbox_port(0)),
       static_cast<unsigned>(server.refbox_port(1)),
       server.record_path().empty() ? "-" : server.record_path().c_str(),
-      server.groundtruth_live() ? "on" : "off");
+      server.groundtruth_live() ? "on" : "off",
+      server.monitor_url().empty() ? "-" : server.monitor_url().c_str());
   std::fflush(stdout);
   io.run();
   std::printf("%s\n", server.summary().c_str());

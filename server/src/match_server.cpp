@@ -15,10 +15,13 @@
 #include "detail/pacing.hpp"
 #include "detail/refbox_port.hpp"
 #include "midsize/match/match_core.hpp"
+#include "midsize/net/monitor.hpp"
 #include "midsize/net/session.hpp"
 #include "midsize/proto/frame.hpp"
 #include "midsize/referee/refbox.hpp"
+#include "midsize/web/assets.hpp"
 #include "midsize/wire/convert.hpp"
+#include "midsize/wire/monitor_json.hpp"
 #include "midsize/wire/recorder.hpp"
 
 namespace midsize::server {
@@ -229,6 +232,80 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   };
   using SessionPtr = std::shared_ptr<Session>;
 
+  // --- the web monitor (docs/monitor.md) -----------------------------------------
+
+  /// A busy port named by the user fails the start; the default one only warns.
+  std::optional<std::string> open_monitor() {
+    if (!opt.http) return std::nullopt;
+    net::MonitorOptions mo;
+    mo.bind_address = opt.http_bind_address.empty() ? opt.bind_address : opt.http_bind_address;
+    mo.port = opt.http_port;
+    mo.control_token = opt.control_token;
+    net::MonitorHooks hooks;
+    std::weak_ptr<Impl> weak = shared_from_this();
+    hooks.hello = [weak] {
+      const auto self = weak.lock();
+      return self ? self->monitor_hello() : std::string("{}");
+    };
+    hooks.frame = [weak] {
+      const auto self = weak.lock();
+      return self ? self->monitor_frame() : std::string("{}");
+    };
+    hooks.control = [weak](const v1::ControlRequest& req) {
+      const auto self = weak.lock();
+      if (!self) return std::make_pair(false, std::string("the match is over"));
+      return self->control(req);
+    };
+    monitor = std::make_unique<net::Monitor>(io, mo, web::assets(), std::move(hooks));
+    if (auto err = monitor->listen()) {
+      monitor.reset();
+      if (opt.http_port_required) return "web monitor: " + *err;
+      spdlog::warn("web monitor off: {} (the match runs without it; --http-port 0 picks a free "
+                   "port)", *err);
+      return std::nullopt;
+    }
+    latest_telemetry.resize(model.robots.size());
+    spdlog::info("web monitor at {}", monitor->url());
+    return std::nullopt;
+  }
+
+  std::string monitor_hello() const {
+    v1::MatchInfo info = match_info;
+    info.set_sim_time_s(core.state().time_s);
+    wire::MonitorSource source;
+    source.set_piece_keep_away_m = model.referee.opponent_distance_m;
+    source.dropped_ball_keep_away_m = model.referee.dropped_ball_distance_m;
+    return wire::monitor_hello(info, source,
+                               std::vector<v1::MatchEvent>(recent_events.begin(), recent_events.end()));
+  }
+
+  std::string monitor_frame() {
+    const v1::Envelope frame = world_frame();
+    std::vector<std::optional<v1::Telemetry>> parsed(latest_telemetry.size());
+    const wire::TelemetryOf telemetry = [&](std::uint32_t team, std::uint32_t number)
+        -> const v1::Telemetry* {
+      const std::optional<sim::RobotId> robot = wire::find_robot(model, team, number);
+      if (!robot || latest_telemetry[robot->value].empty()) return nullptr;
+      auto& slot = parsed[robot->value];
+      if (!slot) {
+        slot.emplace();
+        if (!slot->ParseFromString(latest_telemetry[robot->value])) return nullptr;
+      }
+      return &*slot;
+    };
+    const match::Cameras* gt = core.cameras();
+    return wire::monitor_frame(frame.world(), telemetry, gt && gt->latest() ? &*gt->latest() : nullptr);
+  }
+
+  /// An event for the page: to every viewer now, and into the next viewers' hello.
+  void monitor_event(const v1::MatchEvent& e) {
+    if (!monitor) return;
+    recent_events.push_back(e);
+    if (recent_events.size() > kMonitorRecentEvents) recent_events.pop_front();
+    monitor->broadcast(wire::monitor_event(e));
+  }
+  static constexpr std::size_t kMonitorRecentEvents = 200;
+
   // --- accepting --------------------------------------------------------------
 
   std::optional<std::string> listen() {
@@ -286,6 +363,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
                                     : std::string());
       }
     }
+    if (auto err = open_monitor()) return err;
     if (opt.record) {
       std::ostringstream options;
       options << "mode=" << (opt.mode == sim::MatchMode::kSync ? "sync" : "realtime")
@@ -524,6 +602,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (state != v1::GAME_STATE_RUNNING && state != v1::GAME_STATE_PAUSED) return;  // robots wait
     const auto r = static_cast<std::size_t>(s->robot);
     core.apply_command(mine.id, c);  // staged: takes effect at the cycle boundary, in robot-id order
+    if (monitor && !c.telemetry().empty()) latest_telemetry[r] = c.telemetry();  // for the page
     inactive[r] = false;
     missed[r] = 0;
     if (c.cycle() == core.state().cycle) {
@@ -638,20 +717,31 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   }
 
   void on_control(const SessionPtr& s, const v1::ControlRequest& req) {
-    v1::Envelope reply;
-    auto answer = [&](bool ok, const std::string& msg) {
-      reply.mutable_control_reply()->set_ok(ok);
-      reply.mutable_control_reply()->set_message(msg);
-      if (!ok) {
-        s->fail(v1::ERROR_CODE_BAD_REQUEST, msg, false);
-      } else {
-        s->send(reply);
-      }
-    };
     if (s->role != v1::ROLE_CONTROL) {
       s->fail(v1::ERROR_CODE_UNEXPECTED_MESSAGE, "control requests need the control role", false);
       return;
     }
+    const auto [ok, what] = control(req);
+    if (!ok) {
+      s->fail(v1::ERROR_CODE_BAD_REQUEST, what, false);
+      return;
+    }
+    v1::Envelope reply;
+    reply.mutable_control_reply()->set_ok(true);
+    reply.mutable_control_reply()->set_message(what);
+    s->send(reply);
+  }
+
+  /// A control request, from a control session or the monitor's page (both
+  /// checked the control token): done or refused, in words.
+  std::pair<bool, std::string> control(const v1::ControlRequest& req) {
+    auto result = control_once(req);
+    if (monitor) monitor->frame_changed();  // paused, stepped, placed: the page shows it
+    return result;
+  }
+
+  std::pair<bool, std::string> control_once(const v1::ControlRequest& req) {
+    auto answer = [](bool ok, std::string msg) { return std::make_pair(ok, std::move(msg)); };
     switch (req.request_case()) {
       case v1::ControlRequest::kPause:
         if (state != v1::GAME_STATE_RUNNING)
@@ -832,6 +922,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       v1::Envelope env;
       wire::to_wire(e, core.state(), *env.mutable_event());
       if (recorder) recorder->event(core.state(), env.event());
+      monitor_event(env.event());
       spdlog::info("referee t={:.2f} {}{}{}: {}", e.time_s, e.proposal ? "(proposal) " : "",
                    referee::command_name(e.command),
                    e.team >= 0 ? " " + model.teams[e.team].name : std::string(), e.reason);
@@ -873,6 +964,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         }
       }
     }
+    if (monitor) monitor->frame_changed();  // built only when a page is ready for it
     if (recorder) {
       // recording waits until every robot has its percept: it is off the cycle's critical path
       record_world(/*frame_ready=*/true);
@@ -940,6 +1032,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       if (watches(*s)) s->send(e);
     }
     if (recorder) recorder->event(core.state(), e.event());
+    monitor_event(e.event());
   }
 
   // --- heartbeats ------------------------------------------------------------------
@@ -1070,6 +1163,11 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     for (auto& port : refbox) {
       if (port) port->close();
     }
+    if (monitor) {
+      monitor->frame_changed();
+      // the last frame leaves first; a page that has not taken it goes anyway
+      monitor->close();
+    }
     if (recorder) {
       recorder->flush();  // the last records: their failure is reported too
       check_recorder();
@@ -1112,6 +1210,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   std::uint64_t total_cycles = 0;
   Clock::time_point started_at;
   v1::MatchInfo match_info;
+  std::unique_ptr<net::Monitor> monitor;           // the web monitor; null without
+  std::vector<std::string> latest_telemetry;        // by RobotId: the last command's, for the page
+  std::deque<v1::MatchEvent> recent_events;         // the last events, for a new page's hello
   v1::Percept percept_scratch;
   std::vector<std::string> percept_bytes;         // by RobotId: the last percept, serialized
   std::vector<std::uint64_t> percept_sent_cycle;  // by RobotId: the cycle it was sent in
@@ -1136,10 +1237,14 @@ MatchServer::~MatchServer() {
   impl_->join_timer.cancel();
   impl_->end_timer.cancel();
   impl_->heartbeat_timer.cancel();
+  impl_->monitor.reset();
 }
 
 std::optional<std::string> MatchServer::listen() { return impl_->listen(); }
 std::uint16_t MatchServer::port() const { return impl_->acceptor.local_endpoint().port(); }
+std::string MatchServer::monitor_url() const {
+  return impl_->monitor ? impl_->monitor->url() : std::string();
+}
 std::uint16_t MatchServer::refbox_port(int team) const {
   return impl_->refbox[team] ? impl_->refbox[team]->port() : 0;
 }

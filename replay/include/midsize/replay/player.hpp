@@ -23,6 +23,11 @@ struct PlayerOptions {
   bool hold_at_end = false;                // keep serving (paused) after the last frame
   std::size_t max_sessions = 16;
   std::size_t max_queue_bytes = 4u << 20;  // per session: a slower reader is dropped
+  /// The web monitor (docs/monitor.md): the page on its own port, with seek and speed.
+  bool http = true;
+  std::uint16_t http_port = 28781;   // 0: a free one
+  bool http_port_required = false;   // asked for by name: a busy port fails listen()
+  std::string http_bind_address;     // "": that of bind_address
 };
 
 struct PlayerStats {
@@ -43,6 +48,8 @@ class Player {
   /// Binds the port; the bound port, or throws std::runtime_error.
   std::uint16_t listen();
   const std::string& control_token() const;
+  /// The web monitor's address once listening; "" when it does not run.
+  std::string monitor_url() const;
   /// Serves until the recording has been played out (or, with hold_at_end,
   /// until stop()); returns the statistics.
   PlayerStats run();

@@ -56,6 +56,11 @@ struct ServerOptions {
   enum class GroundTruth { kAuto, kOn, kOff } groundtruth = GroundTruth::kAuto;
   /// Where the ground truth goes as SSL-Vision datagrams; unset: nowhere.
   std::optional<groundtruth::SslVisionTarget> ssl_vision = groundtruth::SslVisionTarget{};
+  /// The web monitor (docs/monitor.md): the page and its WebSocket on its own port.
+  bool http = true;
+  std::uint16_t http_port = 28780;   // 0: a free one
+  bool http_port_required = false;   // asked for by name: a busy port fails the start (else a warning)
+  std::string http_bind_address;     // "": the match's bind address
 };
 
 /// What the server did, for the end-of-match summary and tests.
@@ -104,6 +109,8 @@ class MatchServer {
   std::string summary() const;
   /// The match log: where it is being written, or its final name once the match ended; "" without.
   std::string record_path() const;
+  /// The web monitor's address, "http://127.0.0.1:PORT/"; "" when it does not run.
+  std::string monitor_url() const;
   /// Whether the ground-truth cameras run in this match.
   bool groundtruth_live() const;
 
