@@ -4,3 +4,8 @@ add_library(midsize_client src/connection.cpp)
 add_library(midsize::client ALIAS midsize_client)
 target_include_directories(midsize_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(midsize_client PUBLIC midsize::proto PRIVATE Boost::headers)
+
+if(NOT MIDSIZE_FUZZ)
+  add_executable(midsize-control app/midsize_control_main.cpp)
+  target_link_libraries(midsize-control PRIVATE midsize::client CLI11::CLI11)
+endif()

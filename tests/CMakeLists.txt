@@ -55,6 +55,13 @@ if(NOT MIDSIZE_FUZZ)
   add_dependencies(midsize_match_tests midsize-server midsize-agilo midsize-sparrow midsize-match)
   gtest_discover_tests(midsize_match_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400)
 
+  # the web monitor's endpoint on real sockets: the page, frames, the token, bad input
+  add_executable(midsize_net_tests net/monitor_test.cpp)
+  target_link_libraries(midsize_net_tests PRIVATE midsize::net midsize::web
+    nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(midsize_net_tests PRIVATE MIDSIZE_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
+  gtest_discover_tests(midsize_net_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
   # the layering check reads docs/architecture.md's table and every library's includes
   add_executable(midsize_layering_tests layering_test.cpp)
   target_link_libraries(midsize_layering_tests PRIVATE GTest::gtest)
@@ -132,7 +139,7 @@ if(NOT MIDSIZE_FUZZ)
   endif()
 
   # each fuzz target's body, run over its seed corpus with a plain driver
-  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload model_reader)
+  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload model_reader viewer_message)
     add_executable(midsize_fuzz_corpus_${target} fuzz/${target}_fuzz.cpp fuzz/corpus_driver.cpp)
     target_link_libraries(midsize_fuzz_corpus_${target} PRIVATE midsize::sim midsize::server
       midsize::replay midsize::agents midsize::models midsize_test_support)
@@ -145,7 +152,7 @@ if(MIDSIZE_FUZZ)
   set(MIDSIZE_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs in the test suite")
   # `./midsize test` builds only this: the targets and the libraries they link, not the apps
   add_custom_target(midsize_fuzz_targets)
-  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload model_reader)
+  foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload model_reader viewer_message)
     add_executable(midsize_fuzz_${target} fuzz/${target}_fuzz.cpp)
     target_compile_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(midsize_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cctype>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -26,6 +27,17 @@ using Clock = std::chrono::steady_clock;
 
 Clock::duration seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+/// RFC 6455: the key is 16 random bytes in base64 — 22 characters and "==".
+/// (Beast takes any short string; a client that sends one is broken.)
+bool valid_websocket_key(beast::string_view key) {
+  if (key.size() != 24 || key.substr(22) != "==") return false;
+  for (std::size_t i = 0; i < 22; ++i) {
+    const char c = key[i];
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '+' && c != '/') return false;
+  }
+  return true;
 }
 
 /// A close reason fits a control frame (123 bytes).
@@ -128,9 +140,13 @@ class Monitor::Impl::Viewer : public std::enable_shared_from_this<Viewer> {
     }));
     ws_.async_accept(req_, [self = shared_from_this()](beast::error_code ec) {
       if (ec) {
-        // Beast has answered the upgrade with 400 and the reason (a bad key, a missing one)
+        // Beast has answered the upgrade with 400 and the reason (a bad key, a missing one);
+        // closed now, not when the stream's timers let go of it
         spdlog::warn("monitor: WebSocket upgrade from {} refused: {}", self->peer_, ec.message());
         ++self->m_->stats.http_refused;
+        beast::error_code ignored;
+        beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ignored);
+        beast::get_lowest_layer(self->ws_).socket().close(ignored);
         return;
       }
       self->on_open();
@@ -353,6 +369,10 @@ class Monitor::Impl::Connection : public std::enable_shared_from_this<Connection
     const std::string path = target.substr(0, target.find_first_of("?#"));
     if (websocket::is_upgrade(req)) {
       if (path != "/ws") return respond(http::status::not_found, "the WebSocket is at /ws", false);
+      if (!valid_websocket_key(req[http::field::sec_websocket_key])) {
+        return respond(http::status::bad_request,
+                       "Sec-WebSocket-Key must be 16 bytes in base64 (RFC 6455 section 4.1)", false);
+      }
       if (const auto why = foreign_origin(req)) {
         return respond(http::status::forbidden, *why, false);
       }
@@ -464,6 +484,8 @@ void Monitor::Impl::on_accepted(tcp::socket s) {
   }
   ++connections;
   s.set_option(tcp::no_delay(true), ec);
+  // a bounded kernel buffer too: a page that stops reading is noticed after this much
+  s.set_option(asio::socket_base::send_buffer_size(static_cast<int>(opt.socket_send_buffer_bytes)), ec);
   std::make_shared<Connection>(shared_from_this(), std::move(s), peer)->read();
 }
 

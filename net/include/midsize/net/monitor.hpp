@@ -47,6 +47,7 @@ struct MonitorOptions {
   std::size_t max_header_bytes = 8192;       // a request's header; more: 431
   std::size_t max_body_bytes = 1024;         // a request's body; more: 413
   std::size_t max_queue_bytes = 1u << 20;    // per viewer: bytes waiting to be written; more drops it
+  std::size_t socket_send_buffer_bytes = 256 * 1024;  // per connection, the kernel's part of that wait
   double max_frames_per_s = 60.0;            // per viewer, at most
   double request_timeout_s = 10.0;           // wall seconds an HTTP request may take to arrive
 };
