@@ -62,6 +62,24 @@ if(NOT MIDSIZE_FUZZ)
   target_compile_definitions(midsize_net_tests PRIVATE MIDSIZE_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
   gtest_discover_tests(midsize_net_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+  # the web monitor in a real headless Chromium (Debian's), driven by playwright-core
+  # (npm, installed by scripts/bootstrap into tests/browser/node_modules)
+  find_program(MIDSIZE_NODE node REQUIRED)
+  set(browser_tests
+    "live=Browser.ALiveMatchIsDrawnAndControlledWithTheTokenOnly"
+    "viewers=Browser.EightPagesOnASyncMatchLoseNoCycleAndEndOnTheLastFrame"
+    "replay=Browser.AReplayIsSeekableOnItsTimelineWithTheToken")
+  foreach(entry IN LISTS browser_tests)
+    string(REPLACE "=" ";" parts "${entry}")
+    list(GET parts 0 scenario)
+    list(GET parts 1 name)
+    add_test(NAME ${name}
+      COMMAND ${MIDSIZE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/monitor_test.mjs ${scenario}
+        ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/browser)
+    # one at a time: a browser and a match of nine processes each
+    set_tests_properties(${name} PROPERTIES TIMEOUT 300 RESOURCE_LOCK browser)
+  endforeach()
+
   # the layering check reads docs/architecture.md's table and every library's includes
   add_executable(midsize_layering_tests layering_test.cpp)
   target_link_libraries(midsize_layering_tests PRIVATE GTest::gtest)

@@ -19,7 +19,7 @@
 
   // What the page knows: the hello, the latest frame (drawn or not), the drawn count.
   const state = { hello: null, latest: null, drawnSeq: 0, frames: 0, drawPending: false,
-                  nextId: 1, token: "", drag: null, events: [] };
+                  nextId: 1, token: "", drag: null, events: [], latencies_ms: [] };
   window.midsizeMonitor = state;  // for tests and tools: what the page shows
 
   const fragment = new URLSearchParams(location.hash.replace(/^#/, ""));
@@ -35,14 +35,20 @@
 
   // --- the connection ---------------------------------------------------------
   const ws = new WebSocket((location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/ws");
-  ws.onopen = () => setConnection("open", "live");
+  ws.onopen = () => setConnection("open", "connected");
   ws.onclose = (ev) => setConnection("closed", "closed" + (ev.code ? " (" + ev.code + (ev.reason ? ": " + ev.reason : "") + ")" : ""));
   ws.onerror = () => setConnection("error", "connection error");
   ws.onmessage = (ev) => {
     let msg;
     try { msg = JSON.parse(ev.data); } catch (e) { console.warn("monitor: not JSON from the server"); return; }
     if (msg.type === "hello") onHello(msg);
-    else if (msg.type === "frame") { state.latest = msg; scheduleDraw(); }
+    else if (msg.type === "frame") {
+      state.latest = msg;
+      // the stream's latency: the server's clock at the frame's making to this page's now
+      state.latencies_ms.push(Date.now() - msg.unix_ms);
+      if (state.latencies_ms.length > 1000) state.latencies_ms.shift();
+      scheduleDraw();
+    }
     else if (msg.type === "event") onEvent(msg);
     else if (msg.type === "reply") showReply(msg.message, msg.ok);
   };
@@ -95,13 +101,31 @@
       ? "Without the token the page only watches. With it: pause, step, resume, speed; drag the ball to place it."
       : "Without the token the page only watches. With it: pause, step, resume, speed, seek on the timeline.";
     state.events = [];
+    state.listed = -1;
     document.getElementById("event-list").innerHTML = "";
-    h.events.slice(-50).forEach(onEvent);
+    // live: the events so far; a replay lists its events up to the frame shown (redraw)
+    if (h.source !== "replay") h.events.slice(-50).forEach(onEvent);
+    setConnection("open", h.source);
     layout();
     redraw();
   }
 
   function onEvent(e) {
+    if (state.hello && state.hello.source === "replay") return;  // listed from the hello's timeline
+    listEvent(e);
+  }
+
+  /// A replay's list: the recorded events up to the frame shown.
+  function listReplayEvents(t) {
+    const upTo = state.hello.events.filter((e) => e.t <= t + 1e-9);
+    if (upTo.length === state.listed) return;
+    state.listed = upTo.length;
+    state.events = [];
+    document.getElementById("event-list").innerHTML = "";
+    upTo.slice(-50).forEach(listEvent);
+  }
+
+  function listEvent(e) {
     state.events.push(e);
     const li = document.createElement("li");
     li.textContent = e.t.toFixed(1) + " s " + (e.command ? e.command + (e.team != null ? " " + teamName(e.team) : "") + ": " : e.kind + ": ") + e.text;
@@ -130,6 +154,12 @@
   }
   const px = (x) => view.cx + x * view.scale;
   const py = (y) => view.cy - y * view.scale;
+  // for tests and tools: where a field point (m) is drawn, and what colour it is there
+  state.pixelAt = (x, y) => Array.from(ctx.getImageData(Math.round(px(x)), Math.round(py(y)), 1, 1).data.slice(0, 3));
+  state.clientPoint = (x, y) => {
+    const r = canvas.getBoundingClientRect();
+    return [r.left + px(x) * r.width / canvas.width, r.top + py(y) * r.height / canvas.height];
+  };
   function toField(ev) {
     const r = canvas.getBoundingClientRect();
     const x = (ev.clientX - r.left) * canvas.width / r.width, y = (ev.clientY - r.top) * canvas.height / r.height;
@@ -185,6 +215,7 @@
     updateHeader(d);
     updateRobots(d);
     if (state.hello.span && document.activeElement !== timeline) timeline.value = d.t;
+    if (state.hello.source === "replay") listReplayEvents(d.t);
   }
 
   function line(x0, y0, x1, y1, colour, width, dash) {

@@ -10,7 +10,6 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
-#include <boost/asio/ip/tcp.hpp>
 #include <boost/process.hpp>
 #include <chrono>
 #include <cstdio>
@@ -168,20 +167,10 @@ struct Setup {
   std::vector<ag::BotKind> kinds;
   std::optional<double> half;
   double join_timeout_s = 20;
-  bool watch = false;  // realtime, with the web monitor on its default port (or a free one)
+  bool watch = false;    // realtime, with the web monitor on its default port (or a free one)
+  bool monitor = false;  // the web monitor, in the match's own mode
+  int wait_for_viewers = 0;
 };
-
-/// Whether a TCP port on loopback is free now (a moment later it may not be).
-bool port_free(std::uint16_t port) {
-  boost::asio::io_context io;
-  boost::asio::ip::tcp::acceptor a(io);
-  boost::system::error_code ec;
-  const boost::asio::ip::tcp::endpoint ep(boost::asio::ip::address_v4::loopback(), port);
-  a.open(ep.protocol(), ec);
-  if (!ec) a.set_option(boost::asio::ip::tcp::acceptor::reuse_address(true), ec);
-  if (!ec) a.bind(ep, ec);
-  return !ec;
-}
 
 struct Played {
   int failures = 0;
@@ -227,11 +216,16 @@ Played play_match(const Setup& setup, std::optional<std::uint64_t> seed, const B
                                           "--join-timeout",
                                           std::to_string(join_timeout_s)};
   if (half) server_args.insert(server_args.end(), {"--half", std::to_string(*half)});
-  if (setup.watch) {
+  if (setup.watch || setup.monitor) {
     // the monitor's usual address when it is free, so a browser tab left open finds it again
-    const std::uint16_t usual = midsize::net::kDefaultMonitorPort;
-    server_args.insert(server_args.end(), {"--mode", "realtime", "--http-port",
-                                           port_free(usual) ? std::to_string(usual) : "0"});
+    server_args.insert(server_args.end(),
+                       {"--http-port", std::to_string(midsize::net::kDefaultMonitorPort),
+                        "--http-any-if-busy"});
+    if (setup.watch) server_args.insert(server_args.end(), {"--mode", "realtime"});
+    if (setup.wait_for_viewers > 0) {
+      server_args.insert(server_args.end(),
+                         {"--wait-for-viewers", std::to_string(setup.wait_for_viewers)});
+    }
   } else {
     server_args.push_back("--no-http");
   }
@@ -258,12 +252,13 @@ Played play_match(const Setup& setup, std::optional<std::uint64_t> seed, const B
   const std::string listen = field(ready, "listen=");
   const std::string port = listen.substr(listen.rfind(':') + 1);
   const std::string tokens[2] = {field(ready, "token0="), field(ready, "token1=")};
-  if (setup.watch) {
+  if (setup.watch || setup.monitor) {
     const std::string url = field(ready, "http=");
-    std::printf("midsize-match: watch it at %s (control token %s: paste it in the page, or open "
-                "%s#token=%s)\n",
-                url.c_str(), field(ready, "control_token=").c_str(), url.c_str(),
-                field(ready, "control_token=").c_str());
+    const std::string control = field(ready, "control_token=");
+    std::printf("midsize-match: watch it at %s (server %s, control token %s: paste it in the "
+                "page, open %s#token=%s, or use midsize-control --server %s --token %s)\n",
+                url.c_str(), listen.c_str(), control.c_str(), url.c_str(), control.c_str(),
+                listen.c_str(), control.c_str());
     std::fflush(stdout);
   }
 
@@ -389,6 +384,13 @@ int main(int argc, char** argv) {
   bool watch = false;
   app.add_flag("--watch", watch,
                "play in realtime and print the web monitor's address (docs/monitor.md)");
+  bool monitor = false;
+  int wait_for_viewers = 0;
+  app.add_flag("--monitor", monitor,
+               "the web monitor in the match's own mode (sync: as fast as the bots answer)");
+  app.add_option("--wait-for-viewers", wait_for_viewers,
+                 "with --watch or --monitor: the match starts once this many pages watch")
+      ->check(CLI::Range(0, 32));
   app.add_flag("--no-oracle", no_oracle,
                "do not judge the decisions with the oracle's roll-outs (\"chose the quickest\")");
   app.add_option("--seeds", seeds_text, "a series: one match per seed (1-10, 1,4,9, 1-3,7)");
@@ -484,6 +486,8 @@ int main(int argc, char** argv) {
   setup.half = half;
   setup.join_timeout_s = join_timeout_s;
   setup.watch = watch;
+  setup.monitor = monitor;
+  setup.wait_for_viewers = wait_for_viewers;
   if (bin_dir.empty()) bin_dir = fs::canonical("/proc/self/exe").parent_path().string();
   setup.bin_dir = bin_dir;
   for (const char* exe : {"midsize-server", "midsize-agilo", "midsize-sparrow"}) {

@@ -134,7 +134,9 @@ class Monitor::Impl::Viewer : public std::enable_shared_from_this<Viewer> {
     t.idle_timeout = websocket::stream_base::none();
     t.keep_alive_pings = false;
     ws_.set_option(t);
-    ws_.read_message_max(kMaxViewerMessageBytes);
+    // Beast's own limit is far above ours: a message over ours is read whole and
+    // refused with a clean close (1009); one over Beast's is cut off at the socket
+    ws_.read_message_max(16 * kMaxViewerMessageBytes);
     ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
       res.set(http::field::server, "midsize-monitor");
     }));
@@ -183,11 +185,12 @@ class Monitor::Impl::Viewer : public std::enable_shared_from_this<Viewer> {
     forget();
   }
 
-  /// A clean close with a code and reason, after what is being written.
-  void close_with(websocket::close_code code, std::string why) {
+  /// A clean close with a code and reason, after the message being written
+  /// (and, with `flush`, after everything queued).
+  void close_with(websocket::close_code code, std::string why, bool flush = false) {
     if (closing_) return;
     closing_ = true;
-    queue_.clear();
+    if (!flush) queue_.clear();
     close_code_ = code;
     close_why_ = close_reason(std::move(why));
     if (!writing_) do_close();
@@ -198,6 +201,7 @@ class Monitor::Impl::Viewer : public std::enable_shared_from_this<Viewer> {
     open_ = true;
     ++m_->stats.viewers;
     m_->viewers.push_back(shared_from_this());
+    if (m_->hooks.viewers_changed) m_->hooks.viewers_changed(m_->viewers.size());
     ws_.text(true);
     send(std::make_shared<const std::string>(m_->hooks.hello ? m_->hooks.hello() : "{}"));
     credit = true;
@@ -230,6 +234,14 @@ class Monitor::Impl::Viewer : public std::enable_shared_from_this<Viewer> {
       ++m_->stats.viewers_dropped;
       close_with(websocket::close_code::unknown_data,
                  "binary messages are not part of the monitor protocol (JSON text only)");
+      return;
+    }
+    if (in_.size() > kMaxViewerMessageBytes) {
+      spdlog::warn("monitor: viewer {} closed: a message of {} bytes (the limit is {})", peer_,
+                   in_.size(), kMaxViewerMessageBytes);
+      ++m_->stats.viewers_dropped;
+      close_with(websocket::close_code::too_big,
+                 "a message over " + std::to_string(kMaxViewerMessageBytes) + " bytes");
       return;
     }
     const std::string text = beast::buffers_to_string(in_.data());
@@ -308,7 +320,11 @@ class Monitor::Impl::Viewer : public std::enable_shared_from_this<Viewer> {
   void forget() {
     open_ = false;
     auto& all = m_->viewers;
+    const std::size_t before = all.size();
     all.erase(std::remove(all.begin(), all.end(), shared_from_this()), all.end());
+    if (all.size() != before && m_->hooks.viewers_changed && !m_->closed) {
+      m_->hooks.viewers_changed(all.size());
+    }
   }
 
   std::shared_ptr<Impl> m_;
@@ -552,7 +568,14 @@ void Monitor::Impl::close() {
   acceptor.close(ec);
   frame_timer.cancel();
   const std::vector<std::shared_ptr<Viewer>> all = viewers;
-  for (const auto& v : all) v->close_with(websocket::close_code::going_away, "the match is over");
+  for (const auto& v : all) {
+    if (v->open() && v->sent_seq < seq) {
+      v->sent_seq = seq;
+      ++stats.frames_sent;
+      v->send(current_frame());
+    }
+    v->close_with(websocket::close_code::going_away, "the match is over", /*flush=*/true);
+  }
 }
 
 Monitor::Monitor(asio::io_context& io, MonitorOptions options, const Assets& assets,

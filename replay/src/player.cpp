@@ -23,6 +23,13 @@
 namespace midsize::replay {
 namespace {
 
+/// A speed factor as people write it ("4", "0.5").
+std::string speed_words(double factor) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", factor);
+  return buf;
+}
+
 namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
@@ -292,7 +299,7 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
         speed = req.speed();
         anchor();
         schedule();
-        return answer(true, "speed " + std::to_string(speed));
+        return answer(true, "speed " + speed_words(speed));
       case v1::ControlRequest::kSeekS: {
         if (!std::isfinite(req.seek_s())) return answer(false, "seek_s must be finite");
         pos = world_index_at(req.seek_s());

@@ -109,6 +109,12 @@ int main(int argc, char** argv) {
   app.add_option("--http-bind", opt.http_bind_address,
                  "address the web monitor listens on (default: that of --bind)");
   app.add_flag("--no-http", no_http, "no web monitor");
+  app.add_flag("--http-any-if-busy", opt.http_port_fallback,
+               "when the monitor's port is busy, take a free one (and say which)");
+  app.add_option("--wait-for-viewers", opt.wait_for_viewers,
+                 "start the match (once every robot is claimed) when this many monitor pages "
+                 "watch")
+      ->check(CLI::Range(0, 32));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   CLI11_PARSE(app, argc, argv);

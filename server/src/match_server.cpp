@@ -27,6 +27,13 @@
 namespace midsize::server {
 namespace {
 
+/// A speed factor as people write it ("4", "0.5").
+std::string speed_words(double factor) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", factor);
+  return buf;
+}
+
 namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
@@ -256,8 +263,25 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       if (!self) return std::make_pair(false, std::string("the match is over"));
       return self->control(req);
     };
-    monitor = std::make_unique<net::Monitor>(io, mo, web::assets(), std::move(hooks));
-    if (auto err = monitor->listen()) {
+    hooks.viewers_changed = [weak](std::size_t) {
+      const auto self = weak.lock();
+      if (!self || self->state != v1::GAME_STATE_PRE_GAME || self->opt.wait_for_viewers == 0) return;
+      const bool all = std::all_of(self->owner.begin(), self->owner.end(),
+                                   [](const auto& o) { return o.lock() != nullptr; });
+      // posted: the viewer that came is welcomed before the match starts
+      if (all) asio::post(self->io, [self] {
+        if (self->state == v1::GAME_STATE_PRE_GAME) self->start_when_watched();
+      });
+    };
+    monitor = std::make_unique<net::Monitor>(io, mo, web::assets(), hooks);
+    auto err = monitor->listen();
+    if (err && opt.http_port_fallback && mo.port != 0) {
+      spdlog::warn("web monitor: {}; a free port instead", *err);
+      mo.port = 0;
+      monitor = std::make_unique<net::Monitor>(io, mo, web::assets(), std::move(hooks));
+      err = monitor->listen();
+    }
+    if (err) {
       monitor.reset();
       if (opt.http_port_required) return "web monitor: " + *err;
       spdlog::warn("web monitor off: {} (the match runs without it; --http-port 0 picks a free "
@@ -280,7 +304,10 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   }
 
   std::string monitor_frame() {
-    const v1::Envelope frame = world_frame();
+    v1::Envelope frame = world_frame();
+    // the server's state now (paused by control, say): the referee's copy is refreshed per cycle
+    frame.mutable_world()->set_state(state);
+    frame.mutable_world()->mutable_referee()->set_state(state);
     std::vector<std::optional<v1::Telemetry>> parsed(latest_telemetry.size());
     const wire::TelemetryOf telemetry = [&](std::uint32_t team, std::uint32_t number)
         -> const v1::Telemetry* {
@@ -364,6 +391,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       }
     }
     if (auto err = open_monitor()) return err;
+    if (opt.wait_for_viewers > 0 && !monitor) {
+      return "--wait-for-viewers needs the web monitor, which does not run";
+    }
     if (opt.record) {
       std::ostringstream options;
       options << "mode=" << (opt.mode == sim::MatchMode::kSync ? "sync" : "realtime")
@@ -545,7 +575,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         if (state == v1::GAME_STATE_PRE_GAME) {
           bool all = true;
           for (const auto& o : owner) all = all && o.lock() != nullptr;
-          if (all) start_match("every robot is claimed");
+          if (all) start_when_watched();
         } else if (state == v1::GAME_STATE_RUNNING || state == v1::GAME_STATE_PAUSED) {
           not_reproducible(claim.robot,
                            "claimed mid-match: the cycle it joins at depends on the wall clock");
@@ -773,7 +803,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         opt.speed = req.speed();
         pacing.set_speed(opt.speed);
         if (state == v1::GAME_STATE_RUNNING) pacing.start();
-        return answer(true, "speed " + std::to_string(opt.speed));
+        return answer(true, "speed " + speed_words(opt.speed));
       case v1::ControlRequest::kPlaceBall:
         if (auto refusal = apply_operator(
                 [&](v1::InputRecord& in) { *in.mutable_place_ball() = req.place_ball(); })) {
@@ -800,6 +830,19 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   }
 
   // --- the match loop -----------------------------------------------------------
+
+  /// Every robot is claimed: the match starts, once as many pages watch as asked for.
+  void start_when_watched() {
+    const std::size_t watching = monitor ? monitor->viewer_count() : 0;
+    if (opt.wait_for_viewers > 0 && watching < static_cast<std::size_t>(opt.wait_for_viewers)) {
+      spdlog::info("every robot is claimed; waiting for {} more monitor viewer(s) (--wait-for-viewers)",
+                   opt.wait_for_viewers - static_cast<int>(watching));
+      return;
+    }
+    start_match(opt.wait_for_viewers > 0
+                    ? "every robot is claimed and " + std::to_string(watching) + " pages watch"
+                    : std::string("every robot is claimed"));
+  }
 
   void start_match(const std::string& why) {
     if (state != v1::GAME_STATE_PRE_GAME) return;

@@ -342,8 +342,7 @@ TEST(Monitor, AMalformedBinaryOrOversizedMessageClosesOnlyThatViewer) {
     }
     EXPECT_EQ(v.error(), websocket::error::closed) << v.error().message();
     EXPECT_EQ(v.close_reason().code, c.code) << c.text.substr(0, 40) << ": " << v.close_reason().reason;
-    // Beast closes an oversized message itself, without words; the others say why
-    if (c.code != websocket::close_code::too_big) EXPECT_FALSE(v.close_reason().reason.empty());
+    EXPECT_FALSE(v.close_reason().reason.empty()) << "the close says why";
   }
   bystander.ack((*frame)["seq"].get<std::uint64_t>());
   m.new_frame();

@@ -68,6 +68,8 @@ struct MonitorHooks {
   std::function<std::string()> frame;
   /// A control request that came with the right token: ok and what happened, in words.
   std::function<std::pair<bool, std::string>(const v1::ControlRequest&)> control;
+  /// A viewer came or went: how many there are now.
+  std::function<void(std::size_t viewers)> viewers_changed;
 };
 
 struct MonitorStats {
@@ -98,7 +100,8 @@ class Monitor {
   void frame_changed();
   /// A message (JSON text) for every viewer, after what they were sent before.
   void broadcast(std::string json);
-  /// Stops listening and closes every connection.
+  /// Stops listening and closes every connection; each viewer gets the
+  /// latest frame first, acknowledged or not (a page shows how it ended).
   void close();
   std::size_t viewer_count() const;
   const MonitorStats& stats() const;

@@ -60,7 +60,9 @@ struct ServerOptions {
   bool http = true;
   std::uint16_t http_port = 28780;   // 0: a free one
   bool http_port_required = false;   // asked for by name: a busy port fails the start (else a warning)
+  bool http_port_fallback = false;   // a busy port: take a free one instead (a warning)
   std::string http_bind_address;     // "": the match's bind address
+  int wait_for_viewers = 0;          // > 0: the match starts once this many pages watch too
 };
 
 /// What the server did, for the end-of-match summary and tests.
