@@ -18,8 +18,8 @@ int main(int argc, char** argv) {
   sim.match_file = midsize::sim::default_config_dir() + "/matches/msl-5v5.yaml";
   midsize::bench::NetSuiteSettings net;
   net.match_file = sim.match_file;
-  app.add_option("--suite", suite, "suite to run: sim, net, replay, groundtruth, bots or learn")
-      ->check(CLI::IsMember({"sim", "net", "replay", "groundtruth", "bots", "learn"}));
+  app.add_option("--suite", suite, "suite to run: sim, net, web, replay, groundtruth, bots or learn")
+      ->check(CLI::IsMember({"sim", "net", "web", "replay", "groundtruth", "bots", "learn"}));
   app.add_option("--realtime-cycles", net.realtime_cycles, "net: cycles per realtime run (0: skip)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--realtime-runs", net.realtime_runs, "net: realtime runs")
@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
     out = suite == "learn"         ? midsize::bench::run_learn_suite(learn)
           : suite == "bots"        ? midsize::bench::run_bots_suite(bots)
           : suite == "net"         ? midsize::bench::run_net_suite(net)
+          : suite == "web"         ? midsize::bench::run_web_suite(net)
           : suite == "replay"      ? midsize::bench::run_replay_suite(net)
           : suite == "groundtruth" ? midsize::bench::run_groundtruth_suite(gt)
                                    : midsize::bench::run_sim_suite(sim);

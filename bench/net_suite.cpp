@@ -4,6 +4,8 @@
 #include <utility>  // before Boost 1.74 Asio, which uses std::exchange without it
 
 #include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -19,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -98,7 +101,44 @@ struct MatchExtras {
   bool telemetry = false;    // clients report telemetry and send shared beliefs
   bool refbox = false;       // both RefBox ports open, a base station on each
   bool groundtruth = false;  // the ground-truth cameras run and record their detections
+  int viewers = 0;           // > 0: the web monitor, with this many WebSocket viewers from the start
+  std::vector<double>* frame_latency_ms = nullptr;  // where the viewers put each frame's latency
 };
+
+/// A monitor viewer as a tool would be: reads every message, acknowledges
+/// every frame at once, notes how long each frame took to arrive.
+void monitor_viewer(std::uint16_t port, std::vector<double>& latency_ms, std::mutex& lock) {
+  namespace beast = boost::beast;
+  boost::asio::io_context io;
+  beast::websocket::stream<boost::asio::ip::tcp::socket> ws(io);
+  beast::error_code ec;
+  ws.next_layer().connect({boost::asio::ip::address_v4::loopback(), port}, ec);
+  if (!ec) ws.handshake("127.0.0.1:" + std::to_string(port), "/ws", ec);
+  if (ec) return;
+  beast::flat_buffer buffer;
+  std::vector<double> mine;
+  while (!ec) {
+    ws.read(buffer, ec);
+    if (ec) break;
+    const double now_ms = std::chrono::duration<double, std::milli>(
+                              std::chrono::system_clock::now().time_since_epoch())
+                              .count();
+    // a frame begins {"type":"frame","seq":N,"unix_ms":T,… (net/monitor.hpp): read
+    // what the ack and the latency need, as a tool would, not the whole frame
+    const std::string text = beast::buffers_to_string(buffer.data());
+    buffer.consume(buffer.size());
+    static const std::string kFrame = "{\"type\":\"frame\",\"seq\":";
+    if (text.rfind(kFrame, 0) != 0) continue;
+    const std::size_t comma = text.find(',', kFrame.size());
+    const std::string seq = text.substr(kFrame.size(), comma - kFrame.size());
+    const std::size_t stamp = text.find("\"unix_ms\":", comma) + 10;
+    mine.push_back(now_ms - std::strtod(text.c_str() + stamp, nullptr));
+    ws.text(true);
+    ws.write(boost::asio::buffer("{\"ack\":" + seq + "}"), ec);
+  }
+  std::lock_guard guard(lock);
+  latency_ms.insert(latency_ms.end(), mine.begin(), mine.end());
+}
 
 /// One match with a benchmark client per robot.
 NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed,
@@ -120,8 +160,21 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed,
   opt.record = !record_dir.empty();  // the net suite's setting: off (the replay suite measures it)
   opt.record_dir = record_dir;
   opt.max_connections = 64;
+  opt.http = extras.viewers > 0;  // the web monitor only where the run asks for it
+  opt.http_port = 0;
+  opt.wait_for_viewers = extras.viewers;  // every viewer watches from the first cycle
   server::MatchServer srv(io, model, opt);
   if (auto err = srv.listen()) throw std::runtime_error(*err);
+  std::vector<double> latencies;
+  std::mutex latencies_lock;
+  std::vector<std::thread> viewers;
+  if (extras.viewers > 0) {
+    const std::string url = srv.monitor_url();
+    const auto http_port = static_cast<std::uint16_t>(std::stoi(url.substr(url.rfind(':') + 1)));
+    for (int v = 0; v < extras.viewers; ++v) {
+      viewers.emplace_back(monitor_viewer, http_port, std::ref(latencies), std::ref(latencies_lock));
+    }
+  }
   const std::string bin = client_binary();
   const std::string port = std::to_string(srv.port());
   std::vector<pid_t> clients;
@@ -155,6 +208,10 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed,
     }
   }
   io.run();
+  for (std::thread& v : viewers) v.join();  // the monitor closed their streams at the end
+  if (extras.frame_latency_ms) {
+    extras.frame_latency_ms->insert(extras.frame_latency_ms->end(), latencies.begin(), latencies.end());
+  }
   stop_talking = true;
   for (std::thread& t : talkers) t.join();
   for (pid_t pid : clients) {
@@ -327,6 +384,58 @@ nlohmann::json run_replay_suite(const NetSuiteSettings& s) {
   out["log_mb_per_sim_minute"] = median(mb_per_min);
   out["rtf_runs_off"] = off;
   out["rtf_runs_on"] = on;
+  return out;
+}
+
+nlohmann::json run_web_suite(const NetSuiteSettings& s) {
+  const ms::LoadResult loaded = ms::load_match_file(s.match_file);
+  if (!loaded) throw std::runtime_error(loaded.error().message());
+  ms::MatchModel model = *loaded;
+  constexpr int kViewers = 8;
+  nlohmann::json out;
+  out["suite"] = "web";
+  out["settings"] = {{"match_file", s.match_file},
+                     {"robots", model.robots.size()},
+                     {"clients", "one benchmark process per robot, answering at once, loopback"},
+                     {"viewers", std::to_string(kViewers) +
+                                     " WebSocket clients of the monitor, reading every message "
+                                     "and acknowledging every frame at once"},
+                     {"sync_sim_seconds", s.sim_seconds},
+                     {"runs", s.runs},
+                     {"realtime_cycles", s.realtime_cycles},
+                     {"statistic", "median over runs; ratios of runs side by side"}};
+  model.duration_s = s.sim_seconds;
+  model.referee.half_duration_s = s.sim_seconds;
+  std::vector<double> none, watched, ratio, sync_latency;
+  for (int k = 0; k < s.runs; ++k) {  // alternating: a machine that drifts moves both alike
+    const NetRun a = run_match(model, ms::MatchMode::kSync, 1.0);
+    MatchExtras with;
+    with.viewers = kViewers;
+    with.frame_latency_ms = &sync_latency;
+    const NetRun b = run_match(model, ms::MatchMode::kSync, 1.0, with);
+    none.push_back(a.sim_s / a.stats.running_wall_s);
+    watched.push_back(b.sim_s / b.stats.running_wall_s);
+    ratio.push_back(watched.back() / none.back());
+  }
+  out["sync_rtf_no_viewers"] = median(none);
+  out["sync_rtf_8_viewers"] = median(watched);
+  out["web_viewers_sync_rtf_ratio"] = median(ratio);
+  out["web_viewers_sync_rtf_ratio_runs"] = ratio;
+  out["sync_frames_per_viewer_per_wall_s"] =
+      static_cast<double>(sync_latency.size()) / kViewers /
+      (s.sim_seconds / median(watched) * s.runs);
+  if (s.realtime_cycles > 0) {
+    model.duration_s = static_cast<double>(s.realtime_cycles + 1) * model.rates.control_cycle_s;
+    model.referee.half_duration_s = model.duration_s;
+    std::vector<double> latency;
+    MatchExtras with;
+    with.viewers = kViewers;
+    with.frame_latency_ms = &latency;
+    run_match(model, ms::MatchMode::kRealtime, 1.0, with);
+    out["web_frame_latency_ms"] = median(latency);
+    out["web_frame_latency_p99_ms"] = percentile(latency, 0.99);
+    out["web_frames_received"] = latency.size();
+  }
   return out;
 }
 

@@ -24,6 +24,8 @@ struct NetSuiteSettings {
 };
 
 nlohmann::json run_net_suite(const NetSuiteSettings& settings);
+/// The web monitor: the sync rate with 8 viewers against none, the frame latency in realtime.
+nlohmann::json run_web_suite(const NetSuiteSettings& settings);
 /// Recording: the sync rate with the recorder off and on, and the log's size.
 nlohmann::json run_replay_suite(const NetSuiteSettings& settings);
 

@@ -9,6 +9,7 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <chrono>
+#include <cstdio>
 #include <deque>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -46,8 +47,10 @@ std::string close_reason(std::string why) {
   return why;
 }
 
-std::int64_t unix_ms() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
+/// Unix time in milliseconds, to the microsecond: pages and tools on this
+/// machine measure the stream's latency against it.
+double unix_ms() {
+  return std::chrono::duration<double, std::milli>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
@@ -96,7 +99,9 @@ struct Monitor::Impl : std::enable_shared_from_this<Monitor::Impl> {
   void frame_changed();
   void offer_frame(Viewer& v, Clock::time_point now);
   void arm_frame_timer(Clock::time_point at);
-  const std::shared_ptr<const std::string>& current_frame();
+  /// The frame to send: the one built last if it is the current one, or
+  /// (unless `latest`) younger than half a frame interval; else built now.
+  const std::shared_ptr<const std::string>& current_frame(Clock::time_point now, bool latest);
   void broadcast(std::string json);
   void close();
 
@@ -112,7 +117,9 @@ struct Monitor::Impl : std::enable_shared_from_this<Monitor::Impl> {
   std::size_t connections = 0;  // HTTP connections and viewers alive
   std::vector<std::shared_ptr<Viewer>> viewers;
   std::uint64_t seq = 1;        // the current frame's number; there is always one
+  double changed_unix_ms = 0;   // when the current frame came to be
   std::uint64_t built_seq = 0;  // the frame `built` holds
+  Clock::time_point built_at{};
   std::shared_ptr<const std::string> built;
   MonitorStats stats;
   bool closed = false;
@@ -508,6 +515,7 @@ void Monitor::Impl::on_accepted(tcp::socket s) {
 void Monitor::Impl::frame_changed() {
   ++seq;
   if (viewers.empty()) return;
+  changed_unix_ms = unix_ms();
   const Clock::time_point now = Clock::now();
   // a viewer may be dropped while it is offered a frame: iterate over a copy
   const std::vector<std::shared_ptr<Viewer>> all = viewers;
@@ -520,11 +528,12 @@ void Monitor::Impl::offer_frame(Viewer& v, Clock::time_point now) {
     arm_frame_timer(v.next_frame_at);
     return;
   }
+  const std::shared_ptr<const std::string> frame = current_frame(now, /*latest=*/false);
   v.credit = false;
-  v.sent_seq = seq;
+  v.sent_seq = built_seq;
   v.next_frame_at = now + frame_interval;
   ++stats.frames_sent;
-  v.send(current_frame());
+  v.send(frame);
 }
 
 void Monitor::Impl::arm_frame_timer(Clock::time_point at) {
@@ -541,10 +550,17 @@ void Monitor::Impl::arm_frame_timer(Clock::time_point at) {
   });
 }
 
-const std::shared_ptr<const std::string>& Monitor::Impl::current_frame() {
-  if (built_seq != seq || !built) {
+const std::shared_ptr<const std::string>& Monitor::Impl::current_frame(Clock::time_point now,
+                                                                       bool latest) {
+  // viewers that get ready within half a frame interval of each other share one
+  // build: in a match far faster than real time each ack would otherwise build anew
+  const bool fresh_enough = built && !latest && now - built_at < frame_interval / 2;
+  if (!built || (built_seq != seq && !fresh_enough)) {
+    built_at = now;
+    char stamp[32];
+    std::snprintf(stamp, sizeof stamp, "%.3f", changed_unix_ms > 0 ? changed_unix_ms : unix_ms());
     std::string message = "{\"type\":\"frame\",\"seq\":" + std::to_string(seq) +
-                          ",\"unix_ms\":" + std::to_string(unix_ms()) + ",\"data\":";
+                          ",\"unix_ms\":" + stamp + ",\"data\":";
     message += hooks.frame ? hooks.frame() : "{}";
     message += "}";
     built = std::make_shared<const std::string>(std::move(message));
@@ -570,9 +586,9 @@ void Monitor::Impl::close() {
   const std::vector<std::shared_ptr<Viewer>> all = viewers;
   for (const auto& v : all) {
     if (v->open() && v->sent_seq < seq) {
+      v->send(current_frame(Clock::now(), /*latest=*/true));
       v->sent_seq = seq;
       ++stats.frames_sent;
-      v->send(current_frame());
     }
     v->close_with(websocket::close_code::going_away, "the match is over", /*flush=*/true);
   }

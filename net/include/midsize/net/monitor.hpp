@@ -64,7 +64,8 @@ struct MonitorHooks {
   /// events so far, what may be controlled).
   std::function<std::string()> hello;
   /// The current frame's content: a JSON object, sent as the "data" of a
-  /// {"type":"frame","seq":N,"unix_ms":T,"data":…} message.
+  /// {"type":"frame","seq":N,"unix_ms":T,"data":…} message (T: Unix time,
+  /// ms, when frame_changed() said the frame came to be).
   std::function<std::string()> frame;
   /// A control request that came with the right token: ok and what happened, in words.
   std::function<std::pair<bool, std::string>(const v1::ControlRequest&)> control;
