@@ -128,7 +128,7 @@ if(NOT MIDSIZE_FUZZ)
   find_package(nlohmann_json 3 REQUIRED)
   add_executable(midsize_server_tests server/scenario_test.cpp server/frame_test.cpp
     server/in_process_test.cpp server/referee_scenario_test.cpp server/recording_scenario_test.cpp
-    server/groundtruth_scenario_test.cpp)
+    server/groundtruth_scenario_test.cpp server/monitor_port_test.cpp)
   target_link_libraries(midsize_server_tests PRIVATE midsize::server midsize::replay midsize::client
     midsize::proto midsize_test_support nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(midsize_server_tests PRIVATE

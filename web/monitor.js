@@ -128,7 +128,7 @@
   function listEvent(e) {
     state.events.push(e);
     const li = document.createElement("li");
-    li.textContent = e.t.toFixed(1) + " s " + (e.command ? e.command + (e.team != null ? " " + teamName(e.team) : "") + ": " : e.kind + ": ") + e.text;
+    li.textContent = e.t.toFixed(1) + " s " + (e.command && e.command !== "NONE" ? e.command + (e.team != null ? " " + teamName(e.team) : "") + ": " : e.kind + ": ") + e.text;
     const list = document.getElementById("event-list");
     list.insertBefore(li, list.firstChild);
     while (list.children.length > 50) list.removeChild(list.lastChild);

@@ -63,7 +63,10 @@ bool read_control(const json& c, v1::ControlRequest& req, std::string& why) {
           "seek, place_ball, place_robot)";
     return false;
   }
-  const auto& [name, value] = *c.items().begin();
+  // (not a structured binding: clang 14 cannot capture one in the lambda below)
+  const auto first = c.items().begin();
+  const std::string name = first.key();
+  const json& value = first.value();
   auto flag = [&](auto set) {
     if (!value.is_boolean() || !value.get<bool>()) {
       why = "'" + name + "' must be true";

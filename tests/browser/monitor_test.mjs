@@ -17,9 +17,10 @@ import fs from "node:fs";
 import path from "node:path";
 import { chromium } from "playwright-core";
 
-const [scenario, binDir, workDir] = process.argv.slice(2);
-if (!scenario || !binDir || !workDir) {
-  console.error("usage: node monitor_test.mjs live|viewers|replay BIN_DIR WORK_DIR");
+const [scenario, binArg, workDir] = process.argv.slice(2);
+const binDir = binArg && path.resolve(binArg);
+if (!scenario || !binArg || !workDir) {
+  console.error("usage: node monitor_test.mjs live|viewers|replay|picture BIN_DIR WORK_DIR");
   process.exit(2);
 }
 const work = path.join(workDir, scenario);
@@ -279,7 +280,18 @@ async function replay(browser) {
   await ended(player, 10000, "midsize-replay play");
 }
 
-const scenarios = { live, viewers, replay };
+/// Not a test: the README's picture, the default match in open play (scripts/monitor-picture).
+async function picture(browser) {
+  const match = start("midsize-match", ["--watch", "--half", "30", "--no-oracle", "--record-dir", "rec", "--join-timeout", "60"]);
+  const [, url] = await match.waitFor(/watch it at (\S+) /, 120000);
+  const page = await openPage(browser, url);
+  await until(page, () => Number(document.body.dataset.simTime) >= 12 &&
+    midsizeMonitor.latest.data.beliefs.some((b) => b.intention === "APPROACH_BALL"), null, 60000, "open play");
+  await shot(page, "monitor");
+  await stopGroup(match, "midsize-match");
+}
+
+const scenarios = { live, viewers, replay, picture };
 let browser;
 try {
   check(scenarios[scenario], "unknown scenario " + scenario);

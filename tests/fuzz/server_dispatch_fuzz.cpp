@@ -40,6 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   opt.refbox_ports[0] = opt.refbox_ports[1] = 0;  // any free ports: fuzz runs may overlap
   opt.stop_at_end = false;
   opt.record = false;  // no log file per input
+  opt.http = false;    // nor a web monitor
   midsize::server::MatchServer server(io, model(), opt);
   if (auto err = server.listen()) {
     std::fprintf(stderr, "server_dispatch fuzz: %s\n", err->c_str());
