@@ -3,7 +3,7 @@
 # web monitor's HTTP + WebSocket endpoint (Boost.Beast), under both too.
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-add_library(midsize_net src/session.cpp src/monitor.cpp src/viewer_message.cpp)
+add_library(midsize_net src/session.cpp src/listen.cpp src/monitor.cpp src/viewer_message.cpp)
 add_library(midsize::net ALIAS midsize_net)
 target_include_directories(midsize_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(midsize_net PUBLIC Boost::headers midsize::proto midsize::options

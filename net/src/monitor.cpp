@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "midsize/net/listen.hpp"
 #include "midsize/net/viewer_message.hpp"
 
 namespace midsize::net {
@@ -67,20 +68,7 @@ struct Monitor::Impl : std::enable_shared_from_this<Monitor::Impl> {
   }
 
   std::optional<std::string> listen() {
-    boost::system::error_code ec;
-    const auto address = asio::ip::make_address(opt.bind_address, ec);
-    if (ec) return "bad monitor address '" + opt.bind_address + "'";
-    const tcp::endpoint ep(address, opt.port);
-    acceptor.open(ep.protocol(), ec);
-    if (!ec) acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
-    if (!ec) acceptor.bind(ep, ec);
-    if (!ec) acceptor.listen(asio::socket_base::max_listen_connections, ec);
-    if (ec) {
-      boost::system::error_code ignored;
-      acceptor.close(ignored);
-      return "cannot listen on " + opt.bind_address + ":" + std::to_string(opt.port) + ": " +
-             ec.message();
-    }
+    if (auto err = listen_on(acceptor, opt.bind_address, opt.port)) return err;
     bound_port = acceptor.local_endpoint().port();
     accept();
     return std::nullopt;

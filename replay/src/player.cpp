@@ -13,6 +13,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "midsize/net/listen.hpp"
 #include "midsize/net/monitor.hpp"
 #include "midsize/net/session.hpp"
 #include "midsize/proto/frame.hpp"
@@ -185,17 +186,8 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
   double now_sim_s() const { return items[std::min(pos, items.size() - 1)].t_s; }
 
   std::uint16_t listen() {
-    boost::system::error_code ec;
-    const auto address = asio::ip::make_address(opt.bind_address, ec);
-    if (ec) throw std::runtime_error("bad bind address '" + opt.bind_address + "'");
-    const tcp::endpoint ep(address, opt.port);
-    acceptor.open(ep.protocol(), ec);
-    if (!ec) acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
-    if (!ec) acceptor.bind(ep, ec);
-    if (!ec) acceptor.listen(asio::socket_base::max_listen_connections, ec);
-    if (ec) {
-      throw std::runtime_error("cannot listen on " + opt.bind_address + ":" +
-                               std::to_string(opt.port) + ": " + ec.message());
+    if (auto err = net::listen_on(acceptor, opt.bind_address, opt.port)) {
+      throw std::runtime_error(*err);
     }
     if (auto err = open_monitor()) throw std::runtime_error(*err);
     return acceptor.local_endpoint().port();

@@ -15,6 +15,7 @@
 #include "detail/pacing.hpp"
 #include "detail/refbox_port.hpp"
 #include "midsize/match/match_core.hpp"
+#include "midsize/net/listen.hpp"
 #include "midsize/net/monitor.hpp"
 #include "midsize/net/session.hpp"
 #include "midsize/proto/frame.hpp"
@@ -337,17 +338,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
 
   std::optional<std::string> listen() {
     pacing.bind_owner(shared_from_this());
-    boost::system::error_code ec;
-    const auto address = asio::ip::make_address(opt.bind_address, ec);
-    if (ec) return "bad bind address '" + opt.bind_address + "': " + ec.message();
-    const tcp::endpoint ep(address, opt.port);
-    acceptor.open(ep.protocol(), ec);
-    if (!ec) acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
-    if (!ec) acceptor.bind(ep, ec);
-    if (!ec) acceptor.listen(asio::socket_base::max_listen_connections, ec);
-    if (ec)
-      return "cannot listen on " + opt.bind_address + ":" + std::to_string(opt.port) + ": " +
-             ec.message();
+    if (auto err = net::listen_on(acceptor, opt.bind_address, opt.port)) return err;
     if (opt.refbox) {
       for (int t = 0; t < 2; ++t) {
         std::weak_ptr<Impl> weak = shared_from_this();

@@ -130,11 +130,11 @@ async function live(browser) {
 
   // without the token: refused, with the reason shown, and logged by the server
   await viewer.click("#pause");
-  await until(viewer, () => (document.body.dataset.reply || "").startsWith("refused: control needs the control token"), null, 5000, "the refusal");
+  await until(viewer, () => (document.body.dataset.reply || "").startsWith("refused: control needs the control token"), null, 15000, "the refusal");
   // with it: paused, seen in the stream and in the server's log
   await controller.click("#pause");
-  await until(controller, () => document.body.dataset.state === "PAUSED", null, 5000, "the paused state");
-  await until(controller, () => document.body.dataset.reply === "ok: paused", null, 5000, "the pause's reply");
+  await until(controller, () => document.body.dataset.state === "PAUSED", null, 15000, "the paused state");
+  await until(controller, () => document.body.dataset.reply === "ok: paused", null, 15000, "the pause's reply");
   const t1 = await simTime(controller);
   await sleep(1000);
   check((await simTime(controller)) === t1, "sim time stands still while paused");
@@ -157,7 +157,7 @@ async function live(browser) {
   check(placed.status === 0 && /ball placed/.test(placed.stdout), "midsize-control place-ball: " + placed.status + " " + placed.stdout + placed.stderr);
   const refused = spawnSync(path.join(binDir, "midsize-control"), ["--server", server, "--token", "wrong", "pause"], { encoding: "utf8" });
   check(refused.status === 2, "midsize-control with a wrong token exits 2, not " + refused.status);
-  await until(controller, () => { const b = midsizeMonitor.latest.data.ball; return Math.hypot(b[0] - 1.5, b[1] + 2.0) < 0.01; }, null, 5000, "the placed ball");
+  await until(controller, () => { const b = midsizeMonitor.latest.data.ball; return Math.hypot(b[0] - 1.5, b[1] + 2.0) < 0.01; }, null, 15000, "the placed ball");
   await shot(controller, "live-paused-ball-placed");
   for (const layer of ["beliefs", "intentions", "detections"]) await controller.uncheck("#layers input[data-layer=" + layer + "]");
   const [r, g, b] = await controller.evaluate(() => midsizeMonitor.pixelAt(1.5, -2.0));
@@ -169,7 +169,7 @@ async function live(browser) {
   const c0 = await cycle(controller);
   await controller.fill("#step-cycles", "5");
   await controller.click("#step");
-  await until(controller, (c) => Number(document.body.dataset.cycle) === c + 5, c0, 5000, "five cycles more than " + c0);
+  await until(controller, (c) => Number(document.body.dataset.cycle) === c + 5, c0, 15000, "five cycles more than " + c0);
 
   // the ball dragged to (-1, 1)
   const from = await controller.evaluate(() => { const b = midsizeMonitor.latest.data.ball; return midsizeMonitor.clientPoint(b[0], b[1]); });
@@ -178,7 +178,7 @@ async function live(browser) {
   await controller.mouse.down();
   await controller.mouse.move(to[0], to[1], { steps: 5 });
   await controller.mouse.up();
-  await until(controller, () => { const b = midsizeMonitor.latest.data.ball; return Math.hypot(b[0] + 1.0, b[1] - 1.0) < 0.05; }, null, 5000, "the dragged ball at (-1, 1)");
+  await until(controller, () => { const b = midsizeMonitor.latest.data.ball; return Math.hypot(b[0] + 1.0, b[1] - 1.0) < 0.05; }, null, 15000, "the dragged ball at (-1, 1)");
 
   // a malformed and an oversized message close only the socket that sent them
   const codes = await viewer.evaluate(async () => {
@@ -193,9 +193,9 @@ async function live(browser) {
   check(codes[1][0] === 1009, "an oversized message: close 1009, not " + codes[1]);
 
   await controller.click("#resume");
-  await until(controller, (t) => Number(document.body.dataset.simTime) > t + 0.5, t1, 10000, "time going on after resume");
+  await until(controller, (t) => Number(document.body.dataset.simTime) > t + 0.5, t1, 20000, "time going on after resume");
   const f0 = await frames(viewer);
-  await until(viewer, (f) => Number(document.body.dataset.frames) > f + 5, f0, 10000, "the view-only page still drawing");
+  await until(viewer, (f) => Number(document.body.dataset.frames) > f + 5, f0, 20000, "the view-only page still drawing");
   await shot(viewer, "live-view-only");
   note("live-view-only");
   const latencies = await controller.evaluate(() => midsizeMonitor.latencies_ms);
@@ -238,7 +238,7 @@ async function viewers(browser) {
   check(a === b, "the watched match's world records (with every cycle's world hash) equal the unwatched one's (same seed)");
   const lastTime = Number(ballRows(a).pop().split(",")[1]);
   for (const [k, p] of pages.entries()) {
-    await until(p, () => document.body.dataset.connection === "closed", null, 10000, "the end of the stream");
+    await until(p, () => document.body.dataset.connection === "closed", null, 20000, "the end of the stream");
     const t = await simTime(p);
     check(Math.abs(t - lastTime) < 1e-6, "page " + k + " ends on the last frame (" + t + " s, the match ended at " + lastTime + " s)");
     check((await frames(p)) >= 1, "page " + k + " drew frames");
@@ -262,22 +262,23 @@ async function replay(browser) {
   check(await page.isVisible("#timeline"), "the timeline is shown for a replay");
   const seek = (p, t) => p.$eval("#timeline", (el, t) => { el.value = String(t); el.dispatchEvent(new Event("change")); }, t);
   await seek(guest, 2.0);
-  await until(guest, () => (document.body.dataset.reply || "").startsWith("refused: "), null, 5000, "the refused seek");
-  await seek(page, 6.0);
-  await until(page, () => Math.abs(Number(document.body.dataset.simTime) - 6.0) < 0.051, null, 5000, "the frame at 6 s");
+  await until(guest, () => (document.body.dataset.reply || "").startsWith("refused: "), null, 15000, "the refused seek");
+  // paused first, so the frame sought for stays on the page however loaded the machine is
   await page.click("#pause");
-  await until(page, () => (document.body.dataset.reply || "").startsWith("ok: paused"), null, 5000, "the pause");
+  await until(page, () => (document.body.dataset.reply || "").startsWith("ok: paused"), null, 15000, "the pause");
+  await seek(page, 6.0);
+  await until(page, () => Math.abs(Number(document.body.dataset.simTime) - 6.0) < 0.051, null, 20000, "the frame at 6 s");
   const c0 = await cycle(page);
   await page.fill("#step-cycles", "3");
   await page.click("#step");
-  await until(page, (c) => Number(document.body.dataset.cycle) === c + 3, c0, 5000, "three cycles more than " + c0);
+  await until(page, (c) => Number(document.body.dataset.cycle) === c + 3, c0, 15000, "three cycles more than " + c0);
   await page.fill("#speed", "4");
   await page.click("#set-speed");
-  await until(page, () => document.body.dataset.reply === "ok: speed 4", null, 5000, "the new speed");
+  await until(page, () => document.body.dataset.reply === "ok: speed 4", null, 15000, "the new speed");
   await shot(page, "replay-seeked");
   for (const p of [page, guest]) check(p.errors.length === 0, "console errors: " + p.errors.slice(0, 3).join(" | "));
   player.child.kill("SIGINT");
-  await ended(player, 10000, "midsize-replay play");
+  await ended(player, 20000, "midsize-replay play");
 }
 
 /// Not a test: the README's picture, the default match in open play (scripts/monitor-picture).

@@ -4,6 +4,7 @@
 
 #include <chrono>
 
+#include "midsize/net/listen.hpp"
 #include "midsize/net/session.hpp"
 #include "midsize/referee/refbox.hpp"
 
@@ -116,13 +117,7 @@ RefBoxPort::~RefBoxPort() {
 }
 
 std::optional<std::string> RefBoxPort::listen(std::uint16_t port) {
-  boost::system::error_code ec;
-  const tcp::endpoint ep(asio::ip::address_v4::loopback(), port);
-  acceptor_.open(ep.protocol(), ec);
-  if (!ec) acceptor_.set_option(tcp::acceptor::reuse_address(true), ec);
-  if (!ec) acceptor_.bind(ep, ec);
-  if (!ec) acceptor_.listen(asio::socket_base::max_listen_connections, ec);
-  if (ec) return "cannot listen on 127.0.0.1:" + std::to_string(port) + ": " + ec.message();
+  if (auto err = net::listen_on(acceptor_, "127.0.0.1", port)) return err;
   do_accept();
   return std::nullopt;
 }
