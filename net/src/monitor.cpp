@@ -585,7 +585,12 @@ void Monitor::Impl::close() {
 Monitor::Monitor(asio::io_context& io, MonitorOptions options, const Assets& assets,
                  MonitorHooks hooks)
     : impl_(std::make_shared<Impl>(io, std::move(options), assets, std::move(hooks))) {}
-Monitor::~Monitor() { impl_->close(); }
+Monitor::~Monitor() {
+  impl_->close();
+  // the viewers hold the monitor and it holds them: what is still in flight keeps
+  // a viewer alive until its handler runs (or the io_context goes), not for ever
+  impl_->viewers.clear();
+}
 std::optional<std::string> Monitor::listen() { return impl_->listen(); }
 std::uint16_t Monitor::port() const { return impl_->bound_port; }
 std::string Monitor::url() const {
