@@ -154,13 +154,6 @@ std::optional<std::vector<std::uint64_t>> parse_seeds(const std::string& text, s
   return out;
 }
 
-/// Where `midsize-replay oracle` writes its report of a recording (and eval looks).
-std::string oracle_path(const std::string& log) {
-  fs::path p(log);
-  if (p.extension() == ".mslog") p.replace_extension();
-  return p.string() + ".oracle.json";
-}
-
 struct Setup {
   std::string config, bin_dir;
   const midsize::sim::MatchModel* model = nullptr;
@@ -342,7 +335,7 @@ Judged judge(const std::string& log_path, bool oracle, int jobs) {
     if (!report) {
       j.problem = "the oracle cannot judge " + log_path + ": " + report.error().message();
     } else {
-      std::ofstream(oracle_path(log_path)) << report->dump(1) << "\n";
+      std::ofstream(midsize::replay::oracle_report_path(log_path)) << report->dump(1) << "\n";
       if (auto why = midsize::replay::add_oracle(*j.eval, *report, midsize::replay::recording_identity(*reader)))
         j.problem = *why;
     }

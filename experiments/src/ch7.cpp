@@ -26,6 +26,7 @@
 #include "detail/plot.hpp"
 #include "detail/rollout.hpp"
 #include "detail/shards.hpp"
+#include "detail/wilson.hpp"
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/agilo.hpp"
 #include "midsize/agents/bot.hpp"
@@ -1341,11 +1342,8 @@ class Chapter7 {
 
   // Wilson's score interval of a share, 95 %
   static json ci95(std::uint64_t hits, std::uint64_t n) {
-    if (n == 0) return json::array({0.0, 1.0});
-    const double z = 1.959963984540054, p = static_cast<double>(hits) / static_cast<double>(n);
-    const double nn = static_cast<double>(n), d = 1 + z * z / nn;
-    const double centre = (p + z * z / (2 * nn)) / d, half = z * std::sqrt(p * (1 - p) / nn + z * z / (4 * nn * nn)) / d;
-    return json::array({std::max(0.0, centre - half), std::min(1.0, centre + half)});
+    const auto [low, high] = detail::wilson95(hits, n);
+    return json::array({low, high});
   }
   static double share(std::uint64_t hits, std::uint64_t n) { return n ? static_cast<double>(hits) / static_cast<double>(n) : 0.0; }
 

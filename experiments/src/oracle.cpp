@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "detail/rollout.hpp"
+#include "detail/wilson.hpp"
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/team.hpp"
 #include "midsize/replay/analysis.hpp"
@@ -45,13 +46,10 @@ struct Sample {
 
 double round_to(double v, double step) { return std::round(v / step) * step; }
 
-// Wilson's score interval of a share, 95 %
+// Wilson's score interval of a share, 95 %, to four digits
 json ci95(std::uint64_t hits, std::uint64_t n) {
-  if (n == 0) return json::array({0.0, 1.0});
-  const double z = 1.959963984540054, p = static_cast<double>(hits) / static_cast<double>(n);
-  const double nn = static_cast<double>(n), d = 1 + z * z / nn;
-  const double centre = (p + z * z / (2 * nn)) / d, half = z * std::sqrt(p * (1 - p) / nn + z * z / (4 * nn * nn)) / d;
-  return json::array({round_to(std::max(0.0, centre - half), 1e-4), round_to(std::min(1.0, centre + half), 1e-4)});
+  const auto [low, high] = detail::wilson95(hits, n);
+  return json::array({round_to(low, 1e-4), round_to(high, 1e-4)});
 }
 
 /// Each team's field players as its bots see them (the Welcome's goalie rule).

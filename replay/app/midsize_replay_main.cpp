@@ -102,19 +102,12 @@ int export_tables(const std::string& file, const std::string& dir) {
   return log->report().damaged_stretches > 0 ? 1 : 0;
 }
 
-/// Where `oracle` writes its report of a recording, and `eval` looks for it.
-std::string default_oracle_path(const std::string& file) {
-  std::filesystem::path p(file);
-  if (p.extension() == ".mslog") p.replace_extension();
-  return p.string() + ".oracle.json";
-}
-
 int eval(const std::string& file, bool json, std::string oracle) {
   auto log = open_or_say(file);
   if (!log) return 2;
   mr::MatchEvaluation e = mr::evaluate(*log);
   const bool asked = !oracle.empty();
-  if (!asked) oracle = default_oracle_path(file);
+  if (!asked) oracle = mr::oracle_report_path(file);
   if (asked || std::filesystem::exists(oracle)) {
     std::ifstream in(oracle);
     if (!in) {
@@ -145,7 +138,7 @@ int oracle(const std::string& file, std::string out, midsize::experiments::Oracl
   }
   auto log = open_or_say(file);
   if (!log) return 2;
-  if (out.empty()) out = default_oracle_path(file);
+  if (out.empty()) out = mr::oracle_report_path(file);
   options.progress = [](const std::string& line) { std::cerr << "midsize-replay: " << line << "\n"; };
   const auto report = midsize::experiments::judge_recording(*log, options);
   if (!report) {

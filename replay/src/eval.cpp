@@ -1,6 +1,7 @@
 #include "midsize/replay/eval.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -313,6 +314,12 @@ void Possession::add(const v1::WorldFrame& f) {
     holder_ = -1;
   }
   running_ = f.state() == v1::GAME_STATE_RUNNING && f.referee().play() == v1::PLAY_STATE_RUNNING;
+}
+
+std::string oracle_report_path(const std::string& log_path) {
+  std::filesystem::path p(log_path);
+  if (p.extension() == ".mslog") p.replace_extension();
+  return p.string() + ".oracle.json";
 }
 
 std::optional<std::string> add_oracle(MatchEvaluation& e, const nlohmann::json& report,

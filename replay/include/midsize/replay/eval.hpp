@@ -100,6 +100,9 @@ class Possession {
 
 /// One pass over the log.
 MatchEvaluation evaluate(wire::LogReader& log);
+/// Where the oracle's report of a recording goes and where eval looks for it:
+/// beside it, "X.mslog" -> "X.oracle.json".
+std::string oracle_report_path(const std::string& log_path);
 /// Joins the oracle's report of this recording in (each team's
 /// quickest_rate). The problem in words when `report` is not an oracle
 /// report or is one of another recording (its identity differs from
