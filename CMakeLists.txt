@@ -27,6 +27,7 @@ find_package(Threads REQUIRED)
 set(MIDSIZE_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config")
 
 # in layer order (docs/architecture.md): each folder uses only those above it here
+add_subdirectory(cli)
 add_subdirectory(sim)
 add_subdirectory(models)
 add_subdirectory(proto)

@@ -10,7 +10,7 @@ target_link_libraries(midsize_agents PUBLIC midsize::proto midsize::client midsi
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-agilo app/midsize_agilo_main.cpp)
-  target_link_libraries(midsize-agilo PRIVATE midsize::agents CLI11::CLI11)
+  target_link_libraries(midsize-agilo PRIVATE midsize::agents midsize::cli)
   add_executable(midsize-sparrow app/midsize_sparrow_main.cpp)
-  target_link_libraries(midsize-sparrow PRIVATE midsize::agents CLI11::CLI11)
+  target_link_libraries(midsize-sparrow PRIVATE midsize::agents midsize::cli)
 endif()

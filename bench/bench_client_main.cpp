@@ -4,10 +4,10 @@
 // the radio every other cycle, the traffic a real team makes, so recordings
 // hold what the evaluation reads.
 
-#include <CLI/CLI.hpp>
 #include <cmath>
 #include <iostream>
 
+#include "midsize/cli/cli.hpp"
 #include "midsize/client/connection.hpp"
 #include "midsize/v1/team.pb.h"
 
@@ -74,22 +74,22 @@ void fill_belief(const v1::Percept& p, std::uint32_t number, std::uint32_t seque
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-bench-client: answer every percept at once"};
-  std::string host = "127.0.0.1", team, token;
-  std::uint16_t port = 0;
+  midsize::cli::follow_convention(app, "midsize-bench-client");
+  midsize::cli::ServerAddress server;
+  std::string team, token;
   std::uint32_t number = 0;
   bool telemetry = false;
-  app.add_option("--host", host);
-  app.add_option("--port", port)->required();
-  app.add_option("--team", team)->required();
-  app.add_option("--number", number)->required();
-  app.add_option("--token", token)->required();
+  midsize::cli::add_server_option(app, server, "midsize-server's address")->required();
+  app.add_option("--team", team, "team name as in the match file")->required();
+  app.add_option("--number", number, "player number")->required()->check(CLI::Range(1, 99));
+  app.add_option("--token", token, "the team's token (midsize-server's ready line)")->required();
   app.add_flag("--telemetry", telemetry, "report telemetry and talk on the radio");
-  CLI11_PARSE(app, argc, argv);
+  if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
 
   midsize::client::AgentSession session;
-  if (auto err = session.join(host, port, {team, number, token, "bench", ""})) {
+  if (auto err = session.join(server.host, server.port, {team, number, token, "bench", ""})) {
     std::cerr << "midsize-bench-client: " << *err << "\n";
-    return 1;
+    return session.last_error() ? 2 : 3;  // refused by the server, or never reached it
   }
   v1::Percept p;
   v1::Command c;

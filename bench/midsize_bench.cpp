@@ -3,15 +3,16 @@
 
 #include <spdlog/spdlog.h>
 
-#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
 
+#include "midsize/cli/cli.hpp"
 #include "midsize/sim/match_loader.hpp"
 #include "suites.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-bench: measure midsize"};
+  midsize::cli::follow_convention(app, "midsize-bench");
   std::string suite = "sim";
   bool json = false;
   midsize::bench::SimSuiteSettings sim;
@@ -25,12 +26,12 @@ int main(int argc, char** argv) {
   app.add_option("--realtime-runs", net.realtime_runs, "net: realtime runs")
       ->check(CLI::Range(1, 100));
   app.add_flag("--json", json, "print the result as one JSON object (default: indented JSON)");
-  app.add_option("--match", sim.match_file, "sim: match file");
+  app.add_option("--config", sim.match_file, "sim, net, web, replay: match file (default: matches/msl-5v5.yaml of the config folder)");
   app.add_option("--sim-seconds", sim.sim_seconds, "sim: simulated seconds per run")
       ->check(CLI::PositiveNumber);
   app.add_option("--runs", sim.runs, "sim: runs per script (median reported)")
       ->check(CLI::Range(1, 100));
-  CLI11_PARSE(app, argc, argv);
+  if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
   spdlog::set_level(spdlog::level::warn);  // the server's per-event log is not the output
 
   net.match_file = sim.match_file;

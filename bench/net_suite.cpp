@@ -176,12 +176,12 @@ NetRun run_match(const ms::MatchModel& model, ms::MatchMode mode, double speed,
     }
   }
   const std::string bin = client_binary();
-  const std::string port = std::to_string(srv.port());
+  const std::string server = "127.0.0.1:" + std::to_string(srv.port());
   std::vector<pid_t> clients;
   for (const ms::RobotDef& r : model.robots) {
     std::vector<std::string> args = {bin,
-                                     "--port",
-                                     port,
+                                     "--server",
+                                     server,
                                      "--team",
                                      model.teams[r.team.value].name,
                                      "--number",

@@ -7,5 +7,5 @@ target_link_libraries(midsize_client PUBLIC midsize::proto PRIVATE Boost::header
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-control app/midsize_control_main.cpp)
-  target_link_libraries(midsize-control PRIVATE midsize::client CLI11::CLI11)
+  target_link_libraries(midsize-control PRIVATE midsize::client midsize::cli)
 endif()

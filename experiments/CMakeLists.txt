@@ -15,12 +15,12 @@ target_link_libraries(midsize_experiments
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-learn app/midsize_learn_main.cpp)
-  target_link_libraries(midsize-learn PRIVATE midsize::experiments midsize::models CLI11::CLI11
+  target_link_libraries(midsize-learn PRIVATE midsize::experiments midsize::models midsize::cli
     nlohmann_json::nlohmann_json)
   # a match (or a series) of midsize-server and one bot process per robot, judged by the oracle
   add_executable(midsize-match app/midsize_match_main.cpp)
   find_package(Boost 1.74 REQUIRED)
   target_link_libraries(midsize-match PRIVATE midsize::experiments midsize::agents midsize::replay
-    Boost::headers CLI11::CLI11 Threads::Threads)
+    Boost::headers midsize::cli Threads::Threads)
   add_dependencies(midsize-match midsize-server midsize-agilo midsize-sparrow)
 endif()

@@ -22,5 +22,5 @@ target_link_libraries(midsize_groundtruth
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-groundtruth app/midsize_groundtruth_main.cpp)
   target_link_libraries(midsize-groundtruth PRIVATE midsize::groundtruth midsize::sim_testing
-    CLI11::CLI11)
+    midsize::cli)
 endif()

@@ -8,5 +8,5 @@ target_link_libraries(midsize_match
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-sim app/midsize_sim_main.cpp)
-  target_link_libraries(midsize-sim PRIVATE midsize::match midsize::sim_testing CLI11::CLI11)
+  target_link_libraries(midsize-sim PRIVATE midsize::match midsize::sim_testing midsize::cli)
 endif()

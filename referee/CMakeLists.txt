@@ -12,5 +12,5 @@ if(NOT MIDSIZE_FUZZ)
   # the operator's tool: one manual referee command through a running server
   add_executable(midsize-referee app/midsize_referee_main.cpp)
   target_link_libraries(midsize-referee PRIVATE midsize::referee midsize::client midsize::proto
-    CLI11::CLI11)
+    midsize::cli)
 endif()

@@ -13,6 +13,6 @@ target_link_libraries(midsize_replay PUBLIC midsize::wire midsize::match midsize
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-replay app/midsize_replay_main.cpp)
-  target_link_libraries(midsize-replay PRIVATE midsize::replay CLI11::CLI11
+  target_link_libraries(midsize-replay PRIVATE midsize::replay midsize::cli
     midsize::experiments)  # oracle: the bots' roll-outs, above the replay
 endif()

@@ -14,6 +14,6 @@ target_link_libraries(midsize_server
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-server app/midsize_server_main.cpp)
-  target_link_libraries(midsize-server PRIVATE midsize::server CLI11::CLI11 spdlog::spdlog)
+  target_link_libraries(midsize-server PRIVATE midsize::server midsize::cli spdlog::spdlog)
 endif()
 target_compile_definitions(midsize_server PRIVATE MIDSIZE_VERSION="${PROJECT_VERSION}")

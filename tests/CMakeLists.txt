@@ -81,6 +81,19 @@ if(NOT MIDSIZE_FUZZ)
   endforeach()
 
   # the layering check reads docs/architecture.md's table and every library's includes
+  add_executable(midsize_cli_tests cli/conventions_test.cpp)
+  target_link_libraries(midsize_cli_tests PRIVATE midsize::cli GTest::gtest_main)
+  target_include_directories(midsize_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(midsize_cli_tests PRIVATE
+    MIDSIZE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}" MIDSIZE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(midsize_cli_tests midsize-server midsize-match midsize-agilo midsize-sparrow
+    midsize-referee midsize-control midsize-replay midsize-groundtruth midsize-sim midsize-learn
+    midsize-minimal-bot)
+  if(TARGET midsize-bench)
+    add_dependencies(midsize_cli_tests midsize-bench midsize-bench-client)
+  endif()
+  gtest_discover_tests(midsize_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
   add_executable(midsize_layering_tests layering_test.cpp)
   target_link_libraries(midsize_layering_tests PRIVATE GTest::gtest)
   target_compile_definitions(midsize_layering_tests PRIVATE
@@ -107,7 +120,7 @@ if(NOT MIDSIZE_FUZZ)
 
   # the README's minimal bot, compiled and run against a real server
   add_executable(midsize-minimal-bot ${PROJECT_SOURCE_DIR}/agents/examples/minimal_bot.cpp)
-  target_link_libraries(midsize-minimal-bot PRIVATE midsize::agents)
+  target_link_libraries(midsize-minimal-bot PRIVATE midsize::agents midsize::cli)
   add_executable(midsize_bots_scenario_tests agents/bots_scenario_test.cpp)
   target_link_libraries(midsize_bots_scenario_tests PRIVATE midsize::replay midsize::client midsize::proto
     midsize_test_support nlohmann_json::nlohmann_json GTest::gtest_main)

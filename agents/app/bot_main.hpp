@@ -2,7 +2,6 @@
 // The command line both bot programs share: where the server is, which
 // robot to claim, radio on or off, and a fixed goal for calibration runs.
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "midsize/cli/cli.hpp"
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/bot.hpp"
 
@@ -42,11 +42,13 @@ inline int bot_main(
     const std::function<std::optional<Bot::BrainFactory>(const std::vector<double>&)>& make_factory,
     const std::string& goto_help) {
   CLI::App app{program + ": a midsize bot that plays one robot of a match"};
-  std::string server = "127.0.0.1:28700", go_to;
+  midsize::cli::follow_convention(app, program);
+  midsize::cli::ServerAddress server;
+  std::string go_to;
   RunOptions options;
   options.who.client_name = program;
   bool no_radio = false, no_telemetry = false;
-  app.add_option("--server", server, "HOST:PORT of midsize-server")->capture_default_str();
+  midsize::cli::add_server_option(app, server, "midsize-server's address");
   app.add_option("--team", options.who.team, "team name as in the match file")->required();
   app.add_option("--number", options.who.number, "player number")
       ->required()
@@ -79,7 +81,7 @@ inline int bot_main(
                  "a coordination-failure tree (JSON, e.g. results/ch7/fig_7_10_homogeneous.json): where it "
                  "predicts failure, the higher number of the two best goes");
   app.add_option("--goto", go_to, goto_help);
-  CLI11_PARSE(app, argc, argv);
+  if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
   if (!failure_tree.empty()) {
     auto predictor = FailurePredictor::from_file(failure_tree);
     if (!predictor) {
@@ -103,18 +105,6 @@ inline int bot_main(
   options.percept_timeout = std::chrono::milliseconds(std::llround(percept_timeout_s * 1000.0));
   options.bot.radio = !no_radio;
   options.bot.telemetry = !no_telemetry;
-  const auto colon = server.rfind(':');
-  int port = -1;
-  if (colon != std::string::npos) {
-    try {
-      port = std::stoi(server.substr(colon + 1));
-    } catch (const std::exception&) {
-    }
-  }
-  if (port < 1 || port > 65535) {
-    std::cerr << program << ": --server must be HOST:PORT, not '" << server << "'\n";
-    return 2;
-  }
   std::vector<double> goal;
   if (!go_to.empty() && (goal = numbers(go_to)).empty()) {
     std::cerr << program << ": --goto must be numbers separated by commas, not '" << go_to << "'\n";
@@ -125,7 +115,10 @@ inline int bot_main(
     std::cerr << program << ": --goto: " << goto_help << ", not '" << go_to << "'\n";
     return 2;
   }
-  client::AgentSession session(server.substr(0, colon), static_cast<std::uint16_t>(port));
+  options.report = [&program](const std::string& line) {
+    std::fprintf(stderr, "%s: %s\n", program.c_str(), line.c_str());
+  };
+  client::AgentSession session(server.host, server.port);
   const RunResult r = run(session, *factory, options);
   std::fprintf(stderr,
                "%s: %s #%u: %s (reconnects %llu, radio accepted %llu garbage %llu stale %llu)\n",

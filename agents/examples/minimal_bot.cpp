@@ -1,13 +1,15 @@
 // A minimal midsize bot: every robot of its team runs straight at the ball
 // and kicks when it is close. Everything else — joining, the belief state,
 // the radio, coordination, the referee's rules, telemetry — comes from
-// midsize::agents. Build it as tests/CMakeLists.txt does (link
-// midsize::agents) and run: minimal_bot HOST PORT TEAM NUMBER TOKEN
+// midsize::agents. Build it against an installed midsize (find_package,
+// link midsize::agents and midsize::cli; docs/bots.md) and run:
+//   minimal_bot --server HOST:PORT --team TEAM --number N --token TOKEN
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "midsize/agents/bot.hpp"
+#include "midsize/cli/cli.hpp"
 
 namespace ag = midsize::agents;
 
@@ -27,16 +29,19 @@ class RunAtTheBall : public ag::Brain {
 };
 
 int main(int argc, char** argv) {
-  if (argc != 6) {
-    std::fprintf(stderr, "usage: minimal_bot HOST PORT TEAM NUMBER TOKEN\n");
-    return 2;
-  }
+  CLI::App app{"minimal_bot: every robot runs at the ball and kicks"};
+  midsize::cli::follow_convention(app, "minimal_bot");
+  midsize::cli::ServerAddress server;
   ag::RunOptions options;
-  options.who = {argv[3], static_cast<std::uint32_t>(std::stoul(argv[4])), argv[5], "minimal_bot",
-                 ""};
-  midsize::client::AgentSession server(argv[1], static_cast<std::uint16_t>(std::stoul(argv[2])));
+  options.who.client_name = "minimal_bot";
+  midsize::cli::add_server_option(app, server, "midsize-server's address");
+  app.add_option("--team", options.who.team, "team name as in the match file")->required();
+  app.add_option("--number", options.who.number, "player number")->required();
+  app.add_option("--token", options.who.token, "the team's token")->required();
+  if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
+  midsize::client::AgentSession session(server.host, server.port);
   const ag::RunResult r = ag::run(
-      server, [](const ag::Roster&) { return std::make_unique<RunAtTheBall>(); }, options);
+      session, [](const ag::Roster&) { return std::make_unique<RunAtTheBall>(); }, options);
   std::fprintf(stderr, "minimal_bot: %s\n", r.message.c_str());
   return r.exit_code;
 }

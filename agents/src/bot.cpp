@@ -141,13 +141,27 @@ RunResult run(client::Transport& transport, const Bot::BrainFactory& brain,
     auto backoff = options.first_backoff;
     for (int attempt = 1;; ++attempt) {
       const auto err = transport.join(options.who);
-      if (!err) return true;
+      if (!err) {
+        if (options.report) {
+          const v1::Welcome& w = transport.welcome();
+          options.report(std::string(again ? "joined again" : "joined") + " match '" + w.match().name() +
+                         "' as " + options.who.team + " #" + std::to_string(options.who.number) +
+                         (attempt > 1 ? " (attempt " + std::to_string(attempt) + ")" : ""));
+        }
+        return true;
+      }
       const std::optional<v1::Error>& refusal = transport.last_error();
       const bool transient =
           refusal && (refusal->code() == v1::ERROR_CODE_SERVER_FULL ||
                       (again && refusal->code() == v1::ERROR_CODE_ROBOT_CLAIMED));
       if (refusal && !transient) {
-        result.exit_code = 1;
+        // what the user gave is wrong (token, team or number, robot type):
+        // bad input, as every program says it; anything else: the work failed
+        const auto code = refusal->code();
+        result.exit_code = code == v1::ERROR_CODE_BAD_TOKEN || code == v1::ERROR_CODE_UNKNOWN_ROBOT ||
+                                   code == v1::ERROR_CODE_TYPE_MISMATCH
+                               ? 2
+                               : 1;
         result.message = "refused by the server: " + *err;
         return false;
       }

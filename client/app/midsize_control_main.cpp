@@ -5,7 +5,6 @@
 // Exit codes: 0 done, 1 refused (the reply says why), 2 bad usage or a
 // refused token, 3 the server cannot be reached.
 
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +12,7 @@
 #include <optional>
 #include <string>
 
+#include "midsize/cli/cli.hpp"
 #include "midsize/client/connection.hpp"
 
 namespace v1 = midsize::v1;
@@ -20,23 +20,6 @@ namespace v1 = midsize::v1;
 namespace {
 
 constexpr auto kWait = std::chrono::seconds(5);
-
-/// HOST:PORT, or why not.
-std::optional<std::string> split_address(const std::string& text, std::string& host,
-                                         std::uint16_t& port) {
-  const auto colon = text.rfind(':');
-  if (colon == std::string::npos || colon == 0) return "--server must be HOST:PORT, not '" + text + "'";
-  try {
-    const int p = std::stoi(text.substr(colon + 1));
-    if (p < 1 || p > 65535) throw std::out_of_range("port");
-    port = static_cast<std::uint16_t>(p);
-  } catch (const std::exception&) {
-    return "--server must be HOST:PORT with a port 1 .. 65535, not '" + text + "'";
-  }
-  host = text.substr(0, colon);
-  if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
-  return std::nullopt;
-}
 
 /// A team by name or as 0/1, in the match the Welcome described.
 std::optional<std::uint32_t> team_of(const v1::MatchInfo& match, const std::string& text) {
@@ -51,11 +34,11 @@ std::optional<std::uint32_t> team_of(const v1::MatchInfo& match, const std::stri
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-control: pause, step, resume, speed, seek, place the ball or a robot"};
-  app.set_version_flag("--version", "midsize-control 0.1.0 (protocol midsize.v1)");
+  midsize::cli::follow_convention(app, "midsize-control");
   app.require_subcommand(1);
-  std::string server = "127.0.0.1:28700", token;
-  app.add_option("--server", server, "the match server (or replay player), HOST:PORT")
-      ->capture_default_str();
+  midsize::cli::ServerAddress server;
+  std::string token;
+  midsize::cli::add_server_option(app, server, "the match server (or replay player)");
   app.add_option("--token", token, "the control token (the server's ready line names it)")
       ->required();
   v1::ControlRequest req;
@@ -90,21 +73,10 @@ int main(int argc, char** argv) {
   robot->add_option("x", robot_x, "m")->required();
   robot->add_option("y", robot_y, "m")->required();
   robot->add_option("deg", robot_deg, "heading, degrees")->required();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
-  std::string host;
-  std::uint16_t port = 0;
-  if (auto why = split_address(server, host, port)) {
-    std::cerr << "midsize-control: " << *why << "\n";
-    return 2;
-  }
+  if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
   midsize::client::Connection conn;
-  if (auto err = conn.connect(host, port)) {
-    std::cerr << "midsize-control: cannot reach " << server << ": " << *err << "\n";
+  if (auto err = conn.connect(server.host, server.port)) {
+    std::cerr << "midsize-control: cannot reach " << server.text() << ": " << *err << "\n";
     return 3;
   }
   v1::Envelope hello;
@@ -124,7 +96,7 @@ int main(int argc, char** argv) {
   for (;;) {  // the Welcome, or the refusal of the token
     const auto got = next();
     if (got != midsize::client::Received::kEnvelope) {
-      std::cerr << "midsize-control: " << server << " did not welcome the control role\n";
+      std::cerr << "midsize-control: " << server.text() << " did not welcome the control role\n";
       return 3;
     }
     if (in.has_error()) {
@@ -152,7 +124,7 @@ int main(int argc, char** argv) {
   for (;;) {  // world frames and events pass by; the answer is a reply or an error
     const auto got = next();
     if (got != midsize::client::Received::kEnvelope) {
-      std::cerr << "midsize-control: no answer from " << server << " within "
+      std::cerr << "midsize-control: no answer from " << server.text() << " within "
                 << kWait.count() << " s\n";
       return 1;
     }

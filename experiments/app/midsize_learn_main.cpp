@@ -8,12 +8,12 @@
 //   midsize-learn import --csv FILE | --arff FILE  --out data.json
 //   midsize-learn reproduce ch4 [--out results/ch4]
 //   midsize-learn reproduce ch7 [--out results/ch7]
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "midsize/cli/cli.hpp"
 #include "midsize/experiments/ch4.hpp"
 #include "midsize/experiments/ch7.hpp"
 #include "midsize/experiments/episodes.hpp"
@@ -49,6 +49,7 @@ bool is_decision_tree(const std::string& text) {
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-learn: action models learned from experience (docs/learning.md)"};
+  midsize::cli::follow_convention(app, "midsize-learn");
   app.require_subcommand(1);
   std::uint64_t seed = 2007;
   int jobs = 1;
@@ -161,12 +162,7 @@ int main(int argc, char** argv) {
   reproduce->add_option("--teams", ch7_teams, "ch7: teams (homogeneous, mixed, mixed_2_1; default all)")
       ->check(CLI::IsMember({"homogeneous", "mixed", "mixed_2_1"}));
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
+  if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
 
   if (*gather) {
     auto action = experiments::parse_action(action_name);

@@ -7,7 +7,6 @@
 // every process ended well, 1 when one failed (naming it), 2 when the match
 // file, an option or the set-up is refused.
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <boost/process.hpp>
@@ -24,6 +23,8 @@
 #include <thread>
 #include <vector>
 
+#include "midsize/cli/cli.hpp"
+#include "midsize/cli/progress.hpp"
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/match.hpp"
 #include "midsize/agents/team.hpp"
@@ -163,6 +164,8 @@ struct Setup {
   bool watch = false;    // realtime, with the web monitor on its default port (or a free one)
   bool monitor = false;  // the web monitor, in the match's own mode
   int wait_for_viewers = 0;
+  /// The match's sim time as the server reports it; empty: no progress.
+  std::function<void(double sim_s)> sim_time;
 };
 
 struct Played {
@@ -223,6 +226,7 @@ Played play_match(const Setup& setup, std::optional<std::uint64_t> seed, const B
     server_args.push_back("--no-http");
   }
   if (seed) server_args.insert(server_args.end(), {"--seed", std::to_string(*seed)});
+  if (setup.sim_time) server_args.insert(server_args.end(), {"--progress", "0.5"});
   const auto t0 = std::chrono::steady_clock::now();
   bp::ipstream server_out;
   bp::child server((fs::path(bin_dir) / "midsize-server").string(), bp::args(server_args),
@@ -280,8 +284,10 @@ Played play_match(const Setup& setup, std::optional<std::uint64_t> seed, const B
 
   // the server ends the match; its last lines are the summary and the log's final name
   std::string log_path = field(ready, "log=");
+  constexpr std::string_view kProgress = "midsize-server progress: sim_s=";
   for (std::string line; std::getline(server_out, line);) {
     if (line.rfind("midsize-server: log ", 0) == 0) log_path = line.substr(20);
+    if (setup.sim_time && line.rfind(kProgress, 0) == 0) setup.sim_time(std::atof(line.c_str() + kProgress.size()));
   }
   server.wait();
   if (server.exit_code() != 0) {
@@ -320,7 +326,7 @@ struct Judged {
   std::optional<midsize::wire::LogReader> log;
   std::string problem;
 };
-Judged judge(const std::string& log_path, bool oracle, int jobs) {
+Judged judge(const std::string& log_path, bool oracle, int jobs, bool quiet = true) {
   Judged j;
   auto reader = midsize::wire::LogReader::open(log_path);
   if (!reader) {
@@ -331,7 +337,13 @@ Judged judge(const std::string& log_path, bool oracle, int jobs) {
   if (oracle && j.eval->summary.ended) {
     mx::OracleOptions o;
     o.jobs = jobs;
+    std::optional<midsize::cli::Progress> progress;
+    o.roll_outs = [&](std::size_t done, std::size_t total) {
+      if (!progress) progress.emplace("midsize-match: oracle", total, "roll-outs", quiet);
+      progress->update(done);
+    };
     const auto report = mx::judge_recording(*reader, o);
+    if (progress) progress->finish();
     if (!report) {
       j.problem = "the oracle cannot judge " + log_path + ": " + report.error().message();
     } else {
@@ -358,6 +370,7 @@ std::string slug(const std::string& label) {
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-match: a match (or a series) of midsize-server and one bot process per robot"};
+  midsize::cli::follow_convention(app, "midsize-match");
   std::string config = midsize::sim::default_config_dir() + "/matches/mixed-vs-agilo.yaml";
   std::string record_dir = "matches", bin_dir;
   std::optional<double> half;
@@ -414,15 +427,11 @@ int main(int argc, char** argv) {
   app.add_option("--join-timeout", join_timeout_s,
                  "wall seconds the server waits for every bot to join")
       ->capture_default_str();
+  bool quiet = false;
+  midsize::cli::add_quiet_flag(app, quiet);
   app.add_option("--bin-dir", bin_dir,
                  "folder of midsize-server, midsize-agilo and midsize-sparrow (default: this program's)");
-  try {
-    std::reverse(args.begin(), args.end());  // CLI11 takes a vector last first
-    app.parse(args);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
+  if (auto exit_code = midsize::cli::parse(app, args)) return *exit_code;
   if (auto why = check(base)) {
     std::cerr << "midsize-match: " << *why << "\n";
     return 2;
@@ -506,8 +515,7 @@ int main(int argc, char** argv) {
     std::vector<std::optional<mx::MatchFigures>> figures(tasks.size());
     std::atomic<std::size_t> next{0}, done{0};
     std::atomic<int> failures{0};
-    std::mutex say;
-    const auto t0 = std::chrono::steady_clock::now();
+    midsize::cli::Progress progress("midsize-match", tasks.size(), "matches", quiet);
     auto work = [&] {
       for (std::size_t k; (k = next.fetch_add(1)) < tasks.size();) {
         const Task& task = tasks[k];
@@ -529,19 +537,15 @@ int main(int argc, char** argv) {
           failures += 1;
           line = "failed (its processes' logs: " + dir + "/processes)";
         }
-        const std::size_t finished = done.fetch_add(1) + 1;
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const double eta = wall / static_cast<double>(finished) * static_cast<double>(tasks.size() - finished);
-        std::lock_guard lock(say);
-        std::fprintf(stderr, "midsize-match: %zu / %zu matches (%s, seed %llu: %s), %.1f s, ETA %.0f s\n", finished,
-                     tasks.size(), labels[task.variant].c_str(), static_cast<unsigned long long>(task.seed),
-                     line.c_str(), wall, eta);
+        progress.note(labels[task.variant] + ", seed " + std::to_string(task.seed) + ": " + line);
+        progress.update(done.fetch_add(1) + 1);
       }
     };
     std::vector<std::thread> threads;
     for (int j = 1; j < jobs; ++j) threads.emplace_back(work);
     work();
     for (std::thread& t : threads) t.join();
+    progress.finish();
     std::vector<std::vector<mx::MatchFigures>> series(variants.size());
     for (std::size_t k = 0; k < tasks.size(); ++k)
       if (figures[k]) series[tasks[k].variant].push_back(*figures[k]);  // in seed order
@@ -557,12 +561,19 @@ int main(int argc, char** argv) {
     return failures > 0 ? 1 : 0;
   }
 
-  const Played played = play_match(setup, seed, base, record_dir);
+  Setup single = setup;
+  const double half_s = half.value_or(model.referee.half_duration_s);
+  const auto planned_s = static_cast<std::uint64_t>(std::llround(2 * half_s + model.referee.half_time_break_s));
+  midsize::cli::Progress progress("midsize-match", planned_s, "sim s", quiet);
+  single.sim_time = [&progress](double sim_s) { progress.update(static_cast<std::uint64_t>(sim_s)); };
+  const Played played = play_match(single, seed, base, record_dir);
+  if (played.failures == 0) progress.update(planned_s);  // the server reports until just before the end
+  progress.finish();
   int failures = played.failures;
   if (played.log_path.empty()) return 1;
   const std::string& log_path = played.log_path;
   const fs::path logs = fs::path(record_dir) / "processes";
-  Judged j = judge(log_path, !no_oracle, std::max(2, jobs));
+  Judged j = judge(log_path, !no_oracle, std::max(2, jobs), quiet);
   if (!j.eval) {
     std::cerr << "midsize-match: " << j.problem << "\n";
     return 1;

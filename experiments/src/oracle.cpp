@@ -131,7 +131,6 @@ Result<json> judge_recording(wire::LogReader& log, const OracleOptions& o) {
   for (const sim::RobotDef& rd : model.robots) all.push_back(rd.id);
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex progress_mutex;
-  const auto started = std::chrono::steady_clock::now();
   auto work = [&] {
     for (std::size_t k; (k = next.fetch_add(1)) < tasks.size();) {
       const Task& task = tasks[k];
@@ -145,14 +144,9 @@ Result<json> judge_recording(wire::LogReader& log, const OracleOptions& o) {
                                            samples[task.sample].referee, o.approach_timeout_s,
                                            /*out_of_play_ends=*/true);
       const std::size_t finished = done.fetch_add(1) + 1;
-      if (o.progress && (finished % 200 == 0 || finished == tasks.size())) {
-        const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-        char line[160];
-        std::snprintf(line, sizeof line, "oracle: %zu / %zu roll-outs, %.0f a second, ETA %.0f s", finished, tasks.size(),
-                      static_cast<double>(finished) / std::max(wall_s, 1e-9),
-                      wall_s / static_cast<double>(finished) * static_cast<double>(tasks.size() - finished));
+      if (o.roll_outs) {
         std::lock_guard lock(progress_mutex);
-        o.progress(line);
+        o.roll_outs(finished, tasks.size());
       }
     }
   };

@@ -9,12 +9,12 @@
 //
 // Exit status: 0 fine; 1 the accuracy misses the goals (eval); 2 bad set-up or arguments.
 
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "midsize/cli/cli.hpp"
 #include "midsize/groundtruth/calibration.hpp"
 #include "midsize/groundtruth/evaluation.hpp"
 #include "midsize/sim/match_loader.hpp"
@@ -26,12 +26,13 @@ namespace ms = midsize::sim;
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-groundtruth: overhead cameras, marker detection, accuracy"};
+  midsize::cli::follow_convention(app, "midsize-groundtruth");
   app.require_subcommand(1);
   std::string config = ms::default_config_dir() + "/matches/default.yaml";
   CLI::App* check = app.add_subcommand("check", "the cameras and whether they see the field");
-  check->add_option("--config", config, "match file")->capture_default_str();
+  check->add_option("--config", config, "match file (default: matches/default.yaml of the config folder)");
   CLI::App* eval = app.add_subcommand("eval", "static and dynamic accuracy against the truth");
-  eval->add_option("--config", config, "match file")->capture_default_str();
+  eval->add_option("--config", config, "match file (default: matches/default.yaml of the config folder)");
   bool json = false;
   std::string dump;
   int static_frames = 300;
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
   eval->add_option("--dynamic-s", dynamic_s, "sim seconds of the dynamic test")
       ->capture_default_str();
   CLI::App* calib = app.add_subcommand("calibrate", "estimate each camera's pose from the lines");
-  calib->add_option("--config", config, "match file")->capture_default_str();
+  calib->add_option("--config", config, "match file (default: matches/default.yaml of the config folder)");
   double offset_m = 0.15, angle_deg = 2.0;
   calib->add_option("--offset", offset_m, "how far the starting guess is off, m")
       ->capture_default_str();
@@ -54,7 +55,7 @@ int main(int argc, char** argv) {
   calib
       ->add_option("--static-frames", static_frames, "frames of the static test with the estimates")
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
 
   const ms::LoadResult loaded = ms::load_match_file(config);
   if (!loaded) {

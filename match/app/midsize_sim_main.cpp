@@ -2,7 +2,6 @@
 // match core (simulation, referee, inputs in robot-id order), and says what
 // happened. The networked server and the bots come in their own programs.
 
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +9,7 @@
 #include <map>
 #include <string>
 
+#include "midsize/cli/cli.hpp"
 #include "midsize/match/match_core.hpp"
 #include "midsize/sim/match_loader.hpp"
 #include "midsize/sim/testing/scripts.hpp"
@@ -34,13 +34,14 @@ midsize::v1::InputRecord place_robot(const ms::MatchModel& model, ms::RobotId id
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-sim: run a match in-process with scripted players"};
+  midsize::cli::follow_convention(app, "midsize-sim");
   std::string match_path = std::string(ms::default_config_dir()) + "/matches/default.yaml";
   std::string script = "chase";
   double duration_s = 0.0;
-  app.add_option("--match", match_path, "match file (YAML)");
+  app.add_option("--config", match_path, "match file (YAML); default: matches/default.yaml of the config folder");
   app.add_option("--script", script, "players: chase, spread or contested");
   app.add_option("--duration", duration_s, "sim seconds to run (default: the match file's)");
-  CLI11_PARSE(app, argc, argv);
+  if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
 
   ms::ScriptKind kind;
   if (!ms::parse_script_kind(script, kind)) {

@@ -5,11 +5,12 @@
 //   midsize-referee --server 127.0.0.1:28700 --token T KICKOFF --team AGILO
 //
 // Exit status: 0 given, 1 refused by the server (the reason is printed),
-// 2 no answer (cannot connect, bad arguments).
+// 2 bad arguments or a refused token, 3 the server cannot be reached or
+// does not answer.
 
-#include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "midsize/cli/cli.hpp"
 #include "midsize/client/connection.hpp"
 #include "midsize/proto/frame.hpp"
 #include "midsize/referee/referee.hpp"
@@ -19,39 +20,25 @@ namespace v1 = midsize::v1;
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-referee: give a referee command through midsize-server"};
-  std::string server = "127.0.0.1:28700", token, command, team;
-  app.add_option("--server", server, "host:port of midsize-server")->capture_default_str();
+  midsize::cli::follow_convention(app, "midsize-referee");
+  midsize::cli::ServerAddress server;
+  std::string token, command, team;
+  midsize::cli::add_server_option(app, server, "midsize-server's address");
   app.add_option("--token", token, "the server's referee token (its ready line prints it)")
       ->required();
   app.add_option("--team", team, "target team: 0, 1 or a team name (commands for one team)");
   app.add_option("command", command, "RefBox command name: STOP, START, KICKOFF, ...")->required();
-  CLI11_PARSE(app, argc, argv);
+  if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
 
   const std::optional<mr::Command> cmd = mr::command_from_name(command);
   if (!cmd) {
     std::cerr << "midsize-referee: unknown command '" << command << "'\n";
     return 2;
   }
-  const auto colon = server.rfind(':');
-  if (colon == std::string::npos) {
-    std::cerr << "midsize-referee: --server must be host:port\n";
-    return 2;
-  }
-  int port = 0;
-  try {
-    port = std::stoi(server.substr(colon + 1));
-  } catch (const std::exception&) {
-    port = -1;
-  }
-  if (port <= 0 || port > 65535) {
-    std::cerr << "midsize-referee: bad port in --server '" << server << "'\n";
-    return 2;
-  }
-
   midsize::client::Connection conn;
-  if (auto err = conn.connect(server.substr(0, colon), static_cast<std::uint16_t>(port))) {
-    std::cerr << "midsize-referee: " << *err << "\n";
-    return 2;
+  if (auto err = conn.connect(server.host, server.port)) {
+    std::cerr << "midsize-referee: cannot reach " << server.text() << ": " << *err << "\n";
+    return 3;
   }
   v1::Envelope hello;
   hello.mutable_hello()->set_protocol_version(midsize::proto::kProtocolVersion);
@@ -62,12 +49,12 @@ int main(int argc, char** argv) {
   const auto timeout = std::chrono::seconds(5);
   v1::Envelope in;
   if (conn.receive(in, timeout) != midsize::client::Received::kEnvelope) {
-    std::cerr << "midsize-referee: no answer to Hello\n";
-    return 2;
+    std::cerr << "midsize-referee: no answer to Hello from " << server.text() << "\n";
+    return 3;
   }
-  if (in.has_error()) {
+  if (in.has_error()) {  // the token (or the protocol version) refused: bad input
     std::cerr << "midsize-referee: " << in.error().message() << "\n";
-    return 1;
+    return 2;
   }
   const v1::MatchInfo& match = in.welcome().match();
 
@@ -91,7 +78,7 @@ int main(int argc, char** argv) {
   for (;;) {
     if (conn.receive(in, timeout) != midsize::client::Received::kEnvelope) {
       std::cerr << "midsize-referee: no answer to " << command << "\n";
-      return 2;
+      return 3;
     }
     if (in.has_control_reply()) {
       std::cout << in.control_reply().message() << "\n";

@@ -21,7 +21,6 @@
 // or the re-simulation diverges (validate, oracle); 2 not a readable log or bad arguments
 // (an oracle report of another recording included).
 
-#include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -29,6 +28,8 @@
 #include <fstream>
 #include <iostream>
 
+#include "midsize/cli/cli.hpp"
+#include "midsize/cli/progress.hpp"
 #include "midsize/experiments/oracle.hpp"
 #include "midsize/replay/analysis.hpp"
 #include "midsize/replay/eval.hpp"
@@ -129,7 +130,7 @@ int eval(const std::string& file, bool json, std::string oracle) {
   return log->report().damaged_stretches > 0 ? 1 : 0;
 }
 
-int oracle(const std::string& file, std::string out, midsize::experiments::OracleOptions options) {
+int oracle(const std::string& file, std::string out, midsize::experiments::OracleOptions options, bool quiet) {
   if (!(options.every_s > 0) || !(options.tie_s >= 0) || !(options.approach_timeout_s > 0) ||
       options.jobs < 1 || options.jobs > 256) {
     std::cerr << "midsize-replay: oracle needs --every > 0 s, --tie >= 0 s, --timeout > 0 s and "
@@ -139,8 +140,16 @@ int oracle(const std::string& file, std::string out, midsize::experiments::Oracl
   auto log = open_or_say(file);
   if (!log) return 2;
   if (out.empty()) out = mr::oracle_report_path(file);
-  options.progress = [](const std::string& line) { std::cerr << "midsize-replay: " << line << "\n"; };
+  std::optional<midsize::cli::Progress> progress;
+  options.progress = [&](const std::string& line) {
+    if (!quiet) std::cerr << "midsize-replay: " << line << "\n";
+  };
+  options.roll_outs = [&](std::size_t done, std::size_t total) {
+    if (!progress) progress.emplace("midsize-replay: oracle", total, "roll-outs", quiet);
+    progress->update(done);
+  };
   const auto report = midsize::experiments::judge_recording(*log, options);
+  if (progress) progress->finish();
   if (!report) {
     std::cerr << "midsize-replay: " << report.error().message() << "\n";
     return 1;
@@ -238,6 +247,7 @@ int validate(const std::string& file) {
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-replay: read, check and summarize match logs"};
+  midsize::cli::follow_convention(app, "midsize-replay");
   app.require_subcommand(1);
   std::string file;
   CLI::App* info_cmd = app.add_subcommand("info", "what a log holds");
@@ -254,9 +264,11 @@ int main(int argc, char** argv) {
                        "the oracle's report to join in (default: FILE's .oracle.json when it exists)");
   midsize::experiments::OracleOptions oracle_opt;
   std::string oracle_out;
+  bool quiet = false;
   CLI::App* oracle_cmd = app.add_subcommand(
       "oracle", "who really was quickest: each field player's approach rolled out at sampled cycles");
   oracle_cmd->add_option("file", file, "match log (.mslog)")->required();
+  midsize::cli::add_quiet_flag(*oracle_cmd, quiet);
   oracle_cmd->add_option("--out", oracle_out, "the report (default: FILE's .oracle.json)");
   oracle_cmd->add_option("--every", oracle_opt.every_s, "a sample at most this often in free-ball play, s")
       ->capture_default_str();
@@ -313,12 +325,7 @@ int main(int argc, char** argv) {
   at_opt->needs(png_opt);
   video_opt->excludes(png_opt);
   render_cmd->add_option("--width", width_px, "picture width, px")->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);  // prints the help or the problem
-    return code == 0 ? 0 : 2;      // bad usage is 2, as every bad input
-  }
+  if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
   if (info_cmd->parsed()) return info(file);
   if (render_cmd->parsed()) {
     if (png.empty() && video.empty()) {
@@ -345,7 +352,7 @@ int main(int argc, char** argv) {
   }
   if (export_cmd->parsed()) return export_tables(file, csv_dir);
   if (eval_cmd->parsed()) return eval(file, json, oracle_report);
-  if (oracle_cmd->parsed()) return oracle(file, oracle_out, oracle_opt);
+  if (oracle_cmd->parsed()) return oracle(file, oracle_out, oracle_opt, quiet);
   if (play_cmd->parsed()) {
     play_opt.http = !play_no_http;
     if (play_http_port) {

@@ -4,12 +4,12 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include <CLI/CLI.hpp>
 #include <boost/asio.hpp>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 
+#include "midsize/cli/cli.hpp"
 #include "midsize/server/match_server.hpp"
 #include "midsize/sim/match_loader.hpp"
 
@@ -17,7 +17,7 @@ namespace ms = midsize::sim;
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-server: a RoboCup mid-size match over TCP"};
-  app.set_version_flag("--version", "midsize-server 0.1.0 (protocol midsize.v1)");
+  midsize::cli::follow_convention(app, "midsize-server");
   std::string config = ms::default_config_dir() + "/matches/default.yaml";
   midsize::server::ServerOptions opt;
   std::string mode;
@@ -55,7 +55,13 @@ int main(int argc, char** argv) {
                  "sessions of one remote address (not applied on loopback)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--max-frames-per-cycle", opt.max_frames_per_cycle)->check(CLI::PositiveNumber);
+  double progress_every_s = 0.0;
+  app.add_option("--progress", progress_every_s,
+                 "print 'midsize-server progress: sim_s=T end_s=E' on stdout every this many wall "
+                 "seconds (midsize-match reads it; default: never)")
+      ->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--max-frames-per-cycle", opt.max_frames_per_cycle,
+                 "frames a session may send in one cycle; extras are dropped with RATE_LIMITED")->check(CLI::PositiveNumber);
   app.add_option("--max-queue-bytes", opt.max_queue_bytes,
                  "outgoing bytes a session may have queued before it is dropped")
       ->check(CLI::Range(1024, 1 << 30));
@@ -117,7 +123,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 32));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
-  CLI11_PARSE(app, argc, argv);
+  if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
 
   spdlog::set_default_logger(spdlog::stderr_color_mt("midsize-server"));
   spdlog::set_level(spdlog::level::from_str(log_level));
@@ -153,21 +159,14 @@ int main(int argc, char** argv) {
   if (no_ssl) {
     opt.ssl_vision.reset();
   } else {
-    const auto colon = ssl_vision.rfind(':');
-    int port = -1;
-    if (colon != std::string::npos) {
-      try {
-        port = std::stoi(ssl_vision.substr(colon + 1));
-      } catch (const std::exception&) {
-        port = -1;
-      }
-    }
-    if (colon == std::string::npos || port < 1 || port > 65535) {
-      std::cerr << "midsize-server: --ssl-vision must be HOST:PORT, not '" << ssl_vision << "'\n";
+    std::string why;
+    const auto target = midsize::cli::parse_server_address(ssl_vision, &why);
+    if (!target) {
+      std::cerr << "midsize-server: --ssl-vision " << why << "\n";
       return 2;
     }
-    opt.ssl_vision->address = ssl_vision.substr(0, colon);
-    opt.ssl_vision->port = static_cast<std::uint16_t>(port);
+    opt.ssl_vision->address = target->host;
+    opt.ssl_vision->port = target->port;
     opt.ssl_vision->multicast = ssl_multicast;
     if (ssl_sim_time) opt.ssl_vision->clock = midsize::groundtruth::SslVisionTarget::Clock::kSim;
   }
@@ -183,6 +182,13 @@ int main(int argc, char** argv) {
   if (mode == "sync") opt.mode = ms::MatchMode::kSync;
   if (mode == "realtime") opt.mode = ms::MatchMode::kRealtime;
 
+  if (progress_every_s > 0) {
+    opt.progress_every_s = progress_every_s;
+    opt.progress = [](double sim_s, double end_s) {
+      std::printf("midsize-server progress: sim_s=%.1f end_s=%.1f\n", sim_s, end_s);
+      std::fflush(stdout);
+    };
+  }
   boost::asio::io_context io;
   midsize::server::MatchServer server(io, model, opt);
   if (auto err = server.listen()) {

@@ -69,7 +69,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         pacing(io_, opt.mode, m.rates.control_cycle_s, opt.cycle_timeout_s, opt.speed, pacing_hooks()),
         join_timer(io_),
         end_timer(io_),
-        heartbeat_timer(io_) {
+        heartbeat_timer(io_),
+        progress_timer(io_) {
     for (int t = 0; t < 2; ++t) {
       if (opt.team_tokens[t].empty()) opt.team_tokens[t] = m.teams[t].token;
       if (opt.team_tokens[t].empty()) opt.team_tokens[t] = random_token();
@@ -400,6 +401,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     }
     do_accept();
     schedule_heartbeat();
+    if (opt.progress && opt.progress_every_s > 0) schedule_progress();
     if (opt.join_timeout_s) {
       join_timer.expires_after(std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double>(*opt.join_timeout_s)));
@@ -566,7 +568,12 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         if (state == v1::GAME_STATE_PRE_GAME) {
           bool all = true;
           for (const auto& o : owner) all = all && o.lock() != nullptr;
-          if (all) start_when_watched();
+          if (all) {
+            start_when_watched();
+          } else {
+            spdlog::info("{} {} claimed; {}", model.teams[static_cast<std::size_t>(team)].name,
+                         h.player_number(), waiting_for());
+          }
         } else if (state == v1::GAME_STATE_RUNNING || state == v1::GAME_STATE_PAUSED) {
           not_reproducible(claim.robot,
                            "claimed mid-match: the cycle it joins at depends on the wall clock");
@@ -1086,6 +1093,20 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     });
   }
 
+  /// Progress for whoever runs the server, every `progress_every_s` wall
+  /// seconds (for people only: nothing the match does depends on it).
+  void schedule_progress() {
+    progress_timer.expires_after(std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(opt.progress_every_s)));
+    progress_timer.async_wait([weak = weak_from_this()](boost::system::error_code ec) {
+      const auto self = weak.lock();
+      if (ec || !self || self->state == v1::GAME_STATE_ENDED) return;
+      const sim::RefereeDef& r = self->model.referee;
+      self->opt.progress(self->core.state().time_s, 2.0 * r.half_duration_s + r.half_time_break_s);
+      self->schedule_progress();
+    });
+  }
+
   void send_heartbeats() {
     const auto now = Clock::now();
     const auto interval = std::chrono::duration_cast<Clock::duration>(
@@ -1169,6 +1190,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     pacing.stop();
     join_timer.cancel();
     heartbeat_timer.cancel();
+    progress_timer.cancel();
     emit(v1::EVENT_KIND_MATCH_ENDED, std::nullopt,
          "match over after " + std::to_string(core.state().time_s) + " s");
     // agents hear of the end too, so a bot can tell it from a dropped connection
@@ -1231,7 +1253,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
   std::string gt_frame;                        // scratch: a framed GroundTruthFrame envelope
   std::string record_path;                     // the log's final path, once the match ended
   detail::Pacing pacing;  // when the next cycle runs
-  asio::steady_timer join_timer, end_timer, heartbeat_timer;
+  asio::steady_timer join_timer, end_timer, heartbeat_timer, progress_timer;
   v1::GameState state = v1::GAME_STATE_PRE_GAME;
   std::vector<std::weak_ptr<Session>> owner;  // by RobotId
   std::vector<bool> inactive;           // claimed robots that stopped answering, unclaimed ones
@@ -1271,6 +1293,7 @@ MatchServer::~MatchServer() {
   impl_->join_timer.cancel();
   impl_->end_timer.cancel();
   impl_->heartbeat_timer.cancel();
+  impl_->progress_timer.cancel();
   impl_->monitor.reset();
 }
 

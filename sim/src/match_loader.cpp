@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -194,8 +196,14 @@ bool file_exists(const std::string& path) {
 }
 
 YAML::Node parse_yaml_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw LoadFailure{Error{"is a folder, not a file", path}};
+  errno = 0;
   std::ifstream in(path);
-  if (!in) throw LoadFailure{Error{"cannot open file", path}};
+  if (!in) {  // the system's reason: no such file, permission denied, …
+    const int why = errno;
+    throw LoadFailure{Error{std::string("cannot open file: ") + (why != 0 ? std::strerror(why) : "unreadable"), path}};
+  }
   std::stringstream buf;
   buf << in.rdbuf();
   try {

@@ -220,7 +220,7 @@ TEST(BotScenario, ASeriesComparesTwoOptionSetsOverSeedsWithANamedTest) {
   ASSERT_EQ(match.wait_exit(std::chrono::seconds(300)), 0) << match.stderr_text();
   const std::string out = match.first_line() + match.rest_of_stdout();
   EXPECT_NE(out.find("--time-model learned against --time-model distance"), std::string::npos) << out;
-  EXPECT_NE(match.stderr_text().find("4 / 4 matches"), std::string::npos) << match.stderr_text();
+  EXPECT_NE(match.stderr_text().find("midsize-match: 4/4 matches"), std::string::npos) << match.stderr_text();
   std::ifstream in(dir + "/series.json");
   const nlohmann::json report = nlohmann::json::parse(in);
   ASSERT_EQ(report["series"].size(), 2u);
@@ -319,12 +319,13 @@ TEST(BotScenario, ARefusedBotExitsWithTheServersReason) {
   mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 5));
   ASSERT_TRUE(server.ready());
   std::string err;
-  EXPECT_EQ(run_bot("midsize-agilo", server, {}, &err, "Solo", 2, "wrong"), 1);
+  // what the user gave is wrong: bad input, exit 2 (docs/cli.md)
+  EXPECT_EQ(run_bot("midsize-agilo", server, {}, &err, "Solo", 2, "wrong"), 2);
   EXPECT_NE(err.find("refused by the server"), std::string::npos) << err;
   EXPECT_NE(err.find("token"), std::string::npos) << err;
-  EXPECT_EQ(run_bot("midsize-agilo", server, {}, &err, "Solo", 9), 1);  // no such robot
+  EXPECT_EQ(run_bot("midsize-agilo", server, {}, &err, "Solo", 9), 2);  // no such robot
   EXPECT_NE(err.find("refused by the server"), std::string::npos) << err;
-  EXPECT_EQ(run_bot("midsize-agilo", server, {"--robot-type", "sparrow"}, &err), 1);
+  EXPECT_EQ(run_bot("midsize-agilo", server, {"--robot-type", "sparrow"}, &err), 2);
   EXPECT_NE(err.find("refused by the server"), std::string::npos) << err;
 }
 
@@ -553,8 +554,8 @@ TEST(BotScenario, MidsizeMatchRefusesABadMatchFileBeforeAnythingStarts) {
 TEST(BotScenario, TheMinimalExampleBotPlays) {
   mt::ServerProcess server(lone_robot("agilo", "-2, 0, 0", 8));
   ASSERT_TRUE(server.ready());
-  mt::ChildProcess bot({kBin + "/midsize-minimal-bot", "127.0.0.1", std::to_string(server.port()),
-                        "Solo", "2", server.token(0)},
+  mt::ChildProcess bot({kBin + "/midsize-minimal-bot", "--server", "127.0.0.1:" + std::to_string(server.port()),
+                        "--team", "Solo", "--number", "2", "--token", server.token(0)},
                        temp_dir("minimal") + "/err");
   EXPECT_EQ(bot.wait_exit(std::chrono::seconds(60)), 0) << bot.stderr_text();
   const v1::WorldFrame w = last_world(server);

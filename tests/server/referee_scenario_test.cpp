@@ -294,7 +294,7 @@ teams:
 
   const std::string server = "127.0.0.1:" + std::to_string(srv.port());
   auto [wrong, wrong_text] = run_referee_tool({"--server", server, "--token", "guess", "STOP"});
-  EXPECT_EQ(wrong, 1);
+  EXPECT_EQ(wrong, 2);  // a refused token is bad input (docs/cli.md)
   EXPECT_NE(wrong_text.find("wrong referee token"), std::string::npos) << wrong_text;
 
   auto [ok, ok_text] = run_referee_tool({"--server", server, "--token", "whistle", "STOP"});

@@ -224,7 +224,10 @@ TEST(MatchLoader, TypeFileErrorsNameTheTypeFile) {
 TEST(MatchLoader, MissingFileIsRefused) {
   const ms::LoadResult r = ms::load_match_file("/nonexistent/match.yaml");
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().reason, "cannot open file");
+  EXPECT_EQ(r.error().reason, "cannot open file: No such file or directory");  // the system's reason
+  const ms::LoadResult folder = ms::load_match_file(testing::TempDir());
+  ASSERT_FALSE(folder);
+  EXPECT_EQ(folder.error().reason, "is a folder, not a file");
 }
 
 TEST(MatchLoader, NonFiniteNumberIsRefused) {

@@ -111,10 +111,12 @@ struct RunOptions {
   int max_connect_attempts = 8;  // per (re)connection, with doubling back-off
   std::chrono::milliseconds first_backoff{100};
   std::chrono::milliseconds percept_timeout{30000};  // no percept this long: the server is gone
+  /// Lines for people ("joined …", "joined again …"); may be empty.
+  std::function<void(const std::string&)> report;
 };
 
 struct RunResult {
-  int exit_code = 0;  // 0 played to the end; 1 refused by the server; 3 lost the server
+  int exit_code = 0;  // 0 played to the end; 1 refused by the server; 2 its token, robot or type wrong; 3 lost the server
   std::string message;
   std::uint64_t cycles = 0, reconnects = 0;
   RadioCounters radio;

@@ -26,6 +26,8 @@ struct OracleOptions {
   double tie_s = 0.05;              // measured times this close count as a tie
   int jobs = 1;                     // threads for the roll-outs; the report does not depend on it
   std::function<void(const std::string&)> progress;  // lines for people; may be empty
+  /// The roll-outs' progress (from any worker thread, one call at a time); may be empty.
+  std::function<void(std::size_t done, std::size_t total)> roll_outs;
 };
 
 /// Re-simulates `log` and judges its decisions. The report (JSON):

@@ -23,6 +23,10 @@ namespace midsize::server {
 struct ServerOptions {
   std::string bind_address = "127.0.0.1";  // loopback unless asked otherwise
   std::uint16_t port = 28700;              // 0: the system picks a free one
+  /// Called every `progress_every_s` wall seconds until the match ends with
+  /// the sim time and the planned end (two halves and the break), s; may be empty.
+  std::function<void(double sim_s, double end_s)> progress;
+  double progress_every_s = 1.0;
   sim::MatchMode mode = sim::MatchMode::kSync;
   double speed = 1.0;                     // realtime speed factor, 0.1 .. 100
   std::optional<double> join_timeout_s;   // wall seconds; unset: wait for every robot
