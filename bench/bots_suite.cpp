@@ -51,7 +51,9 @@ nlohmann::json run_bots_suite(const BotsSuiteSettings& s) {
   out["runs"] = s.runs;
   std::vector<double> inproc, loopback;
   nlohmann::json matches = nlohmann::json::array();
+  plan_runs(s.runs);
   for (int run = 0; run < s.runs; ++run) {
+    const MeasuredRun measured;
     const auto t0 = std::chrono::steady_clock::now();
     const agents::InProcessResult r = agents::play_in_process(model);
     const double wall =
@@ -66,7 +68,9 @@ nlohmann::json run_bots_suite(const BotsSuiteSettings& s) {
   out["inprocess_matches"] = matches;
   const auto dir =
       std::filesystem::temp_directory_path() / ("midsize_bench_bots_" + std::to_string(::getpid()));
+  plan_runs(s.bin_dir.empty() ? 0 : s.runs);
   for (int run = 0; run < s.runs && !s.bin_dir.empty(); ++run) {
+    const MeasuredRun measured;
     const std::string half = s.half_s > 0 ? " --half " + std::to_string(s.half_s) : "";
     const std::string text = capture(s.bin_dir + "/midsize-match --config '" + s.match_file + "'" +
                                      half + " --record-dir '" + dir.string() + "' 2>&1");

@@ -72,7 +72,9 @@ nlohmann::json run_learn_suite(const LearnSuiteSettings& s) {
     }
     const sim::SimulationSnapshot snap = sim.snapshot();
     std::vector<double> restore_us, snapshot_us;
+    plan_runs(s.runs);
     for (int run = 0; run < s.runs; ++run) {
+      const MeasuredRun measured;
       const int n = 2000;
       auto t0 = std::chrono::steady_clock::now();
       for (int k = 0; k < n; ++k) sim.restore(snap);
@@ -83,7 +85,9 @@ nlohmann::json run_learn_suite(const LearnSuiteSettings& s) {
     }
     // the floor of a restore that must not depend on the world's past: a fresh Box2D world
     std::vector<double> floor_us;
+    plan_runs(s.runs);
     for (int run = 0; run < s.runs; ++run) {
+      const MeasuredRun measured;
       const int n = 2000;
       const auto t0 = std::chrono::steady_clock::now();
       for (int k = 0; k < n; ++k) (void)sim::detail::build_physics_world(*loaded);
@@ -142,7 +146,9 @@ nlohmann::json run_learn_suite(const LearnSuiteSettings& s) {
   {
     std::vector<double> gather_s, train_s;
     std::size_t examples = 0;
+    plan_runs(s.runs);
     for (int run = 0; run < s.runs; ++run) {
+      const MeasuredRun measured;
       experiments::GatherOptions o;
       o.episodes = 1000;
       o.jobs = s.jobs;

@@ -4,11 +4,24 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <optional>
 #include <iostream>
 
 #include "midsize/cli/cli.hpp"
+#include "midsize/cli/progress.hpp"
 #include "midsize/sim/match_loader.hpp"
 #include "suites.hpp"
+
+namespace {
+std::optional<midsize::cli::Progress> g_progress;  // the runs of the suite being measured
+}  // namespace
+
+void midsize::bench::plan_runs(int runs) {
+  if (g_progress && runs > 0) g_progress->add_to_total(static_cast<std::uint64_t>(runs));
+}
+void midsize::bench::run_measured() {
+  if (g_progress) g_progress->advance();
+}
 
 int main(int argc, char** argv) {
   CLI::App app{"midsize-bench: measure midsize"};
@@ -31,7 +44,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--runs", sim.runs, "sim: runs per script (median reported)")
       ->check(CLI::Range(1, 100));
+  bool quiet = false;
+  midsize::cli::add_quiet_flag(app, quiet);
   if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
+  g_progress.emplace("midsize-bench: " + suite, 0, "runs", quiet);
   spdlog::set_level(spdlog::level::warn);  // the server's per-event log is not the output
 
   net.match_file = sim.match_file;
@@ -59,6 +75,7 @@ int main(int argc, char** argv) {
     std::cerr << "midsize-bench: " << e.what() << "\n";
     return 2;
   }
+  g_progress.reset();  // its last line, before the result
   std::cout << (json ? out.dump() : out.dump(2)) << std::endl;
   return 0;
 }

@@ -339,7 +339,9 @@ nlohmann::json run_replay_suite(const NetSuiteSettings& s) {
                      {"records", "world, percepts, inputs, events, radio, index"},
                      {"statistic", "median over runs; off and on alternate, overhead per pair"}};
   std::vector<double> off, on, mb_per_min, loss;
+  plan_runs(s.runs);
   for (int k = 0; k < s.runs; ++k) {
+    const MeasuredRun measured;
     const NetRun a = run_match(model, ms::MatchMode::kSync, 1.0);
     off.push_back(a.sim_s / a.stats.running_wall_s);
     const NetRun b = run_match(model, ms::MatchMode::kSync, 1.0, {.record_dir = dir});
@@ -359,7 +361,9 @@ nlohmann::json run_replay_suite(const NetSuiteSettings& s) {
                 {.record_dir = dir, .telemetry = true, .refbox = true, .groundtruth = true});
   std::vector<double> eval_s;
   replay::MatchEvaluation evaluation;
+  plan_runs(s.runs);
   for (int k = 0; k < s.runs; ++k) {
+    const MeasuredRun measured;
     const auto t0 = std::chrono::steady_clock::now();
     auto log = wire::LogReader::open(full.log_path);
     if (!log) throw std::runtime_error(log.error().message());
@@ -407,7 +411,9 @@ nlohmann::json run_web_suite(const NetSuiteSettings& s) {
   model.duration_s = s.sim_seconds;
   model.referee.half_duration_s = s.sim_seconds;
   std::vector<double> none, watched, ratio, sync_latency;
+  plan_runs(s.runs);
   for (int k = 0; k < s.runs; ++k) {  // alternating: a machine that drifts moves both alike
+    const MeasuredRun measured;
     const NetRun a = run_match(model, ms::MatchMode::kSync, 1.0);
     MatchExtras with;
     with.viewers = kViewers;
@@ -464,7 +470,9 @@ nlohmann::json run_net_suite(const NetSuiteSettings& s) {
   const int cycles = static_cast<int>(std::llround(s.sim_seconds / model.rates.control_cycle_s));
   // floor and match alternate, so a machine that gets slower or faster during
   // the suite moves both alike
+  plan_runs(s.runs);
   for (int k = 0; k < s.runs; ++k) {
+    const MeasuredRun measured;
     // 100-byte percepts and 14-byte commands: the sizes the benchmark match sends
     floor.push_back(lockstep_floor(static_cast<int>(model.robots.size()), cycles, 100, 14));
     const NetRun r = run_match(model, ms::MatchMode::kSync, 1.0);
@@ -483,7 +491,9 @@ nlohmann::json run_net_suite(const NetSuiteSettings& s) {
     std::vector<double> p99, p50;
     model.duration_s = static_cast<double>(s.realtime_cycles + 1) * model.rates.control_cycle_s;
     model.referee.half_duration_s = model.duration_s;
+    plan_runs(s.realtime_runs);
     for (int k = 0; k < s.realtime_runs; ++k) {
+      const MeasuredRun measured;
       const NetRun r = run_match(model, ms::MatchMode::kRealtime, 1.0);
       p99.push_back(percentile(r.stats.realtime_lateness_ms, 0.99));
       p50.push_back(percentile(r.stats.realtime_lateness_ms, 0.5));

@@ -134,7 +134,9 @@ nlohmann::json script_result(const ms::MatchModel& model, ms::ScriptKind kind,
   std::vector<double> rtf, overhead, physics_us, full_us;
   double contact = 0.0, radio = 0.0;
   bool identical = true;
+  plan_runs(s.runs);
   for (int k = 0; k < s.runs; ++k) {
+    const MeasuredRun measured;
     const RunResult r = run_once(model, kind, s.sim_seconds);
     const double sim_s = static_cast<double>(r.steps) * model.rates.physics_step_s;
     rtf.push_back(sim_s / r.wall_s);

@@ -7,6 +7,18 @@
 
 namespace midsize::bench {
 
+/// Progress across the measured runs, printed by midsize-bench on stderr:
+/// a suite plans its runs before each loop and counts each one as it ends.
+void plan_runs(int runs);
+void run_measured();
+/// Counts the run of the scope it lives in when the scope ends.
+struct MeasuredRun {
+  MeasuredRun() = default;
+  MeasuredRun(const MeasuredRun&) = delete;
+  MeasuredRun& operator=(const MeasuredRun&) = delete;
+  ~MeasuredRun() { run_measured(); }
+};
+
 struct SimSuiteSettings {
   std::string match_file;  // match to run (field, robots, rates come from it)
   double sim_seconds = 300.0;

@@ -43,11 +43,12 @@ Progress::~Progress() { finish(); }
 
 std::string Progress::format(std::uint64_t done, std::uint64_t total, const std::string& unit,
                              double elapsed_s) {
+  const bool percent = unit == "%";  // a share of the work (a file's bytes): no rate of its own
   std::string line = std::to_string(done);
-  if (total > 0) line += "/" + std::to_string(total);
+  if (total > 0 && !percent) line += "/" + std::to_string(total);
   if (!unit.empty()) line += " " + unit;
   const double rate = elapsed_s > 0 ? static_cast<double>(done) / elapsed_s : 0.0;
-  line += ", " + rate_text(rate);
+  if (!percent) line += ", " + rate_text(rate);
   if (total > 0 && done >= total) {
     line += ", took " + duration_text(elapsed_s);
   } else if (total > 0 && rate > 0) {
@@ -76,6 +77,11 @@ void Progress::advance(std::uint64_t by) {
   if (quiet_) return;
   std::lock_guard lock(mutex_);
   update_locked(done_ + by);
+}
+
+void Progress::add_to_total(std::uint64_t more) {
+  std::lock_guard lock(mutex_);
+  total_ += more;
 }
 
 void Progress::finish() {

@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "midsize/cli/cli.hpp"
+#include "midsize/cli/progress.hpp"
 #include "midsize/groundtruth/calibration.hpp"
 #include "midsize/groundtruth/evaluation.hpp"
 #include "midsize/sim/match_loader.hpp"
@@ -33,11 +34,12 @@ int main(int argc, char** argv) {
   check->add_option("--config", config, "match file (default: matches/default.yaml of the config folder)");
   CLI::App* eval = app.add_subcommand("eval", "static and dynamic accuracy against the truth");
   eval->add_option("--config", config, "match file (default: matches/default.yaml of the config folder)");
-  bool json = false;
+  bool json = false, quiet = false;
   std::string dump;
   int static_frames = 300;
   double dynamic_s = 60.0;
   eval->add_flag("--json", json, "one JSON object");
+  midsize::cli::add_quiet_flag(*eval, quiet);
   eval->add_option("--dump", dump,
                    "folder for the raw, classified and annotated images of a frame");
   eval->add_option("--static-frames", static_frames, "frames of the static test")
@@ -52,6 +54,7 @@ int main(int argc, char** argv) {
   calib->add_option("--angle", angle_deg, "how far the guess is turned (yaw and tilt), deg")
       ->capture_default_str();
   calib->add_flag("--json", json, "one JSON object");
+  midsize::cli::add_quiet_flag(*calib, quiet);
   calib
       ->add_option("--static-frames", static_frames, "frames of the static test with the estimates")
       ->capture_default_str();
@@ -97,7 +100,11 @@ int main(int argc, char** argv) {
     }
     // the pipeline with the estimated cameras, against the exact state
     system->use_detection_cameras(estimates);
-    const gt::Accuracy with = gt::evaluate_static(*system, model, static_frames);
+    midsize::cli::Progress progress("midsize-groundtruth: static test", static_cast<std::uint64_t>(static_frames),
+                                    "frames", quiet);
+    const gt::Accuracy with = gt::evaluate_static(*system, model, static_frames,
+                                                  [&](std::uint64_t done, std::uint64_t) { progress.update(done); });
+    progress.finish();
     const nlohmann::json out = {{"guess_offset_m", offset_m},
                                 {"guess_angle_deg", angle_deg},
                                 {"cameras", cams},
@@ -117,8 +124,19 @@ int main(int argc, char** argv) {
     }
     return 0;
   }
-  const gt::Accuracy st = gt::evaluate_static(*system, model, static_frames);
-  const gt::Accuracy dy = gt::evaluate_dynamic(*system, model, dynamic_s);
+  std::optional<midsize::cli::Progress> progress;
+  auto report = [&](const char* label, const char* unit) -> midsize::ProgressFn {
+    return [&progress, label, unit, quiet](std::uint64_t done, std::uint64_t total) {
+      if (!progress) progress.emplace(label, total, unit, quiet);
+      progress->update(done);
+    };
+  };
+  const gt::Accuracy st =
+      gt::evaluate_static(*system, model, static_frames, report("midsize-groundtruth: static test", "frames"));
+  progress.reset();  // finishes its line
+  const gt::Accuracy dy =
+      gt::evaluate_dynamic(*system, model, dynamic_s, report("midsize-groundtruth: dynamic test", "cycles"));
+  progress.reset();
   nlohmann::json out = {{"match", config},
                         {"cameras", system->cameras().size()},
                         {"static", st.to_json()},

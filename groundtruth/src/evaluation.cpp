@@ -221,7 +221,8 @@ std::string Accuracy::summary() const {
   return line;
 }
 
-Accuracy evaluate_static(System& system, const sim::MatchModel& model, int frames) {
+Accuracy evaluate_static(System& system, const sim::MatchModel& model, int frames,
+                         const ProgressFn& progress) {
   Accuracy acc;
   sim::WorldState w;
   w.robots.resize(model.robots.size());
@@ -267,11 +268,13 @@ Accuracy evaluate_static(System& system, const sim::MatchModel& model, int frame
     w.time_s = k / model.groundtruth.rate_hz;
     const Frame f = system.capture(w, static_cast<std::uint64_t>(k));
     acc.add(f, model, w, system.cameras());
+    if (progress) progress(static_cast<std::uint64_t>(k) + 1, static_cast<std::uint64_t>(frames));
   }
   return acc;
 }
 
-Accuracy evaluate_dynamic(System& system, const sim::MatchModel& model, double seconds) {
+Accuracy evaluate_dynamic(System& system, const sim::MatchModel& model, double seconds,
+                          const ProgressFn& progress) {
   Accuracy acc;
   sim::Simulation sim(model);
   sim::ScriptedPlayers players(model, sim::ScriptKind::kChase);
@@ -287,6 +290,7 @@ Accuracy evaluate_dynamic(System& system, const sim::MatchModel& model, double s
       trigger.after_step(sim.state());
     }
     sim.close_cycle();
+    if (progress) progress(c + 1, cycles);
   }
   return acc;
 }

@@ -214,10 +214,14 @@ int play(const std::string& file, const mr::PlayerOptions& options) {
   }
 }
 
-int groundtruth(const std::string& file, bool json, const std::string& out) {
+int groundtruth(const std::string& file, bool json, const std::string& out, bool quiet) {
   auto log = open_or_say(file);
   if (!log) return 2;
-  const mr::GroundTruthReplay g = mr::compute_groundtruth(*log, out);
+  midsize::cli::Progress progress("midsize-replay: groundtruth", 100, "%", quiet);
+  const mr::GroundTruthReplay g = mr::compute_groundtruth(
+      *log, out, [&](std::uint64_t done, std::uint64_t) { progress.update(done); });
+  if (!g.error) progress.update(100);
+  progress.finish();
   if (g.error) {
     std::cerr << "midsize-replay: " << *g.error << "\n";
     return 1;
@@ -284,6 +288,7 @@ int main(int argc, char** argv) {
       "groundtruth", "re-simulate with the match's cameras: the frames and their accuracy");
   gt_cmd->add_option("file", file, "match log (.mslog)")->required();
   gt_cmd->add_flag("--json", json, "one JSON object");
+  midsize::cli::add_quiet_flag(*gt_cmd, quiet);
   gt_cmd->add_option("--out", gt_out, "write a copy of the log with the frames added");
   mr::PlayerOptions play_opt;
   CLI::App* play_cmd =
@@ -318,24 +323,32 @@ int main(int argc, char** argv) {
   auto* at_opt =
       render_cmd->add_option("--at", at_s, "sim time, s (the first cycle at or after it)");
   auto* png_opt = render_cmd->add_option("--png", png, "picture to write");
-  auto* video_opt = render_cmd->add_option("--video", video, "video to write (MPEG-4, .mp4)");
+  auto* video_opt = render_cmd->add_option("--video", video, "video to write: .mp4 (H.264) or .webm (VP9)");
   render_cmd->add_option("--from", from_s, "video: first sim time, s");
   render_cmd->add_option("--to", to_s, "video: last sim time, s");
   png_opt->needs(at_opt);
   at_opt->needs(png_opt);
   video_opt->excludes(png_opt);
   render_cmd->add_option("--width", width_px, "picture width, px")->capture_default_str();
+  midsize::cli::add_quiet_flag(*render_cmd, quiet);
   if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
   if (info_cmd->parsed()) return info(file);
   if (render_cmd->parsed()) {
     if (png.empty() && video.empty()) {
-      std::cerr << "midsize-replay: render needs --at T --png OUT or --video OUT.mp4\n";
+      std::cerr << "midsize-replay: render needs --at T --png OUT or --video OUT.mp4|OUT.webm\n";
       return 2;
     }
     auto log = open_or_say(file);
     if (!log) return 2;
     if (!video.empty()) {
-      const mr::VideoResult v = mr::render_video(*log, from_s, to_s, video, width_px);
+      std::optional<midsize::cli::Progress> progress;  // from the first frame: a refusal prints none
+      const mr::VideoResult v = mr::render_video(*log, from_s, to_s, video, width_px,
+                                                 [&](std::uint64_t done, std::uint64_t total) {
+                                                   if (!progress) progress.emplace("midsize-replay: video", total, "%", quiet);
+                                                   progress->update(done);
+                                                 });
+      if (progress && !v.error) progress->update(100);
+      progress.reset();
       if (v.error) {
         std::cerr << "midsize-replay: " << *v.error << "\n";
         return 2;
@@ -363,6 +376,6 @@ int main(int argc, char** argv) {
     }
     return play(file, play_opt);
   }
-  if (gt_cmd->parsed()) return groundtruth(file, json, gt_out);
+  if (gt_cmd->parsed()) return groundtruth(file, json, gt_out, quiet);
   return validate(file);
 }

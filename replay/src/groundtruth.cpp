@@ -1,12 +1,15 @@
 #include "midsize/replay/groundtruth.hpp"
 
+#include <algorithm>
+
 #include "midsize/replay/analysis.hpp"
 #include "midsize/wire/convert.hpp"
 #include "midsize/sim/model_codec.hpp"
 
 namespace midsize::replay {
 
-GroundTruthReplay compute_groundtruth(wire::LogReader& log, const std::string& out_path) {
+GroundTruthReplay compute_groundtruth(wire::LogReader& log, const std::string& out_path,
+                                      const ProgressFn& progress) {
   GroundTruthReplay out;
   const Result<sim::MatchModel> model = sim::decode_model(log.header().match_model());
   if (!model) {
@@ -43,6 +46,7 @@ GroundTruthReplay compute_groundtruth(wire::LogReader& log, const std::string& o
     }
     // the frames taken while stepping to this record, rendered and detected now
     std::vector<v1::GroundTruthRecord> taken = resim.core().cameras()->process();
+    if (progress && r.has_world()) progress(log.position() * 100 / std::max<std::uint64_t>(log.size(), 1), 100);
     if (!writer) continue;
     writer->write(r);
     if (!r.has_world()) continue;

@@ -1,10 +1,16 @@
 #include "midsize/replay/render.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 #include <string_view>
 
 namespace midsize::replay {
@@ -277,8 +283,36 @@ std::optional<std::string> render_png(wire::LogReader& log, double at_s, const s
   return std::string(buf);
 }
 
+namespace {
+
+/// Points file descriptor 2 at /dev/null for its lifetime.
+class StderrSetAside {
+ public:
+  StderrSetAside() {
+    std::fflush(stderr);
+    saved_ = ::dup(STDERR_FILENO);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+    if (null >= 0) ::close(null);
+  }
+  ~StderrSetAside() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, STDERR_FILENO);
+      ::close(saved_);
+    }
+  }
+  StderrSetAside(const StderrSetAside&) = delete;
+  StderrSetAside& operator=(const StderrSetAside&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
+}  // namespace
+
 VideoResult render_video(wire::LogReader& log, double from_s, double to_s, const std::string& video_path,
-                         int width_px) {
+                         int width_px, const ProgressFn& progress) {
   VideoResult out;
   if (width_px < 100 || width_px > 4000) {
     out.error = "the video width must be 100 to 4000 pixels";
@@ -291,16 +325,34 @@ VideoResult render_video(wire::LogReader& log, double from_s, double to_s, const
   const v1::MatchInfo& match = log.header().match();
   const double cycle_s = match.cycle_s() > 0 ? match.cycle_s() : 0.05;
   const FieldView view(match.field(), width_px);
+  // formats that browsers and common players play: the extension chooses
+  const std::string ext = std::filesystem::path(video_path).extension().string();
+  int fourcc = 0;
+  if (ext == ".mp4") fourcc = cv::VideoWriter::fourcc('a', 'v', 'c', '1');       // H.264 in MP4
+  else if (ext == ".webm") fourcc = cv::VideoWriter::fourcc('V', 'P', '0', '9');  // VP9 in WebM
+  else {
+    out.error = "cannot write " + video_path + ": the video must be .mp4 (H.264) or .webm (VP9), not '" +
+                (ext.empty() ? std::string("no extension") : ext) + "'";
+    return out;
+  }
+  // H.264 and VP9 in 4:2:0 need even sides: the picture is padded by a pixel where it is odd
+  const cv::Size size(view.width_px + (view.width_px & 1), view.height_px + (view.height_px & 1));
   cv::VideoWriter writer;
   try {
-    writer.open(video_path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 1.0 / cycle_s,
-                cv::Size(view.width_px, view.height_px));
+    // WebM has no codec tags: OpenCV's FFmpeg writer prints (to stderr,
+    // unconditionally) that the tag is unknown and then picks the codec by
+    // its id, as wanted. The line only alarms the user, so stderr is set aside
+    // while the writer opens; a failure is reported below in our words.
+    std::optional<StderrSetAside> quiet;
+    if (ext == ".webm") quiet.emplace();
+    writer.open(video_path, cv::CAP_FFMPEG, fourcc, 1.0 / cycle_s, size);
   } catch (const cv::Exception& e) {
     out.error = "cannot write " + video_path + ": " + e.what();
     return out;
   }
   if (!writer.isOpened()) {
-    out.error = "cannot write " + video_path + " (an .mp4 or .avi path in a writable folder)";
+    out.error = "cannot write " + video_path + " (a writable folder? an encoder for " +
+                (ext == ".mp4" ? "H.264" : "VP9") + "?)";
     return out;
   }
   FrameWalker walker(log);
@@ -309,8 +361,19 @@ VideoResult render_video(wire::LogReader& log, double from_s, double to_s, const
   while (walker.next(frame, reports)) {
     if (frame.sim_time_s() + 1e-9 < from_s) continue;
     if (frame.sim_time_s() > to_s + 1e-9) break;
-    writer.write(render_world(match, frame, width_px, reports, walker.detections()));
+    cv::Mat picture = render_world(match, frame, width_px, reports, walker.detections());
+    if (picture.size() != size) {
+      cv::copyMakeBorder(picture, picture, 0, size.height - picture.rows, 0, size.width - picture.cols,
+                         cv::BORDER_REPLICATE);
+    }
+    writer.write(picture);
     ++out.frames;
+    if (progress) {  // per cent of the stretch asked for, or of the log when it runs to the end
+      const bool to_end = to_s >= 1e11;
+      const double share = to_end ? static_cast<double>(log.position()) / static_cast<double>(std::max<std::uint64_t>(log.size(), 1))
+                                  : (frame.sim_time_s() - from_s) / std::max(to_s - from_s, 1e-9);
+      progress(static_cast<std::uint64_t>(std::clamp(share, 0.0, 1.0) * 100.0), 100);
+    }
   }
   writer.release();
   if (out.frames == 0) {

@@ -225,6 +225,7 @@ TEST(CliProgress, SaysDoneTotalRateAndTimeLeft) {
   EXPECT_EQ(mc::Progress::format(1000, 1000, "episodes", 40.0), "1000/1000 episodes, 25.0/s, took 40 s");
   EXPECT_EQ(mc::Progress::format(3, 0, "cycles", 0.0), "3 cycles, -/s");
   EXPECT_EQ(mc::Progress::format(30, 100, "matches", 600.0), "30/100 matches, 3.0/min, 23 min 20 s left");
+  EXPECT_EQ(mc::Progress::format(40, 100, "%", 8.0), "40 %, 12 s left");
 }
 
 TEST(CliProgress, WritesPlainLinesToAFileAndNothingWhenQuiet) {

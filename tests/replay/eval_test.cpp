@@ -272,3 +272,52 @@ TEST_F(Eval, RenderVideoWritesOneFramePerRecordedCycle) {
   EXPECT_TRUE(mr::render_video(*log, 50.0, 60.0, video, 640).error) << "no frames there";
   EXPECT_TRUE(mr::render_video(*log, 0.0, 1.0, (dir_ / "no/such/dir/x.mp4").string(), 640).error);
 }
+
+/// What ffprobe (Debian's ffmpeg) says of a video's first stream: "codec,width,height,frames".
+std::string probe(const std::string& video) {
+  const std::string command = "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                              "stream=codec_name,width,height,nb_read_frames -of csv=p=0 '" + video + "' 2>&1";
+  std::string out;
+  if (FILE* p = ::popen(command.c_str(), "r")) {
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+    ::pclose(p);
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+TEST_F(Eval, RenderVideoWritesFormatsBrowsersPlayAndRefusesOthers) {
+  auto log = midsize::wire::LogReader::open(scripted_.log_path);
+  ASSERT_TRUE(log) << log.error().message();
+  // H.264 in MP4 and VP9 in WebM, as ffprobe reads them; odd sides padded to even ones
+  const std::string mp4 = (dir_ / "play.mp4").string(), webm = (dir_ / "play.webm").string();
+  ASSERT_FALSE(mr::render_video(*log, 1.0, 2.0, mp4, 640).error);
+  int width = 0, height = 0, frames = 0;
+  char codec[16] = {};
+  const std::string mp4_probe = probe(mp4);
+  ASSERT_EQ(std::sscanf(mp4_probe.c_str(), "%15[^,],%d,%d,%d", codec, &width, &height, &frames), 4) << mp4_probe;
+  EXPECT_STREQ(codec, "h264");
+  EXPECT_EQ(width, 640);
+  EXPECT_EQ(height % 2, 0);
+  EXPECT_EQ(frames, 21);  // 1.00, 1.05, ..., 2.00 s
+  log->rewind();
+  std::uint64_t last_progress = 0;
+  const mr::VideoResult w = mr::render_video(*log, 1.0, 2.0, webm, 501,
+                                             [&](std::uint64_t done, std::uint64_t total) {
+                                               EXPECT_EQ(total, 100u);
+                                               EXPECT_GE(done, last_progress);
+                                               last_progress = done;
+                                             });
+  ASSERT_FALSE(w.error) << *w.error;
+  EXPECT_EQ(last_progress, 100u);
+  const std::string webm_probe = probe(webm);
+  EXPECT_EQ(webm_probe.rfind("vp9,502,", 0), 0u) << webm_probe << " (501 px padded to 502)";
+  EXPECT_NE(webm_probe.find(",21"), std::string::npos) << webm_probe;
+  // any other extension is refused, naming the two that are written
+  log->rewind();
+  const mr::VideoResult avi = mr::render_video(*log, 1.0, 2.0, (dir_ / "play.avi").string(), 640);
+  ASSERT_TRUE(avi.error);
+  EXPECT_NE(avi.error->find(".mp4 (H.264) or .webm (VP9), not '.avi'"), std::string::npos) << *avi.error;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "play.avi"));
+}

@@ -26,6 +26,8 @@ class Progress {
   void update(std::uint64_t done);
   /// One more is done.
   void advance(std::uint64_t by = 1);
+  /// More work than first planned (work that finds its size as it goes).
+  void add_to_total(std::uint64_t more);
   /// The last line, with the whole time; later updates print nothing.
   void finish();
   /// A line of its own (a finding, a warning) without breaking the progress line.

@@ -31,10 +31,12 @@ struct Accuracy {
 
 /// Robots of the match placed at many positions and headings over the
 /// whole field (the overlap and the image corners included), standing.
-Accuracy evaluate_static(System& system, const sim::MatchModel& model, int frames);
+Accuracy evaluate_static(System& system, const sim::MatchModel& model, int frames,
+                         const ProgressFn& progress = {});
 /// A match in progress: every robot chasing the ball at full speed, a frame
 /// at each camera cycle for `seconds` of sim time.
-Accuracy evaluate_dynamic(System& system, const sim::MatchModel& model, double seconds);
+Accuracy evaluate_dynamic(System& system, const sim::MatchModel& model, double seconds,
+                          const ProgressFn& progress = {});
 
 /// Whether the robot's whole marker pattern lies inside some camera's image.
 bool robot_expected(const std::vector<Camera>& cameras, const sim::WorldState& w,

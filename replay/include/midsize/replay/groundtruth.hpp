@@ -22,7 +22,9 @@ struct GroundTruthReplay {
 /// Re-simulates the recording with the match's cameras; with `out_path`,
 /// writes a copy of the log with a ground-truth record after the world
 /// record of each frame's cycle.
-GroundTruthReplay compute_groundtruth(wire::LogReader& log, const std::string& out_path = "");
+/// `progress` counts per cent of the log read.
+GroundTruthReplay compute_groundtruth(wire::LogReader& log, const std::string& out_path = "",
+                                      const ProgressFn& progress = {});
 
 /// A recorded ground-truth record as the camera system's frame and the
 /// exact state it was taken at (for scoring).

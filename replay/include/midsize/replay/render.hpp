@@ -68,6 +68,6 @@ struct VideoResult {
   std::optional<std::string> error;
 };
 VideoResult render_video(wire::LogReader& log, double from_s, double to_s, const std::string& video_path,
-                         int width_px);
+                         int width_px, const ProgressFn& progress = {});
 
 }  // namespace midsize::replay

@@ -6,6 +6,8 @@
 /// throws across a public API for such a failure (error policy:
 /// docs/architecture.md).
 
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <variant>
@@ -13,6 +15,10 @@
 #include "midsize/sim/assert.hpp"
 
 namespace midsize {
+
+/// Progress of long work, for people: `done` of `total` (in whatever the
+/// work counts; "%" where it counts a file's bytes). May be empty.
+using ProgressFn = std::function<void(std::uint64_t done, std::uint64_t total)>;
 
 struct Error {
   Error() = default;

@@ -88,6 +88,9 @@ class LogReader {
   /// Goes back to the first record.
   void rewind();
   const ReadReport& report() const { return report_; }
+  /// How far reading has come, in bytes of the file, and the file's size: for progress.
+  std::uint64_t position() const { return at_; }
+  std::uint64_t size() const { return bytes_.size(); }
 
  private:
   LogReader() = default;
