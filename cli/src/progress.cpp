@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace midsize::cli {
@@ -65,7 +66,7 @@ void Progress::update(std::uint64_t done) {
 
 void Progress::update_locked(std::uint64_t done) {
   if (finished_) return;
-  done_ = done;
+  done_ = std::max(done_, done);  // workers may report out of order
   const auto now = std::chrono::steady_clock::now();
   const double since = std::chrono::duration<double>(now - last_print_).count();
   if (since < (terminal_ ? 0.1 : plain_every_s_)) return;

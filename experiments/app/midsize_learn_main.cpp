@@ -9,11 +9,14 @@
 //   midsize-learn reproduce ch4 [--out results/ch4]
 //   midsize-learn reproduce ch7 [--out results/ch7]
 #include <cstdio>
+#include <mutex>
+#include <optional>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "midsize/cli/cli.hpp"
+#include "midsize/cli/progress.hpp"
 #include "midsize/experiments/ch4.hpp"
 #include "midsize/experiments/ch7.hpp"
 #include "midsize/experiments/episodes.hpp"
@@ -110,12 +113,13 @@ int main(int argc, char** argv) {
 
   auto* reproduce = app.add_subcommand("reproduce", "reproduce a chapter of the dissertation");
   std::string chapter;
-  bool no_plots = false;
+  bool no_plots = false, quiet = false;
   reproduce->add_option("chapter", chapter, "ch4 or ch7")->required()->check(CLI::IsMember({"ch4", "ch7"}));
   reproduce->add_option("--seed", seed, "master seed");
   reproduce->add_option("--jobs", jobs, "threads (the results do not depend on it)")->check(CLI::PositiveNumber);
   reproduce->add_option("--out", out, "output directory (default results/CHAPTER)");
   reproduce->add_flag("--no-plots", no_plots, "CSV and JSON only");
+  midsize::cli::add_quiet_flag(*reproduce, quiet);
   std::string shard;
   reproduce->add_option("--shard", shard,
                         "run only shard i of n (1 <= i <= n) into --out; join them with `midsize-learn merge`");
@@ -278,13 +282,25 @@ int main(int argc, char** argv) {
                 d->target.c_str(), d->nominal() ? " (nominal)" : "");
     return 0;
   }
+  std::mutex progress_mutex;
+  std::optional<midsize::cli::Progress> step_progress;
   // what every chapter takes alike, and how its summary is printed
   auto chapter_options = [&](auto& o) {
     o.seed = seed;
     o.jobs = jobs;
     if (!out.empty()) o.out_dir = out;
     o.plots = !no_plots;
-    o.progress = [](const std::string& line) { std::fprintf(stderr, "midsize-learn: %s\n", line.c_str()); };
+    // a step's line, then its episodes or units counted on one line (in place on a terminal)
+    o.progress = [&](const std::string& line) {
+      const std::lock_guard lock(progress_mutex);
+      step_progress.reset();
+      if (!quiet) std::fprintf(stderr, "midsize-learn: %s\n", line.c_str());
+    };
+    o.count = [&](std::uint64_t done, std::uint64_t total) {
+      const std::lock_guard lock(progress_mutex);
+      if (!step_progress) step_progress.emplace("midsize-learn", total, "done", quiet);
+      step_progress->update(done);
+    };
   };
   auto print_summary = [](const Result<std::string>& summary) {
     if (!summary) return fail(summary.error());

@@ -238,6 +238,11 @@ class Chapter4 {
 
   // a gathering's progress: a line at every tenth of its episodes, with the rate and the time left
   std::function<void(int, int)> gathering_progress() {
+    if (o_.count) {
+      return [this](int done, int total) {
+        o_.count(static_cast<std::uint64_t>(done), static_cast<std::uint64_t>(total));
+      };
+    }
     if (!o_.progress) return {};
     const auto started = std::chrono::steady_clock::now();
     auto next_tenth = std::make_shared<int>(1);

@@ -733,7 +733,9 @@ class Chapter7 {
         }
         ++computed_;
         const int d = ++done;
-        if (d % std::max(1, total / 10) == 0 || d == total) {
+        if (o_.count) {
+          o_.count(static_cast<std::uint64_t>(d), static_cast<std::uint64_t>(total));
+        } else if (d % std::max(1, total / 10) == 0 || d == total) {
           const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           say("  " + std::to_string(d) + " / " + std::to_string(total) + ", " + fixed(d / std::max(secs, 1e-9), 1) +
               " a second, ETA " + fixed((total - d) * secs / d, 0) + " s");

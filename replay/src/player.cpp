@@ -20,6 +20,7 @@
 #include "midsize/replay/render.hpp"
 #include "midsize/web/assets.hpp"
 #include "midsize/wire/monitor_json.hpp"
+#include "midsize/sim/format.hpp"
 
 namespace midsize::replay {
 namespace {
@@ -91,7 +92,7 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
       : opt(std::move(o)), acceptor(io), timer(io), end_timer(io), signals(io, SIGINT, SIGTERM) {
     if (!(opt.speed >= kMinSpeed && opt.speed <= kMaxSpeed)) {
       throw std::runtime_error("--speed must be between 0.1 and 100, not " +
-                               std::to_string(opt.speed));
+                               sim::format_number(opt.speed));
     }
     if (!std::isfinite(opt.from_s)) throw std::runtime_error("--from must be a finite time");
     token = opt.control_token.empty() ? generated_token() : opt.control_token;

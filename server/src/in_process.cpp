@@ -8,6 +8,7 @@
 #include "midsize/proto/frame.hpp"
 #include "midsize/wire/convert.hpp"
 #include "midsize/wire/recorder.hpp"
+#include "midsize/sim/format.hpp"
 
 namespace midsize::server {
 
@@ -61,7 +62,7 @@ struct InProcessMatch::Impl {
     }
     if (ended()) {
       emit(v1::EVENT_KIND_MATCH_ENDED, std::nullopt,
-           "match over after " + std::to_string(core.state().time_s) + " s");
+           "match over after " + sim::format_number(core.state().time_s) + " s");
       finish_recording();
     }
   }

@@ -24,6 +24,7 @@
 #include "midsize/wire/convert.hpp"
 #include "midsize/wire/monitor_json.hpp"
 #include "midsize/wire/recorder.hpp"
+#include "midsize/sim/format.hpp"
 
 namespace midsize::server {
 namespace {
@@ -135,7 +136,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
         const auto self = weak.lock();
         if (ec || !self || self->welcomed) return;
         self->fail(v1::ERROR_CODE_HELLO_TIMEOUT,
-                   "no Hello within " + std::to_string(self->server_->opt.hello_timeout_s) +
+                   "no Hello within " + sim::format_number(self->server_->opt.hello_timeout_s) +
                        " s: connection closed",
                    true);
       });
@@ -390,9 +391,9 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       std::ostringstream options;
       options << "mode=" << (opt.mode == sim::MatchMode::kSync ? "sync" : "realtime")
               << " speed=" << opt.speed << " cycle_timeout_s="
-              << (opt.cycle_timeout_s ? std::to_string(*opt.cycle_timeout_s) : "off")
+              << (opt.cycle_timeout_s ? sim::format_number(*opt.cycle_timeout_s) : "off")
               << " max_missed=" << opt.max_missed_cycles << " join_timeout_s="
-              << (opt.join_timeout_s ? std::to_string(*opt.join_timeout_s) : "off");
+              << (opt.join_timeout_s ? sim::format_number(*opt.join_timeout_s) : "off");
       Result<std::unique_ptr<wire::Recorder>> opened = wire::Recorder::open(
           opt.record_dir, model, match_info, opt.mode, opt.speed, options.str());
       if (!opened) return opened.error().message();
@@ -893,7 +894,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
       if (!active(r) || answered[r] == core.state().cycle) continue;
       ++stats.cycle_timeouts;
       emit(v1::EVENT_KIND_CYCLE_TIMEOUT, model.robots[r].id,
-           "no command within " + std::to_string(*opt.cycle_timeout_s) + " s: last command kept");
+           "no command within " + sim::format_number(*opt.cycle_timeout_s) + " s: last command kept");
       if (!timed_out_once[r]) {  // every robot's first time-out is a reason
         timed_out_once[r] = true;
         not_reproducible(model.robots[r].id,
@@ -1192,7 +1193,7 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     heartbeat_timer.cancel();
     progress_timer.cancel();
     emit(v1::EVENT_KIND_MATCH_ENDED, std::nullopt,
-         "match over after " + std::to_string(core.state().time_s) + " s");
+         "match over after " + sim::format_number(core.state().time_s) + " s");
     // agents hear of the end too, so a bot can tell it from a dropped connection
     v1::Envelope over;
     wire::to_event(model, core.state(), v1::EVENT_KIND_MATCH_ENDED, std::nullopt, "match over",

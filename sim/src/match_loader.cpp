@@ -195,6 +195,28 @@ bool file_exists(const std::string& path) {
   return std::filesystem::is_regular_file(path, ec);
 }
 
+/// yaml-cpp keeps both entries of a key given twice in one mapping and
+/// reads the first: a later edit would pass unnoticed. Refused, with both lines.
+void refuse_duplicate_keys(const YAML::Node& node, const std::string& file) {
+  if (node.IsMap()) {
+    std::map<std::string, int> first_line;
+    for (const auto& kv : node) {
+      if (kv.first.IsScalar()) {
+        const std::string key = kv.first.Scalar();
+        const int line = kv.first.Mark().line + 1;
+        if (auto [it, fresh] = first_line.emplace(key, line); !fresh) {
+          throw LoadFailure{Error{"key '" + key + "' is given twice in one mapping (first at line " +
+                                      std::to_string(it->second) + ")",
+                                  file, line, kv.first.Mark().column + 1}};
+        }
+      }
+      refuse_duplicate_keys(kv.second, file);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) refuse_duplicate_keys(item, file);
+  }
+}
+
 YAML::Node parse_yaml_file(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw LoadFailure{Error{"is a folder, not a file", path}};
@@ -206,11 +228,14 @@ YAML::Node parse_yaml_file(const std::string& path) {
   }
   std::stringstream buf;
   buf << in.rdbuf();
+  YAML::Node root;
   try {
-    return YAML::Load(buf.str());
+    root = YAML::Load(buf.str());
   } catch (const YAML::ParserException& e) {
     throw LoadFailure{Error{"YAML syntax: " + e.msg, path, e.mark.line + 1, e.mark.column + 1}};
   }
+  refuse_duplicate_keys(root, path);
+  return root;
 }
 
 /// Reads field keys; a match file's `field:` may also name a preset, a
@@ -265,17 +290,17 @@ void read_perception(const Section& s, PerceptionDef& p) {
                 "teammate_sigma_m", "opponent_sigma_m", "ball_sigma_m", "ball_sigma_per_m",
                 "correlation_time_s", "false_negative_rate", "delay_s", "odometry_sigma_rel"});
   s.number("fov_deg", p.fov_deg, 0.0, 360.0);
-  s.non_negative("range_m", p.range_m);
-  s.non_negative("own_position_sigma_m", p.own_position_sigma_m);
-  s.non_negative("own_heading_sigma_rad", p.own_heading_sigma_rad);
-  s.non_negative("teammate_sigma_m", p.teammate_sigma_m);
-  s.non_negative("opponent_sigma_m", p.opponent_sigma_m);
-  s.non_negative("ball_sigma_m", p.ball_sigma_m);
+  s.number("range_m", p.range_m, 0.0, 50.0);
+  s.number("own_position_sigma_m", p.own_position_sigma_m, 0.0, 5.0);
+  s.number("own_heading_sigma_rad", p.own_heading_sigma_rad, 0.0, 3.15);
+  s.number("teammate_sigma_m", p.teammate_sigma_m, 0.0, 5.0);
+  s.number("opponent_sigma_m", p.opponent_sigma_m, 0.0, 5.0);
+  s.number("ball_sigma_m", p.ball_sigma_m, 0.0, 5.0);
   s.number("ball_sigma_per_m", p.ball_sigma_per_m, 0.0, 1.0);
-  s.non_negative("correlation_time_s", p.correlation_time_s);
+  s.number("correlation_time_s", p.correlation_time_s, 0.0, 60.0);
   s.number("false_negative_rate", p.false_negative_rate, 0.0, 1.0);
   s.number("delay_s", p.delay_s, 0.0, 2.0);
-  s.non_negative("odometry_sigma_rel", p.odometry_sigma_rel);
+  s.number("odometry_sigma_rel", p.odometry_sigma_rel, 0.0, 1.0);
 }
 
 /// Reads a robot type's sections onto `t` (which may already hold a base type).
@@ -288,47 +313,47 @@ void read_robot_type(const Section& s, RobotTypeDef& t) {
   body.allow_only({"length_m", "width_m", "chamfer_m", "height_m", "mass_kg"});
   body.number("length_m", t.length_m, 0.1, 1.0);
   body.number("width_m", t.width_m, 0.1, 1.0);
-  body.non_negative("chamfer_m", t.chamfer_m);
+  body.number("chamfer_m", t.chamfer_m, 0.0, 0.3);
   body.number("height_m", t.height_m, 0.1, 1.5);
-  body.positive("mass_kg", t.mass_kg);
+  body.number("mass_kg", t.mass_kg, 0.0, 80.0, true);  // MSL: at most 40 kg
 
   const Section handler = s.child("handler");
   handler.allow_only({"kind", "depth_m", "mouth_m", "throat_m"});
   handler.choice("kind", {{"guide_rail", BallHandler::kGuideRail}, {"front_pocket", BallHandler::kFrontPocket}},
                  t.handler);
   handler.number("depth_m", t.handler_depth_m, 0.0, 0.3);
-  handler.positive("mouth_m", t.handler_mouth_m);
-  handler.positive("throat_m", t.handler_throat_m);
+  handler.number("mouth_m", t.handler_mouth_m, 0.0, 0.5, true);
+  handler.number("throat_m", t.handler_throat_m, 0.0, 0.5, true);
 
   const Section drive = s.child("drive");
   drive.allow_only({"max_speed_mps", "max_reverse_speed_mps", "max_accel_mps2", "max_decel_mps2",
                     "max_omega_radps", "max_alpha_radps2", "response_lag_s", "lateral_grip_mps2",
                     "command_noise_rel"});
-  drive.positive("max_speed_mps", t.max_speed_mps);
-  drive.non_negative("max_reverse_speed_mps", t.max_reverse_speed_mps);
-  drive.positive("max_accel_mps2", t.max_accel_mps2);
-  drive.positive("max_decel_mps2", t.max_decel_mps2);
-  drive.positive("max_omega_radps", t.max_omega_radps);
-  drive.positive("max_alpha_radps2", t.max_alpha_radps2);
-  drive.non_negative("response_lag_s", t.response_lag_s);
-  drive.positive("lateral_grip_mps2", t.lateral_grip_mps2);
+  drive.number("max_speed_mps", t.max_speed_mps, 0.0, 10.0, true);
+  drive.number("max_reverse_speed_mps", t.max_reverse_speed_mps, 0.0, 10.0);
+  drive.number("max_accel_mps2", t.max_accel_mps2, 0.0, 30.0, true);
+  drive.number("max_decel_mps2", t.max_decel_mps2, 0.0, 30.0, true);
+  drive.number("max_omega_radps", t.max_omega_radps, 0.0, 30.0, true);
+  drive.number("max_alpha_radps2", t.max_alpha_radps2, 0.0, 200.0, true);
+  drive.number("response_lag_s", t.response_lag_s, 0.0, 2.0);
+  drive.number("lateral_grip_mps2", t.lateral_grip_mps2, 0.0, 100.0, true);
   drive.number("command_noise_rel", t.command_noise_rel, 0.0, 1.0);
 
   const Section kicker = s.child("kicker");
   kicker.allow_only({"max_speed_mps", "reload_s", "reach_m"});
-  kicker.non_negative("max_speed_mps", t.kick_max_speed_mps);
-  kicker.non_negative("reload_s", t.kick_reload_s);
+  kicker.number("max_speed_mps", t.kick_max_speed_mps, 0.0, 20.0);
+  kicker.number("reload_s", t.kick_reload_s, 0.0, 60.0);
   kicker.number("reach_m", t.kick_reach_m, 0.0, 0.3);
 
   const Section camera = s.child("camera");
   camera.allow_only({"fov_deg", "range_m", "pan_limit_deg", "pan_speed_dps"});
   camera.number("fov_deg", t.perception.fov_deg, 0.0, 360.0);
-  camera.non_negative("range_m", t.perception.range_m);
+  camera.number("range_m", t.perception.range_m, 0.0, 50.0);
   double pan_limit_deg = t.pan_limit_rad / kDeg;
   if (camera.number("pan_limit_deg", pan_limit_deg, 0.0, 180.0))
     t.pan_limit_rad = pan_limit_deg * kDeg;
   double pan_speed_dps = t.pan_speed_radps / kDeg;
-  if (camera.non_negative("pan_speed_dps", pan_speed_dps)) t.pan_speed_radps = pan_speed_dps * kDeg;
+  if (camera.number("pan_speed_dps", pan_speed_dps, 0.0, 3600.0)) t.pan_speed_radps = pan_speed_dps * kDeg;
 
   const Section perception = s.child("perception");
   if (perception.get("fov_deg") || perception.get("range_m")) {
@@ -340,9 +365,9 @@ void read_robot_type(const Section& s, RobotTypeDef& t) {
   const Section rs = s.child("range_sensors");
   rs.allow_only({"ray_count", "range_m", "spread_deg", "sigma_m"});
   rs.integer("ray_count", t.range_sensors.ray_count, 0, kMaxRangeRays);
-  rs.positive("range_m", t.range_sensors.range_m);
+  rs.number("range_m", t.range_sensors.range_m, 0.0, 20.0, true);
   rs.number("spread_deg", t.range_sensors.spread_deg, 0.0, 360.0);
-  rs.non_negative("sigma_m", t.range_sensors.sigma_m);
+  rs.number("sigma_m", t.range_sensors.sigma_m, 0.0, 1.0);
 }
 
 void validate_robot_type(const Source& src, const YAML::Node& where, const RobotTypeDef& t) {
@@ -718,6 +743,14 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
       rd.team = TeamId{ti};
       if (!r.integer("number", rd.number, 1, 99))
         src.fail(r.node(), "'" + r.path() + "' has no number");
+      // the cameras run in this match (live, or a realtime match): their top
+      // marker must be able to say the number
+      const bool cameras_run = !m.groundtruth.cameras.empty() && (m.groundtruth.live || m.mode == MatchMode::kRealtime);
+      if (cameras_run && rd.number > kMaxGroundTruthMarkerNumber) {
+        src.fail(r.get("number"), "player " + std::to_string(rd.number) + " of '" + td.name +
+                                      "': the ground-truth cameras run in this match and their top marker "
+                                      "encodes numbers 1 to " + std::to_string(kMaxGroundTruthMarkerNumber));
+      }
       if (auto [it, fresh] = numbers.emplace(rd.number, r.get("number")); !fresh) {
         src.fail(r.get("number"), "two robots of team '" + td.name + "' have number " +
                                       std::to_string(rd.number) + " (first at line " +
@@ -764,6 +797,18 @@ MatchModel build(const Source& src, const YAML::Node& root, const std::string& c
       rd.id = RobotId{static_cast<std::uint8_t>(m.robots.size())};
       td.robots.push_back(rd.id);
       m.robots.push_back(std::move(rd));
+    }
+  }
+  // a type the match file defines but no robot uses is checked all the same:
+  // a mistake in it must not wait for the day a robot is given that type
+  if (const YAML::Node inline_types = top.get("robot_types"); inline_types && inline_types.IsMap()) {
+    for (const auto& kv : inline_types) {
+      const std::string name = kv.first.as<std::string>();
+      const bool used = std::any_of(m.robot_types.begin(), m.robot_types.end(),
+                                    [&](const RobotTypeDef& t) { return t.name == name; });
+      if (used) continue;
+      std::vector<RobotTypeDef> scratch = m.robot_types;  // read and validated, then dropped
+      types.resolve(name, kv.first, scratch);
     }
   }
   // bodies that start inside each other would be thrown apart by the first step
@@ -822,12 +867,15 @@ LoadResult load_match_string(const std::string& yaml_text, const LoadOptions& op
   return run_loader(
       "<string>",
       [&] {
+        YAML::Node root;
         try {
-          return YAML::Load(yaml_text);
+          root = YAML::Load(yaml_text);
         } catch (const YAML::ParserException& e) {
           throw LoadFailure{
               Error{"YAML syntax: " + e.msg, "<string>", e.mark.line + 1, e.mark.column + 1}};
         }
+        refuse_duplicate_keys(root, "<string>");
+        return root;
       },
       options);
 }

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "match_fixtures.hpp"
+#include "midsize/sim/format.hpp"
 
 namespace ms = midsize::sim;
 using midsize::test::match_yaml;
@@ -270,4 +271,73 @@ TEST(MatchLoader, RefBoxTeamIdsDefaultToMulticastGroupsAndMustBeDistinctAndNonEm
   e = expect_refused(match_yaml("[{number: 1, type: agilo}]", "[]",
                                 "referee:\n  refbox_team_ids: [a, a]\n"));
   EXPECT_NE(e.reason.find("each team needs its own id"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, AKeyGivenTwiceIsRefusedWithBothLines) {
+  const midsize::Error e = expect_refused("match:\n  seed: 1\n  name: a\n  seed: 2\n" +
+                                          match_yaml("[{number: 1, type: agilo}]", "[]"));
+  EXPECT_EQ(e.line, 4);
+  EXPECT_NE(e.reason.find("key 'seed' is given twice in one mapping (first at line 2)"), std::string::npos)
+      << e.reason;
+  // in a robot list's entries and in a type file alike
+  const midsize::Error in_list = expect_refused(match_yaml("[{number: 1, type: agilo, number: 2}]", "[]"));
+  EXPECT_NE(in_list.reason.find("key 'number' is given twice"), std::string::npos) << in_list.reason;
+}
+
+TEST(MatchLoader, ATypeNoRobotUsesIsCheckedAllTheSame) {
+  const midsize::Error e = expect_refused(
+      "robot_types:\n  spare:\n    base: agilo\n    drive: {max_speed_mps: -1}\n" +
+      match_yaml("[{number: 1, type: agilo}]", "[]"));
+  EXPECT_EQ(e.line, 4);
+  EXPECT_NE(e.reason.find("max_speed_mps' is -1"), std::string::npos) << e.reason;
+}
+
+TEST(MatchLoader, EveryRobotTypeValueHasARange) {
+  // a 30 m/s robot, a 200 kg one, a 50 m/s kick, a camera that sees 100 m: each refused with its line
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"drive: {max_speed_mps: 30}", "max_speed_mps' is 30, must be > 0 and <= 10"},
+      {"body: {mass_kg: 200}", "mass_kg' is 200, must be > 0 and <= 80"},
+      {"kicker: {max_speed_mps: 50}", "max_speed_mps' is 50, must be >= 0 and <= 20"},
+      {"camera: {range_m: 100}", "range_m' is 100, must be >= 0 and <= 50"},
+      {"drive: {max_omega_radps: 100}", "max_omega_radps' is 100, must be > 0 and <= 30"},
+      {"perception: {ball_sigma_m: 9}", "ball_sigma_m' is 9, must be >= 0 and <= 5"},
+  };
+  for (const auto& [override_text, message] : cases) {
+    const midsize::Error e = expect_refused("robot_types:\n  odd:\n    base: agilo\n    " + override_text + "\n" +
+                                            match_yaml("[{number: 1, type: odd}]", "[]"));
+    EXPECT_EQ(e.line, 4) << override_text;
+    EXPECT_NE(e.reason.find(message), std::string::npos) << override_text << ": " << e.reason;
+  }
+}
+
+TEST(MatchLoader, EveryShippedRobotTypeLoads) {
+  int types = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(ms::default_config_dir() + "/robots")) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++types;
+    const std::string name = entry.path().stem().string();
+    const ms::LoadResult r = ms::load_match_string(match_yaml("[{number: 1, type: " + name + "}]", "[]"));
+    EXPECT_TRUE(r) << name << ": " << r.error().message();
+  }
+  EXPECT_GE(types, 2);
+}
+
+TEST(MatchLoader, ANumberTheRunningCamerasCannotEncodeIsRefusedWithItsLine) {
+  const std::string teams = match_yaml("[{number: 16, type: agilo}]", "[{number: 1, type: sparrow}]");
+  // the cameras run in this match: refused at load, at the number's line
+  const midsize::Error e = expect_refused("groundtruth: {live: true}\n" + teams);
+  EXPECT_NE(e.reason.find("player 16"), std::string::npos) << e.reason;
+  EXPECT_NE(e.reason.find("encodes numbers 1 to 15"), std::string::npos) << e.reason;
+  EXPECT_GT(e.line, 1);
+  // a sync match that does not run them may use any number up to 99
+  EXPECT_TRUE(ms::load_match_string(teams));
+}
+
+TEST(Format, NumbersReadAsPeopleWriteThem) {
+  EXPECT_EQ(ms::format_number(245.0), "245");
+  EXPECT_EQ(ms::format_number(0.5), "0.5");
+  EXPECT_EQ(ms::format_number(1.25), "1.25");
+  EXPECT_EQ(ms::format_number(2.0 / 3.0), "0.667");
+  EXPECT_EQ(ms::format_number(-0.0001), "0");
+  EXPECT_EQ(ms::format_number(-3.0), "-3");
 }

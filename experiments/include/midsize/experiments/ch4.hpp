@@ -42,6 +42,9 @@ struct Ch4Options {
   /// its finished units in out_dir/units.jsonl and, killed, resumes from them.
   int shard_index = 1, shard_count = 1;
   std::function<void(const std::string&)> progress;  // one line per step; may be empty
+  /// A step's episodes or units as they finish: done of total (from any
+  /// worker). When set, it stands in for the step's own "N / M" lines.
+  ProgressFn count;
 };
 
 /// Runs the chapter and writes results/ch4/ (table_4_3.json, table_4_4.json,

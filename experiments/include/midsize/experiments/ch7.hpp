@@ -79,6 +79,9 @@ struct Ch7Options {
   /// units in out_dir/units.jsonl and, killed, resumes from them.
   int shard_index = 1, shard_count = 1;
   std::function<void(const std::string&)> progress;  // one line per step; may be empty
+  /// A step's episodes or units as they finish: done of total (from any
+  /// worker). When set, it stands in for the step's own "N / M" lines.
+  ProgressFn count;
 };
 
 /// Runs the chapter's experiments and writes results/ch7/ (table_7_1.json,

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "midsize/sim/match_model.hpp"
+
 namespace midsize::groundtruth {
 
 /// The top marker (robot frame, x forward): a team-coloured centre disc and
@@ -19,7 +21,7 @@ inline constexpr double kCodeRadiusM = 0.04;
 inline constexpr double kCodeDistanceM = 0.13;
 inline constexpr double kCodeAnglesDeg[4] = {55.0, -55.0, -135.0, 135.0};
 inline constexpr double kPatternRadiusM = kCodeDistanceM + kCodeRadiusM;
-inline constexpr std::uint32_t kMaxMarkerNumber = 15;  // four bits, 0 unused
+inline constexpr std::uint32_t kMaxMarkerNumber = sim::kMaxGroundTruthMarkerNumber;  // four bits, 0 unused
 
 struct RobotDetection {
   int team = 0;

@@ -200,6 +200,9 @@ struct CameraDef {
 };
 
 /// The ground-truth camera system (groundtruth/, docs/groundtruth.md).
+/// The highest player number the ground-truth cameras' top marker encodes (four bits, 0 unused).
+inline constexpr int kMaxGroundTruthMarkerNumber = 15;
+
 struct GroundTruthDef {
   std::string preset;         // config/groundtruth/<preset>.yaml it came from ("" if none)
   bool live = false;          // run in this match even in sync mode (realtime always runs it)
