@@ -90,10 +90,14 @@ int info(const std::string& file) {
   return s.read.damaged_stretches > 0 ? 1 : 0;
 }
 
-int export_tables(const std::string& file, const std::string& dir) {
+int export_tables(const std::string& file, const std::string& csv_dir, const std::string& jsonl_dir) {
+  if (csv_dir.empty() && jsonl_dir.empty()) {
+    std::cerr << "midsize-replay: export needs --csv DIR, --jsonl DIR or both\n";
+    return 2;
+  }
   auto log = open_or_say(file);
   if (!log) return 2;
-  const mr::ExportResult r = mr::export_csv(*log, dir);
+  const mr::ExportResult r = mr::export_tables(*log, csv_dir, jsonl_dir);
   if (r.error) {
     std::cerr << "midsize-replay: " << *r.error << "\n";
     return 2;
@@ -191,7 +195,6 @@ int oracle(const std::string& file, std::string out, midsize::experiments::Oracl
 int play(const std::string& file, const mr::PlayerOptions& options) {
   auto log = open_or_say(file);
   if (!log) return 2;
-  const std::string read = log->report().summary();
   try {
     mr::Player player(std::move(*log), options);
     const std::uint16_t port = player.listen();
@@ -206,7 +209,7 @@ int play(const std::string& file, const mr::PlayerOptions& options) {
     std::printf("midsize-replay: played %llu frames to %llu sessions (%llu refused); file: %s\n",
                 static_cast<unsigned long long>(st.frames_sent),
                 static_cast<unsigned long long>(st.sessions),
-                static_cast<unsigned long long>(st.refused), read.c_str());
+                static_cast<unsigned long long>(st.refused), player.read_summary().c_str());
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "midsize-replay: " << e.what() << "\n";
@@ -311,10 +314,15 @@ int main(int argc, char** argv) {
   play_cmd->add_option("--control-token", play_opt.control_token,
                        "token of the control role (default: generated)");
   play_cmd->add_flag("--hold", play_opt.hold_at_end, "stay (paused) after the last frame");
-  std::string csv_dir;
-  CLI::App* export_cmd = app.add_subcommand("export", "one CSV table per record kind");
+  play_cmd->add_flag("--paused", play_opt.start_paused,
+                     "start paused: the first observer or monitor page starts the play, unless a control "
+                     "session takes charge first (then it resumes)");
+  std::string csv_dir, jsonl_dir;
+  CLI::App* export_cmd = app.add_subcommand(
+      "export", "one table per record kind, the bots' telemetry included, as CSV and/or JSON lines");
   export_cmd->add_option("file", file, "match log (.mslog)")->required();
-  export_cmd->add_option("--csv", csv_dir, "folder for the tables")->required();
+  export_cmd->add_option("--csv", csv_dir, "folder for the CSV tables (columns: docs/recording.md#export)");
+  export_cmd->add_option("--jsonl", jsonl_dir, "folder for the same tables as JSON lines (an object per row)");
   double at_s = 0.0, from_s = 0.0, to_s = 1e12;
   std::string png, video;
   int width_px = 1200;
@@ -363,7 +371,7 @@ int main(int argc, char** argv) {
     std::printf("%s\n", png.c_str());
     return 0;
   }
-  if (export_cmd->parsed()) return export_tables(file, csv_dir);
+  if (export_cmd->parsed()) return export_tables(file, csv_dir, jsonl_dir);
   if (eval_cmd->parsed()) return eval(file, json, oracle_report);
   if (oracle_cmd->parsed()) return oracle(file, oracle_out, oracle_opt, quiet);
   if (play_cmd->parsed()) {

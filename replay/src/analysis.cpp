@@ -1,13 +1,19 @@
 #include "midsize/replay/analysis.hpp"
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string_view>
+#include <variant>
 
 #include "midsize/referee/referee.hpp"
 #include "midsize/sim/model_codec.hpp"
 #include "midsize/sim/simulation.hpp"
+#include "midsize/v1/team.pb.h"
 
 namespace midsize::replay {
 namespace {
@@ -241,138 +247,222 @@ std::string input_kind(const v1::InputRecord& in) {
 
 }  // namespace
 
-ExportResult export_csv(wire::LogReader& log, const std::string& dir) {
+namespace {
+
+/// One cell of an exported table: nothing, a whole number, a real, a text.
+using Cell = std::variant<std::monostate, std::uint64_t, double, std::string>;
+
+std::string csv_text(const Cell& c) {
+  if (const auto* i = std::get_if<std::uint64_t>(&c)) return std::to_string(*i);
+  if (const auto* d = std::get_if<double>(&c)) return num(*d);
+  if (const auto* t = std::get_if<std::string>(&c)) return csv(*t);
+  return "";
+}
+
+nlohmann::ordered_json json_value(const Cell& c) {
+  if (const auto* i = std::get_if<std::uint64_t>(&c)) return *i;
+  if (const auto* d = std::get_if<double>(&c)) return std::isfinite(*d) ? nlohmann::ordered_json(*d) : nlohmann::ordered_json();
+  if (const auto* t = std::get_if<std::string>(&c)) return *t;
+  return nullptr;
+}
+
+Cell whole(std::uint64_t v) { return v; }
+
+/// One table, written as CSV (a header row, then a row per line) and/or as
+/// JSON lines (an object per line, the same columns as keys, null for nothing).
+class Table {
+ public:
+  Table(std::string name, std::vector<std::string> columns) : name_(std::move(name)), columns_(std::move(columns)) {}
+
+  std::optional<std::string> open(const std::string& csv_dir, const std::string& jsonl_dir,
+                                  std::vector<std::string>& files) {
+    if (!csv_dir.empty()) {
+      const std::string path = (std::filesystem::path(csv_dir) / (name_ + ".csv")).string();
+      csv_.open(path);
+      if (!csv_) return "cannot write " + path + ": " + std::strerror(errno);
+      for (std::size_t k = 0; k < columns_.size(); ++k) csv_ << (k ? "," : "") << columns_[k];
+      csv_ << "\n";
+      files.push_back(path);
+    }
+    if (!jsonl_dir.empty()) {
+      const std::string path = (std::filesystem::path(jsonl_dir) / (name_ + ".jsonl")).string();
+      jsonl_.open(path);
+      if (!jsonl_) return "cannot write " + path + ": " + std::strerror(errno);
+      files.push_back(path);
+    }
+    return std::nullopt;
+  }
+
+  void row(const std::vector<Cell>& cells) {
+    MIDSIZE_ASSERT(cells.size() == columns_.size());
+    if (csv_.is_open()) {
+      for (std::size_t k = 0; k < cells.size(); ++k) csv_ << (k ? "," : "") << csv_text(cells[k]);
+      csv_ << "\n";
+    }
+    if (jsonl_.is_open()) {
+      nlohmann::ordered_json o = nlohmann::ordered_json::object();  // the columns in their order
+      for (std::size_t k = 0; k < cells.size(); ++k) o[columns_[k]] = json_value(cells[k]);
+      jsonl_ << o.dump() << "\n";
+    }
+  }
+
+  std::optional<std::string> close() {
+    for (std::ofstream* f : {&csv_, &jsonl_}) {
+      if (!f->is_open()) continue;
+      f->flush();
+      if (!*f) return "writing the " + name_ + " table failed";
+      f->close();
+    }
+    return std::nullopt;
+  }
+
+ private:
+  std::string name_;
+  std::vector<std::string> columns_;
+  std::ofstream csv_, jsonl_;
+};
+
+double sigma(double variance) { return variance > 0 ? std::sqrt(variance) : 0.0; }
+
+}  // namespace
+
+ExportResult export_tables(wire::LogReader& log, const std::string& csv_dir, const std::string& jsonl_dir) {
   ExportResult out;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) {
-    out.error = "cannot create " + dir + ": " + ec.message();
+  if (csv_dir.empty() && jsonl_dir.empty()) {
+    out.error = "export needs a folder for the CSV tables or the JSON lines";
     return out;
   }
-  struct Table {
-    const char* name;
-    const char* header;
-    std::ofstream file;
-  };
-  Table tables[] = {
-      {"world_ball", "cycle,sim_time_s,x_m,y_m,vx_mps,vy_mps,hash", {}},
-      {"world_robots",
-       "cycle,sim_time_s,team,number,x_m,y_m,theta_rad,vx_mps,vy_mps,omega_radps,active",
-       {}},
-      {"percepts",
-       "cycle,sim_time_s,team,number,observed_time_s,own_x_m,own_y_m,own_theta_rad,ball_seen,ball_"
-       "x_m,"
-       "ball_y_m,teammates_seen,opponents_seen,radio_messages,referee_command,play",
-       {}},
-      {"inputs",
-       "cycle,sim_time_s,effective_cycle,team,number,kind,v_mps,omega_radps,kick_speed_mps,pan_rad,"
-       "radio_bytes,telemetry_bytes,x_m,y_m,detail",
-       {}},
-      {"events",
-       "cycle,sim_time_s,kind,team,number,referee_command,for_both_teams,x_m,y_m,text",
-       {}},
-      {"radio", "cycle,sim_time_s,team,messages_sent,bytes_sent,deliveries,lost", {}},
-      {"refbox", "cycle,sim_time_s,team,peer,accepted,refusal,json_bytes", {}},
-      {"groundtruth",
-       "cycle,sim_time_s,frame,capture_time_s,kind,team,number,x_m,y_m,theta_rad,confidence,camera",
-       {}},
-  };
-  for (Table& t : tables) {
-    const std::string path = (std::filesystem::path(dir) / (std::string(t.name) + ".csv")).string();
-    t.file.open(path);
-    if (!t.file) {
-      out.error = "cannot write " + path;
+  for (const std::string& dir : {csv_dir, jsonl_dir}) {
+    if (dir.empty()) continue;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) {
+      out.error = "cannot create " + dir + ": " + ec.message();
       return out;
     }
-    t.file << t.header << "\n";
-    out.files.push_back(path);
   }
-  auto& [ball, robots, percepts, inputs, events, radio, refbox, groundtruth] = tables;
+  // the columns of every table, with their units (docs/recording.md#export)
+  Table ball("world_ball", {"cycle", "sim_time_s", "x_m", "y_m", "vx_mps", "vy_mps", "hash"});
+  Table robots("world_robots", {"cycle", "sim_time_s", "team", "number", "x_m", "y_m", "theta_rad", "vx_mps",
+                                "vy_mps", "omega_radps", "active"});
+  Table percepts("percepts", {"cycle", "sim_time_s", "team", "number", "observed_time_s", "own_x_m", "own_y_m",
+                              "own_theta_rad", "ball_seen", "ball_x_m", "ball_y_m", "teammates_seen",
+                              "opponents_seen", "radio_messages", "referee_command", "play"});
+  Table inputs("inputs", {"cycle", "sim_time_s", "effective_cycle", "team", "number", "kind", "v_mps",
+                          "omega_radps", "kick_speed_mps", "pan_rad", "radio_bytes", "telemetry_bytes", "x_m",
+                          "y_m", "detail"});
+  Table telemetry("telemetry", {"cycle", "sim_time_s", "team", "number", "own_x_m", "own_y_m", "own_theta_rad",
+                                "own_vx_mps", "own_vy_mps", "own_sigma_x_m", "own_sigma_y_m",
+                                "own_sigma_theta_rad", "ball_known", "ball_x_m", "ball_y_m", "ball_vx_mps",
+                                "ball_vy_mps", "ball_sigma_x_m", "ball_sigma_y_m", "ball_age_s", "intention",
+                                "interceptor", "own_time_to_ball_s", "teammates_believed",
+                                "opponents_believed"});
+  Table events("events", {"cycle", "sim_time_s", "kind", "team", "number", "referee_command", "for_both_teams",
+                          "x_m", "y_m", "text"});
+  Table radio("radio", {"cycle", "sim_time_s", "team", "messages_sent", "bytes_sent", "deliveries", "lost"});
+  Table refbox("refbox", {"cycle", "sim_time_s", "team", "peer", "accepted", "refusal", "json_bytes"});
+  Table groundtruth("groundtruth", {"cycle", "sim_time_s", "frame", "capture_time_s", "kind", "team", "number",
+                                    "x_m", "y_m", "theta_rad", "confidence", "camera"});
+  Table* tables[] = {&ball, &robots, &percepts, &inputs, &telemetry, &events, &radio, &refbox, &groundtruth};
+  for (Table* t : tables) {
+    if (auto err = t->open(csv_dir, jsonl_dir, out.files)) {
+      out.error = *err;
+      return out;
+    }
+  }
+  const Cell none;
   log.rewind();
   v1::LogRecord r;
+  v1::Telemetry report;
   while (log.next(r)) {
-    const std::string at = std::to_string(r.cycle()) + "," + num(r.sim_time_s()) + ",";
+    const Cell cycle = whole(r.cycle()), t = r.sim_time_s();
     if (r.has_world()) {
       const v1::WorldFrame& f = r.world().frame();
-      ball.file << at << num(f.ball().position().x()) << "," << num(f.ball().position().y()) << ","
-                << num(f.ball().velocity().x()) << "," << num(f.ball().velocity().y()) << ","
-                << r.world().hash() << "\n";
+      ball.row({cycle, t, f.ball().position().x(), f.ball().position().y(), f.ball().velocity().x(),
+                f.ball().velocity().y(), whole(r.world().hash())});
       for (const v1::RobotStateMsg& rb : f.robots()) {
-        robots.file << at << rb.team() << "," << rb.number() << "," << num(rb.pose().x()) << ","
-                    << num(rb.pose().y()) << "," << num(rb.pose().theta()) << ","
-                    << num(rb.velocity().x()) << "," << num(rb.velocity().y()) << ","
-                    << num(rb.omega_radps()) << "," << (rb.active() ? 1 : 0) << "\n";
+        robots.row({cycle, t, whole(rb.team()), whole(rb.number()), rb.pose().x(), rb.pose().y(), rb.pose().theta(),
+                    rb.velocity().x(), rb.velocity().y(), rb.omega_radps(), whole(rb.active() ? 1 : 0)});
       }
     } else if (r.has_percept()) {
       const v1::Percept& p = r.percept().percept();
-      percepts.file << at << r.percept().team() << "," << r.percept().number() << ","
-                    << num(p.observed_time_s()) << "," << num(p.own_pose().x()) << ","
-                    << num(p.own_pose().y()) << "," << num(p.own_pose().theta()) << ","
-                    << (p.ball_seen() ? 1 : 0) << ","
-                    << (p.ball_seen() ? num(p.ball_position().x()) : "") << ","
-                    << (p.ball_seen() ? num(p.ball_position().y()) : "") << ","
-                    << p.teammates_size() << "," << p.opponents_size() << "," << p.radio_size()
-                    << "," << v1::RefereeCommand_Name(p.referee().command()) << ","
-                    << v1::PlayState_Name(p.referee().play()) << "\n";
+      const bool seen = p.ball_seen();
+      percepts.row({cycle, t, whole(r.percept().team()), whole(r.percept().number()), p.observed_time_s(),
+                    p.own_pose().x(), p.own_pose().y(), p.own_pose().theta(), whole(seen ? 1 : 0),
+                    seen ? Cell(p.ball_position().x()) : none, seen ? Cell(p.ball_position().y()) : none,
+                    whole(static_cast<std::uint64_t>(p.teammates_size())),
+                    whole(static_cast<std::uint64_t>(p.opponents_size())),
+                    whole(static_cast<std::uint64_t>(p.radio_size())),
+                    v1::RefereeCommand_Name(p.referee().command()), v1::PlayState_Name(p.referee().play())});
     } else if (r.has_input()) {
       const v1::InputRecord& in = r.input();
       const v1::Command& c = in.command();
-      std::string x, y, detail;
+      Cell x = none, y = none, detail = none;
       if (in.has_place_ball()) {
-        x = num(in.place_ball().position().x());
-        y = num(in.place_ball().position().y());
+        x = in.place_ball().position().x();
+        y = in.place_ball().position().y();
       } else if (in.has_place_robot()) {
-        x = num(in.place_robot().x());
-        y = num(in.place_robot().y());
+        x = in.place_robot().x();
+        y = in.place_robot().y();
       } else if (in.has_referee()) {
         detail = v1::RefereeCommand_Name(in.referee().command());
       } else if (in.input_case() == v1::InputRecord::kSpeed) {
         detail = num(in.speed());
       }
       const bool cmd = in.has_command();
-      inputs.file << at << in.effective_cycle() << "," << in.team() << "," << in.number() << ","
-                  << input_kind(in) << "," << (cmd ? num(c.v_mps()) : "") << ","
-                  << (cmd ? num(c.omega_radps()) : "") << ","
-                  << (cmd ? num(c.kick_speed_mps()) : "") << "," << (cmd ? num(c.pan_rad()) : "")
-                  << "," << (cmd ? std::to_string(c.radio_payload().size()) : "") << ","
-                  << (cmd ? std::to_string(c.telemetry().size()) : "") << "," << x << "," << y
-                  << "," << csv(detail) << "\n";
+      inputs.row({cycle, t, whole(in.effective_cycle()), whole(in.team()), whole(in.number()), input_kind(in),
+                  cmd ? Cell(c.v_mps()) : none, cmd ? Cell(c.omega_radps()) : none,
+                  cmd ? Cell(c.kick_speed_mps()) : none, cmd ? Cell(c.pan_rad()) : none,
+                  cmd ? whole(c.radio_payload().size()) : none, cmd ? whole(c.telemetry().size()) : none, x, y,
+                  detail});
+      // what the bot believed and intended in that cycle, when it said so
+      if (cmd && !c.telemetry().empty() && report.ParseFromString(c.telemetry())) {
+        Cell own_time = none;
+        for (const v1::TeammateTime& tt : report.times())
+          if (tt.number() == in.number()) own_time = tt.time_s();
+        const bool known = report.ball_known();
+        const v1::PointBelief& b = report.ball();
+        telemetry.row({cycle, t, whole(in.team()), whole(in.number()), report.own_pose().x(), report.own_pose().y(),
+                       report.own_pose().theta(), report.own_velocity().x(), report.own_velocity().y(),
+                       sigma(report.own_var_xx()), sigma(report.own_var_yy()), sigma(report.own_var_theta()),
+                       whole(known ? 1 : 0), known ? Cell(b.position().x()) : none,
+                       known ? Cell(b.position().y()) : none, known ? Cell(b.velocity().x()) : none,
+                       known ? Cell(b.velocity().y()) : none, known ? Cell(sigma(b.var_xx())) : none,
+                       known ? Cell(sigma(b.var_yy())) : none, known ? Cell(b.age_s()) : none,
+                       v1::Intention_Name(report.intention()),
+                       report.interceptor() != 0 ? whole(report.interceptor()) : none, own_time,
+                       whole(static_cast<std::uint64_t>(report.teammates_size())),
+                       whole(static_cast<std::uint64_t>(report.opponents_size()))});
+      }
     } else if (r.has_event()) {
       const v1::MatchEvent& e = r.event();
-      events.file << at << v1::EventKind_Name(e.kind()) << "," << e.team() << "," << e.number()
-                  << "," << v1::RefereeCommand_Name(e.referee_command()) << ","
-                  << (e.for_both_teams() ? 1 : 0) << ","
-                  << (e.has_position() ? num(e.position().x()) : "") << ","
-                  << (e.has_position() ? num(e.position().y()) : "") << "," << csv(e.text())
-                  << "\n";
+      events.row({cycle, t, v1::EventKind_Name(e.kind()), whole(e.team()), whole(e.number()),
+                  v1::RefereeCommand_Name(e.referee_command()), whole(e.for_both_teams() ? 1 : 0),
+                  e.has_position() ? Cell(e.position().x()) : none, e.has_position() ? Cell(e.position().y()) : none,
+                  e.text()});
     } else if (r.has_radio()) {
       const v1::RadioRecord& rr = r.radio();
-      radio.file << at << rr.team() << "," << rr.messages_sent() << "," << rr.bytes_sent() << ","
-                 << rr.deliveries() << "," << rr.lost() << "\n";
+      radio.row({cycle, t, whole(rr.team()), whole(rr.messages_sent()), whole(rr.bytes_sent()),
+                 whole(rr.deliveries()), whole(rr.lost())});
     } else if (r.has_refbox()) {
       const v1::RefBoxWorldStateRecord& rb = r.refbox();
-      refbox.file << at << rb.team() << "," << csv(rb.peer()) << "," << (rb.accepted() ? 1 : 0)
-                  << "," << csv(rb.refusal()) << "," << rb.json().size() << "\n";
+      refbox.row({cycle, t, whole(rb.team()), rb.peer(), whole(rb.accepted() ? 1 : 0), rb.refusal(),
+                  whole(rb.json().size())});
     } else if (r.has_groundtruth()) {
       const v1::GroundTruthFrame& g = r.groundtruth().frame();
-      const std::string head =
-          at + std::to_string(g.frame_number()) + "," + num(g.capture_time_s()) + ",";
       for (const v1::DetectedRobot& d : g.robots()) {
-        groundtruth.file << head << "robot," << d.team() << "," << d.number() << ","
-                         << num(d.pose().x()) << "," << num(d.pose().y()) << ","
-                         << num(d.pose().theta()) << "," << num(d.confidence()) << "," << d.camera()
-                         << "\n";
+        groundtruth.row({cycle, t, whole(g.frame_number()), g.capture_time_s(), std::string("robot"), whole(d.team()),
+                         whole(d.number()), d.pose().x(), d.pose().y(), d.pose().theta(), d.confidence(),
+                         whole(d.camera())});
       }
       for (const v1::DetectedBall& d : g.balls()) {
-        groundtruth.file << head << "ball,,," << num(d.position().x()) << ","
-                         << num(d.position().y()) << ",," << num(d.confidence()) << ","
-                         << d.camera() << "\n";
+        groundtruth.row({cycle, t, whole(g.frame_number()), g.capture_time_s(), std::string("ball"), none, none,
+                         d.position().x(), d.position().y(), none, d.confidence(), whole(d.camera())});
       }
     }
   }
-  for (Table& t : tables) {
-    t.file.flush();
-    if (!t.file) out.error = std::string("writing ") + t.name + ".csv failed";
+  for (Table* table : tables) {
+    if (auto err = table->close(); err && !out.error) out.error = *err;
   }
   return out;
 }

@@ -126,6 +126,7 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
     }
     speed = opt.speed;
     pos = world_index_at(opt.from_s);
+    read_summary = log.report().summary();  // the whole file read once
     if (opt.http) index_for_monitor(log);
   }
 
@@ -168,6 +169,9 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
       return m.empty() ? std::string("{}") : m;
     };
     hooks.control = [this](const v1::ControlRequest& req) { return control(req); };
+    hooks.viewers_changed = [this](std::size_t viewers) {
+      if (viewers > 0) watcher_arrived();
+    };
     monitor = std::make_unique<net::Monitor>(io, mo, web::assets(), std::move(hooks));
     if (auto err = monitor->listen()) {
       monitor.reset();
@@ -200,6 +204,21 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
     signals.async_wait([self = shared_from_this()](boost::system::error_code ec, int) {
       if (!ec) self->shutdown();
     });
+    if (opt.start_paused) {
+      paused = true;
+      waiting_for_watcher = true;
+      std::fprintf(stderr, "midsize-replay: paused at %s until the first observer or page (or a control session's resume)\n",
+                   seconds(now_sim_s()).c_str());
+    }
+    anchor();
+    schedule();
+  }
+
+  /// An observer or a page came: with start_paused, the first one starts the play.
+  void watcher_arrived() {
+    if (!waiting_for_watcher) return;
+    waiting_for_watcher = false;
+    paused = false;
     anchor();
     schedule();
   }
@@ -258,6 +277,7 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
 
   /// A control request (a control session's, or the page's with the token): done or refused.
   std::pair<bool, std::string> control(const v1::ControlRequest& req) {
+    waiting_for_watcher = false;  // a controller has taken charge: it resumes when it wants
     auto answer = [](bool ok, std::string message) { return std::make_pair(ok, std::move(message)); };
     switch (req.request_case()) {
       case v1::ControlRequest::kPause:
@@ -323,7 +343,9 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
   std::size_t last_world = 0;            // the world frame sent last
   double speed = 1.0;
   bool paused = false;
+  bool waiting_for_watcher = false;  // start_paused: no observer or page has come yet
   bool stopping = false;
+  std::string read_summary;          // what reading the recording found
   Clock::time_point anchor_wall;
   double anchor_sim_s = 0.0;
   std::set<std::shared_ptr<Session>> sessions;
@@ -438,6 +460,7 @@ class Player::Impl::Session : public std::enable_shared_from_this<Session> {
         return false;
       }
       welcomed_ = true;
+      if (!control_) p_.watcher_arrived();
       v1::Envelope w;
       w.mutable_welcome()->set_protocol_version(proto::kProtocolVersion);
       *w.mutable_welcome()->mutable_match() = p_.match;
@@ -538,6 +561,7 @@ PlayerStats Player::run() {
 void Player::stop() {
   asio::post(impl_->io, [impl = impl_] { impl->shutdown(); });
 }
+std::string Player::read_summary() const { return impl_->read_summary; }
 std::string Player::monitor_url() const {
   return impl_->monitor ? impl_->monitor->url() : std::string();
 }

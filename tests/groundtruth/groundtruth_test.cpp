@@ -439,7 +439,7 @@ TEST(GroundTruthTool, ChecksEvaluatesAndRefusesWithReasons) {
   auto [code, text] = run_tool("check");
   EXPECT_EQ(code, 0) << text;
   EXPECT_NE(text.find("the cameras see the whole seed-lab field"), std::string::npos) << text;
-  std::tie(code, text) = run_tool("eval --static-frames 8 --dynamic-s 1 --json");
+  std::tie(code, text) = run_tool("eval --static-frames 8 --dynamic-s 1 --json --quiet");  // progress goes to stderr
   EXPECT_EQ(code, 0) << text;
   const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << text;

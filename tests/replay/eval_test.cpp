@@ -4,7 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <numbers>
 #include <opencv2/videoio.hpp>
 
@@ -320,4 +325,86 @@ TEST_F(Eval, RenderVideoWritesFormatsBrowsersPlayAndRefusesOthers) {
   ASSERT_TRUE(avi.error);
   EXPECT_NE(avi.error->find(".mp4 (H.264) or .webm (VP9), not '.avi'"), std::string::npos) << *avi.error;
   EXPECT_FALSE(std::filesystem::exists(dir_ / "play.avi"));
+}
+
+/// The rows of a CSV table (no quoted separators in the columns read here).
+std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+TEST_F(Eval, ExportWritesTheTelemetryAsCsvAndJsonLinesAlike) {
+  auto log = midsize::wire::LogReader::open(scripted_.log_path);
+  ASSERT_TRUE(log) << log.error().message();
+  const fs::path csv = dir_ / "export_csv", jsonl = dir_ / "export_jsonl";
+  const mr::ExportResult r = mr::export_tables(*log, csv.string(), jsonl.string());
+  ASSERT_FALSE(r.error) << *r.error;
+  EXPECT_EQ(r.files.size(), 18u);  // nine tables, two forms
+
+  // one telemetry row per robot and cycle that reported (blue 1..3 for phase A; red's bytes are no Telemetry)
+  const auto rows = read_csv(csv / "telemetry.csv");
+  ASSERT_EQ(rows.size(), 1u + 3u * kPhaseA);
+  const std::vector<std::string>& header = rows[0];
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  std::ifstream lines(jsonl / "telemetry.jsonl");
+  std::vector<nlohmann::ordered_json> objects;  // read in the order written
+  for (std::string line; std::getline(lines, line);) objects.push_back(nlohmann::ordered_json::parse(line));
+  ASSERT_EQ(objects.size(), rows.size() - 1);
+  std::map<std::uint64_t, double> ball_y;  // the true ball by cycle
+  for (const auto& row : read_csv(csv / "world_ball.csv")) {
+    if (row[0] != "cycle") ball_y[std::stoull(row[0])] = std::stod(row[3]);
+  }
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const auto& row = rows[k];
+    const nlohmann::ordered_json& o = objects[k - 1];
+    ASSERT_EQ(o.size(), header.size());
+    EXPECT_EQ(o.begin().key(), "cycle") << "the columns in their order";
+    EXPECT_EQ(std::to_string(o["cycle"].get<std::uint64_t>()), row[column("cycle")]);
+    const int number = std::stoi(row[column("number")]);
+    EXPECT_EQ(o["number"].get<int>(), number);
+    if (number == 1) {
+      EXPECT_EQ(row[column("intention")], "INTENTION_GOALIE");
+      EXPECT_EQ(row[column("ball_known")], "0");
+      EXPECT_TRUE(o["ball_x_m"].is_null()) << "nothing believed: null, as the CSV's empty cell";
+      EXPECT_EQ(row[column("ball_x_m")], "");
+    }
+    if (number == 2) {
+      EXPECT_EQ(row[column("ball_known")], "1");
+      const std::uint64_t cycle = std::stoull(row[column("cycle")]);
+      ASSERT_TRUE(ball_y.count(cycle));
+      EXPECT_NEAR(std::stod(row[column("ball_y_m")]) - ball_y[cycle], kBallOffsetM, 1e-9);
+      EXPECT_DOUBLE_EQ(o["ball_y_m"].get<double>(), std::stod(row[column("ball_y_m")]));
+      EXPECT_EQ(row[column("own_time_to_ball_s")], "1");
+    }
+    if (number == 3) {
+      EXPECT_EQ(o["own_time_to_ball_s"].get<double>(), 2.0);
+    }
+    if (number != 1) {
+      EXPECT_TRUE(row[column("interceptor")] == "2" || row[column("interceptor")] == "3");
+    }
+  }
+  // whole numbers stay whole and unsigned: the world hash reads back exactly
+  std::ifstream balls(jsonl / "world_ball.jsonl");
+  std::string first;
+  std::getline(balls, first);
+  log->rewind();
+  v1::LogRecord rec;
+  while (log->next(rec) && !rec.has_world()) {
+  }
+  EXPECT_EQ(nlohmann::json::parse(first)["hash"].get<std::uint64_t>(), rec.world().hash());
+  // no folder at all is refused
+  log->rewind();
+  EXPECT_TRUE(mr::export_tables(*log, "", "").error);
 }

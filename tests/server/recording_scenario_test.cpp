@@ -676,6 +676,44 @@ TEST(ReplayPlay, ServesTheRecordedFramesWithPauseStepSeekAndSpeed) {
   EXPECT_EQ(play.proc.terminate(), 0);
 }
 
+TEST(ReplayPlay, PausedWaitsForTheFirstObserverUnlessAControllerTakesCharge) {
+  const std::string path = record_a_match("sync");
+  ASSERT_FALSE(path.empty());
+  {
+    PlayProcess play(path, {"--paused", "--from", "2", "--hold", "--port", "0", "--no-http"});
+    ASSERT_NE(play.port, 0) << play.proc.stderr_text();
+    std::this_thread::sleep_for(500ms);  // nobody watches: the clock stands
+    Connection observer;
+    v1::Envelope answer;
+    ASSERT_TRUE(hello(observer, play.port, v1::ROLE_OBSERVER, "", answer));
+    const v1::WorldFrame first = next_frame(observer);
+    EXPECT_NEAR(first.sim_time_s(), 2.0, 0.06) << "the play starts where it waited";
+    const v1::WorldFrame later = next_frame(observer);
+    EXPECT_GT(later.cycle(), first.cycle()) << "and goes on";
+    EXPECT_EQ(play.proc.terminate(), 0);
+    // the summary counts what the file holds
+    const std::string out = play.proc.rest_of_stdout();
+    EXPECT_EQ(out.find("file: 0 records"), std::string::npos) << out;
+    EXPECT_NE(out.find(" records, all whole"), std::string::npos) << out;
+  }
+  {
+    PlayProcess play(path, {"--paused", "--from", "2", "--hold", "--port", "0", "--no-http"});
+    ASSERT_NE(play.port, 0) << play.proc.stderr_text();
+    Connection ctl, observer;
+    v1::Envelope answer;
+    ASSERT_TRUE(hello(ctl, play.port, v1::ROLE_CONTROL, play.token, answer));
+    v1::ControlRequest req;
+    req.set_speed(2);
+    ASSERT_TRUE(control(ctl, req).ok());  // the controller has taken charge
+    ASSERT_TRUE(hello(observer, play.port, v1::ROLE_OBSERVER, "", answer));
+    EXPECT_EQ(next_frame(observer, 400ms).cycle(), 0u) << "still paused: the controller resumes";
+    req.set_resume(true);
+    ASSERT_TRUE(control(ctl, req).ok());
+    EXPECT_NE(next_frame(observer).cycle(), 0u);
+    EXPECT_EQ(play.proc.terminate(), 0);
+  }
+}
+
 TEST(ReplayPlay, RefusesWhatAReplayCannotDoAndPlaysAKilledServersLog) {
   ServerProcess srv(match_yaml("sync"), {});
   ASSERT_TRUE(srv.ready()) << srv.log();

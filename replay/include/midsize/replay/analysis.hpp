@@ -51,14 +51,17 @@ struct ValidationResult {
   std::string message;  // one line for people
 };
 
-/// Writes one CSV table per record kind into `dir` (created if needed):
-/// world_ball, world_robots, percepts, inputs, events, radio, refbox. The
-/// file names written, or the problem in words.
+/// Writes one table per record kind — world_ball, world_robots, percepts,
+/// inputs, telemetry (each robot's belief, intention and named interceptor
+/// per cycle), events, radio, refbox, groundtruth — as CSV into `csv_dir`
+/// and/or as JSON lines into `jsonl_dir` ("" skips that form; folders are
+/// created). Columns and units: docs/recording.md#export. The files
+/// written, or the problem in words.
 struct ExportResult {
   std::vector<std::string> files;
   std::optional<std::string> error;
 };
-ExportResult export_csv(wire::LogReader& log, const std::string& dir);
+ExportResult export_tables(wire::LogReader& log, const std::string& csv_dir, const std::string& jsonl_dir = "");
 
 /// The match re-run from a recording, record by record: inputs are applied
 /// at their cycle, and each world record is stepped to and compared.

@@ -21,6 +21,9 @@ struct PlayerOptions {
   double from_s = 0.0;                     // sim time to start at
   std::string control_token;               // "": generated
   bool hold_at_end = false;                // keep serving (paused) after the last frame
+  /// Start paused at from_s: the first observer (a session or a monitor
+  /// page) starts the play, unless a control session takes charge first.
+  bool start_paused = false;
   std::size_t max_sessions = 16;
   std::size_t max_queue_bytes = 4u << 20;  // per session: a slower reader is dropped
   /// The web monitor (docs/monitor.md): the page on its own port, with seek and speed.
@@ -55,6 +58,8 @@ class Player {
   PlayerStats run();
   /// From any thread: ends run() soon.
   void stop();
+  /// What reading the recording found (records, damage), for people.
+  std::string read_summary() const;
 
   /// The recorded sim time span (first and last world record).
   double first_time_s() const;
