@@ -25,7 +25,9 @@ int main(int argc, char** argv) {
   std::optional<double> duration;
   std::string log_level = "info";
   app.add_option("--config", config, "match file (YAML); default: the default match");
-  app.add_option("--port", opt.port, "TCP port; 0 picks a free one")->capture_default_str();
+  app.add_option("--port", opt.port,
+                 "TCP port; 0 picks a free one, and free RefBox and monitor ports unless they are named")
+      ->capture_default_str();
   app.add_option("--bind", opt.bind_address, "address to listen on")->capture_default_str();
   app.add_option("--mode", mode, "sync or realtime (default: the match file's)")
       ->check(CLI::IsMember({"sync", "realtime"}));
@@ -178,6 +180,11 @@ int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);
   opt.refbox_ports[0] = refbox0;
   opt.refbox_ports[1] = refbox1;
+  if (opt.port == 0) {
+    // side by side with other servers: every port not named a free one
+    if (!refbox0) opt.refbox_ports[0] = 0;
+    if (!refbox1) opt.refbox_ports[1] = 0;
+  }
   opt.mode = model.mode;
   if (mode == "sync") opt.mode = ms::MatchMode::kSync;
   if (mode == "realtime") opt.mode = ms::MatchMode::kRealtime;

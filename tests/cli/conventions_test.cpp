@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <memory>
+#include <set>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -256,4 +258,25 @@ TEST(CliProgress, WritesPlainLinesToAFileAndNothingWhenQuiet) {
     std::fclose(f);
   }
   EXPECT_EQ(std::filesystem::file_size(path), 0u);
+}
+
+TEST(CliConventions, ServersOnPortZeroRunSideBySideOnFreeRefBoxAndMonitorPorts) {
+  // the default match names RefBox ports and the monitor has its default port:
+  // with --port 0 and nothing else, each server takes free ones
+  const std::string config = MIDSIZE_SOURCE_DIR "/config/matches/default.yaml";
+  std::vector<std::unique_ptr<mt::ChildProcess>> servers;
+  std::set<std::string> ports;
+  for (int k = 0; k < 2; ++k) {
+    servers.push_back(std::make_unique<mt::ChildProcess>(
+        std::vector<std::string>{kBin + "/midsize-server", "--config", config, "--port", "0", "--no-record"},
+        testing::TempDir() + "/side_by_side_" + std::to_string(k) + ".err"));
+    const mt::ChildProcess& s = *servers.back();
+    ASSERT_NE(s.first_line().find("midsize-server ready:"), std::string::npos) << s.stderr_text();
+    for (const char* key : {"listen=", "refbox0=", "refbox1=", "http="}) {
+      const std::string value = s.field(key);
+      EXPECT_FALSE(value.empty() || value == "0" || value == "-") << key << " in " << s.first_line();
+      EXPECT_TRUE(ports.insert(value).second) << key << value << " taken twice";
+    }
+  }
+  for (auto& s : servers) EXPECT_EQ(s->terminate(), 0) << s->stderr_text();
 }
