@@ -13,6 +13,7 @@ option(MIDSIZE_BUILD_BENCH "Build the benchmarks" ON)
 option(MIDSIZE_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 include(cmake/midsize_options.cmake)
+include(cmake/midsize_install.cmake)
 
 find_package(box2d 2.4 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -42,6 +43,44 @@ add_subdirectory(server)
 add_subdirectory(replay)
 add_subdirectory(agents)
 add_subdirectory(experiments)
+add_subdirectory(python)
+
+# the generated schema headers go with the libraries' own
+install(DIRECTORY ${PROJECT_BINARY_DIR}/proto/gen/midsize/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/midsize
+  FILES_MATCHING PATTERN "*.pb.h")
+install(FILES ${PROJECT_BINARY_DIR}/groundtruth/gen/proto/ssl_vision.pb.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/midsize/config)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES agents/examples/minimal_bot.cpp agents/examples/CMakeLists.txt
+  DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples/minimal_bot)
+
+# the package: find_package(midsize) finds the libraries and what they need
+install(EXPORT midsizeTargets NAMESPACE midsize:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/midsize)
+set(MIDSIZE_INSTALLED_CONFIG_DIR ${CMAKE_INSTALL_DATADIR}/midsize/config)
+if(NOT MIDSIZE_SANITIZE)
+  set(MIDSIZE_SANITIZE OFF)
+endif()
+configure_package_config_file(cmake/midsizeConfig.cmake.in ${PROJECT_BINARY_DIR}/midsizeConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/midsize
+  PATH_VARS MIDSIZE_INSTALLED_CONFIG_DIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/midsizeConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/midsizeConfig.cmake ${PROJECT_BINARY_DIR}/midsizeConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/midsize)
+
+# a Debian package of the same install tree (cpack -G DEB)
+set(CPACK_PACKAGE_NAME midsize)
+set(CPACK_PACKAGE_VENDOR "midsize")
+set(CPACK_PACKAGE_CONTACT "midsize developers <midsize@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "RoboCup mid-size match server and research toolkit")
+set(CPACK_PACKAGE_INSTALL_DIRECTORY midsize)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # the shared libraries the programs link, by dpkg-shlibdeps
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3-protobuf")  # the Python client's
+include(CPack)
 
 if(MIDSIZE_BUILD_BENCH AND NOT MIDSIZE_FUZZ)
   find_package(benchmark REQUIRED)

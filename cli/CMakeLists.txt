@@ -7,3 +7,5 @@ target_include_directories(midsize_cli PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(midsize_cli PUBLIC CLI11::CLI11)
 target_compile_definitions(midsize_cli PRIVATE MIDSIZE_VERSION="${PROJECT_VERSION}")
+
+midsize_install_library(midsize_cli)

@@ -6,7 +6,7 @@ add_library(midsize_experiments src/episodes.cpp src/ch4.cpp src/ch7.cpp src/imp
 find_package(nlohmann_json 3 REQUIRED)
 add_library(midsize::experiments ALIAS midsize_experiments)
 target_include_directories(midsize_experiments
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_experiments
   PUBLIC midsize::sim midsize::models midsize::agents  # an episode's goal carries the robot's motion limits
@@ -15,12 +15,16 @@ target_link_libraries(midsize_experiments
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-learn app/midsize_learn_main.cpp)
+  midsize_install_programs(midsize-learn)
   target_link_libraries(midsize-learn PRIVATE midsize::experiments midsize::models midsize::cli
     nlohmann_json::nlohmann_json)
   # a match (or a series) of midsize-server and one bot process per robot, judged by the oracle
   add_executable(midsize-match app/midsize_match_main.cpp)
+  midsize_install_programs(midsize-match)
   find_package(Boost 1.74 REQUIRED)
   target_link_libraries(midsize-match PRIVATE midsize::experiments midsize::agents midsize::replay
     Boost::headers midsize::cli Threads::Threads)
   add_dependencies(midsize-match midsize-server midsize-agilo midsize-sparrow)
 endif()
+
+midsize_install_library(midsize_experiments)

@@ -12,8 +12,8 @@ protobuf_generate(TARGET midsize_groundtruth LANGUAGE cpp
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/gen/proto/ssl_vision.pb.cc
   PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter")
 target_include_directories(midsize_groundtruth
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${OpenCV_INCLUDE_DIRS}
-    ${CMAKE_CURRENT_BINARY_DIR}/gen/proto ${CMAKE_CURRENT_BINARY_DIR}/gen
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> ${OpenCV_INCLUDE_DIRS}
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/gen/proto> $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/gen>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_groundtruth
   PUBLIC midsize::sim Eigen3::Eigen nlohmann_json::nlohmann_json protobuf::libprotobuf ${OpenCV_LIBS}
@@ -21,6 +21,9 @@ target_link_libraries(midsize_groundtruth
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-groundtruth app/midsize_groundtruth_main.cpp)
+  midsize_install_programs(midsize-groundtruth)
   target_link_libraries(midsize-groundtruth PRIVATE midsize::groundtruth midsize::sim_testing
     midsize::cli)
 endif()
+
+midsize_install_library(midsize_groundtruth)

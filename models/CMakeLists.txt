@@ -6,8 +6,10 @@ add_library(midsize_models
   src/dataset.cpp src/linear.cpp src/model_tree.cpp src/decision_tree.cpp src/detail/text.cpp)
 add_library(midsize::models ALIAS midsize_models)
 target_include_directories(midsize_models
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_models
   PUBLIC midsize::sim Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json Boost::headers)
+
+midsize_install_library(midsize_models)

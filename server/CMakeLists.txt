@@ -4,7 +4,7 @@ add_library(midsize_server src/match_server.cpp src/in_process.cpp src/detail/pa
   src/detail/refbox_port.cpp)
 add_library(midsize::server ALIAS midsize_server)
 target_include_directories(midsize_server
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_server
   PUBLIC midsize::sim midsize::referee midsize::wire midsize::match midsize::net midsize::proto midsize::client
@@ -14,6 +14,9 @@ target_link_libraries(midsize_server
 
 if(NOT MIDSIZE_FUZZ)
   add_executable(midsize-server app/midsize_server_main.cpp)
+  midsize_install_programs(midsize-server)
   target_link_libraries(midsize-server PRIVATE midsize::server midsize::cli spdlog::spdlog)
 endif()
 target_compile_definitions(midsize_server PRIVATE MIDSIZE_VERSION="${PROJECT_VERSION}")
+
+midsize_install_library(midsize_server)

@@ -10,11 +10,11 @@ add_library(midsize_sim
   src/detail/radio_channel.cpp)
 add_library(midsize::sim ALIAS midsize_sim)
 target_include_directories(midsize_sim
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(midsize_sim PRIVATE MIDSIZE_CONFIG_DIR="${MIDSIZE_CONFIG_DIR}")
 target_link_libraries(midsize_sim
-  PUBLIC midsize::options
+  PUBLIC $<BUILD_INTERFACE:midsize::options>
   PRIVATE box2d::box2d yaml-cpp)
 
 # midsize::sim_testing — fixtures on the core for tests, benchmarks and the
@@ -22,6 +22,8 @@ target_link_libraries(midsize_sim
 add_library(midsize_sim_testing testing/src/scripts.cpp testing/src/physics_replay.cpp)
 add_library(midsize::sim_testing ALIAS midsize_sim_testing)
 target_include_directories(midsize_sim_testing
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testing/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/testing/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_sim_testing PUBLIC midsize::sim PRIVATE box2d::box2d)
+
+midsize_install_library(midsize_sim midsize_sim_testing)

@@ -154,20 +154,21 @@ if(NOT MIDSIZE_FUZZ)
   gtest_discover_tests(midsize_replay_tests DISCOVERY_TIMEOUT 60)
   gtest_discover_tests(midsize_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
-  # the Python client, written from the protocol document, against a real server
+  # the Python client package (python/midsize) against a real server: every role,
+  # the radio and telemetry, the example bot playing a match, the example observer
   find_program(MIDSIZE_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
   if(MIDSIZE_SYSTEM_PYTHON)
-    set(py_out ${CMAKE_CURRENT_BINARY_DIR}/python)
-    add_custom_command(OUTPUT ${py_out}/midsize/v1/midsize_pb2.py
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${py_out}
-      COMMAND ${Protobuf_PROTOC_EXECUTABLE} --python_out=${py_out} -I ${PROJECT_SOURCE_DIR}/proto
-              ${PROJECT_SOURCE_DIR}/proto/midsize/v1/midsize.proto
-      DEPENDS ${PROJECT_SOURCE_DIR}/proto/midsize/v1/midsize.proto)
-    add_custom_target(midsize_python_proto ALL DEPENDS ${py_out}/midsize/v1/midsize_pb2.py)
-    add_test(NAME python_client.agent
-      COMMAND ${MIDSIZE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/agent_test.py
-              $<TARGET_FILE:midsize-server> ${py_out})
+    add_test(NAME Python.EveryRoleTheRadioAndTheExampleBotInARealMatch
+      COMMAND ${MIDSIZE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/package_test.py
+              ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_BINARY_DIR}/python ${PROJECT_SOURCE_DIR}/python/examples)
+    set_tests_properties(Python.EveryRoleTheRadioAndTheExampleBotInARealMatch PROPERTIES TIMEOUT 300)
   endif()
+
+  # cmake --install, the example bot built out of tree against the install, cpack -G DEB
+  add_test(NAME Install.TheExampleBotBuildsOutOfTreeAgainstTheInstallAndPlaysAndADebIsMade
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/install_test)
+  set_tests_properties(Install.TheExampleBotBuildsOutOfTreeAgainstTheInstallAndPlaysAndADebIsMade PROPERTIES TIMEOUT 900)
 
   # each fuzz target's body, run over its seed corpus with a plain driver
   foreach(target match_loader frame_decoder server_dispatch refbox_json log_reader radio_payload model_reader viewer_message)

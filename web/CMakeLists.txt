@@ -14,5 +14,7 @@ add_custom_command(OUTPUT ${web_generated}
   COMMENT "embedding the monitor's page" VERBATIM)
 add_library(midsize_web ${web_generated})
 add_library(midsize::web ALIAS midsize_web)
-target_include_directories(midsize_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(midsize_web PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(midsize_web PUBLIC midsize::net)
+
+midsize_install_library(midsize_web)

@@ -855,7 +855,16 @@ std::string default_config_dir() {
   if (const char* env = std::getenv("MIDSIZE_CONFIG_DIR"); env != nullptr && *env != '\0') {
     return env;
   }
-  return MIDSIZE_CONFIG_DIR;
+  // an installed program: PREFIX/bin/program finds PREFIX/share/midsize/config
+  static const std::string installed = [] {
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (ec) return std::string();
+    const std::filesystem::path dir = exe.parent_path().parent_path() / "share" / "midsize" / "config";
+    return std::filesystem::is_directory(dir / "matches", ec) ? dir.string() : std::string();
+  }();
+  if (!installed.empty()) return installed;
+  return MIDSIZE_CONFIG_DIR;  // the source tree's, for programs run from the build
 }
 
 LoadResult load_match_file(const std::string& path, const LoadOptions& options) {

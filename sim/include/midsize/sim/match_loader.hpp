@@ -22,7 +22,9 @@ struct LoadOptions {
 LoadResult load_match_file(const std::string& path, const LoadOptions& options = {});
 LoadResult load_match_string(const std::string& yaml_text, const LoadOptions& options = {});
 
-/// The folder the loader takes presets from when LoadOptions::config_dir is empty.
+/// The folder the loader takes presets from when LoadOptions::config_dir is
+/// empty: $MIDSIZE_CONFIG_DIR; else, for an installed program, the config
+/// next to it (PREFIX/share/midsize/config); else the source tree's config/.
 std::string default_config_dir();
 
 }  // namespace midsize::sim
