@@ -97,6 +97,7 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
     if (!std::isfinite(opt.from_s)) throw std::runtime_error("--from must be a finite time");
     token = opt.control_token.empty() ? generated_token() : opt.control_token;
     match = log.header().match();
+    keep_away = keep_away_of(log);
     log.rewind();
     v1::LogRecord r;
     v1::Envelope env;
@@ -158,6 +159,8 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
     hooks.hello = [this] {
       wire::MonitorSource source;
       source.replay = true;
+      source.set_piece_keep_away_m = keep_away.set_piece_m;  // the recorded match's referee distances
+      source.dropped_ball_keep_away_m = keep_away.dropped_ball_m;
       source.first_s = items[world_items.front()].t_s;
       source.last_s = items[world_items.back()].t_s;
       v1::MatchInfo info = match;
@@ -346,6 +349,7 @@ struct Player::Impl : std::enable_shared_from_this<Player::Impl> {
   bool waiting_for_watcher = false;  // start_paused: no observer or page has come yet
   bool stopping = false;
   std::string read_summary;          // what reading the recording found
+  KeepAway keep_away;                // the recorded match's set-piece distances, for the page
   Clock::time_point anchor_wall;
   double anchor_sim_s = 0.0;
   std::set<std::shared_ptr<Session>> sessions;

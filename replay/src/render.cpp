@@ -13,6 +13,8 @@
 #include <optional>
 #include <string_view>
 
+#include "midsize/sim/model_codec.hpp"
+
 namespace midsize::replay {
 namespace {
 
@@ -71,8 +73,93 @@ cv::Point2d FieldView::to_px(double x_m, double y_m) const {
   return {(x_m + half_x_m) * px_per_m, (half_y_m - y_m) * px_per_m};
 }
 
+KeepAway keep_away_of(const wire::LogReader& log) {
+  KeepAway k;
+  if (const Result<sim::MatchModel> model = sim::decode_model(log.header().match_model())) {
+    k.set_piece_m = model->referee.opponent_distance_m;
+    k.dropped_ball_m = model->referee.dropped_ball_distance_m;
+  }
+  return k;
+}
+
+std::vector<cv::Rect> place_labels(const cv::Size& image, const std::vector<LabelRequest>& labels,
+                                   std::vector<cv::Rect> taken) {
+  const cv::Rect inside(2, 2, image.width - 4, image.height - 4);
+  auto overlap = [&](const cv::Rect& r) {
+    double area = 0;
+    for (const cv::Rect& t : taken) area += (r & t).area();
+    area += r.area() - (r & inside).area();  // what leaves the picture counts as well
+    return area;
+  };
+  std::vector<cv::Rect> placed;
+  for (const LabelRequest& l : labels) {
+    const int w = l.size.width, h = l.size.height, c = l.clearance_px;
+    const cv::Point a = l.anchor;
+    const cv::Rect robot(a.x - c, a.y - c, 2 * c, 2 * c);
+    // right, left, above, below, then the corners: nearest the robot first;
+    // then, where the crowd leaves none of these free, spots further out,
+    // nearest first (the label gets a leader line to its robot)
+    std::vector<cv::Point> spots = {{a.x + c, a.y - h / 2}, {a.x - c - w, a.y - h / 2}, {a.x - w / 2, a.y - c - h},
+                                    {a.x - w / 2, a.y + c},  {a.x + c, a.y - c - h},     {a.x - c - w, a.y - c - h},
+                                    {a.x + c, a.y + c},      {a.x - c - w, a.y + c}};
+    std::vector<std::pair<double, cv::Point>> further;
+    const int sx = std::max(4, w / 4), sy = std::max(4, h / 2 + 1);
+    for (int j = -12; j <= 12; ++j) {
+      for (int i = -12; i <= 12; ++i) {
+        const cv::Point p(a.x - w / 2 + i * sx, a.y - h / 2 + j * sy);
+        if ((cv::Rect(p.x, p.y, w, h) & robot).area() > 0) continue;
+        const double dx = p.x + w / 2.0 - a.x, dy = p.y + h / 2.0 - a.y;
+        further.push_back({dx * dx + dy * dy, p});
+      }
+    }
+    std::stable_sort(further.begin(), further.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (const auto& f : further) spots.push_back(f.second);
+    std::optional<cv::Rect> best;
+    double best_overlap = 0;
+    for (const cv::Point& p : spots) {
+      const cv::Rect r(p.x, p.y, w, h);
+      const double o = overlap(r);
+      if (!best || o < best_overlap) {
+        best = r;
+        best_overlap = o;
+      }
+      if (o == 0) break;
+    }
+    cv::Rect r = *best;
+    r.x = std::clamp(r.x, inside.x, std::max(inside.x, inside.x + inside.width - r.width));
+    r.y = std::clamp(r.y, inside.y, std::max(inside.y, inside.y + inside.height - r.height));
+    placed.push_back(r);
+    taken.push_back(r);
+  }
+  return placed;
+}
+
+namespace {
+
+/// Text with a dark rim, legible on the carpet, the lines and the robots alike.
+void draw_text(cv::Mat& img, const std::string& text, cv::Point baseline_left, double scale,
+               const cv::Scalar& colour, int thickness = 1) {
+  cv::putText(img, text, baseline_left, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(20, 20, 20), thickness + 2,
+              cv::LINE_AA);
+  cv::putText(img, text, baseline_left, cv::FONT_HERSHEY_SIMPLEX, scale, colour, thickness, cv::LINE_AA);
+}
+
+/// The box a text takes (top-left based, descenders included).
+cv::Size text_box(const std::string& text, double scale, int thickness = 1) {
+  int baseline = 0;
+  const cv::Size s = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, thickness + 2, &baseline);
+  return {s.width, s.height + baseline};
+}
+
+std::string short_command(v1::RefereeCommand c) {
+  return v1::RefereeCommand_Name(c).substr(std::string_view("REFEREE_COMMAND_").size());
+}
+
+}  // namespace
+
 cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, int width_px,
-                     const Reports& reports, const v1::GroundTruthFrame* detections) {
+                     const Reports& reports, const v1::GroundTruthFrame* detections, const KeepAway& keep_away) {
   const v1::FieldGeometry& f = match.field();
   const FieldView view(f, width_px);
   cv::Mat img(view.height_px, view.width_px, CV_8UC3, kCarpet);
@@ -121,7 +208,19 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
   const double ball_r = match.ball_radius_m() > 0 ? match.ball_radius_m() : 0.11;
   const int ball_px = std::max(2, static_cast<int>(std::lround(ball_r * view.px_per_m)));
 
-  // robots: a square of the type's footprint, team colour, heading stroke, number
+  // robots: a square of the type's footprint, team colour, heading stroke; a label each, placed last
+  struct PendingLabel {
+    std::string text;
+    cv::Point anchor;
+    int clearance_px;
+  };
+  std::vector<PendingLabel> labels;
+  auto team_colour = [&](std::uint32_t team) {
+    return match.teams_size() > static_cast<int>(team) &&
+                   match.teams(static_cast<int>(team)).color() == v1::TEAM_COLOR_MAGENTA
+               ? kMagenta
+               : kCyan;
+  };
   for (const v1::RobotStateMsg& r : frame.robots()) {
     double length = 0.45, width = 0.4;
     for (const v1::RobotInfo& info : match.robots()) {
@@ -135,21 +234,20 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
     }
     const double c = std::cos(r.pose().theta()), s = std::sin(r.pose().theta());
     const std::vector<cv::Point> corners = footprint(r.pose(), length, width);
-    const cv::Scalar colour =
-        match.teams_size() > static_cast<int>(r.team()) &&
-                match.teams(static_cast<int>(r.team())).color() == v1::TEAM_COLOR_MAGENTA
-            ? kMagenta
-            : kCyan;
+    const cv::Scalar colour = team_colour(r.team());
     cv::fillConvexPoly(img, corners, r.active() ? colour : colour * 0.5, cv::LINE_AA);
     cv::line(img, px(r.pose().x(), r.pose().y()),
              px(r.pose().x() + 0.6 * length * c, r.pose().y() + 0.6 * length * s), kText,
              std::max(1, lw / 2), cv::LINE_AA);
-    cv::putText(img, std::to_string(r.number()), px(r.pose().x() + 0.3, r.pose().y() + 0.3),
-                cv::FONT_HERSHEY_SIMPLEX, 0.02 * view.px_per_m, kText, std::max(1, lw / 2),
-                cv::LINE_AA);
+    std::string label = std::to_string(r.number());
+    const cv::Point centre = px(r.pose().x(), r.pose().y());
+    const int clearance = static_cast<int>(std::lround(0.5 * std::max(length, width) * view.px_per_m)) + 2;
 
     const auto report = reports.find({r.team(), r.number()});
-    if (report == reports.end()) continue;
+    if (report == reports.end()) {
+      labels.push_back({label, centre, clearance});
+      continue;
+    }
     const v1::Telemetry& t = report->second;
     // belief of itself: outline, 1-σ ellipse, a line from where it really is
     cv::polylines(img, footprint(t.own_pose(), length, width), true, kBelief, 1, cv::LINE_AA);
@@ -166,10 +264,9 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
                         kBallBelief, std::max(1, lw / 2), cv::LINE_AA, 0, 0.05);
       }
     }
-    std::string label = intention_label(t.intention());
+    label += std::string(" ") + intention_label(t.intention());
     if (t.interceptor() > 0) label += " >" + std::to_string(t.interceptor());
-    cv::putText(img, label, px(r.pose().x() + 0.3, r.pose().y() - 0.15), cv::FONT_HERSHEY_SIMPLEX,
-                0.012 * view.px_per_m, kText, 1, cv::LINE_AA);
+    labels.push_back({label, centre, clearance});
   }
 
   cv::circle(img, px(frame.ball().position().x(), frame.ball().position().y()), ball_px, kBall,
@@ -190,24 +287,74 @@ cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, in
                  cv::LINE_AA);
     }
   }
-  if (!reports.empty()) {
-    cv::putText(img,
-                "white outline: a robot's belief of itself (1-sigma ellipse); ring: its belief "
-                "of the ball; label: intention >who it thinks should go",
-                cv::Point(10, view.height_px - 10), cv::FONT_HERSHEY_SIMPLEX, 0.4, kText, 1,
-                cv::LINE_AA);
+  // the set piece: where the ball is played from and how far the others keep away
+  const v1::RefereeState& ref = frame.referee();
+  const bool set_piece = ref.has_designated_position() &&
+                         (ref.play() == v1::PLAY_STATE_PREPARING || ref.play() == v1::PLAY_STATE_READY ||
+                          ref.play() == v1::PLAY_STATE_STOPPED);
+  if (set_piece) {
+    const cv::Point spot = px(ref.designated_position().x(), ref.designated_position().y());
+    const double radius_m = ref.command() == v1::REFEREE_COMMAND_DROP_BALL ? keep_away.dropped_ball_m : keep_away.set_piece_m;
+    const cv::Size axes(static_cast<int>(std::lround(radius_m * view.px_per_m)),
+                        static_cast<int>(std::lround(radius_m * view.px_per_m)));
+    for (int deg = 0; deg < 360; deg += 20) {  // dashed
+      cv::ellipse(img, spot, axes, 0, deg, deg + 11, kText, 1, cv::LINE_AA);
+    }
+    cv::line(img, spot - cv::Point(6, 0), spot + cv::Point(6, 0), kText, 1, cv::LINE_AA);
+    cv::line(img, spot - cv::Point(0, 6), spot + cv::Point(0, 6), kText, 1, cv::LINE_AA);
   }
 
-  const v1::RefereeState& ref = frame.referee();
-  char text[160];
-  std::snprintf(text, sizeof text, "t %.2f s  cycle %llu  %s %u:%u %s  %s", frame.sim_time_s(),
-                static_cast<unsigned long long>(frame.cycle()),
-                match.teams_size() > 0 ? match.teams(0).name().c_str() : "", ref.score_team0(),
-                ref.score_team1(), match.teams_size() > 1 ? match.teams(1).name().c_str() : "",
-                v1::RefereeCommand_Name(ref.command())
-                    .substr(std::string_view("REFEREE_COMMAND_").size())
-                    .c_str());
-  cv::putText(img, text, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6, kText, 1, cv::LINE_AA);
+  // the text: time, score and the referee's command with its team (top left),
+  // the teams' legend (top right), what the marks mean (bottom), then the
+  // robots' labels where none of these are
+  const double status_scale = std::clamp(view.width_px / 2000.0, 0.4, 0.8);
+  const double label_scale = std::clamp(0.011 * view.px_per_m, 0.3, 0.7);
+  const std::string team0 = match.teams_size() > 0 ? match.teams(0).name() : "";
+  const std::string team1 = match.teams_size() > 1 ? match.teams(1).name() : "";
+  std::string command = short_command(ref.command());
+  if (!ref.for_both_teams() && ref.command() != v1::REFEREE_COMMAND_NONE && match.teams_size() > 1) {
+    command += " " + (ref.target_team() == 0 ? team0 : team1);
+  }
+  char status[200];
+  std::snprintf(status, sizeof status, "t %.2f s  cycle %llu  %s %u:%u %s  %s", frame.sim_time_s(),
+                static_cast<unsigned long long>(frame.cycle()), team0.c_str(), ref.score_team0(), ref.score_team1(),
+                team1.c_str(), command.c_str());
+  std::vector<cv::Rect> taken;
+  const cv::Size status_box = text_box(status, status_scale);
+  draw_text(img, status, cv::Point(8, 6 + status_box.height - 4), status_scale, kText);
+  taken.emplace_back(6, 4, status_box.width + 4, status_box.height + 4);
+  int right = view.width_px - 8;
+  for (int team = match.teams_size() - 1; team >= 0; --team) {
+    const std::string& name = match.teams(team).name();
+    const cv::Size box = text_box(name, status_scale);
+    const int swatch = box.height - 4;
+    const int x = right - box.width - swatch - 6;
+    cv::rectangle(img, cv::Rect(x, 8, swatch, swatch), team_colour(static_cast<std::uint32_t>(team)), cv::FILLED);
+    cv::rectangle(img, cv::Rect(x, 8, swatch, swatch), cv::Scalar(20, 20, 20), 1);
+    draw_text(img, name, cv::Point(x + swatch + 4, 6 + box.height - 4), status_scale, kText);
+    taken.emplace_back(x - 2, 4, box.width + swatch + 8, box.height + 4);
+    right = x - 14;
+  }
+  if (!reports.empty()) {
+    const std::string key =
+        "white outline: a robot's belief of itself (1-sigma ellipse); ring: its belief of the ball; "
+        "label: number, intention >who it thinks should go";
+    const double key_scale = std::clamp(view.width_px / 3000.0, 0.3, 0.5);
+    const cv::Size box = text_box(key, key_scale);
+    draw_text(img, key, cv::Point(8, view.height_px - 8), key_scale, kText);
+    taken.emplace_back(6, view.height_px - 8 - box.height, box.width + 4, box.height + 4);
+  }
+  std::vector<LabelRequest> wanted;
+  for (const PendingLabel& l : labels) wanted.push_back({l.anchor, text_box(l.text, label_scale), l.clearance_px});
+  const std::vector<cv::Rect> where = place_labels(img.size(), wanted, taken);
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    const cv::Rect& r = where[k];
+    const cv::Point a = labels[k].anchor;
+    // a label pushed away from its robot by the crowd: a thin line back to it
+    const cv::Point nearest(std::clamp(a.x, r.x, r.x + r.width), std::clamp(a.y, r.y, r.y + r.height));
+    if (cv::norm(nearest - a) > labels[k].clearance_px + 6) cv::line(img, a, nearest, kText, 1, cv::LINE_AA);
+    draw_text(img, labels[k].text, cv::Point(r.x, r.y + r.height - 3), label_scale, kText);
+  }
   return img;
 }
 
@@ -269,8 +416,8 @@ std::optional<std::string> render_png(wire::LogReader& log, double at_s, const s
   Reports reports;
   while (walker.next(frame, reports)) {
     if (frame.sim_time_s() + 1e-9 < at_s) continue;
-    const cv::Mat img =
-        render_world(log.header().match(), frame, width_px, reports, walker.detections());
+    const cv::Mat img = render_world(log.header().match(), frame, width_px, reports, walker.detections(),
+                                     keep_away_of(log));
     try {
       if (!cv::imwrite(png_path, img)) return "cannot write " + png_path;
     } catch (const cv::Exception& e) {
@@ -355,13 +502,14 @@ VideoResult render_video(wire::LogReader& log, double from_s, double to_s, const
                 (ext == ".mp4" ? "H.264" : "VP9") + "?)";
     return out;
   }
+  const KeepAway keep_away = keep_away_of(log);
   FrameWalker walker(log);
   v1::WorldFrame frame;
   Reports reports;
   while (walker.next(frame, reports)) {
     if (frame.sim_time_s() + 1e-9 < from_s) continue;
     if (frame.sim_time_s() > to_s + 1e-9) break;
-    cv::Mat picture = render_world(match, frame, width_px, reports, walker.detections());
+    cv::Mat picture = render_world(match, frame, width_px, reports, walker.detections(), keep_away);
     if (picture.size() != size) {
       cv::copyMakeBorder(picture, picture, 0, size.height - picture.rows, 0, size.width - picture.cols,
                          cv::BORDER_REPLICATE);

@@ -408,3 +408,46 @@ TEST_F(Eval, ExportWritesTheTelemetryAsCsvAndJsonLinesAlike) {
   log->rewind();
   EXPECT_TRUE(mr::export_tables(*log, "", "").error);
 }
+
+TEST(RenderLabels, StayInsideThePictureAndClearOfEachOtherAndOfWhatIsTaken) {
+  const cv::Size image(400, 300);
+  const std::vector<cv::Rect> taken = {{0, 0, 400, 24}};  // the status line
+  std::vector<mr::LabelRequest> labels;
+  // six robots crowded into the bottom-right corner, and one under the status line
+  for (int k = 0; k < 6; ++k) labels.push_back({cv::Point(380 - 12 * (k % 3), 285 - 14 * (k / 3)), {70, 14}, 8});
+  labels.push_back({cv::Point(200, 10), {70, 14}, 8});
+  const std::vector<cv::Rect> where = mr::place_labels(image, labels, taken);
+  ASSERT_EQ(where.size(), labels.size());
+  const cv::Rect inside(0, 0, image.width, image.height);
+  for (std::size_t a = 0; a < where.size(); ++a) {
+    EXPECT_EQ((where[a] & inside), where[a]) << "label " << a << " leaves the picture";
+    EXPECT_EQ(where[a].size(), labels[a].size);
+    EXPECT_EQ((where[a] & taken[0]).area(), 0) << "label " << a << " covers the status line";
+    for (std::size_t b = a + 1; b < where.size(); ++b)
+      EXPECT_EQ((where[a] & where[b]).area(), 0) << "labels " << a << " and " << b << " overlap";
+  }
+  // with room, a label sits right of its robot, clear of it
+  const auto free = mr::place_labels(image, {{cv::Point(100, 150), {40, 12}, 10}});
+  EXPECT_EQ(free[0], cv::Rect(110, 144, 40, 12));
+}
+
+TEST_F(Eval, RenderDrawsATeamLegendInTheTeamsColours) {
+  auto log = midsize::wire::LogReader::open(scripted_.log_path);
+  ASSERT_TRUE(log) << log.error().message();
+  mr::FrameWalker walker(*log);
+  v1::WorldFrame frame;
+  mr::Reports reports;
+  ASSERT_TRUE(walker.next(frame, reports));
+  const cv::Mat img = mr::render_world(log->header().match(), frame, 1200, {});
+  // the legend's swatches, top right: the team colours (cyan and magenta, BGR)
+  int cyan = 0, magenta = 0;
+  for (int y = 0; y < 40; ++y) {
+    for (int x = img.cols - 400; x < img.cols; ++x) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+      cyan += p == cv::Vec3b(230, 200, 0);
+      magenta += p == cv::Vec3b(200, 0, 200);
+    }
+  }
+  EXPECT_GT(cyan, 50) << "a cyan swatch for blue";
+  EXPECT_GT(magenta, 50) << "a magenta swatch for red";
+}

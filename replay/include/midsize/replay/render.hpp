@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "midsize/wire/log.hpp"
 #include "midsize/v1/team.pb.h"
@@ -26,14 +27,39 @@ struct FieldView {
 /// What each robot reported for a cycle, by (team, number): its telemetry.
 using Reports = std::map<std::pair<std::uint32_t, std::uint32_t>, v1::Telemetry>;
 
-/// The field, the true robots (team colour, number, heading), the ball, and
-/// the referee's state and the time as text; with `reports`, each robot's
-/// belief of itself (an outline, its 1-σ ellipse, a line from the truth) and
-/// of the ball (a ring, its ellipse), and its intention and whom it thinks
-/// should go for the ball as a label; with `detections`, the ground-truth
-/// camera system's robots and ball (ringed, numbered).
+/// How far the referee keeps players from the ball at a set piece and at a
+/// dropped ball (the match file's referee section), m.
+struct KeepAway {
+  double set_piece_m = 3.0;
+  double dropped_ball_m = 1.0;
+};
+/// The distances of the match a log recorded (the defaults if its model does not decode).
+KeepAway keep_away_of(const wire::LogReader& log);
+
+/// A label to place near `anchor` (px), `size` its text box (px).
+struct LabelRequest {
+  cv::Point anchor;
+  cv::Size size;
+  int clearance_px = 0;  // keep this far from the anchor (a robot's half size)
+};
+/// Where each label goes (its text box, top-left based): the first of eight
+/// spots round its anchor that lies wholly inside `image` and overlaps no
+/// box in `taken` nor a label placed before it; where none does, the spot
+/// that overlaps least, moved inside the image.
+std::vector<cv::Rect> place_labels(const cv::Size& image, const std::vector<LabelRequest>& labels,
+                                   std::vector<cv::Rect> taken = {});
+
+/// The field, the true robots (team colour, heading), the ball; a legend of
+/// the teams (names, colours), the time, score and referee command with its
+/// team; at a set piece the spot and the keep-away circle; each robot's
+/// number as a label placed clear of the others and inside the picture. With
+/// `reports`, each robot's belief of itself (an outline, its 1-σ ellipse, a
+/// line from the truth) and of the ball (a ring, its ellipse), and its
+/// intention and whom it thinks should go for the ball in its label; with
+/// `detections`, the ground-truth camera system's robots and ball (ringed).
 cv::Mat render_world(const v1::MatchInfo& match, const v1::WorldFrame& frame, int width_px,
-                     const Reports& reports = {}, const v1::GroundTruthFrame* detections = nullptr);
+                     const Reports& reports = {}, const v1::GroundTruthFrame* detections = nullptr,
+                     const KeepAway& keep_away = {});
 
 /// Walks a log's world frames in order, each with the telemetry the robots
 /// sent in answer to its cycle (or at most two cycles before).
@@ -60,9 +86,10 @@ class FrameWalker {
 std::optional<std::string> render_png(wire::LogReader& log, double at_s, const std::string& png_path,
                                       int width_px);
 
-/// Every world record from `from_s` to `to_s` as one video frame (MPEG-4 at
-/// the match's cycle rate, real time), written to `video_path`; the number
-/// of frames, or the problem in words.
+/// Every world record from `from_s` to `to_s` as one video frame at the
+/// match's cycle rate (real time), written to `video_path`: H.264 in MP4
+/// (.mp4) or VP9 in WebM (.webm), any other extension refused; `progress`
+/// counts per cent. The number of frames, or the problem in words.
 struct VideoResult {
   std::uint64_t frames = 0;
   std::optional<std::string> error;
