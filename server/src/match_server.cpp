@@ -631,7 +631,8 @@ struct MatchServer::Impl : std::enable_shared_from_this<MatchServer::Impl> {
     if (state != v1::GAME_STATE_RUNNING && state != v1::GAME_STATE_PAUSED) return;  // robots wait
     const auto r = static_cast<std::size_t>(s->robot);
     core.apply_command(mine.id, c);  // staged: takes effect at the cycle boundary, in robot-id order
-    if (monitor && !c.telemetry().empty()) latest_telemetry[r] = c.telemetry();  // for the page
+    // for the pages: kept only while one watches (a page that comes later has it within a cycle)
+    if (monitor && monitor->viewer_count() > 0 && !c.telemetry().empty()) latest_telemetry[r] = c.telemetry();
     inactive[r] = false;
     missed[r] = 0;
     if (c.cycle() == core.state().cycle) {

@@ -208,6 +208,11 @@ TEST(BotScenario, AWholeMatchCoordinatesInterceptionAndReportsTheLogsResult) {
   std::string report = out.substr(at + 5, out.find('\n', at) - at - 5);
   report.replace(report.rfind(".mslog"), 6, ".oracle.json");
   EXPECT_TRUE(std::filesystem::exists(report)) << report;
+  // progress on stderr (plain lines, not a terminal): the match's sim seconds, the oracle's roll-outs
+  const std::string err = match.stderr_text();
+  EXPECT_NE(err.find("midsize-match: 85/85 sim s, "), std::string::npos) << err;  // two halves of 40 s and the break
+  EXPECT_NE(err.find("midsize-match: oracle: "), std::string::npos) << err;
+  EXPECT_EQ(err.find('\r'), std::string::npos) << "no terminal codes in a file";
 }
 
 // A series over two seeds under two time models: every match played and

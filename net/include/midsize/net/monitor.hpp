@@ -29,14 +29,10 @@
 #include <string>
 #include <string_view>
 
+#include "midsize/net/ports.hpp"
 #include "midsize/v1/midsize.pb.h"
 
 namespace midsize::net {
-
-/// midsize-server's monitor port unless told otherwise (its match port is 28700).
-constexpr std::uint16_t kDefaultMonitorPort = 28780;
-/// midsize-replay play's.
-constexpr std::uint16_t kDefaultReplayMonitorPort = 28781;
 
 struct MonitorOptions {
   std::string bind_address = "127.0.0.1";  // loopback unless asked otherwise

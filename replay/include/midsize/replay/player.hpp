@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "midsize/net/ports.hpp"
 #include "midsize/wire/log.hpp"
 
 namespace midsize::replay {
@@ -28,7 +29,7 @@ struct PlayerOptions {
   std::size_t max_queue_bytes = 4u << 20;  // per session: a slower reader is dropped
   /// The web monitor (docs/monitor.md): the page on its own port, with seek and speed.
   bool http = true;
-  std::uint16_t http_port = 28781;   // 0: a free one
+  std::uint16_t http_port = net::kDefaultReplayMonitorPort;  // 0: a free one
   bool http_port_required = false;   // asked for by name: a busy port fails listen()
   std::string http_bind_address;     // "": that of bind_address
 };

@@ -16,13 +16,14 @@
 #include <vector>
 
 #include "midsize/groundtruth/frame.hpp"
+#include "midsize/net/ports.hpp"
 #include "midsize/sim/match_model.hpp"
 
 namespace midsize::server {
 
 struct ServerOptions {
   std::string bind_address = "127.0.0.1";  // loopback unless asked otherwise
-  std::uint16_t port = 28700;              // 0: the system picks a free one
+  std::uint16_t port = net::kDefaultServerPort;  // 0: the system picks a free one
   /// Called every `progress_every_s` wall seconds until the match ends with
   /// the sim time and the planned end (two halves and the break), s; may be empty.
   std::function<void(double sim_s, double end_s)> progress;
@@ -62,7 +63,7 @@ struct ServerOptions {
   std::optional<groundtruth::SslVisionTarget> ssl_vision = groundtruth::SslVisionTarget{};
   /// The web monitor (docs/monitor.md): the page and its WebSocket on its own port.
   bool http = true;
-  std::uint16_t http_port = 28780;   // 0: a free one
+  std::uint16_t http_port = net::kDefaultMonitorPort;  // 0: a free one
   bool http_port_required = false;   // asked for by name: a busy port fails the start (else a warning)
   bool http_port_fallback = false;   // a busy port: take a free one instead (a warning)
   std::string http_bind_address;     // "": the match's bind address
