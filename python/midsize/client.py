@@ -141,6 +141,29 @@ class _Session:
         elif env.HasField("error"):
             self.errors.append(env.error)
 
+    def _next(self, field, timeout_s):
+        """The next Envelope's `field` (percept, world); None at the end or when the time ran out."""
+        while True:
+            env = self.conn.receive(timeout_s)
+            if env is None:
+                return None
+            if env.HasField(field):
+                return getattr(env, field)
+            self._keep(env)
+
+    def _reply(self, env, what):
+        """Sends a request and waits for its ControlReply; a refusal raises Refused."""
+        self.conn.send(env)
+        while True:
+            reply = self.conn.receive(timeout_s=10.0)
+            if reply is None:
+                raise ConnectionError("no answer to the " + what)
+            if reply.HasField("control_reply"):
+                return reply.control_reply
+            if reply.HasField("error"):  # the request itself refused
+                raise Refused(pb.ErrorCode.Name(reply.error.code), reply.error.message)
+            self._keep(reply)
+
     def close(self):
         self.conn.close()
 
@@ -154,13 +177,7 @@ class Agent(_Session):
 
     def next_percept(self, timeout_s=None):
         """The next Percept; None when the match is over (the server closed) or the time ran out."""
-        while True:
-            env = self.conn.receive(timeout_s)
-            if env is None:
-                return None
-            if env.HasField("percept"):
-                return env.percept
-            self._keep(env)
+        return self._next("percept", timeout_s)
 
     def command(self, cycle, v_mps=0.0, omega_radps=0.0, kick_speed_mps=0.0, pan_rad=0.0, radio=b"",
                 telemetry=None):
@@ -185,13 +202,7 @@ class Observer(_Session):
 
     def next_frame(self, timeout_s=None):
         """The next WorldFrame; None when the match is over or the time ran out."""
-        while True:
-            env = self.conn.receive(timeout_s)
-            if env is None:
-                return None
-            if env.HasField("world"):
-                return env.world
-            self._keep(env)
+        return self._next("world", timeout_s)
 
 
 class Control(_Session):
@@ -203,16 +214,8 @@ class Control(_Session):
     def _request(self, fill):
         env = pb.Envelope()
         fill(env.control)
-        self.conn.send(env)
-        while True:
-            reply = self.conn.receive(timeout_s=10.0)
-            if reply is None:
-                raise ConnectionError("no answer to the control request")
-            if reply.HasField("control_reply"):
-                return reply.control_reply.ok, reply.control_reply.message
-            if reply.HasField("error"):  # the request itself refused
-                raise Refused(pb.ErrorCode.Name(reply.error.code), reply.error.message)
-            self._keep(reply)
+        reply = self._reply(env, "control request")
+        return reply.ok, reply.message
 
     def pause(self):
         return self._request(lambda r: setattr(r, "pause", True))
@@ -255,16 +258,7 @@ class Referee(_Session):
         req.for_both_teams = team_index is None
         if team_index is not None:
             req.team = team_index
-        self.conn.send(env)
-        while True:
-            reply = self.conn.receive(timeout_s=10.0)
-            if reply is None:
-                raise ConnectionError("no answer to the referee command")
-            if reply.HasField("control_reply"):
-                return True, reply.control_reply.message
-            if reply.HasField("error"):  # the command contradicts the state of play, or is not allowed
-                raise Refused(pb.ErrorCode.Name(reply.error.code), reply.error.message)
-            self._keep(reply)
+        return True, self._reply(env, "referee command").message
 
 
 def radio_payload(belief):

@@ -5,8 +5,6 @@
 // programs; a new program gets a row.
 
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -21,6 +19,7 @@
 #include "midsize/cli/cli.hpp"
 #include "midsize/cli/progress.hpp"
 #include "support/child_process.hpp"
+#include "support/loopback.hpp"
 
 namespace mc = midsize::cli;
 namespace mt = midsize::test;
@@ -90,15 +89,9 @@ Outcome run(const std::string& binary, const std::vector<std::string>& args) {
 
 /// A loopback port nothing listens on (bound, then closed again).
 std::uint16_t closed_port() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t len = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  ::close(fd);
-  return ntohs(a.sin_port);
+  std::uint16_t port = 0;
+  ::close(mt::bound_loopback_socket(SOCK_STREAM, port));
+  return port;
 }
 
 /// Option and positional lines of a help text that have no description.

@@ -16,6 +16,7 @@
 
 #include "midsize/client/connection.hpp"
 #include "midsize/replay/groundtruth.hpp"
+#include "loopback.hpp"
 #include "server_process.hpp"
 #include "ssl_vision.pb.h"
 
@@ -41,16 +42,7 @@ teams:
 
 /// A UDP socket on loopback that collects datagrams.
 struct UdpSink {
-  UdpSink() {
-    fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    socklen_t len = sizeof a;
-    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-    port = ntohs(a.sin_port);
-  }
+  UdpSink() { fd = midsize::test::bound_loopback_socket(SOCK_DGRAM, port); }
   ~UdpSink() { ::close(fd); }
   std::vector<std::string> drain() {
     std::vector<std::string> out;
