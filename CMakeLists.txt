@@ -42,6 +42,7 @@ add_subdirectory(client)
 add_subdirectory(server)
 add_subdirectory(replay)
 add_subdirectory(agents)
+add_subdirectory(planning)
 add_subdirectory(experiments)
 add_subdirectory(python)
 

@@ -32,8 +32,8 @@ int main(int argc, char** argv) {
   sim.match_file = midsize::sim::default_config_dir() + "/matches/msl-5v5.yaml";
   midsize::bench::NetSuiteSettings net;
   net.match_file = sim.match_file;
-  app.add_option("--suite", suite, "suite to run: sim, net, web, replay, groundtruth, bots or learn")
-      ->check(CLI::IsMember({"sim", "net", "web", "replay", "groundtruth", "bots", "learn"}));
+  app.add_option("--suite", suite, "suite to run: sim, net, web, replay, groundtruth, bots, learn or planning")
+      ->check(CLI::IsMember({"sim", "net", "web", "replay", "groundtruth", "bots", "learn", "planning"}));
   app.add_option("--realtime-cycles", net.realtime_cycles, "net: cycles per realtime run (0: skip)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--realtime-runs", net.realtime_runs, "net: realtime runs")
@@ -64,7 +64,10 @@ int main(int argc, char** argv) {
     midsize::bench::LearnSuiteSettings learn;
     learn.match_file = midsize::sim::default_config_dir() + "/matches/msl-5v5.yaml";
     if (suite == "learn" && sim.runs != 5) learn.runs = sim.runs;
-    out = suite == "learn"         ? midsize::bench::run_learn_suite(learn)
+    midsize::bench::PlanningSuiteSettings planning;
+    if (suite == "planning" && sim.runs != 5) planning.runs = sim.runs;
+    out = suite == "planning"      ? midsize::bench::run_planning_suite(planning)
+          : suite == "learn"       ? midsize::bench::run_learn_suite(learn)
           : suite == "bots"        ? midsize::bench::run_bots_suite(bots)
           : suite == "net"         ? midsize::bench::run_net_suite(net)
           : suite == "web"         ? midsize::bench::run_web_suite(net)

@@ -69,4 +69,12 @@ struct LearnSuiteSettings {
 /// Snapshots, episodes and learning: sim_restore_us, gather_1000_gotopose_s, …
 nlohmann::json run_learn_suite(const LearnSuiteSettings& settings);
 
+struct PlanningSuiteSettings {
+  int runs = 5;
+};
+
+/// Subgoal refinement with the shipped AGILO models: refine_ga_ms (2 free
+/// parameters), refine_ga_8_params_ms, refine_sampling_1000_ms, refine_analytic_ms.
+nlohmann::json run_planning_suite(const PlanningSuiteSettings& settings);
+
 }  // namespace midsize::bench

@@ -81,6 +81,10 @@ if(NOT MIDSIZE_FUZZ)
   endforeach()
 
   # the layering check reads docs/architecture.md's table and every library's includes
+  add_executable(midsize_planning_tests planning/planning_test.cpp)
+  target_link_libraries(midsize_planning_tests PRIVATE midsize::planning GTest::gtest_main)
+  gtest_discover_tests(midsize_planning_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
   add_executable(midsize_cli_tests cli/conventions_test.cpp)
   target_link_libraries(midsize_cli_tests PRIVATE midsize::cli GTest::gtest_main)
   target_include_directories(midsize_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
