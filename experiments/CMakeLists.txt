@@ -2,14 +2,14 @@
 # jobs, samples at 10 Hz), the features of the seed's action models, and
 # the chapters' experiments; midsize-learn is its program.
 add_library(midsize_experiments src/episodes.cpp src/ch4.cpp src/ch7.cpp src/import.cpp src/rollout.cpp
-  src/oracle.cpp src/series.cpp src/shards.cpp)
+  src/oracle.cpp src/series.cpp src/shards.cpp src/ch5.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 add_library(midsize::experiments ALIAS midsize_experiments)
 target_include_directories(midsize_experiments
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(midsize_experiments
-  PUBLIC midsize::sim midsize::models midsize::agents  # an episode's goal carries the robot's motion limits
+  PUBLIC midsize::sim midsize::models midsize::agents midsize::planning  # an episode's goal carries the robot's motion limits
     midsize::wire nlohmann_json::nlohmann_json  # the oracle reads a recording and reports in JSON
   PRIVATE midsize::replay Threads::Threads)  # the oracle re-simulates with the replay's core
 

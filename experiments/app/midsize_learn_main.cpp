@@ -18,6 +18,7 @@
 #include "midsize/cli/cli.hpp"
 #include "midsize/cli/progress.hpp"
 #include "midsize/experiments/ch4.hpp"
+#include "midsize/experiments/ch5.hpp"
 #include "midsize/experiments/ch7.hpp"
 #include "midsize/experiments/episodes.hpp"
 #include "midsize/experiments/import.hpp"
@@ -114,7 +115,7 @@ int main(int argc, char** argv) {
   auto* reproduce = app.add_subcommand("reproduce", "reproduce a chapter of the dissertation");
   std::string chapter;
   bool no_plots = false, quiet = false;
-  reproduce->add_option("chapter", chapter, "ch4 or ch7")->required()->check(CLI::IsMember({"ch4", "ch7"}));
+  reproduce->add_option("chapter", chapter, "ch4, ch5 or ch7")->required()->check(CLI::IsMember({"ch4", "ch5", "ch7"}));
   reproduce->add_option("--seed", seed, "master seed");
   reproduce->add_option("--jobs", jobs, "threads (the results do not depend on it)")->check(CLI::PositiveNumber);
   reproduce->add_option("--out", out, "output directory (default results/CHAPTER)");
@@ -130,7 +131,7 @@ int main(int argc, char** argv) {
   merge->add_option("--out", out, "output directory (default results/CHAPTER, the shards' chapter)");
   merge->add_option("--jobs", jobs, "threads")->check(CLI::PositiveNumber);
   int reproduce_episodes = 0, collision_runs = 1000, curve_seeds = 5, repeat_pairs = 300;
-  reproduce->add_option("--episodes", reproduce_episodes, "n_e of every Table 4.3 row (default: 20000 goToPose, 2000 the others)")->check(CLI::PositiveNumber);
+  reproduce->add_option("--episodes", reproduce_episodes, "ch4: n_e of every Table 4.3 row (default: 20000 goToPose, 2000 the others); ch5: Table 5.1's episodes (default 1000)")->check(CLI::PositiveNumber);
   reproduce->add_option("--collision-runs", collision_runs, "Table 4.4 training (and test) runs")->check(CLI::PositiveNumber);
   reproduce->add_option("--repeat-pairs", repeat_pairs,
                         "per Table 4.3 row, starts run twice under other noise (the error's floor; 0: none)")
@@ -327,6 +328,12 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "midsize-learn: --shard %s does not exist: shard i/n needs 1 <= i <= n\n", shard.c_str());
       return 2;
     }
+  }
+  if (*reproduce && chapter == "ch5") {
+    experiments::Ch5Options o;
+    chapter_options(o);
+    if (reproduce_episodes > 0) o.episodes = reproduce_episodes;
+    return print_summary(experiments::reproduce_ch5(o));
   }
   if (*reproduce && chapter == "ch7") {
     experiments::Ch7Options o;
