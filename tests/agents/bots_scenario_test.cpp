@@ -302,6 +302,7 @@ TEST(BotScenario, ABotPlaysWithTheLearnedTimeModelAndRefusesAnUnknownOne) {
   ASSERT_TRUE(server.ready());
   std::string err;
   EXPECT_EQ(run_bot("midsize-agilo", server, {"--time-model", "learned"}, &err), 0) << err;
+  EXPECT_NE(err.find("midsize-agilo: joined match 'lone' as Solo #2"), std::string::npos) << "it says when it joined: " << err;
   auto log = log_of(server);
   ASSERT_TRUE(log);
   bool scored = false;

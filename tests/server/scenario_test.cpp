@@ -214,6 +214,8 @@ TEST(ServerScenario, JoinTimeoutStartsWithUnclaimedRobotsStandingStill) {
   for (int k = 0; k < 10; ++k) ASSERT_TRUE(blue1.play()) << "cycle " << k;
   EXPECT_TRUE(blue1.cycles_consecutive);
   EXPECT_NE(srv.log().find("EVENT_KIND_MATCH_STARTED"), std::string::npos);
+  // before the start it said whom it still waited for, robot by robot
+  EXPECT_NE(srv.log().find("blue 1 claimed; robots to be claimed: blue 2, red 1"), std::string::npos) << srv.log();
 }
 
 TEST(ServerScenario, DisconnectStopsTheRobotAndTheTokenReclaimsIt) {
