@@ -21,11 +21,6 @@
 namespace midsize::bench {
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
 models::ModelTree shipped(const std::string& name) {
   const std::string file = agents::shipped_model_file("agilo", name);
   std::ifstream in(file);

@@ -21,12 +21,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 namespace ms = midsize::sim;
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 /// Keeps every step's body inputs, flat.
 class InputRecorder : public ms::BodyInputSink {
  public:

@@ -2,10 +2,20 @@
 // Benchmark suites of midsize-bench. Each returns one JSON object that
 // echoes its settings and reports medians.
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace midsize::bench {
+
+/// The median of the runs (the mean of the middle two for an even count); 0 for none.
+inline double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
 
 /// Progress across the measured runs, printed by midsize-bench on stderr:
 /// a suite plans its runs before each loop and counts each one as it ends.
