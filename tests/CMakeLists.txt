@@ -95,6 +95,7 @@ if(NOT MIDSIZE_FUZZ)
     midsize-minimal-bot)
   if(TARGET midsize-bench)
     add_dependencies(midsize_cli_tests midsize-bench midsize-bench-client)
+    target_compile_definitions(midsize_cli_tests PRIVATE MIDSIZE_HAVE_BENCH=1)
   endif()
   gtest_discover_tests(midsize_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 

@@ -55,13 +55,15 @@ const std::vector<Program>& programs() {
       {"midsize-groundtruth", "midsize-groundtruth", {"check", "eval", "calibrate"},
        {"eval", "--static-frames", "few"}, {"check", "--config", "/nonexistent/m.yaml"}, {}, {"check"}},
       {"midsize-sim", "midsize-sim", {}, {"--duration", "long"}, {"--config", "/nonexistent/m.yaml"}, {}, {"--duration", "1"}},
-      {"midsize-bench", "midsize-bench", {}, {"--suite", "everything"}, {"--config", "/nonexistent/m.yaml"}, {}, {"--suite", "sim"}},
-      {"midsize-bench-client", "midsize-bench-client", {}, {"--team", "A", "--number", "x"}, {},
-       {"--team", "A", "--number", "1", "--token", "t"}, {"--server", "127.0.0.1:1", "--team", "A", "--number", "1", "--token", "t"}},
       {"midsize-learn", "midsize-learn", {"gather", "train", "eval", "show", "import", "reproduce", "merge"},
        {"gather", "--episodes", "many", "--out", "x"}, {}, {}, {"show", "--model", "x.json"}},
       {"midsize-minimal-bot", "minimal_bot", {}, {"--number", "x"}, {},
        {"--team", "A", "--number", "1", "--token", "t"}, {"--team", "A", "--number", "1", "--token", "t"}},
+#ifdef MIDSIZE_HAVE_BENCH  // the benchmarks are not built in every tree (not in the sanitizer build)
+      {"midsize-bench", "midsize-bench", {}, {"--suite", "everything"}, {"--config", "/nonexistent/m.yaml"}, {}, {"--suite", "sim"}},
+      {"midsize-bench-client", "midsize-bench-client", {}, {"--team", "A", "--number", "x"}, {},
+       {"--team", "A", "--number", "1", "--token", "t"}, {"--server", "127.0.0.1:1", "--team", "A", "--number", "1", "--token", "t"}},
+#endif
   };
   return table;
 }
@@ -196,7 +198,11 @@ TEST(CliConventions, EveryClientTakesServerHostPortAndSaysWhenItCannotReachIt) {
     EXPECT_EQ(none.status, 3) << none.err;
     EXPECT_NE(none.err.find(closed), std::string::npos) << none.err;
   }
+#ifdef MIDSIZE_HAVE_BENCH
   EXPECT_EQ(clients, 6);
+#else
+  EXPECT_EQ(clients, 5);
+#endif
 }
 
 TEST(CliServerAddress, ParsesHostPortAndRefusesTheRestWithTheReason) {
