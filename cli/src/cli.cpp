@@ -22,10 +22,10 @@ void follow_convention(CLI::App& app, std::string_view program) {
   // the exit codes are the same for every program; say so where people look
   app.footer("\nExit status: 0 done, 1 the work failed, 2 bad usage or bad input, 3 cannot reach a "
              "server (docs/cli.md).\n");
-  // a parser error names the program, as every other error does
-  app.failure_message([name = std::string(program)](const CLI::App* failed, const CLI::Error& e) {
-    std::string where = failed != nullptr && failed->get_parent() != nullptr ? " " + failed->get_name() : "";
-    return name + where + ": " + e.what() + "\nRun with --help for more information.\n";
+  // a parser error names the program, as every other error does (CLI11 asks
+  // the top-level app for the message, whichever subcommand failed)
+  app.failure_message([name = std::string(program)](const CLI::App*, const CLI::Error& e) {
+    return name + ": " + e.what() + "\nRun with --help for more information.\n";
   });
 }
 
