@@ -11,6 +11,7 @@ a = args.parse_args()
 
 watch = midsize.Observer(a.server, name="observer.py")
 teams = [t.name for t in watch.welcome.match.teams]
+print("watching match '%s': %s against %s" % (watch.welcome.match.name, teams[0], teams[1]), flush=True)
 score = None
 while (frame := watch.next_frame()) is not None:
     now = (frame.referee.score_team0, frame.referee.score_team1)

@@ -126,6 +126,10 @@ with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "PYTHONPATH": package_dir}
         observer = subprocess.Popen([sys.executable, os.path.join(examples, "observer.py"), "--server", ready["listen"]],
                                     stdout=subprocess.PIPE, text=True, env=env)
+        # the bot starts only once the observer is in: a one-robot match starts with its robot
+        # and ends 4 sim seconds later, before a slow interpreter could say Hello
+        joined = observer.stdout.readline()
+        check(joined.startswith("watching match"), "the example observer joined: %r" % joined)
         bot = subprocess.run([sys.executable, os.path.join(examples, "bot.py"), "--server", ready["listen"], "--team",
                               "blue", "--number", "2", "--token", "py-blue"], capture_output=True, text=True,
                              timeout=120, env=env)
