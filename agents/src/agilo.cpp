@@ -133,7 +133,7 @@ class AgiloBrain final : public Brain {
       // a set piece's ball may be touched once: turn onto the target before touching it
       if (pass && !aimed) return {0.0, std::clamp(2.0 * err, -1.5, 1.5), 0, 0};
       if (aimed) return {pass ? 0.3 : 0.8, 0.0, kick, 0};
-      return dribble_ball(pose, plan.kick_target);
+      return dribble_ball(s.roster.me().limits, pose, s.belief.own_speed_mps(), plan.kick_target);
     }
     // close, behind the ball and roughly facing it: drive through it along the shot
     if ((ball - p).norm() < front + 0.5 && std::abs(to_ball) < 0.6 &&
@@ -235,11 +235,34 @@ Action go_to_pose(const MotionLimits& limits, const Eigen::Vector3d& pose, const
   return a;
 }
 
-Action dribble_ball(const Eigen::Vector3d& pose, const Eigen::Vector2d& target) {
-  // carry the ball in the rail, turning gently towards the target: a sharp
-  // turn or full speed off the target's bearing loses it
+Action dribble_ball(const MotionLimits& limits, const Eigen::Vector3d& pose, double speed_mps,
+                    const Eigen::Vector2d& target) {
   const double err = wrap_angle(bearing(pose.head<2>(), target) - pose.z());
-  return {std::abs(err) < 0.6 ? 1.0 : 0.5, std::clamp(1.5 * err, -1.2, 1.2), 0, 0};
+  if (limits.handler_grip_mps2 <= 0) {
+    // carry the ball in the passive rail, turning gently towards the target:
+    // a sharp turn or full speed off the target's bearing loses it
+    return {std::abs(err) < 0.6 ? 1.0 : 0.5, std::clamp(1.5 * err, -1.2, 1.2), 0, 0};
+  }
+  const double budget = 0.6 * limits.handler_grip_mps2;  // m/s², the rest for noise
+  const double reach = limits.reach_m;
+  const double v_now = std::max(0.0, speed_mps);
+  // sideways: at most 70 % of the budget, the turn round the robot alone at most half
+  const double lateral = 0.7 * budget;
+  double w = std::min({limits.max_omega_radps, std::sqrt(0.5 * budget / reach), std::abs(2.0 * err)});
+  if (v_now * w + w * w * reach > lateral)  // the largest w with v·w + w²·reach within it
+    w = (-v_now + std::sqrt(v_now * v_now + 4 * reach * lateral)) / (2 * reach);
+  const double omega = std::copysign(w, err);
+  // along: what the budget leaves, reached through the motors' lag
+  const double along = std::sqrt(std::max(0.0, budget * budget - std::pow(v_now * w + w * w * reach, 2)));
+  const double step = along * std::max(limits.response_lag_s, 0.05);
+  const double dribble_top = 0.8 * limits.max_speed_mps;
+  const double curve = w > 1e-6 ? (lateral - w * w * reach) / w : dribble_top;
+  // a turning circle through the target (radius d / (2 sin err)), not round it
+  const double d = (target - pose.head<2>()).norm();
+  const double through = std::abs(std::sin(err)) > 0.05 ? w * d / (2 * std::abs(std::sin(err))) : dribble_top;
+  const double wanted =
+      std::clamp(std::min({curve, through, dribble_top * std::max(0.0, std::cos(err))}), 0.0, dribble_top);
+  return {std::clamp(wanted, v_now - step, v_now + step), omega, 0, 0};
 }
 
 std::unique_ptr<Brain> make_brain(const Roster& roster, std::optional<PoseGoal> fixed_goal) {

@@ -31,6 +31,7 @@ MotionLimits MotionLimits::of(const v1::RobotTypeParams& type, double ball_radiu
   m.max_alpha_radps2 = type.max_alpha_radps2();
   m.response_lag_s = type.response_lag_s();
   m.reach_m = 0.5 * type.length_m() + ball_radius_m;
+  m.handler_grip_mps2 = type.handler_grip_mps2();
   return m;
 }
 
@@ -64,7 +65,7 @@ struct Question {
   BallMotion ball;
   bool operator==(const Question& o) const { return std::memcmp(this, &o, sizeof(Question)) == 0; }
 };
-static_assert(std::is_trivially_copyable_v<Question> && sizeof(Question) == 16 * sizeof(double),
+static_assert(std::is_trivially_copyable_v<Question> && sizeof(Question) == 17 * sizeof(double),
               "no padding: the questions compare by their bytes");
 
 }  // namespace

@@ -16,6 +16,8 @@ handler:
   depth_m: 0.06       # [msl] the ball may enter the hull by <= 1/3 of its diameter (0.073 m)
   mouth_m: 0.30       # [assumed] opening between the rail tips
   throat_m: 0.14      # [assumed] flat kicker plate between the rail arms
+  grip_mps2: 0        # [seed] passive; 2.5 gives it rollers that keep the ball in turns
+                      # (docs/experiments.md, Chapter 5: not the default yet)
 drive:                # [seed] motor command [v, omega], differential drive
   max_speed_mps: 1.6          # [assumed]
   max_reverse_speed_mps: 0.8  # [assumed]

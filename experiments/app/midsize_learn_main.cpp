@@ -143,6 +143,12 @@ int main(int argc, char** argv) {
   reproduce->add_option("--approach-min-examples", approach_min_examples,
                         "ch4: the values of WEKA's -M the approachBall row chooses among with n_i (default 4 20 100)")
       ->check(CLI::Range(2, 100000));
+  int ch5_waypoint_episodes = 0;
+  bool ch5_full = false;
+  reproduce->add_option("--waypoint-episodes", ch5_waypoint_episodes,
+                        "ch5: Tables 5.2(b)/5.3's drives through four way-points (default 100, --full 1000)")
+      ->check(CLI::PositiveNumber);
+  reproduce->add_flag("--full", ch5_full, "ch5: the 1000-episode version of Tables 5.2(b)/5.3");
   int ch7_configurations = 1000;
   double ch7_dynamic_s = 1800;
   std::vector<std::string> ch7_teams;
@@ -333,6 +339,8 @@ int main(int argc, char** argv) {
     experiments::Ch5Options o;
     chapter_options(o);
     if (reproduce_episodes > 0) o.episodes = reproduce_episodes;
+    if (ch5_full) o.waypoint_episodes = 1000;
+    if (ch5_waypoint_episodes > 0) o.waypoint_episodes = ch5_waypoint_episodes;
     return print_summary(experiments::reproduce_ch5(o));
   }
   if (*reproduce && chapter == "ch7") {

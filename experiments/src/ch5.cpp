@@ -130,7 +130,9 @@ void execute(const Setup& s, const Ch5Options& o, const Ch5Episode& e, SequenceR
       run.failure = "dribble timed out";
       return;
     }
-    step(agents::agilo::dribble_ball(pose(), {e.destination_x_m, e.destination_y_m}));
+    const sim::RobotState& now = sim.state().robots[0];
+    const double forward = now.velocity.x * std::cos(now.pose.theta) + now.velocity.y * std::sin(now.pose.theta);
+    step(agents::agilo::dribble_ball(s.limits, pose(), forward, {e.destination_x_m, e.destination_y_m}));
   }
   run.dribble_s = sim.state().time_s - t1;
   run.completed = true;
@@ -154,6 +156,129 @@ Ch5Episode draw_episode(const sim::MatchModel& lab, std::uint64_t seed, std::uin
         std::hypot(e.destination_x_m - e.ball_x_m, e.destination_y_m - e.ball_y_m) > 1.0)
       return e;
   }
+}
+
+constexpr double kMaxWaypointSpeed_mps = 1.0;  // the goToPose model learned v_g in [0, 1] m/s
+constexpr double kHeadingTolerance_rad = 0.25;  // a pose reached: as the goToPose episodes end
+
+// the seed's Tables 5.2(b)/5.3, soccer: mean totals by horizon, each action's (h = 1, 2), improvements
+constexpr double kSeedWaypointT[kWaypoints] = {22.7, 20.3, 20.2, 20.2};
+constexpr double kSeedWaypointImprovement[kWaypoints] = {0, 0.106, 0.007, 0.002};
+constexpr double kSeedWaypointP[kWaypoints] = {1, 0.000, 0.001, 0.053};
+constexpr double kSeedWaypointActions[2][kWaypoints] = {{4.2, 6.0, 5.8, 6.7}, {4.8, 4.9, 5.6, 5.0}};
+
+/// The start and four way-points of episode `index`, from the master seed alone:
+/// inside the field, each way-point at least a metre from the point before it.
+WaypointEpisode draw_waypoints(const sim::MatchModel& lab, std::uint64_t seed, std::uint32_t index) {
+  detail::Draws draws(seed ^ 0x5ec53ULL, index);
+  const double hx = lab.field.half_length(), hy = lab.field.half_width();
+  WaypointEpisode e;
+  e.index = index;
+  e.robot_x_m = draws.uniform(-hx + 0.5, hx - 0.5);
+  e.robot_y_m = draws.uniform(-hy + 0.5, hy - 0.5);
+  e.robot_theta_rad = draws.uniform(-kPi, kPi);
+  double x = e.robot_x_m, y = e.robot_y_m;
+  for (int w = 0; w < kWaypoints; ++w) {
+    do {
+      e.x_m[w] = draws.uniform(-hx + 1.0, hx - 1.0);
+      e.y_m[w] = draws.uniform(-hy + 1.0, hy - 1.0);
+    } while (std::hypot(e.x_m[w] - x, e.y_m[w] - y) < 1.0);
+    x = e.x_m[w];
+    y = e.y_m[w];
+  }
+  return e;
+}
+
+/// Way-point w's free heading and speed: ids 2w + 1 and 2w + 2.
+int heading_id(int w) { return 2 * w + 1; }
+int speed_id(int w) { return 2 * w + 2; }
+
+/// The goToPose actions from way-point `first` on, the robot now in `now`.
+planning::Sequence waypoint_sequence(const Setup& s, const WaypointEpisode& e, int first,
+                                     const agents::RobotMotion& now) {
+  planning::Sequence q;
+  for (int w = first; w < kWaypoints; ++w) {
+    q.free[heading_id(w)] = {-kPi, kPi, true};
+    q.free[speed_id(w)] = {0.0, kMaxWaypointSpeed_mps};
+    const double gx = e.x_m[w], gy = e.y_m[w];
+    if (w == first) {
+      q.steps.push_back({"goToPose", {heading_id(w), speed_id(w)},
+                         [&s, now, gx, gy](std::span<const double> p) -> std::optional<double> {
+                           return s.approach.predict(agents::go_to_pose_features(now, gx, gy, p[0], p[1]));
+                         }, {}});
+      continue;
+    }
+    const double fx = e.x_m[w - 1], fy = e.y_m[w - 1];
+    q.steps.push_back({"goToPose", {heading_id(w - 1), speed_id(w - 1), heading_id(w), speed_id(w)},
+                       [&s, fx, fy, gx, gy](std::span<const double> p) -> std::optional<double> {
+                         // it starts where the action before it ends: at that way-point, at its heading and speed
+                         const agents::RobotMotion from{fx, fy, p[0], p[1] * std::cos(p[0]), p[1] * std::sin(p[0])};
+                         return s.approach.predict(agents::go_to_pose_features(from, gx, gy, p[2], p[3]));
+                       }, {}});
+  }
+  return q;
+}
+
+/// Drives through the way-points with a receding horizon h: at each, the next
+/// h actions are refined from the state reached and the first is driven.
+void drive_waypoints(const Setup& s, const Ch5Options& o, const WaypointEpisode& e, int horizon, WaypointRun& run) {
+  sim::MatchModel model = s.lab;
+  model.seed = detail::chain_seed(o.seed ^ 0x5ec53ULL, e.index);  // the same noise for every horizon
+  sim::Simulation sim(model);
+  const sim::RobotId robot{0};
+  sim.place_robot(robot, {e.robot_x_m, e.robot_y_m, e.robot_theta_rad});
+  for (int w = 0; w < kWaypoints; ++w) {
+    const sim::RobotState& r = sim.state().robots[0];
+    const agents::RobotMotion now{r.pose.x, r.pose.y, r.pose.theta, r.velocity.x, r.velocity.y};
+    const planning::Sequence q = waypoint_sequence(s, e, w, now);
+    planning::RefineOptions ro;
+    ro.optimizer = o.optimizer;
+    ro.ga.seed = detail::chain_seed(o.seed ^ 0x5ec53ULL,
+                                    (static_cast<std::uint64_t>(e.index) * kWaypoints + static_cast<std::uint64_t>(w)) *
+                                            kWaypoints + static_cast<std::uint64_t>(horizon));
+    ro.sampling_seed = ro.ga.seed;
+    const auto refined = planning::refine(q, std::min(horizon, kWaypoints - w), ro);
+    if (!refined || !refined->found) {
+      run.failure = "no valid subgoal at way-point " + std::to_string(w + 1);
+      return;
+    }
+    run.heading_rad[w] = refined->values.at(heading_id(w));
+    run.speed_mps[w] = refined->values.at(speed_id(w));
+    run.predicted_s[w] = refined->step_predicted_s.front();
+    run.plan_s[w] = refined->predicted_s;
+    const agents::agilo::PoseGoal goal{{e.x_m[w], e.y_m[w]}, run.heading_rad[w], run.speed_mps[w]};
+    const double t0 = sim.state().time_s;
+    for (;;) {
+      const sim::Pose2& p = sim.state().robots[0].pose;
+      if (std::hypot(p.x - goal.position.x(), p.y - goal.position.y()) <= kTolerance_m &&
+          std::abs(std::remainder(p.theta - goal.theta_rad, 2 * kPi)) <= kHeadingTolerance_rad)
+        break;
+      if (sim.state().time_s - t0 >= o.timeout_s) {
+        run.failure = "way-point " + std::to_string(w + 1) + " timed out";
+        return;
+      }
+      const agents::Action a = agents::agilo::go_to_pose(s.limits, {p.x, p.y, p.theta}, goal);
+      sim::Command c;
+      c.v_mps = a.v_mps;
+      c.omega_radps = a.omega_radps;
+      sim.submit(robot, c);
+      sim.advance_cycle();
+    }
+    run.action_s[w] = sim.state().time_s - t0;
+  }
+  run.completed = true;
+}
+
+/// Runs `work(k)` for k = 0 … count − 1 on `jobs` threads; each k writes only its own results.
+void for_each_episode(int count, int jobs, const std::function<void(int)>& work) {
+  std::atomic<int> next{0};
+  auto loop = [&] {
+    for (int k; (k = next.fetch_add(1)) < count;) work(k);
+  };
+  std::vector<std::thread> threads;
+  for (int j = 1; j < std::clamp(jobs, 1, count); ++j) threads.emplace_back(loop);
+  loop();
+  for (std::thread& th : threads) th.join();
 }
 
 Result<Setup> set_up(const Ch5Options& o) {
@@ -223,35 +348,100 @@ Result<Table51> table_5_1(const Ch5Options& o) {
   for (std::thread& th : threads) th.join();
   if (!problem.empty()) return Result<Table51>::failure("ch5: " + problem);
 
-  std::vector<double> improvement, difference;
-  double sum1 = 0, sum2 = 0;
+  std::vector<double> base, refined;
   for (const Ch5Episode& e : t.episodes) {
     if (!e.greedy.completed || !e.refined.completed) continue;
-    sum1 += e.greedy.total_s();
-    sum2 += e.refined.total_s();
-    improvement.push_back(1.0 - e.refined.total_s() / e.greedy.total_s());
-    difference.push_back(e.greedy.total_s() - e.refined.total_s());
+    base.push_back(e.greedy.total_s());
+    refined.push_back(e.refined.total_s());
   }
-  t.compared = improvement.size();
+  t.compared = base.size();
   if (t.compared < 2) return t;  // nothing to compare: the episodes say why (their failures)
-  t.t_h1_s = sum1 / static_cast<double>(t.compared);
-  t.t_h2_s = sum2 / static_cast<double>(t.compared);
+  const PairedTimes c = compare_paired(base, refined);
+  t.t_h1_s = c.t_base_s;
+  t.t_h2_s = c.t_new_s;
+  t.improvement_eq53 = c.improvement_eq53;
+  t.improvement_lo = c.improvement_lo;
+  t.improvement_hi = c.improvement_hi;
+  t.p_value = c.p_value;
+  return t;
+}
+
+PairedTimes compare_paired(const std::vector<double>& base_s, const std::vector<double>& new_s) {
+  MIDSIZE_ASSERT(base_s.size() == new_s.size());
+  PairedTimes c;
+  c.n = base_s.size();
+  if (c.n < 2) return c;
+  std::vector<double> improvement, difference;
+  double sum_base = 0, sum_new = 0;
+  for (std::size_t k = 0; k < c.n; ++k) {
+    sum_base += base_s[k];
+    sum_new += new_s[k];
+    improvement.push_back(1.0 - new_s[k] / base_s[k]);
+    difference.push_back(base_s[k] - new_s[k]);
+  }
+  const double n = static_cast<double>(c.n);
+  c.t_base_s = sum_base / n;
+  c.t_new_s = sum_new / n;
   const Interval i = interval95(improvement);
-  t.improvement_eq53 = i.mean;
-  t.improvement_lo = i.lo;
-  t.improvement_hi = i.hi;
+  c.improvement_eq53 = i.mean;
+  c.improvement_lo = i.lo;
+  c.improvement_hi = i.hi;
   // the paired (dependent) t-test of the durations, two-sided
   const Interval d = interval95(difference);
   double ss = 0;
   for (double v : difference) ss += (v - d.mean) * (v - d.mean);
-  const double n = static_cast<double>(t.compared);
   const double sd = std::sqrt(ss / (n - 1));
   if (sd > 0) {
     const double stat = d.mean / (sd / std::sqrt(n));
     const boost::math::students_t dist(n - 1);
-    t.p_value = 2 * boost::math::cdf(boost::math::complement(dist, std::abs(stat)));
+    c.p_value = 2 * boost::math::cdf(boost::math::complement(dist, std::abs(stat)));
   } else {
-    t.p_value = d.mean == 0 ? 1.0 : 0.0;
+    c.p_value = d.mean == 0 ? 1.0 : 0.0;
+  }
+  return c;
+}
+
+Result<Table53> table_5_3(const Ch5Options& o) {
+  if (o.waypoint_episodes < 1) return Result<Table53>::failure("ch5: the way-point episodes must be at least 1");
+  if (o.optimizer == planning::Optimizer::kAnalytic)
+    return Result<Table53>::failure(
+        "ch5: the analytic minimiser is not exact for goToPose way-points: its features are not affine in the "
+        "heading at a way-point (App. C.3.4); use the genetic algorithm or sampling");
+  const Result<Setup> setup = set_up(o);
+  if (!setup) return Result<Table53>::failure(setup.error().message());
+  Table53 t;
+  t.optimizer = o.optimizer;
+  t.episodes.resize(static_cast<std::size_t>(o.waypoint_episodes));
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  for_each_episode(o.waypoint_episodes, o.jobs, [&](int k) {
+    WaypointEpisode e = draw_waypoints(setup->lab, o.seed, static_cast<std::uint32_t>(k));
+    for (int h = 1; h <= kWaypoints; ++h) drive_waypoints(*setup, o, e, h, e.runs[h - 1]);
+    t.episodes[static_cast<std::size_t>(k)] = e;
+    const int d = ++done;
+    if (o.count) {
+      const std::lock_guard lock(progress_mutex);
+      o.count(static_cast<std::uint64_t>(d), static_cast<std::uint64_t>(o.waypoint_episodes));
+    }
+  });
+  std::vector<const WaypointEpisode*> compared;
+  for (const WaypointEpisode& e : t.episodes)
+    if (std::all_of(std::begin(e.runs), std::end(e.runs), [](const WaypointRun& r) { return r.completed; }))
+      compared.push_back(&e);
+  t.compared = compared.size();
+  for (int h = 1; h <= kWaypoints; ++h) {
+    HorizonRow row;
+    row.horizon = h;
+    std::vector<double> previous, now;
+    for (const WaypointEpisode* e : compared) {
+      const WaypointRun& r = e->runs[h - 1];
+      now.push_back(r.total_s());
+      if (h > 1) previous.push_back(e->runs[h - 2].total_s());
+      for (int w = 0; w < kWaypoints; ++w) row.action_s[w] += r.action_s[w] / static_cast<double>(t.compared);
+      row.t_s += r.total_s() / static_cast<double>(t.compared);
+    }
+    if (h > 1) row.against_previous = compare_paired(previous, now);
+    t.rows.push_back(row);
   }
   return t;
 }
@@ -291,6 +481,70 @@ Result<std::string> reproduce_ch5(const Ch5Options& o) {
   }
   if (auto ok = models::write_text_file(o.out_dir + "/episodes_5_1.csv", csv.str()); !ok)
     return Result<std::string>::failure(ok.error().message());
+  if (o.progress)
+    o.progress("Tables 5.2(b)/5.3: " + std::to_string(o.waypoint_episodes) + " drives through four way-points, h = 1 … 4");
+  const Result<Table53> w = table_5_3(o);
+  if (!w) return Result<std::string>::failure(w.error().message());
+  json rows = json::array();
+  std::string rows_text;
+  for (const HorizonRow& r : w->rows) {
+    const int k = r.horizon - 1;
+    json row = {{"horizon", r.horizon},
+                {"n", w->compared},
+                {"t_s", r.t_s},
+                {"action_s", std::vector<double>(std::begin(r.action_s), std::end(r.action_s))},
+                {"seed", {{"t_s", kSeedWaypointT[k]}}}};
+    if (r.horizon <= 2)
+      row["seed"]["action_s"] = std::vector<double>(std::begin(kSeedWaypointActions[k]), std::end(kSeedWaypointActions[k]));
+    char text[320];
+    if (r.horizon > 1) {
+      const PairedTimes& c = r.against_previous;
+      row["against_horizon"] = r.horizon - 1;
+      row["improvement_eq53"] = c.improvement_eq53;
+      row["improvement_ci95"] = {c.improvement_lo, c.improvement_hi};
+      row["p_value"] = c.p_value;
+      row["seed"]["improvement_eq53"] = kSeedWaypointImprovement[k];
+      row["seed"]["p_value"] = kSeedWaypointP[k];
+      std::snprintf(text, sizeof text, "  h = %d: %.2f s (%.2f/%.2f/%.2f/%.2f), against h = %d %.1f %% [%.1f, %.1f], p %.2g; the seed's %.1f s, %.1f %%, p %.3f\n",
+                    r.horizon, r.t_s, r.action_s[0], r.action_s[1], r.action_s[2], r.action_s[3], r.horizon - 1,
+                    100 * c.improvement_eq53, 100 * c.improvement_lo, 100 * c.improvement_hi, c.p_value,
+                    kSeedWaypointT[k], 100 * kSeedWaypointImprovement[k], kSeedWaypointP[k]);
+    } else {
+      std::snprintf(text, sizeof text, "  h = 1: %.2f s (%.2f/%.2f/%.2f/%.2f); the seed's %.1f s (4.2/6.0/5.8/6.7)\n", r.t_s,
+                    r.action_s[0], r.action_s[1], r.action_s[2], r.action_s[3], kSeedWaypointT[0]);
+    }
+    rows_text += text;
+    rows.push_back(row);
+  }
+  const json table53 = {{"n", w->compared}, {"episodes", w->episodes.size()}, {"optimizer", planning::name(w->optimizer)},
+                        {"seed_n", 100}, {"horizons", rows}};
+  if (auto ok = models::write_text_file(o.out_dir + "/table_5_3.json", table53.dump(1) + "\n"); !ok)
+    return Result<std::string>::failure(ok.error().message());
+  std::ostringstream csv53;
+  csv53.precision(17);
+  csv53 << "episode,robot_x_m,robot_y_m,robot_theta_rad";
+  for (int k = 1; k <= kWaypoints; ++k) csv53 << ",waypoint" << k << "_x_m,waypoint" << k << "_y_m";
+  for (int h = 1; h <= kWaypoints; ++h) {
+    for (int k = 1; k <= kWaypoints; ++k)
+      csv53 << ",h" << h << "_heading" << k << "_rad,h" << h << "_speed" << k << "_mps,h" << h << "_action" << k
+            << "_s,h" << h << "_predicted" << k << "_s,h" << h << "_plan" << k << "_s";
+    csv53 << ",h" << h << "_completed,h" << h << "_failure";
+  }
+  csv53 << '\n';
+  for (const WaypointEpisode& e : w->episodes) {
+    csv53 << e.index << ',' << e.robot_x_m << ',' << e.robot_y_m << ',' << e.robot_theta_rad;
+    for (int k = 0; k < kWaypoints; ++k) csv53 << ',' << e.x_m[k] << ',' << e.y_m[k];
+    for (const WaypointRun& r : e.runs) {
+      for (int k = 0; k < kWaypoints; ++k)
+        csv53 << ',' << r.heading_rad[k] << ',' << r.speed_mps[k] << ',' << r.action_s[k] << ',' << r.predicted_s[k]
+              << ',' << r.plan_s[k];
+      csv53 << ',' << (r.completed ? 1 : 0) << ',' << r.failure;
+    }
+    csv53 << '\n';
+  }
+  if (auto ok = models::write_text_file(o.out_dir + "/episodes_5_3.csv", csv53.str()); !ok)
+    return Result<std::string>::failure(ok.error().message());
+
   char host[256] = {};
   ::gethostname(host, sizeof host - 1);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -304,7 +558,10 @@ Result<std::string> reproduce_ch5(const Ch5Options& o) {
                 planning::name(t->optimizer), t->compared, t->episodes.size(), t->t_h1_s, t->t_h2_s,
                 100 * t->improvement_eq53, 100 * t->improvement_lo, 100 * t->improvement_hi, t->p_value, kSeedN,
                 kSeedTh1, kSeedTh2, 100 * kSeedImprovement, kSeedP);
-  return std::string(line) + "results: " + o.out_dir + "/table_5_1.json (" + sim::format_number(wall_s, 1) + " s)\n";
+  char head53[160];
+  std::snprintf(head53, sizeof head53, "Tables 5.2(b)/5.3 (four goToPose way-points; %s): n %zu of %zu\n",
+                planning::name(w->optimizer), w->compared, w->episodes.size());
+  return std::string(line) + head53 + rows_text + "results: " + o.out_dir + "/table_5_1.json (" + sim::format_number(wall_s, 1) + " s)\n";
 }
 
 }  // namespace midsize::experiments

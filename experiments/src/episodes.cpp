@@ -186,6 +186,13 @@ class Chain {
     return std::abs(wrap(g.theta_rad - r.pose.theta)) <= options_.heading_tolerance_rad;
   }
 
+  /// The robot's true forward speed (the belief's when driven from it).
+  double forward_speed() const {
+    if (belief_) return belief_->own_speed_mps();
+    const sim::RobotState& r = sim_->state().robots[0];
+    return r.velocity.x * std::cos(r.pose.theta) + r.velocity.y * std::sin(r.pose.theta);
+  }
+
   agents::Action act(const Goal& g) {
     Eigen::Vector3d pose;
     if (belief_) {
@@ -201,7 +208,7 @@ class Chain {
       case Action::kGoToPosition:
         return agents::sparrow::go_to_position(limits_, pose, {g.x_m, g.y_m});
       case Action::kDribbleBall:
-        return agents::agilo::dribble_ball(pose, {g.x_m, g.y_m});
+        return agents::agilo::dribble_ball(limits_, pose, forward_speed(), {g.x_m, g.y_m});
       case Action::kApproachBall:
         break;
     }

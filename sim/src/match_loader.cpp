@@ -318,12 +318,13 @@ void read_robot_type(const Section& s, RobotTypeDef& t) {
   body.number("mass_kg", t.mass_kg, 0.0, 80.0, true);  // MSL: at most 40 kg
 
   const Section handler = s.child("handler");
-  handler.allow_only({"kind", "depth_m", "mouth_m", "throat_m"});
+  handler.allow_only({"kind", "depth_m", "mouth_m", "throat_m", "grip_mps2"});
   handler.choice("kind", {{"guide_rail", BallHandler::kGuideRail}, {"front_pocket", BallHandler::kFrontPocket}},
                  t.handler);
   handler.number("depth_m", t.handler_depth_m, 0.0, 0.3);
   handler.number("mouth_m", t.handler_mouth_m, 0.0, 0.5, true);
   handler.number("throat_m", t.handler_throat_m, 0.0, 0.5, true);
+  handler.number("grip_mps2", t.handler_grip_mps2, 0.0, 20.0);
 
   const Section drive = s.child("drive");
   drive.allow_only({"max_speed_mps", "max_reverse_speed_mps", "max_accel_mps2", "max_decel_mps2",

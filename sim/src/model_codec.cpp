@@ -15,8 +15,9 @@ namespace {
 
 // bumped whenever a field is added, removed or reordered below; versions 1
 // (before the ground-truth cameras), 2 (before the distance-dependent ball
-// error) and 3 (before the teams' goalie rule) are still read
-constexpr std::uint32_t kModelCodecVersion = 4;
+// error), 3 (before the teams' goalie rule) and 4 (before the active ball
+// handler's grip) are still read
+constexpr std::uint32_t kModelCodecVersion = 5;
 constexpr std::size_t kMaxString = 4096;
 constexpr std::size_t kMaxList = 256;
 
@@ -126,6 +127,7 @@ void visit(V& v, RobotTypeDef& t, std::uint32_t version) {
   visit(v, t.perception, version);
   v(t.range_sensors.ray_count), v(t.range_sensors.range_m), v(t.range_sensors.spread_deg);
   v(t.range_sensors.sigma_m);
+  if (version >= 5) v(t.handler_grip_mps2);
 }
 
 /// Every field of the model once, in one order, for writing and reading alike.
@@ -235,6 +237,9 @@ std::optional<std::string> check(const MatchModel& m) {
         !in_range(r.perception.delay_s, 0.0, 2.0)) {
       return "a robot's perception parameter is out of range";
     }
+  }
+  for (const RobotTypeDef& t : m.robot_types) {
+    if (!in_range(t.handler_grip_mps2, 0.0, 1e3)) return "a robot type's handler grip is out of range";
   }
   const BallDef& b = m.ball;
   if (!in_range(b.radius_m, 0.05, 0.3) || !in_range(b.restitution, 0.0, 1.0) ||

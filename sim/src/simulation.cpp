@@ -228,6 +228,40 @@ struct Simulation::Impl {
     contacts.kicked(i);
   }
 
+  /// An active handler pulls a ball seated at its kicker plate onto the
+  /// plate's centre and makes it move with the plate, within its grip: the
+  /// ball's velocity relative to the plate point (robot velocity plus the
+  /// turn) and its offset from the seat are cut by at most grip · dt a step.
+  /// Released for a while after the robot kicks, so a kick leaves at full speed.
+  void grip_ball(std::size_t i, float dt) {
+    const RobotTypeDef& t = model.type_of(RobotId{static_cast<std::uint8_t>(i)});
+    if (t.handler_grip_mps2 <= 0.0) return;
+    const RobotState& r = state.robots[i];
+    constexpr double kRelease_s = 0.3;
+    if (state.time_s < r.kick_ready_time_s - t.kick_reload_s + kRelease_s) return;
+    const Vec2 h = heading_vector(r.pose.theta);
+    const Vec2 left{-h.y, h.x};
+    const Vec2 rel = state.ball.position - r.pose.position();
+    const double seat = 0.5 * t.length_m + model.ball.radius_m;  // ball centre touching the plate
+    const double ahead = rel.dot(h) - seat, side = rel.dot(left);
+    // the rollers reach a ball up to 5 cm off the plate anywhere in the mouth
+    // (where an approach counts the ball as at the handler)
+    constexpr double kCapture_m = 0.05;
+    if (ahead < -0.02 || ahead > kCapture_m || std::abs(side) > 0.5 * t.handler_mouth_m) return;
+    // the seat point's velocity this step: the robot's plus omega × (seat along the heading)
+    const BodyInput& robot = inputs[i + 1];
+    const Vec2 seat_velocity =
+        Vec2{static_cast<double>(robot.vx), static_cast<double>(robot.vy)} + (static_cast<double>(robot.omega) * seat) * left;
+    constexpr double kPull_per_s = 8.0;  // how fast an offset from the seat is closed
+    const Vec2 ball_velocity{static_cast<double>(inputs[0].vx), static_cast<double>(inputs[0].vy)};
+    Vec2 change = seat_velocity - ball_velocity - kPull_per_s * (ahead * h + side * left);
+    const double most = t.handler_grip_mps2 * static_cast<double>(dt);
+    const double size = std::hypot(change.x, change.y);
+    if (size > most) change = (most / size) * change;
+    inputs[0].vx = static_cast<float>(ball_velocity.x + change.x);
+    inputs[0].vy = static_cast<float>(ball_velocity.y + change.y);
+  }
+
   void step() {
     const float dt = static_cast<float>(model.rates.physics_step_s);
     // ball: keeps its velocity unless kicked, then loses speed to rolling resistance
@@ -248,6 +282,7 @@ struct Simulation::Impl {
       ball.vx = static_cast<float>(ball.vx * scale);
       ball.vy = static_cast<float>(ball.vy * scale);
     }
+    for (std::size_t i = 0; i < state.robots.size(); ++i) grip_ball(i, dt);
     physics.ball->SetLinearVelocity({ball.vx, ball.vy});
     physics.ball->SetAngularVelocity(ball.omega);
     for (std::size_t i = 0; i < physics.robots.size(); ++i) {

@@ -48,3 +48,56 @@ TEST(Chapter5, Table51EpisodesAreTheSameForAnyJobsAndRefinementIsPredictedNoSlow
   none.episodes = 0;
   EXPECT_FALSE(mx::table_5_1(none));
 }
+
+// Tables 5.2(b)/5.3, small: four way-points with h = 1 … 4, the same for any
+// threads; every drive reaches its way-points in order, with the subgoals
+// in their ranges; each horizon's plan is predicted no slower over that
+// horizon than the greedy choice would be.
+TEST(Chapter5, WaypointDrivesAreTheSameForAnyJobsAndEveryHorizonIsCompared) {
+  mx::Ch5Options o;
+  o.waypoint_episodes = 4;
+  o.jobs = 1;
+  const auto one = mx::table_5_3(o);
+  ASSERT_TRUE(one) << one.error().message();
+  o.jobs = 2;
+  const auto two = mx::table_5_3(o);
+  ASSERT_TRUE(two) << two.error().message();
+  ASSERT_EQ(one->episodes.size(), 4u);
+  ASSERT_EQ(one->rows.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    SCOPED_TRACE(k);
+    const mx::WaypointEpisode &a = one->episodes[k], &b = two->episodes[k];
+    for (int h = 0; h < mx::kWaypoints; ++h) {
+      EXPECT_EQ(a.runs[h].total_s(), b.runs[h].total_s()) << "bit for bit, whatever the threads";
+      EXPECT_TRUE(a.runs[h].completed || !a.runs[h].failure.empty());
+      for (int w = 0; w < mx::kWaypoints && a.runs[h].completed; ++w) {
+        EXPECT_GT(a.runs[h].action_s[w], 0.0);
+        EXPECT_GE(a.runs[h].speed_mps[w], 0.0);
+        EXPECT_LE(a.runs[h].speed_mps[w], 1.0);
+      }
+    }
+    // h = 1 plans the next action alone: its plan is that action's prediction
+    EXPECT_EQ(a.runs[0].plan_s[0], a.runs[0].predicted_s[0]);
+  }
+  for (int h = 1; h <= mx::kWaypoints; ++h) EXPECT_EQ(one->rows[static_cast<std::size_t>(h - 1)].horizon, h);
+  EXPECT_EQ(one->rows[1].against_previous.n, one->compared);
+  mx::Ch5Options analytic = o;
+  analytic.optimizer = midsize::planning::Optimizer::kAnalytic;
+  EXPECT_FALSE(mx::table_5_3(analytic));
+  mx::Ch5Options none = o;
+  none.waypoint_episodes = 0;
+  EXPECT_FALSE(mx::table_5_3(none));
+}
+
+// Eq. 5.3 and the paired t-test on numbers checked by hand.
+TEST(Chapter5, PairedComparisonIsEq53AndAPairedTTest) {
+  const auto c = mx::compare_paired({10, 10, 10, 10}, {9, 8, 9, 10});
+  EXPECT_EQ(c.n, 4u);
+  EXPECT_DOUBLE_EQ(c.t_base_s, 10);
+  EXPECT_DOUBLE_EQ(c.t_new_s, 9);
+  EXPECT_NEAR(c.improvement_eq53, (0.1 + 0.2 + 0.1 + 0) / 4, 1e-12);
+  // differences 1, 2, 1, 0: mean 1, sd sqrt(2/3), t = 1 / (sd / 2) = 2.449, df 3: p = 0.0917
+  EXPECT_NEAR(c.p_value, 0.0917, 0.0005);
+  EXPECT_LT(c.improvement_lo, c.improvement_eq53);
+  EXPECT_GT(c.improvement_hi, c.improvement_eq53);
+}

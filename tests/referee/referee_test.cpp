@@ -468,11 +468,12 @@ TEST(RefereeSetPieces, TheKickerTouchingAgainBeforeHalfAMetreIsAFreeKickForTheOp
   m.place(kA1, -2.0 - ha - m.model.ball.radius_m - 0.05, 0.0, 0.0);  // 5 cm behind the ball
   m.place(kB1, 3.0, -2.0, 180.0);
   ASSERT_TRUE(m.run_until_event(Command::kStart, 2.0)) << m.log_text();
-  // nudge the ball, back off, and drive into it again within 0.5 m
-  m.commands[0].v_mps = 0.6;
-  m.run(0.3);
-  m.commands[0].v_mps = -0.6;
-  m.run(0.3);
+  // tap the ball with a soft kick (a nudge with the plate would leave it in
+  // the AGILO's gripping rollers) and drive into it again within 0.5 m
+  m.commands[0].kick_speed_mps = 0.4;
+  m.run(0.1);
+  m.commands[0].kick_speed_mps = 0;
+  m.run(0.2);
   m.commands[0].v_mps = 0.8;
   m.run(1.0);
   m.commands[0] = {};

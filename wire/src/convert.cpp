@@ -76,6 +76,7 @@ v1::MatchInfo match_info(const sim::MatchModel& m, sim::MatchMode mode) {
     p->set_pan_limit_rad(t.pan_limit_rad);
     p->set_pan_speed_radps(t.pan_speed_radps);
     p->set_range_ray_count(static_cast<std::uint32_t>(t.range_sensors.ray_count));
+    p->set_handler_grip_mps2(t.handler_grip_mps2);
   }
   return info;
 }

@@ -23,6 +23,7 @@ inline agents::MotionLimits limits_of(const sim::RobotTypeDef& t, double ball_ra
   m.max_alpha_radps2 = t.max_alpha_radps2;
   m.response_lag_s = t.response_lag_s;
   m.reach_m = 0.5 * t.length_m + ball_radius_m;
+  m.handler_grip_mps2 = t.handler_grip_mps2;
   return m;
 }
 

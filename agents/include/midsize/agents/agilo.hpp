@@ -27,7 +27,13 @@ Action go_to_pose(const MotionLimits& limits, const Eigen::Vector3d& pose, const
 Eigen::Vector2d intermediate_point(const Eigen::Vector3d& pose, const PoseGoal& goal);
 
 /// dribbleBall: with the ball in the guide rail, drive it towards `target`.
-Action dribble_ball(const Eigen::Vector3d& pose, const Eigen::Vector2d& target);
+/// With an active handler (limits.handler_grip_mps2 > 0) it turns and
+/// brakes as hard as the grip keeps the ball: the ball's acceleration — v·ω
+/// along the curve plus ω²·reach round the robot sideways, the change of
+/// speed along — within 60 % of the grip, slowing down to turn (`speed_mps`:
+/// the robot's forward speed now); with a passive rail, gently at a fixed rate.
+Action dribble_ball(const MotionLimits& limits, const Eigen::Vector3d& pose, double speed_mps,
+                    const Eigen::Vector2d& target);
 
 /// The AGILO brain. With `fixed_goal`, it only drives to that pose and stays
 /// there (a calibration and test mode, `midsize-agilo --goto X,Y,DEG`).

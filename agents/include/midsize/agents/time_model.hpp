@@ -16,6 +16,7 @@ struct MotionLimits {
   double max_omega_radps = 4.0, max_alpha_radps2 = 8.0;
   double response_lag_s = 0.0;
   double reach_m = 0.35;  // centre to ball centre when the ball is at the handler
+  double handler_grip_mps2 = 0;  // an active handler's grip on the ball; 0: passive
   static MotionLimits of(const v1::RobotTypeParams& type, double ball_radius_m);
 };
 

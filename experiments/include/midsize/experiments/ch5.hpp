@@ -10,6 +10,12 @@
 /// the mean durations, the mean of the per-episode improvement 1 − t_h2/t_h1
 /// (Eq. 5.3, not the ratio of the means) with its 95 % interval, and the
 /// paired t-test's two-sided p — the seed's figures beside ours.
+///
+/// Tables 5.2(b)/5.3: an AGILO drives through four way-points with goToPose,
+/// the heading and speed free at each (φ ∈ [−π, π), v ∈ [0, 1] m/s, the
+/// range the goToPose model learned); with a receding horizon h = 1 … 4 the
+/// robot refines the next h actions from the state it has reached, drives the
+/// first, and plans again at the next way-point.
 
 #include <cstdint>
 #include <functional>
@@ -30,6 +36,7 @@ struct Ch5Options {
   bool plots = true;
   planning::Optimizer optimizer = planning::Optimizer::kGenetic;
   double timeout_s = 20;         // an action not done by then: the episode failed
+  int waypoint_episodes = 100;   // Tables 5.2(b)/5.3's episodes (the seed's 100; --full: 1000)
   std::function<void(const std::string&)> progress;  // one line per step; may be empty
   ProgressFn count;              // episodes done of all; may be empty
 };
@@ -65,9 +72,59 @@ struct Table51 {
 /// statistics (no files). Refused only when the lab or a model cannot be read.
 Result<Table51> table_5_1(const Ch5Options& options);
 
+/// A paired comparison of two runs of the same episodes (base, then new):
+/// mean totals, the mean of 1 − t_new/t_base (Eq. 5.3) with its 95 % interval
+/// and the paired t-test's two-sided p.
+struct PairedTimes {
+  std::size_t n = 0;
+  double t_base_s = 0, t_new_s = 0;
+  double improvement_eq53 = 0, improvement_lo = 0, improvement_hi = 0;
+  double p_value = 1;
+};
+PairedTimes compare_paired(const std::vector<double>& base_s, const std::vector<double>& new_s);
+
+constexpr int kWaypoints = 4;
+
+/// One drive through the way-points with one horizon.
+struct WaypointRun {
+  double heading_rad[kWaypoints] = {}, speed_mps[kWaypoints] = {};  // chosen at each way-point
+  double action_s[kWaypoints] = {};                                 // measured, each goToPose
+  double predicted_s[kWaypoints] = {};  // the model's time of each, from the state it started in
+  double plan_s[kWaypoints] = {};       // the horizon's summed predicted time when it was planned
+  bool completed = false;
+  std::string failure;
+  double total_s() const { return action_s[0] + action_s[1] + action_s[2] + action_s[3]; }
+};
+
+struct WaypointEpisode {
+  std::uint32_t index = 0;
+  double robot_x_m = 0, robot_y_m = 0, robot_theta_rad = 0;
+  double x_m[kWaypoints] = {}, y_m[kWaypoints] = {};
+  WaypointRun runs[kWaypoints];  // h = 1 … 4
+};
+
+/// One row of Table 5.3 (its per-action means: Table 5.2(b)).
+struct HorizonRow {
+  int horizon = 1;
+  double t_s = 0;                      // mean total over the compared episodes
+  double action_s[kWaypoints] = {};    // mean of each action
+  PairedTimes against_previous;        // h against h − 1 (h = 1: none)
+};
+
+struct Table53 {
+  std::vector<WaypointEpisode> episodes;
+  std::size_t compared = 0;  // episodes every horizon completed: the rows are over these
+  std::vector<HorizonRow> rows;
+  planning::Optimizer optimizer = planning::Optimizer::kGenetic;
+};
+
+Result<Table53> table_5_3(const Ch5Options& options);
+
 /// Runs Table 5.1 and writes out_dir/table_5_1.json (`n`, `t_h1_s`,
 /// `t_h2_s`, `improvement_eq53`, `p_value`, `improvement_ci95`,
 /// `optimizer`, the seed's figures), out_dir/episodes_5_1.csv and
+/// out_dir/table_5_3.json (one entry per horizon, the same keys, and each
+/// action's mean: Table 5.2(b)), out_dir/episodes_5_3.csv and
 /// out_dir/run.json (wall time, host); the summary for people.
 Result<std::string> reproduce_ch5(const Ch5Options& options);
 

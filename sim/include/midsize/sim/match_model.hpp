@@ -90,6 +90,11 @@ struct RobotTypeDef {
   double handler_depth_m = 0.07;   // how far the handler reaches in front of the body
   double handler_mouth_m = 0.30;   // opening between the handler tips
   double handler_throat_m = 0.12;  // width of the flat front between the handler arms
+  /// An active handler's grip: the largest acceleration (m/s²) its rollers
+  /// give a ball seated at the kicker plate, relative to the robot, pulling it
+  /// onto the plate's centre; 0: a passive handler (the ball only rolls and
+  /// bounces against it). Released for 0.3 s after each kick.
+  double handler_grip_mps2 = 0.0;
   // drive: differential drive commanded with [v, omega]
   double max_speed_mps = 2.0;          // forward
   double max_reverse_speed_mps = 1.0;  // backward
