@@ -149,6 +149,10 @@ int main(int argc, char** argv) {
                         "ch5: Tables 5.2(b)/5.3's drives through four way-points (default 100, --full 1000)")
       ->check(CLI::PositiveNumber);
   reproduce->add_flag("--full", ch5_full, "ch5: the 1000-episode version of Tables 5.2(b)/5.3");
+  int ch5_optimizer_problems = 0;
+  reproduce->add_option("--optimizer-problems", ch5_optimizer_problems,
+                        "ch5: problems of each kind the optimisers are compared on (default 200)")
+      ->check(CLI::PositiveNumber);
   int ch7_configurations = 1000;
   double ch7_dynamic_s = 1800;
   std::vector<std::string> ch7_teams;
@@ -341,6 +345,7 @@ int main(int argc, char** argv) {
     if (reproduce_episodes > 0) o.episodes = reproduce_episodes;
     if (ch5_full) o.waypoint_episodes = 1000;
     if (ch5_waypoint_episodes > 0) o.waypoint_episodes = ch5_waypoint_episodes;
+    if (ch5_optimizer_problems > 0) o.optimizer_problems = ch5_optimizer_problems;
     return print_summary(experiments::reproduce_ch5(o));
   }
   if (*reproduce && chapter == "ch7") {

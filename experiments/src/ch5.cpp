@@ -17,6 +17,7 @@
 
 #include "detail/draws.hpp"
 #include "detail/lab.hpp"
+#include "detail/plot.hpp"
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/agilo.hpp"
 #include "midsize/experiments/series.hpp"
@@ -80,7 +81,19 @@ planning::Sequence sequence_of(const Setup& s, const Ch5Episode& e) {
 /// Runs the sequence in the lab from the episode's state with the subgoal
 /// (φ, v); the noise derives from the episode alone, so h = 1 and h = 2 run
 /// from the identical state under identical noise.
-void execute(const Setup& s, const Ch5Options& o, const Ch5Episode& e, SequenceRun& run) {
+/// Where the robot and the ball were, each cycle (for the trajectory plots).
+struct PathPoint {
+  double t_s, robot_x_m, robot_y_m, ball_x_m, ball_y_m;
+};
+using Path = std::vector<PathPoint>;
+
+void record(const sim::Simulation& sim, Path* path) {
+  if (!path) return;
+  const sim::WorldState& w = sim.state();
+  path->push_back({w.time_s, w.robots[0].pose.x, w.robots[0].pose.y, w.ball.position.x, w.ball.position.y});
+}
+
+void execute(const Setup& s, const Ch5Options& o, const Ch5Episode& e, SequenceRun& run, Path* path = nullptr) {
   sim::MatchModel model = s.lab;
   model.seed = detail::chain_seed(o.seed, e.index);
   sim::Simulation sim(model);
@@ -99,7 +112,9 @@ void execute(const Setup& s, const Ch5Options& o, const Ch5Episode& e, SequenceR
     c.omega_radps = a.omega_radps;
     sim.submit(robot, c);
     sim.advance_cycle();
+    record(sim, path);
   };
+  record(sim, path);
   // goToPose onto the ball: done once the ball is in the rail
   const double t0 = sim.state().time_s;
   while (!detail::ball_at_handler(sim, model, robot)) {
@@ -221,12 +236,14 @@ planning::Sequence waypoint_sequence(const Setup& s, const WaypointEpisode& e, i
 
 /// Drives through the way-points with a receding horizon h: at each, the next
 /// h actions are refined from the state reached and the first is driven.
-void drive_waypoints(const Setup& s, const Ch5Options& o, const WaypointEpisode& e, int horizon, WaypointRun& run) {
+void drive_waypoints(const Setup& s, const Ch5Options& o, const WaypointEpisode& e, int horizon, WaypointRun& run,
+                     Path* path = nullptr) {
   sim::MatchModel model = s.lab;
   model.seed = detail::chain_seed(o.seed ^ 0x5ec53ULL, e.index);  // the same noise for every horizon
   sim::Simulation sim(model);
   const sim::RobotId robot{0};
   sim.place_robot(robot, {e.robot_x_m, e.robot_y_m, e.robot_theta_rad});
+  record(sim, path);
   for (int w = 0; w < kWaypoints; ++w) {
     const sim::RobotState& r = sim.state().robots[0];
     const agents::RobotMotion now{r.pose.x, r.pose.y, r.pose.theta, r.velocity.x, r.velocity.y};
@@ -263,6 +280,7 @@ void drive_waypoints(const Setup& s, const Ch5Options& o, const WaypointEpisode&
       c.omega_radps = a.omega_radps;
       sim.submit(robot, c);
       sim.advance_cycle();
+      record(sim, path);
     }
     run.action_s[w] = sim.state().time_s - t0;
   }
@@ -446,6 +464,331 @@ Result<Table53> table_5_3(const Ch5Options& o) {
   return t;
 }
 
+namespace {
+
+double wrap(double a) { return std::remainder(a, 2 * kPi); }
+
+/// Table 5.1's sequence with the approach's goal at the ball itself (not
+/// the point a reach before it): then every feature of both actions is
+/// affine in one free parameter between the angles where a formula turns
+/// (App. C.3.4), and the analytic minimiser is exact — with rules.
+planning::Sequence sequence_at_ball(const Setup& s, const Ch5Episode& e, std::string* not_exact) {
+  planning::Sequence q;
+  q.free[1] = {-kPi, kPi, true};
+  q.free[2] = {0.0, kMaxSpeedAtBall_mps};
+  const agents::RobotMotion start{e.robot_x_m, e.robot_y_m, e.robot_theta_rad, 0, 0};
+  const double bx = e.ball_x_m, by = e.ball_y_m, dx = e.destination_x_m, dy = e.destination_y_m;
+  const planning::FeatureFunction approach = [start, bx, by](std::span<const double> p) {
+    return agents::go_to_pose_features(start, bx, by, p[0], p[1]);
+  };
+  const planning::FeatureFunction dribble = [bx, by, dx, dy](std::span<const double> p) {
+    const agents::RobotMotion at{bx, by, p[0], p[1] * std::cos(p[0]), p[1] * std::sin(p[0])};
+    return agents::go_to_position_features(at, dx, dy);
+  };
+  // where the formulas turn: angle_at wraps opposite the bearing to the ball,
+  // delta_angle turns at the start heading and wraps opposite it; the
+  // dribble's angle_to turns at the bearing to the destination and wraps opposite it
+  const double to_ball = std::atan2(by - e.robot_y_m, bx - e.robot_x_m), to_goal = std::atan2(dy - by, dx - bx);
+  const std::vector<double> breaks{wrap(to_ball + kPi), wrap(e.robot_theta_rad), wrap(e.robot_theta_rad + kPi),
+                                   wrap(to_goal), wrap(to_goal + kPi)};
+  const std::vector<std::pair<double, double>> ranges{{-kPi, kPi}, {0.0, kMaxSpeedAtBall_mps}};
+  auto approach_rules = planning::exact_rules(planning::RuleSet::from_model_tree(s.approach), approach, {"1", "2"},
+                                              ranges, {breaks, {}});
+  auto dribble_rules = planning::exact_rules(planning::RuleSet::from_model_tree(s.dribble), dribble, {"1", "2"},
+                                             ranges, {breaks, {}});
+  if (!approach_rules || !dribble_rules)
+    *not_exact = !approach_rules ? approach_rules.error().message() : dribble_rules.error().message();
+  const models::ModelTree *a = &s.approach, *d = &s.dribble;
+  q.steps.push_back({"goToPose", {1, 2},
+                     [a, approach](std::span<const double> p) -> std::optional<double> { return a->predict(approach(p)); },
+                     approach_rules ? std::optional<planning::RuleSet>(std::move(*approach_rules)) : std::nullopt});
+  q.steps.push_back({"dribbleBall", {1, 2},
+                     [d, dribble](std::span<const double> p) -> std::optional<double> { return d->predict(dribble(p)); },
+                     dribble_rules ? std::optional<planning::RuleSet>(std::move(*dribble_rules)) : std::nullopt});
+  return q;
+}
+
+/// The first way-point's goToPose alone (h = 1), with rules: from a start at
+/// rest its features are affine in one free parameter between the turns.
+planning::Sequence first_waypoint(const Setup& s, const WaypointEpisode& e, std::string* not_exact) {
+  const agents::RobotMotion start{e.robot_x_m, e.robot_y_m, e.robot_theta_rad, 0, 0};
+  planning::Sequence q = waypoint_sequence(s, e, 0, start);
+  q.steps.resize(1);
+  for (int w = 1; w < kWaypoints; ++w) {
+    q.free.erase(heading_id(w));
+    q.free.erase(speed_id(w));
+  }
+  const double gx = e.x_m[0], gy = e.y_m[0];
+  const planning::FeatureFunction features = [start, gx, gy](std::span<const double> p) {
+    return agents::go_to_pose_features(start, gx, gy, p[0], p[1]);
+  };
+  const double bearing = std::atan2(gy - e.robot_y_m, gx - e.robot_x_m);
+  auto rules = planning::exact_rules(
+      planning::RuleSet::from_model_tree(s.approach), features, {"1", "2"}, {{-kPi, kPi}, {0.0, kMaxWaypointSpeed_mps}},
+      {{wrap(bearing + kPi), wrap(e.robot_theta_rad), wrap(e.robot_theta_rad + kPi)}, {}});
+  if (rules) q.steps[0].rules = std::move(*rules);
+  else *not_exact = rules.error().message();
+  return q;
+}
+
+struct Solved {
+  double optimum_s = 0, ms = 0;
+  std::size_t evaluations = 0, merged = 0;
+  bool found = false;
+  bool analytic = false;  // the analytic minimiser ran (it falls back to the GA where a rule set is missing)
+};
+
+Solved solve(const std::function<planning::Sequence()>& build, int horizon, planning::Optimizer optimizer,
+             std::uint64_t seed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const planning::Sequence q = build();  // the analytic's rules are part of its cost
+  planning::RefineOptions o;
+  o.optimizer = optimizer;
+  o.ga.seed = seed;
+  o.sampling_seed = seed;
+  const auto r = planning::refine(q, horizon, o);
+  Solved out;
+  out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!r || !r->found) return out;
+  out.found = true;
+  out.analytic = r->used == planning::Optimizer::kAnalytic;
+  out.optimum_s = r->predicted_s;
+  out.evaluations = r->evaluations;
+  out.merged = r->merged_rules;
+  return out;
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+}  // namespace
+
+Result<std::vector<OptimizerProblem>> compare_optimizers(const Ch5Options& o) {
+  if (o.optimizer_problems < 1) return Result<std::vector<OptimizerProblem>>::failure("ch5: the optimiser problems must be at least 1");
+  const Result<Setup> setup = set_up(o);
+  if (!setup) return Result<std::vector<OptimizerProblem>>::failure(setup.error().message());
+  const Setup& s = *setup;
+  struct Kind {
+    std::string name, description;
+    int horizon;
+    bool analytic;
+    std::function<planning::Sequence(int, std::string*)> build;
+  };
+  const std::vector<Kind> kinds{
+      {"approach_dribble", "Table 5.1 as run: goToPose to the point a reach before the ball, then dribbleBall", 2,
+       true,
+       [&](int k, std::string* why) {
+         const Ch5Episode e = draw_episode(s.lab, o.seed, static_cast<std::uint32_t>(k));
+         planning::Sequence q = sequence_of(s, e);
+         // its approach's goal moves with the heading: dist and angle_to are not affine in it
+         const agents::RobotMotion start{e.robot_x_m, e.robot_y_m, e.robot_theta_rad, 0, 0};
+         const planning::FeatureFunction f = [&s, &e, start](std::span<const double> p) {
+           const Eigen::Vector2d at = approach_point(s, e.ball_x_m, e.ball_y_m, p[0]);
+           return agents::go_to_pose_features(start, at.x(), at.y(), p[0], p[1]);
+         };
+         const auto r = planning::exact_rules(planning::RuleSet::from_model_tree(s.approach), f, {"1", "2"},
+                                              {{-kPi, kPi}, {0.0, kMaxSpeedAtBall_mps}}, {{}, {}});
+         if (!r) *why = "goToPose: " + r.error().message();
+         return q;
+       }},
+      {"approach_dribble_at_ball", "Table 5.1 with the approach's goal at the ball itself: exact between the angles where a formula turns", 2,
+       true, [&](int k, std::string* why) {
+         return sequence_at_ball(s, draw_episode(s.lab, o.seed, static_cast<std::uint32_t>(k)), why);
+       }},
+      {"first_waypoint", "Table 5.3's first goToPose alone (h = 1) from rest: exact between the angles where a formula turns", 1,
+       true, [&](int k, std::string* why) {
+         return first_waypoint(s, draw_waypoints(s.lab, o.seed, static_cast<std::uint32_t>(k)), why);
+       }},
+      {"two_waypoints", "Table 5.3 with h = 2: the second goToPose's delta_angle moves with both headings", 2, false,
+       [&](int k, std::string* why) {
+         const WaypointEpisode e = draw_waypoints(s.lab, o.seed, static_cast<std::uint32_t>(k));
+         *why = "the second goToPose's delta_angle = |norm(phi_2 - phi_1)| is a feature of two free parameters";
+         return waypoint_sequence(s, e, 0, {e.robot_x_m, e.robot_y_m, e.robot_theta_rad, 0, 0});
+       }}};
+  std::vector<OptimizerProblem> out;
+  for (const Kind& kind : kinds) {
+    OptimizerProblem p;
+    p.name = kind.name;
+    p.description = kind.description;
+    std::string why;
+    (void)kind.build(0, &why);
+    p.exact = why.empty();
+    p.not_exact = why;
+    std::vector<planning::Optimizer> optimizers{planning::Optimizer::kGenetic, planning::Optimizer::kSampling};
+    if (p.exact) optimizers.insert(optimizers.begin(), planning::Optimizer::kAnalytic);
+    const int n = o.optimizer_problems;
+    std::vector<std::vector<Solved>> solved(optimizers.size(), std::vector<Solved>(static_cast<std::size_t>(n)));
+    // one problem at a time on one thread: the times are the optimisers', not the machine's load
+    for (int k = 0; k < n; ++k) {
+      for (std::size_t m = 0; m < optimizers.size(); ++m) {
+        const auto build = [&] {
+          std::string ignored;
+          return kind.build(k, &ignored);
+        };
+        solved[m][static_cast<std::size_t>(k)] =
+            solve(build, kind.horizon, optimizers[m], detail::chain_seed(o.seed ^ 0x0e7ULL, static_cast<std::uint64_t>(k)));
+      }
+      if (o.count) o.count(static_cast<std::uint64_t>(k + 1), static_cast<std::uint64_t>(n));
+    }
+    p.n = static_cast<std::size_t>(n);
+    for (std::size_t m = 0; m < optimizers.size(); ++m) {
+      OptimizerRun r;
+      r.optimizer = planning::name(optimizers[m]);
+      std::vector<double> ms;
+      for (const Solved& x : solved[m]) {
+        r.mean_optimum_s += x.optimum_s / n;
+        r.mean_evaluations += static_cast<double>(x.evaluations) / n;
+        ms.push_back(x.ms);
+        if (optimizers[m] == planning::Optimizer::kAnalytic) {
+          p.merged_rules_mean += static_cast<double>(x.merged) / n;
+          p.merged_rules_max = std::max(p.merged_rules_max, x.merged);
+        }
+      }
+      r.median_ms = median_of(ms);
+      p.runs.push_back(r);
+    }
+    if (p.exact) {
+      int no_worse = 0, within = 0;
+      for (int k = 0; k < n; ++k) p.analytic_fallbacks += !solved[0][static_cast<std::size_t>(k)].analytic;
+      for (int k = 0; k < n; ++k) {
+        const double analytic = solved[0][static_cast<std::size_t>(k)].optimum_s;
+        const double ga = solved[1][static_cast<std::size_t>(k)].optimum_s;
+        no_worse += analytic <= ga + 1e-9;
+        within += ga <= 1.01 * analytic + 1e-9;
+      }
+      p.analytic_no_worse_share = static_cast<double>(no_worse) / n;
+      p.ga_within_1pct_share = static_cast<double>(within) / n;
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+namespace {
+
+Result<bool> write_path(const std::string& file, const Path& path) {
+  std::ostringstream csv;
+  csv << "t_s,robot_x_m,robot_y_m,ball_x_m,ball_y_m\n";
+  for (const PathPoint& p : path)
+    csv << p.t_s << ',' << p.robot_x_m << ',' << p.robot_y_m << ',' << p.ball_x_m << ',' << p.ball_y_m << '\n';
+  if (auto ok = models::write_text_file(file, csv.str()); !ok) return ok.error();
+  return true;
+}
+
+/// Figs. 5.8 and 5.1 in the seed's own situation (robot at (0, 1) facing +x
+/// at rest, ball at (3, 1), destination (1, 3)) and Fig. 5.15 (episode 0 of
+/// the way-points, h = 1 against h = 2): CSVs and, with plots, PNGs.
+Result<std::string> figures(const Ch5Options& o) {
+  const Result<Setup> setup = set_up(o);
+  if (!setup) return setup.error();
+  const Setup& s = *setup;
+  Ch5Episode e;
+  e.robot_x_m = 0, e.robot_y_m = 1, e.robot_theta_rad = 0;
+  e.ball_x_m = 3, e.ball_y_m = 1, e.destination_x_m = 1, e.destination_y_m = 3;
+  const planning::Sequence q = sequence_of(s, e);
+  // Fig. 5.8: each action's predicted time against the angle at the ball (the best speed at each)
+  std::ostringstream csv;
+  csv << "angle_deg,approach_s,dribble_s,total_s\n";
+  double fastest_approach = 1e9, fastest_angle = 0, total_there = 0, best_total = 1e9, best_angle = 0;
+  for (int deg = 0; deg <= 360; deg += 2) {
+    const double phi = wrap(deg * kPi / 180);
+    double a_best = 1e9, d_best = 0, t_best = 1e9;
+    for (int k = 0; k <= 30; ++k) {
+      const std::map<int, double> values{{1, phi}, {2, kMaxSpeedAtBall_mps * k / 30}};
+      const auto a = planning::predicted_time(q, 1, values), t = planning::predicted_time(q, 2, values);
+      if (!a || !t) continue;
+      if (*t < t_best) t_best = *t, a_best = *a, d_best = *t - *a;
+    }
+    csv << deg << ',' << a_best << ',' << d_best << ',' << t_best << '\n';
+    if (a_best < fastest_approach) fastest_approach = a_best, fastest_angle = deg, total_there = t_best;
+    if (t_best < best_total) best_total = t_best, best_angle = deg;
+  }
+  if (auto ok = models::write_text_file(o.out_dir + "/fig_5_8.csv", csv.str()); !ok) return ok.error();
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "Fig. 5.8 (robot (0, 1) at rest facing +x, ball (3, 1), destination (1, 3)): the fastest approach "
+                "%.2f s at %.0f deg, %.2f s in all there; the optimum %.2f s at %.0f deg (the seed's 2.5 s at 0 deg, "
+                "7.4 s; 6.5 s at 50 deg)\n",
+                fastest_approach, fastest_angle, total_there, best_total, best_angle);
+  std::string summary = text;
+  // Fig. 5.1: the same situation driven with h = 1 and h = 2
+  Path paths[2];
+  for (int h : {1, 2}) {
+    planning::RefineOptions ro;
+    ro.ga.seed = detail::chain_seed(o.seed, 0xf158ULL + static_cast<std::uint64_t>(h));
+    const auto r = planning::refine(q, h, ro);
+    if (!r || !r->found) return Error{"ch5: Fig. 5.1's situation has no valid subgoal", ""};
+    SequenceRun run;
+    run.heading_rad = r->values.at(1);
+    run.speed_mps = r->values.at(2);
+    execute(s, o, e, run, &paths[h - 1]);
+    std::snprintf(text, sizeof text, "Fig. 5.1, h = %d: at the ball %.0f deg, %.2f m/s; %s %.2f s (approach %.2f s)\n", h,
+                  run.heading_rad * 180 / kPi, run.speed_mps, run.completed ? "done in" : run.failure.c_str(),
+                  run.total_s(), run.approach_s);
+    summary += text;
+  }
+  for (int h : {1, 2})
+    if (auto ok = write_path(o.out_dir + "/fig_5_1_h" + std::to_string(h) + ".csv", paths[h - 1]); !ok) return ok.error();
+  // Fig. 5.15: way-point episode 0 with h = 1 and h = 2
+  const WaypointEpisode w = draw_waypoints(s.lab, o.seed, 0);
+  std::ostringstream points;
+  points << "x_m,y_m\n" << w.robot_x_m << ',' << w.robot_y_m << '\n';
+  for (int k = 0; k < kWaypoints; ++k) points << w.x_m[k] << ',' << w.y_m[k] << '\n';
+  if (auto ok = models::write_text_file(o.out_dir + "/fig_5_15_waypoints.csv", points.str()); !ok) return ok.error();
+  for (int h : {1, 2}) {
+    WaypointRun run;
+    Path path;
+    drive_waypoints(s, o, w, h, run, &path);
+    if (auto ok = write_path(o.out_dir + "/fig_5_15_h" + std::to_string(h) + ".csv", path); !ok) return ok.error();
+    std::snprintf(text, sizeof text, "Fig. 5.15, h = %d: %s %.2f s\n", h, run.completed ? "through the way-points in" : run.failure.c_str(),
+                  run.total_s());
+    summary += text;
+  }
+  if (!o.plots) return summary;
+  const double hx = s.lab.field.half_length(), hy = s.lab.field.half_width();
+  char range[160];
+  std::snprintf(range, sizeof range, "set xrange [%.2f:%.2f]\nset yrange [%.2f:%.2f]\n", -hx, hx, -hy, hy);
+  if (auto ok = detail::plot(o.out_dir, "fig_5_8",
+                             "set title \"Fig. 5.8: predicted time (s) against the angle at the ball\\n"
+                             "the seed's: approach 2.5 s at 0 deg, 7.4 s in all; optimum 6.5 s at 50 deg\"\n"
+                             "set polar\nset angles degrees\nset size square\nunset xtics\nunset ytics\nset ttics 0,45\n"
+                             "set grid polar 30\nset border 0\nset raxis\nset key outside right bottom\n"
+                             "plot 'fig_5_8.csv' using 1:2 with lines lw 2 title 'approach (goToPose)', "
+                             "'' using 1:3 with lines lw 2 title 'dribbleBall', "
+                             "'' using 1:4 with lines lw 3 title 'both'\n");
+      !ok)
+    return ok.error();
+  if (auto ok = detail::plot(
+          o.out_dir, "fig_5_1",
+          std::string("set title \"Fig. 5.1: approach and dribble, greedy (h = 1) and refined (h = 2)\"\n"
+                      "set size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset xrange [-0.5:4]\nset yrange [-0.5:3.5]\n"
+                      "set object 1 circle at 3,1 size 0.11 fc rgb 'orange' fs solid front\n"
+                      "set object 2 circle at 1,3 size 0.1 fc rgb 'black' fs empty front\n"
+                      "set label 1 'ball' at 3.15,0.85 front\nset label 2 'destination' at 1.15,3.1 front\n"
+                      "plot 'fig_5_1_h1.csv' using 2:3 with lines lw 2 title 'robot, h = 1', "
+                      "'fig_5_1_h2.csv' using 2:3 with lines lw 2 title 'robot, h = 2', "
+                      "'fig_5_1_h1.csv' using 4:5 with lines dt 2 title 'ball, h = 1', "
+                      "'fig_5_1_h2.csv' using 4:5 with lines dt 2 title 'ball, h = 2'\n"));
+      !ok)
+    return ok.error();
+  if (auto ok = detail::plot(o.out_dir, "fig_5_15",
+                             std::string("set title \"Fig. 5.15: four goToPose way-points, h = 1 and h = 2 (episode 0)\"\n"
+                                         "set size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n") +
+                                 range +
+                                 "plot 'fig_5_15_h1.csv' using 2:3 with lines lw 2 title 'h = 1', "
+                                 "'fig_5_15_h2.csv' using 2:3 with lines lw 2 title 'h = 2', "
+                                 "'fig_5_15_waypoints.csv' using 1:2 with linespoints pt 7 ps 1.5 dt 3 lc rgb 'black' "
+                                 "title 'start and way-points'\n");
+      !ok)
+    return ok.error();
+  return summary;
+}
+
+}  // namespace
+
 Result<std::string> reproduce_ch5(const Ch5Options& o) {
   const auto started = std::chrono::steady_clock::now();
   if (o.progress) o.progress("Table 5.1: " + std::to_string(o.episodes) + " approachBall + dribbleBall episodes, h = 1 and h = 2");
@@ -545,6 +888,51 @@ Result<std::string> reproduce_ch5(const Ch5Options& o) {
   if (auto ok = models::write_text_file(o.out_dir + "/episodes_5_3.csv", csv53.str()); !ok)
     return Result<std::string>::failure(ok.error().message());
 
+  if (o.progress)
+    o.progress("the optimisers compared: " + std::to_string(o.optimizer_problems) + " problems of each of 4 kinds");
+  const auto compared = compare_optimizers(o);
+  if (!compared) return Result<std::string>::failure(compared.error().message());
+  json problems = json::array();
+  std::string optimizers_text = "Optimisers (mean optimum, median time per solve):\n";
+  for (const OptimizerProblem& p : *compared) {
+    json runs = json::array();
+    optimizers_text += "  " + p.name + ":";
+    for (const OptimizerRun& r : p.runs) {
+      runs.push_back({{"optimizer", r.optimizer}, {"mean_optimum_s", r.mean_optimum_s}, {"median_ms", r.median_ms},
+                      {"mean_evaluations", r.mean_evaluations}});
+      char text[160];
+      std::snprintf(text, sizeof text, " %s %.3f s in %.2f ms;", r.optimizer.c_str(), r.mean_optimum_s, r.median_ms);
+      optimizers_text += text;
+    }
+    json entry = {{"problem", p.name}, {"description", p.description}, {"n", p.n}, {"exact", p.exact}, {"runs", runs}};
+    if (p.exact) {
+      entry["merged_rules_mean"] = p.merged_rules_mean;
+      entry["merged_rules_max"] = p.merged_rules_max;
+      entry["analytic_no_worse_share"] = p.analytic_no_worse_share;
+      entry["ga_within_1pct_share"] = p.ga_within_1pct_share;
+      entry["analytic_fallbacks"] = p.analytic_fallbacks;
+      char text[200];
+      std::snprintf(text, sizeof text, " merged rules %.0f (max %zu); analytic <= GA in %.1f %%, GA within 1 %% in %.1f %%",
+                    p.merged_rules_mean, p.merged_rules_max, 100 * p.analytic_no_worse_share, 100 * p.ga_within_1pct_share);
+      optimizers_text += text;
+    } else {
+      entry["not_exact"] = p.not_exact;
+      optimizers_text += " analytic not exact";
+    }
+    optimizers_text += "\n";
+    problems.push_back(entry);
+  }
+  const json optimizers = {{"problems", problems},
+                           {"goal", {{"analytic_no_worse_share", 1.0}, {"ga_within_1pct_share", 0.99},
+                                     {"ga_ms_2_params", 50}, {"ga_ms_8_params", 500}, {"analytic_ms", 5}}},
+                           {"seed", {{"ga_extreme_case_s", 0.5}, {"merged_rules", "about 0.4 r1 r2 (150 to 4000)"}}}};
+  if (auto ok = models::write_text_file(o.out_dir + "/optimizers.json", optimizers.dump(1) + "\n"); !ok)
+    return Result<std::string>::failure(ok.error().message());
+
+  if (o.progress) o.progress("Figs. 5.1, 5.8 and 5.15");
+  const Result<std::string> pictures = figures(o);
+  if (!pictures) return Result<std::string>::failure(pictures.error().message());
+
   char host[256] = {};
   ::gethostname(host, sizeof host - 1);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -561,7 +949,7 @@ Result<std::string> reproduce_ch5(const Ch5Options& o) {
   char head53[160];
   std::snprintf(head53, sizeof head53, "Tables 5.2(b)/5.3 (four goToPose way-points; %s): n %zu of %zu\n",
                 planning::name(w->optimizer), w->compared, w->episodes.size());
-  return std::string(line) + head53 + rows_text + "results: " + o.out_dir + "/table_5_1.json (" + sim::format_number(wall_s, 1) + " s)\n";
+  return std::string(line) + head53 + rows_text + optimizers_text + *pictures + "results: " + o.out_dir + "/table_5_1.json (" + sim::format_number(wall_s, 1) + " s)\n";
 }
 
 }  // namespace midsize::experiments

@@ -101,3 +101,34 @@ TEST(Chapter5, PairedComparisonIsEq53AndAPairedTTest) {
   EXPECT_LT(c.improvement_lo, c.improvement_eq53);
   EXPECT_GT(c.improvement_hi, c.improvement_eq53);
 }
+
+// The optimisers on the same problems: where the rules are exact the
+// analytic optimum is never above the GA's (the models' own time at the
+// values chosen), and where they are not the reason is said.
+TEST(Chapter5, TheAnalyticOptimumIsNoWorseThanTheGAsWhereItIsExactAndSaysWhyWhereItIsNot) {
+  mx::Ch5Options o;
+  o.optimizer_problems = 6;
+  const auto problems = mx::compare_optimizers(o);
+  ASSERT_TRUE(problems) << problems.error().message();
+  ASSERT_EQ(problems->size(), 4u);
+  int exact = 0;
+  for (const mx::OptimizerProblem& p : *problems) {
+    SCOPED_TRACE(p.name);
+    EXPECT_EQ(p.n, 6u);
+    if (!p.exact) {
+      EXPECT_FALSE(p.not_exact.empty());
+      EXPECT_EQ(p.runs.size(), 2u) << "the GA and sampling";
+      continue;
+    }
+    ++exact;
+    ASSERT_EQ(p.runs.size(), 3u);
+    EXPECT_EQ(p.runs[0].optimizer, "analytic");
+    EXPECT_EQ(p.analytic_fallbacks, 0u);
+    EXPECT_EQ(p.analytic_no_worse_share, 1.0);
+    EXPECT_LE(p.runs[0].mean_optimum_s, p.runs[1].mean_optimum_s + 1e-9);
+    EXPECT_GT(p.merged_rules_max, 0u);
+  }
+  EXPECT_EQ(exact, 2) << "Table 5.1 at the ball and the first way-point";
+  EXPECT_EQ((*problems)[0].name, "approach_dribble");
+  EXPECT_NE((*problems)[0].not_exact.find("not affine"), std::string::npos) << (*problems)[0].not_exact;
+}

@@ -51,9 +51,13 @@ TEST(RuleSet, TheSeedsSingleTreeExampleHasItsMinimumAtACorner) {
   const auto bound = tree.minimize({{0.0, 3.0}, {0.7, 0.7}});
   ASSERT_TRUE(bound);
   EXPECT_NEAR(bound->value, 1.39 * 0 + 0.68 * 0.7 + 0.09, 1e-12);  // 0.566: the seed's 0.57
-  // R3 alone: its corner is dist 1.52 (falling), angle 0.62 (its open low end): 1.63
+  // R3 alone: its corner is dist 1.52 (falling), angle 0.62 (its open low end,
+  // taken a hair inside, where R3 holds): 1.63
   const mp::RuleSet r3({"dist", "angle"}, {tree.rules()[2]});
-  EXPECT_NEAR(r3.minimize({{0.0, 3.0}, {0.0, std::numbers::pi}})->value, -0.01 * 1.52 + 0.80 * 0.62 + 1.15, 1e-12);
+  const auto at_r3 = r3.minimize({{0.0, 3.0}, {0.0, std::numbers::pi}});
+  EXPECT_NEAR(at_r3->value, -0.01 * 1.52 + 0.80 * 0.62 + 1.15, 1e-8);
+  EXPECT_GT(at_r3->x[1], 0.62);
+  EXPECT_EQ(r3.rule_for(at_r3->x), std::optional<std::size_t>(0));
   // no rule's box meets a range outside them all
   EXPECT_FALSE(mp::RuleSet({"dist", "angle"}, {tree.rules()[0]}).minimize({{1.0, 2.0}, {0.0, 1.0}}));
 }
@@ -131,10 +135,11 @@ TEST(Refinement, ATwoActionSequenceWithAKnownOptimumIsFoundByEveryOptimiser) {
   ASSERT_TRUE(both);
   const auto exact = both->minimize({{-3.0, 3.0}});
   ASSERT_TRUE(exact);
-  EXPECT_DOUBLE_EQ(exact->value, 6.0);
-  EXPECT_DOUBLE_EQ(exact->x[0], 1.0);
+  // at a rule's own end the minimiser stands a hair (1e-9) inside it
+  EXPECT_NEAR(exact->value, 6.0, 1e-8);
+  EXPECT_NEAR(exact->x[0], 1.0, 1e-8);
   // the greedy choice (the first action alone) is a = 0: 7 s in all
-  EXPECT_DOUBLE_EQ(first.minimize({{-3.0, 3.0}})->x[0], 0.0);
+  EXPECT_NEAR(first.minimize({{-3.0, 3.0}})->x[0], 0.0, 1e-8);
   EXPECT_DOUBLE_EQ(t1(0) + t2(0), 7.0);
 
   const mp::Objective sum = [](std::span<const double> x) -> std::optional<double> { return t1(x[0]) + t2(x[0]); };
@@ -229,14 +234,16 @@ TEST(Sequence, RefinementChoosesTheSharedSubgoalForBothActionsGreedyOnlyForTheFi
   ASSERT_TRUE(refined) << refined.error().message();
   EXPECT_EQ(refined->used, mp::Optimizer::kAnalytic);
   EXPECT_EQ(refined->merged_rules, 3u) << "four pairs, one contradictory (a <= 0 and a > 1)";
-  EXPECT_DOUBLE_EQ(refined->values.at(13), 1.0);
-  EXPECT_DOUBLE_EQ(refined->predicted_s, 6.0);
-  EXPECT_EQ(refined->step_predicted_s, (std::vector<double>{3.0, 3.0}));
+  EXPECT_NEAR(refined->values.at(13), 1.0, 1e-8);
+  EXPECT_NEAR(refined->predicted_s, 6.0, 1e-8);
+  ASSERT_EQ(refined->step_predicted_s.size(), 2u);
+  EXPECT_NEAR(refined->step_predicted_s[0], 3.0, 1e-8);
+  EXPECT_NEAR(refined->step_predicted_s[1], 3.0, 1e-8);
   // h = 1, greedy: the first action alone wants 0, which costs the sequence 7 s
   const auto greedy = mp::refine(s, 1);
   ASSERT_TRUE(greedy);
-  EXPECT_DOUBLE_EQ(greedy->values.at(13), 0.0);
-  EXPECT_DOUBLE_EQ(*mp::predicted_time(s, 2, greedy->values), 7.0);
+  EXPECT_NEAR(greedy->values.at(13), 0.0, 1e-8);
+  EXPECT_NEAR(*mp::predicted_time(s, 2, greedy->values), 7.0, 1e-8);
   // the genetic algorithm and sampling find it too; without the dribble's
   // rule set the analytic minimiser is not exact, and the GA runs instead
   mp::RefineOptions ga;
@@ -322,4 +329,72 @@ TEST(Sequence, ABadSequenceIsRefusedWithTheReasonBeforeOptimising) {
   const auto none = mp::refine(failing, 2);
   ASSERT_TRUE(none);
   EXPECT_FALSE(none->found);
+}
+
+// App. C.3.4: a feature is affine in one free variable on a box, or not.
+TEST(ExactRules, AffineFeaturesAreReadOffAndCheckedAtEveryCorner) {
+  const mp::FeatureFunction f = [](std::span<const double> x) {
+    return std::vector<double>{3.0, 2 * x[0] + 1, std::abs(x[1])};
+  };
+  const auto a = mp::affine_features(f, {{0.0, 1.0}, {1.0, 2.0}});
+  ASSERT_TRUE(a);
+  EXPECT_EQ((*a)[0].variable, -1);
+  EXPECT_DOUBLE_EQ((*a)[0].constant, 3.0);
+  EXPECT_EQ((*a)[1].variable, 0);
+  EXPECT_DOUBLE_EQ((*a)[1].slope, 2.0);
+  EXPECT_DOUBLE_EQ((*a)[1].constant, 1.0);
+  EXPECT_EQ((*a)[2].variable, 1);
+  EXPECT_DOUBLE_EQ((*a)[2].slope, 1.0);
+  EXPECT_NEAR((*a)[2].constant, 0.0, 1e-12);
+  EXPECT_FALSE(mp::affine_features(f, {{0.0, 1.0}, {-1.0, 1.0}})) << "|x| across its kink is not affine";
+  const mp::FeatureFunction both = [](std::span<const double> x) { return std::vector<double>{x[0] + x[1]}; };
+  EXPECT_FALSE(mp::affine_features(both, {{0.0, 1.0}, {0.0, 1.0}})) << "a feature of two variables";
+}
+
+// App. C.3.2 by hand: rules over features f0 = 1 + 2x and f1 = 3 become
+// rules over x in [0, 2]: "f0 <= 2: 1 + f0" is x <= 0.5: 2 + 2x; "f0 > 2:
+// 5 - f1" is x > 0.5: 2; "f1 > 4: ..." never holds and is dropped.
+TEST(ExactRules, RulesOverFeaturesBecomeRulesOverTheFreeVariable) {
+  const mp::RuleSet features({"f0", "f1"}, {{{at_most(2), any}, {1, 0}, 1},
+                                            {{above(2), any}, {0, -1}, 5},
+                                            {{any, above(4)}, {0, 0}, 0}});
+  const mp::RuleSet x = mp::over_free_variables(
+      features, {{0, 1.0, 2.0}, {-1, 3.0, 0.0}}, {"x"}, {{0.0, 2.0}});
+  ASSERT_EQ(x.rules().size(), 2u);
+  EXPECT_DOUBLE_EQ(x.rules()[0].box[0].lo, 0.0);
+  EXPECT_TRUE(x.rules()[0].box[0].lo_closed);
+  EXPECT_DOUBLE_EQ(x.rules()[0].box[0].hi, 0.5);
+  EXPECT_DOUBLE_EQ(x.rules()[0].coefficients[0], 2.0);
+  EXPECT_DOUBLE_EQ(x.rules()[0].intercept, 2.0);
+  EXPECT_DOUBLE_EQ(x.rules()[1].box[0].lo, 0.5);
+  EXPECT_FALSE(x.rules()[1].box[0].lo_closed);
+  EXPECT_DOUBLE_EQ(x.rules()[1].box[0].hi, 2.0);
+  EXPECT_DOUBLE_EQ(x.rules()[1].intercept, 2.0);
+  EXPECT_DOUBLE_EQ(*x.value({0.25}), 2.5);
+  EXPECT_DOUBLE_EQ(*x.value({1.5}), 2.0);
+  // a falling feature turns the test round: f0 = 4 - 2x, "f0 <= 2" is x >= 1
+  const mp::RuleSet falling = mp::over_free_variables(features, {{0, 4.0, -2.0}, {-1, 3.0, 0.0}}, {"x"}, {{0.0, 2.0}});
+  ASSERT_EQ(falling.rules().size(), 2u);
+  EXPECT_DOUBLE_EQ(falling.rules()[0].box[0].lo, 1.0);
+  EXPECT_DOUBLE_EQ(falling.rules()[0].box[0].hi, 2.0);
+  EXPECT_DOUBLE_EQ(falling.rules()[1].box[0].hi, 1.0);
+}
+
+// Splitting the range where an absolute value turns makes the tree exact:
+// t = 2|x - 0.5| + 1 over [-1, 1] is lowest at 0.5 (1 s); without the split
+// it is refused with the reason.
+TEST(ExactRules, SplittingAtTheKinkMakesTheMinimumExactAndWithoutItItIsRefused) {
+  const mp::RuleSet tree({"f"}, {{{any}, {2}, 1}});
+  const mp::FeatureFunction f = [](std::span<const double> x) { return std::vector<double>{std::abs(x[0] - 0.5)}; };
+  const auto split = mp::exact_rules(tree, f, {"x"}, {{-1.0, 1.0}}, {{0.5}});
+  ASSERT_TRUE(split) << split.error().message();
+  EXPECT_EQ(split->rules().size(), 2u);
+  const auto m = split->minimize({{-1.0, 1.0}});
+  ASSERT_TRUE(m);
+  EXPECT_NEAR(m->x[0], 0.5, 1e-8);
+  EXPECT_NEAR(m->value, 1.0, 1e-8);
+  for (double x = -1; x <= 1; x += 0.125) EXPECT_NEAR(*split->value({x}), 2 * std::abs(x - 0.5) + 1, 1e-12) << x;
+  const auto unsplit = mp::exact_rules(tree, f, {"x"}, {{-1.0, 1.0}}, {{}});
+  ASSERT_FALSE(unsplit);
+  EXPECT_NE(unsplit.error().message().find("not affine"), std::string::npos) << unsplit.error().message();
 }

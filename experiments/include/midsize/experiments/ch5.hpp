@@ -37,6 +37,7 @@ struct Ch5Options {
   planning::Optimizer optimizer = planning::Optimizer::kGenetic;
   double timeout_s = 20;         // an action not done by then: the episode failed
   int waypoint_episodes = 100;   // Tables 5.2(b)/5.3's episodes (the seed's 100; --full: 1000)
+  int optimizer_problems = 200;  // problems of each kind the optimisers are compared on
   std::function<void(const std::string&)> progress;  // one line per step; may be empty
   ProgressFn count;              // episodes done of all; may be empty
 };
@@ -119,6 +120,31 @@ struct Table53 {
 };
 
 Result<Table53> table_5_3(const Ch5Options& options);
+
+/// The optimisers on the same problems (optimizers.json): each problem kind
+/// drawn `optimizer_problems` times from the tables' own draws, solved by
+/// the GA, by sampling and — where the rules are exact (App. C.3.4) — by
+/// the analytic minimiser; the optimum is the models' predicted time at the
+/// chosen values.
+struct OptimizerRun {
+  std::string optimizer;
+  double mean_optimum_s = 0;  // mean over the problems
+  double median_ms = 0;       // wall time of one solve, median
+  double mean_evaluations = 0;
+};
+struct OptimizerProblem {
+  std::string name, description;
+  std::size_t n = 0;
+  bool exact = false;
+  std::string not_exact;             // why the analytic minimiser does not apply, if it does not
+  std::vector<OptimizerRun> runs;    // analytic (when exact), genetic, sampling
+  double merged_rules_mean = 0;      // analytic: the merged rule set's size
+  std::size_t merged_rules_max = 0;
+  double analytic_no_worse_share = 0;  // problems where the analytic optimum <= the GA's
+  double ga_within_1pct_share = 0;     // problems where the GA's <= 1.01 × the analytic
+  std::size_t analytic_fallbacks = 0;  // problems whose rules were not exact after all (GA ran)
+};
+Result<std::vector<OptimizerProblem>> compare_optimizers(const Ch5Options& options);
 
 /// Runs Table 5.1 and writes out_dir/table_5_1.json (`n`, `t_h1_s`,
 /// `t_h2_s`, `improvement_eq53`, `p_value`, `improvement_ci95`,
