@@ -1,7 +1,10 @@
 // The planning suite: what subgoal refinement costs with the shipped AGILO
 // models — the genetic algorithm over the approach's heading and speed at
 // the ball (2 free parameters) and over four way-points (8), random
-// sampling of 1000 candidates, and the analytic minimum of a merged rule set.
+// sampling of 1000 candidates, and the analytic minimum: of the same
+// approach-and-dribble problem (its goal at the ball, where the rules are
+// exact: built, merged and minimised), and of the shipped goToPose tree
+// merged with itself (its full size, the worst case).
 
 #include <algorithm>
 #include <chrono>
@@ -66,8 +69,22 @@ nlohmann::json run_planning_suite(const PlanningSuiteSettings& s) {
     }
     return sum;
   };
-  std::vector<double> ga2, ga8, sampled, analytic, ga2_value, sampled_value;
-  std::size_t merged_rules = 0;
+  // the same problem as exact rules over (φ, v): the ranges split where a feature's formula turns
+  auto wrap = [](double a) { return std::remainder(a, 2 * std::numbers::pi); };
+  const double pi = std::numbers::pi;
+  const double to_ball = std::atan2(ball_y - robot.y_m, ball_x - robot.x_m), to_goal = std::atan2(dest_y - ball_y, dest_x - ball_x);
+  const std::vector<double> breaks{wrap(to_ball + pi), wrap(robot.theta_rad), wrap(robot.theta_rad + pi), wrap(to_goal),
+                                   wrap(to_goal + pi)};
+  const planning::FeatureFunction approach_features = [&](std::span<const double> p) {
+    return agents::go_to_pose_features(robot, ball_x, ball_y, p[0], p[1]);
+  };
+  const planning::FeatureFunction dribble_features = [&](std::span<const double> p) {
+    const agents::RobotMotion at_ball{ball_x, ball_y, p[0], p[1] * std::cos(p[0]), p[1] * std::sin(p[0])};
+    return agents::go_to_position_features(at_ball, dest_x, dest_y);
+  };
+  const std::vector<std::pair<double, double>> ranges{{-pi, pi}, {0.0, 0.3}};
+  std::vector<double> ga2, ga8, sampled, analytic, self_merge, ga2_value, sampled_value, analytic_value;
+  std::size_t merged_rules = 0, exact_merged_rules = 0;
   plan_runs(s.runs);
   for (int run = 0; run < s.runs; ++run) {
     const MeasuredRun measured;
@@ -83,9 +100,19 @@ nlohmann::json run_planning_suite(const PlanningSuiteSettings& s) {
       best = *planning::sample_minimize(approach_then_dribble, {heading, speed}, 1000, o.seed);
     }));
     sampled_value.push_back(best.value);
+    analytic.push_back(ms([&] {
+      const auto a = planning::exact_rules(planning::RuleSet::from_model_tree(go_to_pose), approach_features, {"1", "2"},
+                                           ranges, {breaks, {}});
+      const auto d = planning::exact_rules(planning::RuleSet::from_model_tree(dribble), dribble_features, {"1", "2"},
+                                           ranges, {breaks, {}});
+      if (!a || !d) throw std::runtime_error("planning suite: the rules are not exact");
+      const auto merged = planning::RuleSet::merge(*a, *d);
+      exact_merged_rules = merged->rules().size();
+      analytic_value.push_back(*approach_then_dribble(merged->minimize(ranges)->x));
+    }));
     // the analytic minimiser at the shipped tree's size: two goToPose legs' rule sets merged
     // over its six features, minimised over their ranges
-    analytic.push_back(ms([&] {
+    self_merge.push_back(ms([&] {
       const planning::RuleSet rules = planning::RuleSet::from_model_tree(go_to_pose);
       const auto merged = planning::RuleSet::merge(rules, rules);
       merged_rules = merged->rules().size();
@@ -97,10 +124,13 @@ nlohmann::json run_planning_suite(const PlanningSuiteSettings& s) {
           {"runs", s.runs},
           {"tree_rules", go_to_pose.leaves()},
           {"merged_rules", merged_rules},
+          {"exact_merged_rules", exact_merged_rules},
           {"refine_ga_ms", median(ga2)},
           {"refine_ga_8_params_ms", median(ga8)},
           {"refine_sampling_1000_ms", median(sampled)},
           {"refine_analytic_ms", median(analytic)},
+          {"refine_analytic_self_merge_ms", median(self_merge)},
+          {"analytic_predicted_s", median(analytic_value)},
           {"ga_predicted_s", median(ga2_value)},
           {"sampling_predicted_s", median(sampled_value)}};
 }
