@@ -22,6 +22,7 @@
 #include "midsize/agents/agilo.hpp"
 #include "midsize/experiments/series.hpp"
 #include "midsize/models/dataset.hpp"
+#include "midsize/models/decision_tree.hpp"
 #include "midsize/models/model_tree.hpp"
 #include "midsize/sim/format.hpp"
 
@@ -301,14 +302,15 @@ void for_each_episode(int count, int jobs, const std::function<void(int)>& work)
 
 Result<Setup> set_up(const Ch5Options& o) {
   Setup s;
-  auto lab = sim::load_match_file(detail::lab_file(o.config_dir, "agilo"));
+  // the AGILO with rollers: its dribble can turn (the passive rail's cannot, docs/learning.md)
+  auto lab = sim::load_match_file(detail::lab_file(o.config_dir, "agilo-rollers"));
   if (!lab) return Result<Setup>::failure(lab.error().message());
   s.lab = std::move(*lab);
   s.limits = detail::limits_of(s.lab.type_of(sim::RobotId{0}), s.lab.ball.radius_m);
   const std::string models = (o.config_dir.empty() ? sim::default_config_dir() : o.config_dir) + "/models/";
   auto approach = load_tree(models + "agilo_goToPose.json");
   if (!approach) return Result<Setup>::failure(approach.error().message());
-  auto dribble = load_tree(models + "agilo_dribbleBall.json");
+  auto dribble = load_tree(models + "agilo-rollers_dribbleBall.json");
   if (!dribble) return Result<Setup>::failure(dribble.error().message());
   s.approach = std::move(*approach);
   s.dribble = std::move(*dribble);
@@ -333,18 +335,19 @@ Result<Table51> table_5_1(const Ch5Options& o) {
   std::string problem;
   auto work = [&] {
     for (int k; (k = next.fetch_add(1)) < o.episodes;) {
-      Ch5Episode e = draw_episode(setup->lab, o.seed, static_cast<std::uint32_t>(k));
+      const std::uint32_t index = static_cast<std::uint32_t>(o.first_episode + k);
+      Ch5Episode e = draw_episode(setup->lab, o.seed, index);
       const planning::Sequence q = sequence_of(*setup, e);
       for (int h : {1, 2}) {
         planning::RefineOptions ro;
         ro.optimizer = o.optimizer;
-        ro.ga.seed = detail::chain_seed(o.seed, static_cast<std::uint64_t>(k) * 2 + static_cast<std::uint64_t>(h));
+        ro.ga.seed = detail::chain_seed(o.seed, static_cast<std::uint64_t>(index) * 2 + static_cast<std::uint64_t>(h));
         ro.sampling_seed = ro.ga.seed;
         const auto r = planning::refine(q, h, ro);
         SequenceRun& run = h == 1 ? e.greedy : e.refined;
         if (!r || !r->found) {
           const std::lock_guard lock(progress_mutex);
-          if (problem.empty()) problem = r ? "no valid subgoal for episode " + std::to_string(k) : r.error().message();
+          if (problem.empty()) problem = r ? "no valid subgoal for episode " + std::to_string(index) : r.error().message();
           continue;
         }
         run.heading_rad = r->values.at(1);
@@ -382,6 +385,36 @@ Result<Table51> table_5_1(const Ch5Options& o) {
   t.improvement_hi = c.improvement_hi;
   t.p_value = c.p_value;
   return t;
+}
+
+Effect effect_of(const Ch5Episode& e) {
+  const double gain = e.greedy.total_s() - e.refined.total_s();
+  return gain >= kSameS ? Effect::kBetter : gain <= -kSameS ? Effect::kWorse : Effect::kSame;
+}
+
+std::vector<double> meta_features(const Ch5Episode& e) {
+  const double to_ball = std::atan2(e.ball_y_m - e.robot_y_m, e.ball_x_m - e.robot_x_m);
+  const double onwards = std::atan2(e.destination_y_m - e.ball_y_m, e.destination_x_m - e.ball_x_m);
+  return {std::hypot(e.ball_x_m - e.robot_x_m, e.ball_y_m - e.robot_y_m),
+          std::abs(std::remainder(onwards - to_ball, 2 * kPi)),
+          std::hypot(e.destination_x_m - e.ball_x_m, e.destination_y_m - e.ball_y_m)};
+}
+
+EffectCounts count_effects(const std::vector<const Ch5Episode*>& pairs, const std::vector<bool>* refined_where) {
+  EffectCounts c;
+  c.n = pairs.size();
+  double sum[3] = {};
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const Ch5Episode& e = *pairs[i];
+    const bool refined = !refined_where || (*refined_where)[i];
+    // not refined: the greedy run again, the same to the bit (identical state and noise)
+    const Effect k = refined ? effect_of(e) : Effect::kSame;
+    const double improvement = refined ? 1.0 - e.refined.total_s() / e.greedy.total_s() : 0.0;
+    ++c.count[static_cast<int>(k)];
+    sum[static_cast<int>(k)] += improvement;
+  }
+  for (int k = 0; k < 3; ++k) c.mean_improvement[k] = c.count[k] ? sum[k] / static_cast<double>(c.count[k]) : 0.0;
+  return c;
 }
 
 PairedTimes compare_paired(const std::vector<double>& base_s, const std::vector<double>& new_s) {
@@ -789,6 +822,175 @@ Result<std::string> figures(const Ch5Options& o) {
 
 }  // namespace
 
+namespace {
+
+const char* const kEffectNames[3] = {"better", "same", "worse"};
+
+// the seed's Tables 5.4–5.6
+constexpr std::size_t kSeedEffects[3] = {573, 267, 160};
+constexpr double kSeedEffectImprovement[3] = {0.162, 0.0, -0.171};
+constexpr double kSeedMetaAccuracy = 0.867;
+constexpr std::size_t kSeedFiltered[3] = {557, 389, 54};
+constexpr double kSeedFilteredImprovement = 0.086, kSeedMadeWorse = 0.160, kSeedFilteredMadeWorse = 0.054;
+
+json effects_json(const EffectCounts& c) {
+  json j = {{"n", c.n}};
+  for (int k = 0; k < 3; ++k)
+    j[kEffectNames[k]] = {{"count", c.count[k]},
+                          {"share", c.n ? static_cast<double>(c.count[k]) / static_cast<double>(c.n) : 0.0},
+                          {"mean_improvement", c.mean_improvement[k]}};
+  return j;
+}
+
+std::string effects_text(const EffectCounts& c) {
+  char text[240];
+  std::snprintf(text, sizeof text, "better %zu (%+.1f %%), same %zu, worse %zu (%+.1f %%) of %zu", c.count[0],
+                100 * c.mean_improvement[0], c.count[1], c.count[2], 100 * c.mean_improvement[2], c.n);
+  return text;
+}
+
+std::vector<const Ch5Episode*> completed_pairs(const Table51& t) {
+  std::vector<const Ch5Episode*> out;
+  for (const Ch5Episode& e : t.episodes)
+    if (e.greedy.completed && e.refined.completed) out.push_back(&e);
+  return out;
+}
+
+models::Dataset meta_dataset(const std::vector<const Ch5Episode*>& pairs) {
+  models::Dataset d;
+  d.relation = "ch5_meta_model";
+  d.features = {"robot_ball_m", "alignment_rad", "ball_destination_m"};
+  d.target = "effect";
+  d.classes = {"better", "same", "worse"};
+  for (const Ch5Episode* e : pairs) d.add(meta_features(*e), static_cast<double>(effect_of(*e)));
+  return d;
+}
+
+double share_of(const EffectCounts& c, Effect k) {
+  return c.n ? static_cast<double>(c.count[static_cast<int>(k)]) / static_cast<double>(c.n) : 0.0;
+}
+
+}  // namespace
+
+Result<std::string> when_refinement_helps(const Ch5Options& o, const Table51& t) {
+  const std::vector<const Ch5Episode*> pairs = completed_pairs(t);
+  if (pairs.size() < 6)
+    return std::string("Tables 5.4-5.6: too few completed pairs (" + std::to_string(pairs.size()) + ")\n");
+  // Table 5.4
+  const EffectCounts all = count_effects(pairs);
+  json t54 = effects_json(all);
+  t54["same_threshold_s"] = kSameS;
+  t54["optimizer"] = planning::name(t.optimizer);
+  t54["seed"] = {{"n", 1000}};
+  for (int k = 0; k < 3; ++k)
+    t54["seed"][kEffectNames[k]] = {{"count", kSeedEffects[k]}, {"mean_improvement", kSeedEffectImprovement[k]}};
+  if (auto ok = models::write_text_file(o.out_dir + "/table_5_4.json", t54.dump(1) + "\n"); !ok) return ok.error();
+  // Table 5.5: trained on two thirds, judged on the held-out third (every third pair), never on its training set
+  std::vector<const Ch5Episode*> train, test;
+  for (std::size_t i = 0; i < pairs.size(); ++i) (i % 3 == 2 ? test : train).push_back(pairs[i]);
+  const models::Dataset train_set = meta_dataset(train), test_set = meta_dataset(test);
+  const models::DecisionTree meta = models::DecisionTree::train(train_set);
+  Table55 m;
+  m.train_n = train.size();
+  m.test_n = test.size();
+  m.accuracy = meta.accuracy(test_set);
+  m.confusion = meta.confusion(test_set);
+  m.leaves = meta.leaves();
+  m.rules = meta.to_weka_string();
+  std::size_t largest = 0;
+  for (const auto& row : m.confusion) {
+    std::size_t sum = 0;
+    for (std::size_t v : row) sum += v;
+    largest = std::max(largest, sum);
+  }
+  m.majority_accuracy = m.test_n ? static_cast<double>(largest) / static_cast<double>(m.test_n) : 0.0;
+  const json t55 = {{"train_n", m.train_n},
+                    {"test_n", m.test_n},
+                    {"accuracy", m.accuracy},
+                    {"majority_accuracy", m.majority_accuracy},
+                    {"leaves", m.leaves},
+                    {"rules", m.rules},
+                    {"confusion", m.confusion},
+                    {"classes", {"better", "same", "worse"}},
+                    {"features", {"robot_ball_m", "alignment_rad", "ball_destination_m"}},
+                    {"seed", {{"accuracy", kSeedMetaAccuracy}, {"rules", 4}}}};
+  if (auto ok = models::write_text_file(o.out_dir + "/table_5_5.json", t55.dump(1) + "\n"); !ok) return ok.error();
+  if (auto ok = models::write_text_file(o.out_dir + "/meta_model.json", meta.to_json()); !ok) return ok.error();
+  // Table 5.6: fresh episodes (the indices after Table 5.1's), both runs of each; the
+  // filtered run is the refined one where "better" is predicted, else the greedy one
+  Ch5Options fresh = o;
+  fresh.first_episode = o.first_episode + o.episodes;
+  if (o.progress)
+    o.progress("Table 5.6: " + std::to_string(o.episodes) + " fresh episodes, refined where the meta-model says better");
+  const Result<Table51> f = table_5_1(fresh);
+  if (!f) return f.error();
+  const std::vector<const Ch5Episode*> fresh_pairs = completed_pairs(*f);
+  std::vector<bool> refine_here;
+  std::vector<double> greedy_s, filtered_s, refined_s;
+  for (const Ch5Episode* e : fresh_pairs) {
+    const bool better = meta.predict(meta_features(*e)) == static_cast<int>(Effect::kBetter);
+    refine_here.push_back(better);
+    greedy_s.push_back(e->greedy.total_s());
+    filtered_s.push_back(better ? e->refined.total_s() : e->greedy.total_s());
+    refined_s.push_back(e->refined.total_s());
+  }
+  const EffectCounts unfiltered = count_effects(fresh_pairs), filtered = count_effects(fresh_pairs, &refine_here);
+  const PairedTimes gain = compare_paired(greedy_s, filtered_s), gain_all = compare_paired(greedy_s, refined_s);
+  const std::size_t refined_count = static_cast<std::size_t>(std::count(refine_here.begin(), refine_here.end(), true));
+  json t56 = effects_json(filtered);
+  t56["improvement_eq53"] = gain.improvement_eq53;
+  t56["improvement_ci95"] = {gain.improvement_lo, gain.improvement_hi};
+  t56["p_value"] = gain.p_value;
+  t56["made_worse_share"] = share_of(filtered, Effect::kWorse);
+  t56["refined_share"] =
+      fresh_pairs.empty() ? 0.0 : static_cast<double>(refined_count) / static_cast<double>(fresh_pairs.size());
+  t56["without_filter"] = effects_json(unfiltered);
+  t56["without_filter"]["improvement_eq53"] = gain_all.improvement_eq53;
+  t56["without_filter"]["made_worse_share"] = share_of(unfiltered, Effect::kWorse);
+  t56["episodes"] = f->episodes.size();
+  t56["seed"] = {{"improvement_eq53", kSeedFilteredImprovement},
+                 {"made_worse_share", kSeedFilteredMadeWorse},
+                 {"made_worse_share_without_filter", kSeedMadeWorse}};
+  for (int k = 0; k < 3; ++k) t56["seed"][kEffectNames[k]] = {{"count", kSeedFiltered[k]}};
+  if (auto ok = models::write_text_file(o.out_dir + "/table_5_6.json", t56.dump(1) + "\n"); !ok) return ok.error();
+  // Fig. 5.16: Table 5.1's pairs in the meta-model's features, by class
+  std::ostringstream fig;
+  fig << "robot_ball_m,alignment_deg,ball_destination_m,effect,improvement\n";
+  for (const Ch5Episode* e : pairs) {
+    const std::vector<double> x = meta_features(*e);
+    fig << x[0] << ',' << x[1] * 180 / kPi << ',' << x[2] << ',' << static_cast<int>(effect_of(*e)) << ','
+        << 1.0 - e->refined.total_s() / e->greedy.total_s() << '\n';
+  }
+  if (auto ok = models::write_text_file(o.out_dir + "/fig_5_16.csv", fig.str()); !ok) return ok.error();
+  if (o.plots) {
+    if (auto ok = detail::plot(
+            o.out_dir, "fig_5_16",
+            "set title \"Fig. 5.16: where refinement helps (Table 5.1's pairs)\"\n"
+            "set xlabel 'angle between robot->ball and ball->destination (deg)'\n"
+            "set ylabel 'robot-ball distance (m)'\nset xrange [0:180]\n"
+            "plot 'fig_5_16.csv' using ($4==0?$2:1/0):1 with points pt 7 ps 0.6 lc rgb 'forest-green' title 'better', "
+            "'' using ($4==1?$2:1/0):1 with points pt 7 ps 0.6 lc rgb 'gray60' title 'same', "
+            "'' using ($4==2?$2:1/0):1 with points pt 7 ps 0.6 lc rgb 'red' title 'worse'\n");
+        !ok)
+      return ok.error();
+  }
+  char text[1000];
+  std::snprintf(text, sizeof text,
+                "Table 5.4 (|dt| < %.1f s is the same): %s; the seed's better 573 (+16.2 %%), same 267, worse 160 "
+                "(-17.1 %%)\n"
+                "Table 5.5: meta-model (C4.5 on the robot-ball distance, the alignment angle, the ball-destination "
+                "distance) %.1f %% on the held-out third (n %zu; its largest class %.1f %%), %zu leaves; the seed's "
+                "86.7 %%, 4 rules\n"
+                "Table 5.6 (%zu fresh pairs, refined where 'better' is predicted: %zu): %s; improvement (Eq. 5.3) "
+                "%.1f %% [%.1f, %.1f], made worse %.1f %% (without the filter: %.1f %% improvement, %.1f %% made "
+                "worse); the seed's 8.6 %%, made worse 16.0 %% -> 5.4 %%\n",
+                kSameS, effects_text(all).c_str(), 100 * m.accuracy, m.test_n, 100 * m.majority_accuracy, m.leaves,
+                fresh_pairs.size(), refined_count, effects_text(filtered).c_str(), 100 * gain.improvement_eq53,
+                100 * gain.improvement_lo, 100 * gain.improvement_hi, 100 * share_of(filtered, Effect::kWorse),
+                100 * gain_all.improvement_eq53, 100 * share_of(unfiltered, Effect::kWorse));
+  return std::string(text);
+}
+
 Result<std::string> reproduce_ch5(const Ch5Options& o) {
   const auto started = std::chrono::steady_clock::now();
   if (o.progress) o.progress("Table 5.1: " + std::to_string(o.episodes) + " approachBall + dribbleBall episodes, h = 1 and h = 2");
@@ -824,6 +1026,10 @@ Result<std::string> reproduce_ch5(const Ch5Options& o) {
   }
   if (auto ok = models::write_text_file(o.out_dir + "/episodes_5_1.csv", csv.str()); !ok)
     return Result<std::string>::failure(ok.error().message());
+
+  // Tables 5.4–5.6: where does refinement help, and can a meta-model tell?
+  const Result<std::string> effects = when_refinement_helps(o, *t);
+  if (!effects) return Result<std::string>::failure(effects.error().message());
   if (o.progress)
     o.progress("Tables 5.2(b)/5.3: " + std::to_string(o.waypoint_episodes) + " drives through four way-points, h = 1 … 4");
   const Result<Table53> w = table_5_3(o);
@@ -949,7 +1155,7 @@ Result<std::string> reproduce_ch5(const Ch5Options& o) {
   char head53[160];
   std::snprintf(head53, sizeof head53, "Tables 5.2(b)/5.3 (four goToPose way-points; %s): n %zu of %zu\n",
                 planning::name(w->optimizer), w->compared, w->episodes.size());
-  return std::string(line) + head53 + rows_text + optimizers_text + *pictures + "results: " + o.out_dir + "/table_5_1.json (" + sim::format_number(wall_s, 1) + " s)\n";
+  return std::string(line) + *effects + head53 + rows_text + optimizers_text + *pictures + "results: " + o.out_dir + "/table_5_1.json (" + sim::format_number(wall_s, 1) + " s)\n";
 }
 
 }  // namespace midsize::experiments

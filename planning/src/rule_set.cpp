@@ -258,7 +258,19 @@ Result<RuleSet> exact_rules(const RuleSet& over_features, const FeatureFunction&
                  std::to_string(box[k].second) + "]";
       return Result<RuleSet>::failure("not exact: a feature is not affine in one variable for " + where);
     }
-    sets.push_back(over_free_variables(over_features, *affine, variables, box));
+    RuleSet piece = over_free_variables(over_features, *affine, variables, box);
+    // pieces are half-open, [lo, hi), but for the last along each variable:
+    // at a breakpoint where a formula jumps (an angle's wrap), the rules of
+    // both sides would hold, and a merge of one side's action with the other
+    // side's would claim a value the models never give
+    std::vector<AffineRule> rules = piece.rules();
+    for (AffineRule& r : rules)
+      for (std::size_t k = 0; k < n; ++k)
+        if (at[k] + 1 < pieces[k].size() && r.box[k].hi >= box[k].second) {
+          r.box[k].hi = box[k].second;
+          r.box[k].hi_open = true;
+        }
+    sets.emplace_back(variables, std::move(rules));
     std::size_t k = 0;
     while (k < n && ++at[k] == pieces[k].size()) at[k++] = 0;
     if (k == n) break;

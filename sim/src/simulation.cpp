@@ -228,11 +228,14 @@ struct Simulation::Impl {
     contacts.kicked(i);
   }
 
-  /// An active handler pulls a ball seated at its kicker plate onto the
-  /// plate's centre and makes it move with the plate, within its grip: the
-  /// ball's velocity relative to the plate point (robot velocity plus the
-  /// turn) and its offset from the seat are cut by at most grip · dt a step.
-  /// Released for a while after the robot kicks, so a kick leaves at full speed.
+  /// An active handler's rollers hold a ball seated at its kicker plate:
+  /// they pull it onto the plate's centre and stop it leaving, within their
+  /// grip — the ball's velocity relative to the plate point (the robot's
+  /// velocity plus its turn) loses its outward and sideways parts and gains
+  /// a pull of kPull_per_s times its offset from the seat, by at most
+  /// grip · dt a step. They never push the ball away (a ball lying ahead of
+  /// an arriving robot stays where it lies until the plate reaches it), and
+  /// let go for 0.3 s after each kick, so a kick leaves at full speed.
   void grip_ball(std::size_t i, float dt) {
     const RobotTypeDef& t = model.type_of(RobotId{static_cast<std::uint8_t>(i)});
     if (t.handler_grip_mps2 <= 0.0) return;
@@ -252,9 +255,12 @@ struct Simulation::Impl {
     const BodyInput& robot = inputs[i + 1];
     const Vec2 seat_velocity =
         Vec2{static_cast<double>(robot.vx), static_cast<double>(robot.vy)} + (static_cast<double>(robot.omega) * seat) * left;
-    constexpr double kPull_per_s = 8.0;  // how fast an offset from the seat is closed
     const Vec2 ball_velocity{static_cast<double>(inputs[0].vx), static_cast<double>(inputs[0].vy)};
-    Vec2 change = seat_velocity - ball_velocity - kPull_per_s * (ahead * h + side * left);
+    const Vec2 slip = ball_velocity - seat_velocity;
+    constexpr double kPull_per_s = 8.0;  // how fast an offset from the seat is closed
+    const double along = -std::max(0.0, slip.dot(h)) - kPull_per_s * std::max(0.0, ahead);  // inwards only
+    const double across = -slip.dot(left) - kPull_per_s * side;
+    Vec2 change = along * h + across * left;
     const double most = t.handler_grip_mps2 * static_cast<double>(dt);
     const double size = std::hypot(change.x, change.y);
     if (size > most) change = (most / size) * change;

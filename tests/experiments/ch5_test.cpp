@@ -4,6 +4,10 @@
 // optimiser is refused with the reason.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include "midsize/experiments/ch5.hpp"
 
 namespace mx = midsize::experiments;
@@ -131,4 +135,38 @@ TEST(Chapter5, TheAnalyticOptimumIsNoWorseThanTheGAsWhereItIsExactAndSaysWhyWher
   EXPECT_EQ(exact, 2) << "Table 5.1 at the ball and the first way-point";
   EXPECT_EQ((*problems)[0].name, "approach_dribble");
   EXPECT_NE((*problems)[0].not_exact.find("not affine"), std::string::npos) << (*problems)[0].not_exact;
+}
+
+// Tables 5.4-5.6, small: the classes add up, the meta-model is judged on a
+// held-out third, and refining only where it says "better" never makes more
+// episodes worse than refining everywhere.
+TEST(Chapter5, TheMetaModelIsJudgedOnAHeldOutThirdAndTheFilterMakesNoMoreWorse) {
+  mx::Ch5Options o;
+  o.episodes = 18;
+  o.jobs = 2;
+  o.plots = false;
+  o.out_dir = ::testing::TempDir() + "ch5_meta";
+  std::filesystem::create_directories(o.out_dir);
+  const auto t = mx::table_5_1(o);
+  ASSERT_TRUE(t) << t.error().message();
+  const auto summary = mx::when_refinement_helps(o, *t);
+  ASSERT_TRUE(summary) << summary.error().message();
+  auto read = [&](const std::string& name) {
+    std::ifstream in(o.out_dir + "/" + name);
+    return nlohmann::json::parse(in);
+  };
+  const auto t54 = read("table_5_4.json"), t55 = read("table_5_5.json"), t56 = read("table_5_6.json");
+  const std::size_t n = t54["n"];
+  EXPECT_EQ(n, t->compared);
+  EXPECT_EQ(t54["better"]["count"].get<std::size_t>() + t54["same"]["count"].get<std::size_t>() +
+                t54["worse"]["count"].get<std::size_t>(),
+            n);
+  EXPECT_EQ(t55["test_n"].get<std::size_t>(), n / 3) << "every third pair held out";
+  EXPECT_EQ(t55["train_n"].get<std::size_t>() + t55["test_n"].get<std::size_t>(), n);
+  EXPECT_GE(t55["accuracy"].get<double>(), 0.0);
+  EXPECT_LE(t55["accuracy"].get<double>(), 1.0);
+  EXPECT_LE(t56["made_worse_share"].get<double>(), t56["without_filter"]["made_worse_share"].get<double>());
+  EXPECT_GE(t56["same"]["count"].get<std::size_t>(), t56["without_filter"]["same"]["count"].get<std::size_t>());
+  EXPECT_GE(t56["refined_share"].get<double>(), 0.0);
+  EXPECT_LE(t56["refined_share"].get<double>(), 1.0);
 }

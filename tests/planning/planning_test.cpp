@@ -398,3 +398,31 @@ TEST(ExactRules, SplittingAtTheKinkMakesTheMinimumExactAndWithoutItItIsRefused) 
   ASSERT_FALSE(unsplit);
   EXPECT_NE(unsplit.error().message().find("not affine"), std::string::npos) << unsplit.error().message();
 }
+
+// Where a formula jumps (an angle's wrap) the pieces are half-open: only one
+// side's rules hold at the breakpoint, so two actions' rules from opposite
+// sides are never merged into a value the models do not give there.
+// f = x + 1 left of 0, x - 1 from 0 on: a jump of 2 at 0.
+TEST(ExactRules, PiecesAreHalfOpenSoAJumpIsNeverMergedFromBothSides) {
+  const mp::RuleSet tree({"f"}, {{{any}, {1}, 0}});
+  const mp::FeatureFunction jump = [](std::span<const double> x) {
+    return std::vector<double>{x[0] < 0 ? x[0] + 1 : x[0] - 1};
+  };
+  const auto rules = mp::exact_rules(tree, jump, {"x"}, {{-1.0, 1.0}}, {{0.0}});
+  ASSERT_TRUE(rules) << rules.error().message();
+  ASSERT_EQ(rules->rules().size(), 2u);
+  EXPECT_TRUE(rules->rules()[0].box[0].hi_open) << "the left piece ends before 0";
+  EXPECT_FALSE(rules->rules()[1].box[0].hi_open) << "the last piece keeps the range's end";
+  EXPECT_DOUBLE_EQ(*rules->value({0.0}), -1.0) << "at 0 the right side's formula, as the feature gives";
+  EXPECT_DOUBLE_EQ(*rules->value({-0.5}), 0.5);
+  // the rule set against a mirror image of itself: merged, no rule of one side
+  // meets one of the other at the breakpoint alone
+  const auto both = mp::RuleSet::merge(*rules, *rules);
+  ASSERT_TRUE(both);
+  EXPECT_EQ(both->rules().size(), 2u) << "left with left, right with right";
+  const auto m = both->minimize({{-1.0, 1.0}});
+  ASSERT_TRUE(m);
+  EXPECT_NEAR(m->value, -2.0, 1e-8);
+  EXPECT_NEAR(m->x[0], 0.0, 1e-8);
+  EXPECT_NEAR(2 * jump(m->x)[0], m->value, 1e-8) << "the minimum is a value the features give";
+}

@@ -30,6 +30,7 @@ namespace midsize::experiments {
 struct Ch5Options {
   std::uint64_t seed = 2007;     // the master seed: every episode's seed derives from it
   int episodes = 1000;           // the seed's n
+  int first_episode = 0;         // Table 5.1's episodes are indices first … first + episodes − 1
   int jobs = 1;                  // threads; the results do not depend on it
   std::string out_dir = "results/ch5";
   std::string config_dir;        // "" = the shipped config (the lab and the models)
@@ -72,6 +73,38 @@ struct Table51 {
 /// The episodes and, where at least two completed with both horizons, their
 /// statistics (no files). Refused only when the lab or a model cannot be read.
 Result<Table51> table_5_1(const Ch5Options& options);
+
+/// Tables 5.4–5.6: when does refinement help? Each paired episode is
+/// better, the same (|t_h1 − t_h2| < kSameS, our threshold: the seed gives
+/// none) or worse with refinement; a C4.5 meta-model learns the class from
+/// the robot–ball distance, the angle between robot→ball and ball→destination
+/// and the ball–destination distance, is judged on a held-out third, and on
+/// fresh episodes refinement runs only where it predicts "better".
+constexpr double kSameS = 0.1;
+enum class Effect { kBetter = 0, kSame = 1, kWorse = 2 };
+Effect effect_of(const Ch5Episode& episode);  // of a completed pair
+std::vector<double> meta_features(const Ch5Episode& episode);  // robot_ball_m, alignment_rad, ball_destination_m
+
+struct EffectCounts {
+  std::size_t n = 0;
+  std::size_t count[3] = {};            // better, same, worse
+  double mean_improvement[3] = {};      // Eq. 5.3 within each class
+};
+EffectCounts count_effects(const std::vector<const Ch5Episode*>& pairs, const std::vector<bool>* refined_where = nullptr);
+
+struct Table55 {
+  std::size_t train_n = 0, test_n = 0;
+  double accuracy = 0;                       // on the held-out third
+  std::vector<std::vector<std::size_t>> confusion;  // [actual][predicted], better/same/worse
+  std::size_t leaves = 0;
+  std::string rules;                         // as WEKA's J48 prints them
+  double majority_accuracy = 0;              // the held-out third's largest class share
+};
+
+/// Tables 5.4–5.6 and Fig. 5.16 from Table 5.1's run `t` (and as many fresh
+/// episodes after it): table_5_4.json, table_5_5.json (with meta_model.json),
+/// table_5_6.json, fig_5_16.csv/.png in out_dir; the summary for people.
+Result<std::string> when_refinement_helps(const Ch5Options& options, const Table51& t);
 
 /// A paired comparison of two runs of the same episodes (base, then new):
 /// mean totals, the mean of 1 − t_new/t_base (Eq. 5.3) with its 95 % interval
