@@ -330,44 +330,38 @@ Result<Table51> table_5_1(const Ch5Options& o) {
   Table51 t;
   t.optimizer = o.optimizer;
   t.episodes.resize(static_cast<std::size_t>(o.episodes));
-  std::atomic<int> next{0}, done{0};
+  std::atomic<int> done{0};
   std::mutex progress_mutex;
-  std::string problem;
-  auto work = [&] {
-    for (int k; (k = next.fetch_add(1)) < o.episodes;) {
-      const std::uint32_t index = static_cast<std::uint32_t>(o.first_episode + k);
-      Ch5Episode e = draw_episode(setup->lab, o.seed, index);
-      const planning::Sequence q = sequence_of(*setup, e);
-      for (int h : {1, 2}) {
-        planning::RefineOptions ro;
-        ro.optimizer = o.optimizer;
-        ro.ga.seed = detail::chain_seed(o.seed, static_cast<std::uint64_t>(index) * 2 + static_cast<std::uint64_t>(h));
-        ro.sampling_seed = ro.ga.seed;
-        const auto r = planning::refine(q, h, ro);
-        SequenceRun& run = h == 1 ? e.greedy : e.refined;
-        if (!r || !r->found) {
-          const std::lock_guard lock(progress_mutex);
-          if (problem.empty()) problem = r ? "no valid subgoal for episode " + std::to_string(index) : r.error().message();
-          continue;
-        }
-        run.heading_rad = r->values.at(1);
-        run.speed_mps = r->values.at(2);
-        run.predicted_s = *planning::predicted_time(q, 2, r->values);
-        execute(*setup, o, e, run);
+  std::vector<std::string> problems(static_cast<std::size_t>(o.episodes));  // each episode's own, said in index order
+  for_each_episode(o.episodes, o.jobs, [&](int k) {
+    const std::uint32_t index = static_cast<std::uint32_t>(o.first_episode + k);
+    Ch5Episode e = draw_episode(setup->lab, o.seed, index);
+    const planning::Sequence q = sequence_of(*setup, e);
+    for (int h : {1, 2}) {
+      planning::RefineOptions ro;
+      ro.optimizer = o.optimizer;
+      ro.ga.seed = detail::chain_seed(o.seed, static_cast<std::uint64_t>(index) * 2 + static_cast<std::uint64_t>(h));
+      ro.sampling_seed = ro.ga.seed;
+      const auto r = planning::refine(q, h, ro);
+      SequenceRun& run = h == 1 ? e.greedy : e.refined;
+      if (!r || !r->found) {
+        problems[static_cast<std::size_t>(k)] = r ? "no valid subgoal for episode " + std::to_string(index) : r.error().message();
+        continue;
       }
-      t.episodes[static_cast<std::size_t>(k)] = e;
-      const int d = ++done;
-      if (o.count) {
-        const std::lock_guard lock(progress_mutex);
-        o.count(static_cast<std::uint64_t>(d), static_cast<std::uint64_t>(o.episodes));
-      }
+      run.heading_rad = r->values.at(1);
+      run.speed_mps = r->values.at(2);
+      run.predicted_s = *planning::predicted_time(q, 2, r->values);
+      execute(*setup, o, e, run);
     }
-  };
-  std::vector<std::thread> threads;
-  for (int j = 1; j < std::clamp(o.jobs, 1, o.episodes); ++j) threads.emplace_back(work);
-  work();
-  for (std::thread& th : threads) th.join();
-  if (!problem.empty()) return Result<Table51>::failure("ch5: " + problem);
+    t.episodes[static_cast<std::size_t>(k)] = e;
+    const int d = ++done;
+    if (o.count) {
+      const std::lock_guard lock(progress_mutex);
+      o.count(static_cast<std::uint64_t>(d), static_cast<std::uint64_t>(o.episodes));
+    }
+  });
+  for (const std::string& problem : problems)
+    if (!problem.empty()) return Result<Table51>::failure("ch5: " + problem);
 
   std::vector<double> base, refined;
   for (const Ch5Episode& e : t.episodes) {
