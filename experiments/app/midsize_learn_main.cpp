@@ -150,6 +150,11 @@ int main(int argc, char** argv) {
                         "ch5: Tables 5.2(b)/5.3's drives through four way-points (default 100, --full 1000)")
       ->check(CLI::PositiveNumber);
   reproduce->add_flag("--full", ch5_full, "ch5: the 1000-episode version of Tables 5.2(b)/5.3");
+  std::string ch5_optimizer = "genetic";
+  reproduce->add_option("--optimizer", ch5_optimizer,
+                        "ch5: the optimiser of Tables 5.1-5.6 and 5.3 (genetic, the seed's; sampling; analytic is "
+                        "refused there, not exact)")
+      ->check(CLI::IsMember({"genetic", "sampling", "analytic"}));
   int ch5_optimizer_problems = 0;
   reproduce->add_option("--optimizer-problems", ch5_optimizer_problems,
                         "ch5: problems of each kind the optimisers are compared on (default 200)")
@@ -347,6 +352,15 @@ int main(int argc, char** argv) {
     if (ch5_full) o.waypoint_episodes = 1000;
     if (ch5_waypoint_episodes > 0) o.waypoint_episodes = ch5_waypoint_episodes;
     if (ch5_optimizer_problems > 0) o.optimizer_problems = ch5_optimizer_problems;
+    if (ch5_optimizer == "analytic") {
+      std::fprintf(stderr,
+                   "midsize-learn: --optimizer analytic: not exact for Tables 5.1 and 5.3 (their features are not "
+                   "affine in the heading, App. C.3.4); optimizers.json compares it where it is\n");
+      return 2;
+    }
+    o.optimizer = ch5_optimizer == "sampling"   ? planning::Optimizer::kSampling
+                  : ch5_optimizer == "analytic" ? planning::Optimizer::kAnalytic
+                                                : planning::Optimizer::kGenetic;
     return print_summary(experiments::reproduce_ch5(o));
   }
   if (*reproduce && chapter == "ch7") {

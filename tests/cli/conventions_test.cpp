@@ -169,6 +169,19 @@ TEST(CliConventions, EveryParserErrorIsBadUsageNamingTheProgram) {
   }
 }
 
+// Chapter 5's optimiser: a name it does not know, and the analytic one where
+// it is not exact, are bad usage with the reason — before any episode runs.
+TEST(CliConventions, AnOptimiserChapter5CannotUseIsBadUsageWithTheReason) {
+  const std::string out = ::testing::TempDir() + "ch5_cli";
+  const Outcome unknown = run("midsize-learn", {"reproduce", "ch5", "--optimizer", "simplex", "--out", out});
+  EXPECT_EQ(unknown.status, 2) << unknown.err;
+  EXPECT_NE(unknown.err.find("simplex"), std::string::npos) << unknown.err;
+  const Outcome analytic = run("midsize-learn", {"reproduce", "ch5", "--optimizer", "analytic", "--out", out});
+  EXPECT_EQ(analytic.status, 2) << analytic.err;
+  EXPECT_NE(analytic.err.find("not exact"), std::string::npos) << analytic.err;
+  EXPECT_FALSE(std::filesystem::exists(out + "/table_5_1.json"));
+}
+
 TEST(CliConventions, AMissingMatchFileIsBadInputWithTheSystemsReason) {
   for (const Program& p : programs()) {
     if (p.missing_config.empty()) continue;
