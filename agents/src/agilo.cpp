@@ -135,10 +135,13 @@ class AgiloBrain final : public Brain {
       if (aimed) return {pass ? 0.3 : 0.8, 0.0, kick, 0};
       return dribble_ball(s.roster.me().limits, pose, s.belief.own_speed_mps(), plan.kick_target);
     }
-    // close, behind the ball and roughly facing it: drive through it along the shot
+    // close, behind the ball and roughly facing it: drive through it along the
+    // shot — gently where rollers are to take it (a ball bumped at 1 m/s
+    // bounces off the plate faster than their grip can hold it)
+    const bool gripping = s.roster.me().limits.handler_grip_mps2 > 0;
     if ((ball - p).norm() < front + 0.5 && std::abs(to_ball) < 0.6 &&
         std::abs(wrap_angle(bearing(p, ball) - shoot)) < 0.6)
-      return {pass ? 0.5 : 1.0, std::clamp(2.0 * to_ball, -1.0, 1.0), kick, 0};
+      return {pass || gripping ? 0.5 : 1.0, std::clamp(2.0 * to_ball, -1.0, 1.0), kick, 0};
     // approachBall: the goal pose is behind the ball, looking along the shot
     const PoseGoal goal{ball - (front - 0.05) * unit(shoot), shoot, 0.6};
     // on the wrong side of the ball: round it, not through it

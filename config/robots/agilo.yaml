@@ -4,7 +4,7 @@
 #   [msl]      the MSL rules bound it
 #   [assumed]  our choice for a robot of this build; measure and override
 name: agilo
-description: differential drive, passive V guide rail, spring kicker, fixed 90 deg forward camera
+description: differential drive, V guide rail with rollers, spring kicker, fixed 90 deg forward camera
 body:
   length_m: 0.45      # [assumed] Pioneer I footprint with the kicker
   width_m: 0.38       # [assumed]
@@ -12,12 +12,12 @@ body:
   height_m: 0.60      # [assumed] top-marker height, within [msl] 0.4-0.8 m
   mass_kg: 12.0       # [assumed] Pioneer I base plus laptop, camera and kicker
 handler:
-  kind: guide_rail    # [seed] passive ball guide rail
+  kind: guide_rail    # [seed] ball guide rail (the seed's is passive; the rollers below are ours)
   depth_m: 0.06       # [msl] the ball may enter the hull by <= 1/3 of its diameter (0.073 m)
   mouth_m: 0.30       # [assumed] opening between the rail tips
   throat_m: 0.14      # [assumed] flat kicker plate between the rail arms
-  grip_mps2: 0        # [seed] passive; 2.5 gives it rollers that keep the ball in turns
-                      # (docs/experiments.md, Chapter 5: not the default yet)
+  grip_mps2: 2.5      # [assumed] rollers over the plate: a passive rail (0) loses the ball in any
+                      # turn (docs/learning.md, dribbleBall); the dribble turns within 60 % of this
 drive:                # [seed] motor command [v, omega], differential drive
   max_speed_mps: 1.6          # [assumed]
   max_reverse_speed_mps: 0.8  # [assumed]

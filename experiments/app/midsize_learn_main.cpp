@@ -66,8 +66,7 @@ int main(int argc, char** argv) {
   double max_goal_speed = 1.0;
   std::string robot;
   gather->add_option("--action", action_name, "goToPose (AGILO), goToPosition (Sparrow) or approachBall");
-  gather->add_option("--robot", robot, "approachBall: agilo or sparrow; dribbleBall: agilo or agilo-rollers")
-      ->check(CLI::IsMember({"agilo", "sparrow", "agilo-rollers"}));
+  gather->add_option("--robot", robot, "approachBall: agilo or sparrow")->check(CLI::IsMember({"agilo", "sparrow"}));
   gather->add_option("--episodes", episodes, "episodes in all (chains of 20)")->check(CLI::PositiveNumber);
   gather->add_option("--seed", seed, "master seed");
   gather->add_option("--jobs", jobs, "threads (the results do not depend on it)")->check(CLI::PositiveNumber);

@@ -264,8 +264,7 @@ class Chapter4 {
   std::vector<std::pair<std::string, std::function<Result<bool>()>>> units() {
     std::vector<std::pair<std::string, std::function<Result<bool>()>>> out;
     for (auto [action, robot] : {std::pair{Action::kGoToPose, "agilo"}, std::pair{Action::kGoToPosition, "sparrow"},
-                                 std::pair{Action::kDribbleBall, "agilo"}, std::pair{Action::kDribbleBall, "agilo-rollers"},
-                                 std::pair{Action::kApproachBall, "agilo"},
+                                 std::pair{Action::kDribbleBall, "agilo"}, std::pair{Action::kApproachBall, "agilo"},
                                  std::pair{Action::kApproachBall, "sparrow"}}) {
       out.emplace_back(std::string("row/") + robot + "/" + name(action), [this, action, robot]() -> Result<bool> {
         auto row = table_row(action, robot);
@@ -399,7 +398,6 @@ class Chapter4 {
 
   // the robot type a row's model is for: the action's own, or approachBall's robot
   static std::string robot_for_row(Action action, const std::string& robot) {
-    if (action == Action::kDribbleBall && robot == "agilo-rollers") return robot;
     const std::string own = robot_of(action);
     return own.empty() ? robot : own;
   }

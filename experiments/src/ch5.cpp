@@ -302,15 +302,14 @@ void for_each_episode(int count, int jobs, const std::function<void(int)>& work)
 
 Result<Setup> set_up(const Ch5Options& o) {
   Setup s;
-  // the AGILO with rollers: its dribble can turn (the passive rail's cannot, docs/learning.md)
-  auto lab = sim::load_match_file(detail::lab_file(o.config_dir, "agilo-rollers"));
+  auto lab = sim::load_match_file(detail::lab_file(o.config_dir, "agilo"));
   if (!lab) return Result<Setup>::failure(lab.error().message());
   s.lab = std::move(*lab);
   s.limits = detail::limits_of(s.lab.type_of(sim::RobotId{0}), s.lab.ball.radius_m);
   const std::string models = (o.config_dir.empty() ? sim::default_config_dir() : o.config_dir) + "/models/";
   auto approach = load_tree(models + "agilo_goToPose.json");
   if (!approach) return Result<Setup>::failure(approach.error().message());
-  auto dribble = load_tree(models + "agilo-rollers_dribbleBall.json");
+  auto dribble = load_tree(models + "agilo_dribbleBall.json");
   if (!dribble) return Result<Setup>::failure(dribble.error().message());
   s.approach = std::move(*approach);
   s.dribble = std::move(*dribble);

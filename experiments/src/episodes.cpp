@@ -379,8 +379,6 @@ const char* robot_of(Action action) {
 }
 
 std::string robot_for(const GatherOptions& options) {
-  // the AGILO's dribble with the rollers' handler is a type of its own
-  if (options.action == Action::kDribbleBall && options.robot == "agilo-rollers") return options.robot;
   const std::string own = robot_of(options.action);
   return own.empty() ? (options.robot.empty() ? "agilo" : options.robot) : own;
 }
@@ -396,8 +394,8 @@ Result<Gathered> gather(const GatherOptions& options) {
   sim::LoadOptions load;
   load.config_dir = options.config_dir;
   const std::string robot = robot_for(options);
-  if (robot != "agilo" && robot != "sparrow" && robot != "agilo-rollers")
-    return Result<Gathered>::failure("unknown robot '" + robot + "' (agilo, sparrow; agilo-rollers for dribbleBall)");
+  if (robot != "agilo" && robot != "sparrow")
+    return Result<Gathered>::failure("unknown robot '" + robot + "' (agilo, sparrow)");
   sim::LoadResult lab = sim::load_match_file(detail::lab_file(options.config_dir, robot), load);
   if (!lab) return lab.error();
   if (options.episodes <= 0 || options.chain_length <= 0)

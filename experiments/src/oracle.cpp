@@ -180,9 +180,11 @@ Result<json> judge_recording(wire::LogReader& log, const OracleOptions& o) {
         ++unmeasurable;  // nobody reached the ball: no decision can be judged
         continue;
       }
+      // times are whole cycles: a tie of exactly tie_s must not hang on the last bit of a sum
+      constexpr double kRounding_s = 1e-9;
       auto is_quickest = [&](std::uint32_t n) {
         const auto it = measured.find(n);
-        return it != measured.end() && it->second <= best + o.tie_s;
+        return it != measured.end() && it->second <= best + o.tie_s + kRounding_s;
       };
       for (const Decision& d : ds) {
         ++decisions;
@@ -194,7 +196,7 @@ Result<json> judge_recording(wire::LogReader& log, const OracleOptions& o) {
         ++quickest;
         const double own = measured.at(d.named);
         for (const auto& [n, time] : measured)
-          if (n != d.named && std::abs(time - own) <= o.tie_s) {
+          if (n != d.named && std::abs(time - own) <= o.tie_s + kRounding_s) {
             ++ties;
             break;
           }

@@ -21,7 +21,7 @@ done
 # a finished shard is not run again: the second time nothing is computed
 MIDSIZE_LEARN=$learn "$src/scripts/chapter-parallel" ch7 2 2 "$work/merged" "${opts[@]}" > "$work/again.log" 2>&1
 if grep -q "units computed" "$work/again.log"; then echo "ch7_shards: a finished shard ran again"; exit 1; fi
-# Chapter 4 the same way (its units are eight: the rows, Fig. 4.6, Table 4.4)
+# Chapter 4 the same way (its units are seven: the rows, Fig. 4.6, Table 4.4)
 opts4=(--seed 5 --episodes 40 --collision-runs 40 --repeat-pairs 10 --curve-seeds 1 --curve-episodes 20 40
        --approach-min-examples 4 --no-plots)
 MIDSIZE_LEARN=$learn "$src/scripts/chapter-parallel" ch4 2 2 "$work/merged4" "${opts4[@]}" > "$work/parallel4.log" 2>&1 ||

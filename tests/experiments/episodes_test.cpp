@@ -177,11 +177,11 @@ TEST(Chapter4, ASmallRunWritesEveryResult) {
                         "fig_4_7.csv", "fig_4_8.csv", "fig_4_3.png", "fig_4_5_agilo_goToPose.png", "fig_4_6a.png",
                         "fig_4_6b.png", "fig_4_7_cartesian.png", "fig_4_7_polar.png", "fig_4_8.png",
                         "models/agilo_goToPose.json", "models/sparrow_goToPosition.json", "models/agilo_approachBall.json", "models/sparrow_approachBall.json", "models/agilo_dribbleBall.json",
-                        "models/agilo-rollers_dribbleBall.json", "models/agilo_goToPose_collision.json"})
+                        "models/agilo_goToPose_collision.json"})
     EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(o.out_dir) / f)) << f;
   std::ifstream t43(std::filesystem::path(o.out_dir) / "table_4_3.json");
   const auto table = nlohmann::json::parse(t43);
-  ASSERT_EQ(table["rows"].size(), 6u);
+  ASSERT_EQ(table["rows"].size(), 5u);
   for (const auto& row : table["rows"]) {
     EXPECT_GT(row["mae_s"].get<double>(), 0.0);
     EXPECT_LT(row["relative_mae"].get<double>(), 1.0);
@@ -195,14 +195,9 @@ TEST(Chapter4, ASmallRunWritesEveryResult) {
   const auto& dribble = table["rows"][2];
   EXPECT_EQ(dribble["action"], "dribbleBall");
   EXPECT_EQ(dribble["n_e"].get<int>(), 4 * 120);
-  EXPECT_GT(dribble["ball_lost_episodes"].get<int>(), 0);
+  // the rollers keep the ball: few dribbles lose it (a passive rail lost three in four)
+  EXPECT_LT(dribble["ball_lost_episodes"].get<int>(), 4 * 120 / 10);
   EXPECT_EQ(dribble["seed"]["mae_s"].get<double>(), 0.29);
-  // the same starts with the rollers' grip: it keeps the ball where the passive rail loses it
-  const auto& rollers = table["rows"][3];
-  EXPECT_EQ(rollers["robot"], "agilo-rollers");
-  EXPECT_EQ(rollers["action"], "dribbleBall");
-  EXPECT_EQ(rollers["n_e"].get<int>(), 4 * 120);
-  EXPECT_LT(rollers["ball_lost_episodes"].get<int>(), dribble["ball_lost_episodes"].get<int>());
   std::ifstream t44(std::filesystem::path(o.out_dir) / "table_4_4.json");
   const auto collision = nlohmann::json::parse(t44);
   for (const char* k : {"accuracy", "predicted_success_observed_fail", "observed_fail_share", "majority_baseline"}) {
@@ -299,7 +294,7 @@ TEST(Chapter4, TwoShardsMergeIntoExactlyTheWholeRunAndAFinishedShardIsNotRunAgai
     }
   auto resumed = reproduce_ch4(whole);
   ASSERT_TRUE(resumed.ok()) << resumed.error().message();
-  EXPECT_NE(resumed->find("(7 units resumed)"), std::string::npos) << *resumed;
+  EXPECT_NE(resumed->find("(6 units resumed)"), std::string::npos) << *resumed;
   EXPECT_GT(same_results(before, whole.out_dir), 25);
 }
 

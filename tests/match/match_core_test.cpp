@@ -25,8 +25,10 @@ namespace {
 // simulation and the referee gave before the match core existed
 // (midsize-sim --script chase printed it), so the core changed nothing. If a
 // change alters the simulation or the referee on purpose, update it in the
-// same commit and say why.
-constexpr std::uint64_t kGoldenRefereedHash = 0x82f6073c295c8651ULL;
+// same commit and say why. 2026-12-22: the AGILO's rail has gripping rollers
+// (robots/agilo.yaml handler.grip_mps2); with the grip at 0 it is the hash
+// before, 0x82f6073c295c8651.
+constexpr std::uint64_t kGoldenRefereedHash = 0x9b9bd749556dc81fULL;
 
 ms::MatchModel load(const std::string& name) {
   ms::LoadResult r = ms::load_match_file(ms::default_config_dir() + "/matches/" + name);

@@ -15,7 +15,9 @@ namespace ms = midsize::sim;
 
 namespace {
 
-constexpr std::uint64_t kGoldenHash = 0x3de372ad64fe4c86ULL;
+// 2026-12-22: the AGILO's rail has gripping rollers (robots/agilo.yaml
+// handler.grip_mps2); with the grip at 0 it is the hash before, 0x3de372ad64fe4c86
+constexpr std::uint64_t kGoldenHash = 0xda290b906e64c994ULL;
 
 ms::MatchModel default_match(std::uint64_t seed) {
   ms::LoadResult r = ms::load_match_file(ms::default_config_dir() + "/matches/default.yaml");

@@ -71,8 +71,7 @@ struct Episode {
 
 struct GatherOptions {
   Action action = Action::kGoToPose;
-  std::string robot;              // approachBall: "agilo" or "sparrow"; dribbleBall: "agilo" (default) or
-                                  // "agilo-rollers"; the others: their own type
+  std::string robot;              // approachBall: "agilo" or "sparrow"; others: their own type
   Drive drive = Drive::kTrueState;
   std::uint64_t seed = 1;         // the master seed
   int episodes = 100;             // in all; the last chain may be shorter
