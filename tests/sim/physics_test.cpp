@@ -168,6 +168,44 @@ TEST_P(Kicker, AKickFromReachWithoutContactIsATouch) {
 
 INSTANTIATE_TEST_SUITE_P(BothTypes, Kicker, ::testing::Values("agilo", "sparrow"));
 
+// The AGILO's rollers (handler.grip_mps2) keep a seated ball in a turn the
+// passive rail cannot hold it in, and never push a ball that lies ahead.
+TEST(Physics, TheRollersKeepTheBallInATurnWhereAPassiveRailLosesIt) {
+  for (const double grip : {2.5, 0.0}) {
+    SCOPED_TRACE(grip);
+    ms::MatchModel m = one_robot("agilo", -3.0, 0.0);
+    m.robot_types[static_cast<std::size_t>(m.robots[0].type_index)].handler_grip_mps2 = grip;
+    ms::Simulation s(m);
+    ball_on_plate(s);
+    ms::Command c;
+    c.v_mps = 0.4;
+    c.omega_radps = 0.9;  // sideways 0.36 + 0.27 m/s²: a quarter of the grip, twice what the rail holds
+    double farthest = 0;
+    for (int k = 0; k < 60; ++k) {  // 3 s, most of a half turn
+      drive_for(s, kFirst, c, 0.05);
+      farthest = std::max(farthest, ball_distance_from_robot(s));
+    }
+    if (grip > 0) {
+      EXPECT_LT(farthest, 0.5 * m.type_of(kFirst).length_m + m.ball.radius_m + 0.06) << "the rollers keep it seated";
+    } else {
+      EXPECT_GT(farthest, 0.6) << "the passive rail loses it";
+    }
+  }
+}
+
+TEST(Physics, TheRollersNeverPushABallLyingAhead) {
+  const ms::MatchModel m = one_robot("agilo", -3.0, 0.0);
+  ASSERT_GT(m.type_of(kFirst).handler_grip_mps2, 0.0);
+  ms::Simulation s(m);
+  const ms::RobotState& r = s.state().robots[0];
+  const ms::RobotTypeDef& t = m.type_of(kFirst);
+  s.place_ball(r.pose.position() + (0.5 * t.length_m + m.ball.radius_m + 0.04) * ms::heading_vector(r.pose.theta));
+  const double before = ball_ahead_of_plate(s);
+  drive_for(s, kFirst, ms::Command{}, 1.0);
+  EXPECT_LE(ball_ahead_of_plate(s), before + 1e-9) << "pulled in, if anything";
+  EXPECT_GE(ball_ahead_of_plate(s), m.ball.radius_m - 0.005) << "onto the plate, not through it";
+}
+
 TEST(Physics, HardestKickDoesNotTunnelThroughAPost) {
   const ms::MatchModel m = one_robot("sparrow", -8.0, -5.0);
   ms::Simulation s(m);
