@@ -318,13 +318,25 @@ Result<Setup> set_up(const Ch5Options& o) {
 
 }  // namespace
 
-Result<Table51> table_5_1(const Ch5Options& o) {
-  if (o.episodes < 1) return Result<Table51>::failure("ch5: --episodes must be at least 1");
+namespace {
+
+/// The lab and models for a table of `episodes` episodes run by the GA or
+/// sampling; refused with `too_few` or `not_exact` (why the analytic
+/// minimiser does not apply to it) before anything runs.
+Result<Setup> set_up_table(const Ch5Options& o, int episodes, const std::string& too_few, const std::string& not_exact) {
+  if (episodes < 1) return Result<Setup>::failure("ch5: " + too_few);
   if (o.optimizer == planning::Optimizer::kAnalytic)
-    return Result<Table51>::failure(
-        "ch5: the analytic minimiser is not exact here: the approach's features are not affine in the heading "
-        "at the ball (App. C.3.4); use the genetic algorithm or sampling");
-  const Result<Setup> setup = set_up(o);
+    return Result<Setup>::failure("ch5: the analytic minimiser is not exact " + not_exact +
+                                  " (App. C.3.4); use the genetic algorithm or sampling");
+  return set_up(o);
+}
+
+}  // namespace
+
+Result<Table51> table_5_1(const Ch5Options& o) {
+  const Result<Setup> setup = set_up_table(
+      o, o.episodes, "--episodes must be at least 1",
+      "here: the approach's features are not affine in the heading at the ball");
   if (!setup) return Result<Table51>::failure(setup.error().message());
   Table51 t;
   t.optimizer = o.optimizer;
@@ -446,12 +458,9 @@ PairedTimes compare_paired(const std::vector<double>& base_s, const std::vector<
 }
 
 Result<Table53> table_5_3(const Ch5Options& o) {
-  if (o.waypoint_episodes < 1) return Result<Table53>::failure("ch5: the way-point episodes must be at least 1");
-  if (o.optimizer == planning::Optimizer::kAnalytic)
-    return Result<Table53>::failure(
-        "ch5: the analytic minimiser is not exact for goToPose way-points: its features are not affine in the "
-        "heading at a way-point (App. C.3.4); use the genetic algorithm or sampling");
-  const Result<Setup> setup = set_up(o);
+  const Result<Setup> setup = set_up_table(
+      o, o.waypoint_episodes, "the way-point episodes must be at least 1",
+      "for goToPose way-points: its features are not affine in the heading at a way-point");
   if (!setup) return Result<Table53>::failure(setup.error().message());
   Table53 t;
   t.optimizer = o.optimizer;
