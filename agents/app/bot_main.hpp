@@ -36,11 +36,13 @@ inline std::vector<double> numbers(const std::string& text) {
   return v;
 }
 
-/// `make_factory(goto_numbers)` gives the brain; it returns nothing when the goal is malformed.
+/// `make_factory(goto_numbers)` gives the brain; it returns nothing when the
+/// goal is malformed. `add_own_options` adds a program's own options (read
+/// in make_factory, which runs after parsing).
 inline int bot_main(
     int argc, char** argv, const std::string& program,
     const std::function<std::optional<Bot::BrainFactory>(const std::vector<double>&)>& make_factory,
-    const std::string& goto_help) {
+    const std::string& goto_help, const std::function<void(CLI::App&)>& add_own_options = {}) {
   CLI::App app{program + ": a midsize bot that plays one robot of a match"};
   midsize::cli::follow_convention(app, program);
   midsize::cli::ServerAddress server;
@@ -81,6 +83,7 @@ inline int bot_main(
                  "a coordination-failure tree (JSON, e.g. results/ch7/fig_7_10_homogeneous.json): where it "
                  "predicts failure, the higher number of the two best goes");
   app.add_option("--goto", go_to, goto_help);
+  if (add_own_options) add_own_options(app);
   if (auto exit_code = midsize::cli::parse(app, argc, argv)) return *exit_code;
   if (!failure_tree.empty()) {
     auto predictor = FailurePredictor::from_file(failure_tree);

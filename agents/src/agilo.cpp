@@ -30,10 +30,38 @@ constexpr double kShotCommitS = 0.8;  // a shot keeps the kicker armed this long
 
 class AgiloBrain final : public Brain {
  public:
-  AgiloBrain(const Roster& roster, std::optional<PoseGoal> fixed)
-      : roster_(roster), fixed_(fixed) {}
+  AgiloBrain(const Roster& roster, std::optional<PoseGoal> fixed, const AgiloOptions& options = {})
+      : roster_(roster), fixed_(fixed) {
+    // each robot its own plan stream: the same match plans the same
+    if (options.refine)
+      planner_.emplace(options.refine, 0x5ef1ULL + 131ULL * roster.team + roster.number, options.planner);
+  }
 
   Action act(const Situation& s) override {
+    approaching_ = false;
+    const Action a = decide(s);
+    // the approach ended (the ball taken, another robot's, a set piece): the next one plans afresh
+    if (planner_ && !approaching_) {
+      planner_->forget();
+      held_.reset();
+    }
+    return a;
+  }
+
+  void fill(v1::Telemetry& t) const override {
+    if (!planner_ || !approaching_) return;
+    v1::ApproachRefinement* r = t.mutable_refinement();
+    r->set_heading_rad(choice_.heading_rad);
+    r->set_speed_mps(choice_.speed_mps);
+    r->set_predicted_s(choice_.predicted_s);
+    r->set_fixed_predicted_s(choice_.fixed_predicted_s);
+    r->set_refined(choice_.refined);
+    r->set_plans(planner_->counters().plans);
+    r->set_fallbacks(planner_->counters().fallbacks);
+  }
+
+ private:
+  Action decide(const Situation& s) {
     const Eigen::Vector3d pose = s.belief.own_pose();
     const MotionLimits& limits = s.roster.me().limits;
     if (fixed_) return hold(limits, pose, *fixed_);
@@ -63,7 +91,6 @@ class AgiloBrain final : public Brain {
     return {};
   }
 
- private:
   Action search(const Eigen::Vector3d&) const { return {0.0, 1.2, 0, 0}; }
 
   // positioning: goToPose onto the target, facing the ball
@@ -139,18 +166,42 @@ class AgiloBrain final : public Brain {
     // shot — gently where rollers are to take it (a ball bumped at 1 m/s
     // bounces off the plate faster than their grip can hold it)
     const bool gripping = s.roster.me().limits.handler_grip_mps2 > 0;
+    // approachBall's subgoal: behind the ball, looking along the shot — or
+    // the heading and speed refinement chooses for it (--refine on)
+    const auto [heading, speed] = subgoal(s, pose, ball, front, shoot, pass);
     if ((ball - p).norm() < front + 0.5 && std::abs(to_ball) < 0.6 &&
-        std::abs(wrap_angle(bearing(p, ball) - shoot)) < 0.6)
+        std::abs(wrap_angle(bearing(p, ball) - heading)) < 0.6)
       return {pass || gripping ? 0.5 : 1.0, std::clamp(2.0 * to_ball, -1.0, 1.0), kick, 0};
-    // approachBall: the goal pose is behind the ball, looking along the shot
-    const PoseGoal goal{ball - (front - 0.05) * unit(shoot), shoot, 0.6};
+    // approachBall: the goal pose is behind the ball, looking along the subgoal's heading
+    const PoseGoal goal{ball - (front - 0.05) * unit(heading), heading, speed};
     // on the wrong side of the ball: round it, not through it
     std::vector<Eigen::Vector2d> around = obstacles(s.belief);
-    if (std::abs(wrap_angle(bearing(p, ball) - shoot)) > 0.6) around.push_back(ball);
+    if (std::abs(wrap_angle(bearing(p, ball) - heading)) > 0.6) around.push_back(ball);
     const Eigen::Vector2d via = way_point(p, intermediate_point(pose, goal), around);
     if (via != intermediate_point(pose, goal))
       return go_to_pose(s.roster.me().limits, pose, {via, bearing(pose.head<2>(), via), 0.8});
     return go_to_pose(s.roster.me().limits, pose, goal);
+  }
+
+  // the heading and speed at the ball the approach drives for: fixed, or
+  // refined (Ch. 5) with the dribble towards the shot as the next action.
+  // A pass has no dribble after it: fixed. Near the ball the plan holds —
+  // a new one there would turn the robot away from a ball it is taking.
+  std::pair<double, double> subgoal(const Situation& s, const Eigen::Vector3d& pose, const Eigen::Vector2d& ball,
+                                    double front, double shoot, bool pass) {
+    const std::pair<double, double> fixed{shoot, kApproachSpeedAtBall_mps};
+    if (!planner_ || pass) return fixed;
+    approaching_ = true;
+    if (held_ && (ball - pose.head<2>()).norm() < front + 0.6) return *held_;
+    ApproachProblem problem;
+    problem.robot = {pose.x(), pose.y(), pose.z(), s.belief.own_velocity().x(), s.belief.own_velocity().y()};
+    problem.ball = ball;
+    problem.destination = dribble_destination(ball, s.plan.kick_target);
+    problem.stand_off_m = front - 0.05;  // where the fixed subgoal's goal pose lies
+    problem.max_speed_at_ball_mps = kApproachSpeedAtBall_mps;
+    choice_ = planner_->choose(s.belief.now_s(), problem, fixed.first, fixed.second);
+    held_ = {choice_.heading_rad, choice_.speed_mps};
+    return *held_;
   }
 
   // the goalie faces along its goal line and drives back and forth on it
@@ -188,6 +239,10 @@ class AgiloBrain final : public Brain {
   std::optional<double> jam_since_s_;       // since when it pushes the ball without moving
   double shot_until_s_ = -1e9;              // a shot under way: kicker armed until then
   bool watching_ = false;                   // the goalie is on its spot, facing the ball
+  std::optional<ApproachPlanner> planner_;  // the refined approach's; none: the fixed subgoal
+  bool approaching_ = false;                // this cycle drove for an approach's subgoal
+  std::optional<std::pair<double, double>> held_;  // the subgoal driven for (heading rad, speed m/s)
+  ApproachChoice choice_;                   // the last plan's, for the telemetry
 };
 
 }  // namespace
@@ -270,6 +325,17 @@ Action dribble_ball(const MotionLimits& limits, const Eigen::Vector3d& pose, dou
 
 std::unique_ptr<Brain> make_brain(const Roster& roster, std::optional<PoseGoal> fixed_goal) {
   return std::make_unique<AgiloBrain>(roster, fixed_goal);
+}
+
+std::unique_ptr<Brain> make_brain(const Roster& roster, const AgiloOptions& options) {
+  return std::make_unique<AgiloBrain>(roster, std::nullopt, options);
+}
+
+Eigen::Vector2d dribble_destination(const Eigen::Vector2d& ball, const Eigen::Vector2d& kick_target) {
+  const double to_target = (kick_target - ball).norm();
+  if (to_target < 1e-6) return kick_target;
+  const double along = std::min(to_target, std::max(1.0, to_target - (kShotRangeM - 0.5)));
+  return ball + along * (kick_target - ball) / to_target;
 }
 
 }  // namespace midsize::agents::agilo

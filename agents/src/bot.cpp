@@ -125,6 +125,7 @@ v1::Command Bot::step(const v1::Percept& p) {
     t.set_interceptor(coordination_.interceptor);
     t.set_would_go(would_go_.go);
     t.set_would_go_judged(would_go_.judged);
+    brain_->fill(t);
     c.set_telemetry(t.SerializeAsString());
   }
   return c;

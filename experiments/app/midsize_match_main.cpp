@@ -67,6 +67,7 @@ struct BotSettings {
   std::string coordination = "common-ground";
   bool no_radio = false;
   bool record_strategies = false;
+  std::string refine = "off";  // the AGILOs' refined approach
 };
 
 void add_bot_options(CLI::App& app, BotSettings& b) {
@@ -80,6 +81,10 @@ void add_bot_options(CLI::App& app, BotSettings& b) {
   app.add_flag("--record-strategies", b.record_strategies,
                "every bot records, each cycle, whom each strategy with each time model would send "
                "(telemetry would_go)");
+  app.add_option("--refine", b.refine,
+                 "on: the AGILOs choose their heading and speed at the ball by subgoal refinement (docs/bots.md)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
 }
 
 /// The problem in words, or nothing.
@@ -106,7 +111,7 @@ std::optional<std::string> parse_settings(const std::string& text, BotSettings& 
     variant.parse(words);
   } catch (const CLI::ParseError& e) {
     return "--compare '" + text + "': " + e.what() +
-           " (an option set holds --time-model, --coordination, --no-radio, --record-strategies)";
+           " (an option set holds --time-model, --coordination, --no-radio, --record-strategies, --refine)";
   }
   return check(b);
 }
@@ -187,6 +192,7 @@ Played play_match(const Setup& setup, std::optional<std::uint64_t> seed, const B
   const bool no_radio = bots_told.no_radio, record_strategies = bots_told.record_strategies;
   const std::string& time_model = bots_told.time_model;
   const std::string& coordination = bots_told.coordination;
+  const std::string& refine = bots_told.refine;
   int failures = 0;
   std::error_code ec;
   fs::create_directories(record_dir, ec);
@@ -275,6 +281,7 @@ Played play_match(const Setup& setup, std::optional<std::uint64_t> seed, const B
     if (no_radio) args.push_back("--no-radio");
     args.insert(args.end(), {"--time-model", time_model, "--coordination", coordination});
     if (record_strategies) args.push_back("--record-strategies");
+    if (kinds[r.id.value] == ag::BotKind::kAgilo) args.insert(args.end(), {"--refine", refine});
     const fs::path log =
         logs / ("team" + std::to_string(t) + "_" + std::to_string(r.number) + ".log");
     bots.push_back({name, log,

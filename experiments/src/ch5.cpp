@@ -16,10 +16,12 @@
 #include <thread>
 
 #include "detail/draws.hpp"
+#include "detail/jobs.hpp"
 #include "detail/lab.hpp"
 #include "detail/plot.hpp"
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/agilo.hpp"
+#include "midsize/agents/refinement.hpp"
 #include "midsize/experiments/series.hpp"
 #include "midsize/models/dataset.hpp"
 #include "midsize/models/decision_tree.hpp"
@@ -39,44 +41,33 @@ constexpr double kBallLost_m = 0.6;          // the ball this far from the robot
 constexpr int kSeedN = 1000;
 constexpr double kSeedTh1 = 9.8, kSeedTh2 = 9.1, kSeedImprovement = 0.066, kSeedP = 0.00;
 
-Result<models::ModelTree> load_tree(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Result<models::ModelTree>::failure("cannot read the model " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return models::ModelTree::from_json(text.str(), path);
-}
-
 /// The lab, its robot's limits and the two actions' models.
 struct Setup {
   sim::MatchModel lab;
   agents::MotionLimits limits;
-  models::ModelTree approach, dribble;
+  agents::ApproachModels models;  // goToPose and dribbleBall
 };
+
+/// Table 5.1's problem: the robot at rest, the handler at the ball (a reach off), the speed at most the seed's.
+agents::ApproachProblem problem_of(const Setup& s, const Ch5Episode& e) {
+  agents::ApproachProblem p;
+  p.robot = {e.robot_x_m, e.robot_y_m, e.robot_theta_rad, 0, 0};
+  p.ball = {e.ball_x_m, e.ball_y_m};
+  p.destination = {e.destination_x_m, e.destination_y_m};
+  p.stand_off_m = s.limits.reach_m;
+  p.max_speed_at_ball_mps = kMaxSpeedAtBall_mps;
+  return p;
+}
 
 /// Where the robot stands when its handler holds the ball, arriving along `heading`.
 Eigen::Vector2d approach_point(const Setup& s, double ball_x, double ball_y, double heading) {
   return {ball_x - s.limits.reach_m * std::cos(heading), ball_y - s.limits.reach_m * std::sin(heading)};
 }
 
-/// The sequence to refine: goToPose onto the ball at (φ, v), then dribbleBall to the destination.
+/// The sequence to refine: goToPose onto the ball at (φ, v), then dribbleBall
+/// to the destination — the one the AGILO refines in a match (agents/refinement.hpp).
 planning::Sequence sequence_of(const Setup& s, const Ch5Episode& e) {
-  planning::Sequence q;
-  q.free[1] = {-kPi, kPi, true};           // φ at the ball, rad
-  q.free[2] = {0.0, kMaxSpeedAtBall_mps};  // v at the ball, m/s
-  const agents::RobotMotion start{e.robot_x_m, e.robot_y_m, e.robot_theta_rad, 0, 0};
-  q.steps.push_back({"goToPose", {1, 2}, [&s, &e, start](std::span<const double> p) -> std::optional<double> {
-                       const Eigen::Vector2d at = approach_point(s, e.ball_x_m, e.ball_y_m, p[0]);
-                       return s.approach.predict(agents::go_to_pose_features(start, at.x(), at.y(), p[0], p[1]));
-                     }, {}});
-  q.steps.push_back({"dribbleBall", {1, 2}, [&s, &e](std::span<const double> p) -> std::optional<double> {
-                       const Eigen::Vector2d at = approach_point(s, e.ball_x_m, e.ball_y_m, p[0]);
-                       const agents::RobotMotion arrived{at.x(), at.y(), p[0], p[1] * std::cos(p[0]),
-                                                         p[1] * std::sin(p[0])};
-                       return s.dribble.predict(
-                           agents::go_to_position_features(arrived, e.destination_x_m, e.destination_y_m));
-                     }, {}});
-  return q;
+  return agents::approach_then_dribble(s.models, problem_of(s, e));
 }
 
 /// Runs the sequence in the lab from the episode's state with the subgoal
@@ -220,7 +211,7 @@ planning::Sequence waypoint_sequence(const Setup& s, const WaypointEpisode& e, i
     if (w == first) {
       q.steps.push_back({"goToPose", {heading_id(w), speed_id(w)},
                          [&s, now, gx, gy](std::span<const double> p) -> std::optional<double> {
-                           return s.approach.predict(agents::go_to_pose_features(now, gx, gy, p[0], p[1]));
+                           return s.models.go_to_pose.predict(agents::go_to_pose_features(now, gx, gy, p[0], p[1]));
                          }, {}});
       continue;
     }
@@ -229,7 +220,7 @@ planning::Sequence waypoint_sequence(const Setup& s, const WaypointEpisode& e, i
                        [&s, fx, fy, gx, gy](std::span<const double> p) -> std::optional<double> {
                          // it starts where the action before it ends: at that way-point, at its heading and speed
                          const agents::RobotMotion from{fx, fy, p[0], p[1] * std::cos(p[0]), p[1] * std::sin(p[0])};
-                         return s.approach.predict(agents::go_to_pose_features(from, gx, gy, p[2], p[3]));
+                         return s.models.go_to_pose.predict(agents::go_to_pose_features(from, gx, gy, p[2], p[3]));
                        }, {}});
   }
   return q;
@@ -288,31 +279,16 @@ void drive_waypoints(const Setup& s, const Ch5Options& o, const WaypointEpisode&
   run.completed = true;
 }
 
-/// Runs `work(k)` for k = 0 … count − 1 on `jobs` threads; each k writes only its own results.
-void for_each_episode(int count, int jobs, const std::function<void(int)>& work) {
-  std::atomic<int> next{0};
-  auto loop = [&] {
-    for (int k; (k = next.fetch_add(1)) < count;) work(k);
-  };
-  std::vector<std::thread> threads;
-  for (int j = 1; j < std::clamp(jobs, 1, count); ++j) threads.emplace_back(loop);
-  loop();
-  for (std::thread& th : threads) th.join();
-}
-
 Result<Setup> set_up(const Ch5Options& o) {
   Setup s;
   auto lab = sim::load_match_file(detail::lab_file(o.config_dir, "agilo"));
   if (!lab) return Result<Setup>::failure(lab.error().message());
   s.lab = std::move(*lab);
   s.limits = detail::limits_of(s.lab.type_of(sim::RobotId{0}), s.lab.ball.radius_m);
-  const std::string models = (o.config_dir.empty() ? sim::default_config_dir() : o.config_dir) + "/models/";
-  auto approach = load_tree(models + "agilo_goToPose.json");
-  if (!approach) return Result<Setup>::failure(approach.error().message());
-  auto dribble = load_tree(models + "agilo_dribbleBall.json");
-  if (!dribble) return Result<Setup>::failure(dribble.error().message());
-  s.approach = std::move(*approach);
-  s.dribble = std::move(*dribble);
+  auto models = agents::ApproachModels::load(
+      (o.config_dir.empty() ? sim::default_config_dir() : o.config_dir) + "/models", "agilo");
+  if (!models) return Result<Setup>::failure(models.error().message());
+  s.models = std::move(*models);
   return s;
 }
 
@@ -344,7 +320,7 @@ Result<Table51> table_5_1(const Ch5Options& o) {
   std::atomic<int> done{0};
   std::mutex progress_mutex;
   std::vector<std::string> problems(static_cast<std::size_t>(o.episodes));  // each episode's own, said in index order
-  for_each_episode(o.episodes, o.jobs, [&](int k) {
+  detail::for_each_index(o.episodes, o.jobs, [&](int k) {
     const std::uint32_t index = static_cast<std::uint32_t>(o.first_episode + k);
     Ch5Episode e = draw_episode(setup->lab, o.seed, index);
     const planning::Sequence q = sequence_of(*setup, e);
@@ -467,7 +443,7 @@ Result<Table53> table_5_3(const Ch5Options& o) {
   t.episodes.resize(static_cast<std::size_t>(o.waypoint_episodes));
   std::atomic<int> done{0};
   std::mutex progress_mutex;
-  for_each_episode(o.waypoint_episodes, o.jobs, [&](int k) {
+  detail::for_each_index(o.waypoint_episodes, o.jobs, [&](int k) {
     WaypointEpisode e = draw_waypoints(setup->lab, o.seed, static_cast<std::uint32_t>(k));
     for (int h = 1; h <= kWaypoints; ++h) drive_waypoints(*setup, o, e, h, e.runs[h - 1]);
     t.episodes[static_cast<std::size_t>(k)] = e;
@@ -527,13 +503,13 @@ planning::Sequence sequence_at_ball(const Setup& s, const Ch5Episode& e, std::st
   const std::vector<double> breaks{wrap(to_ball + kPi), wrap(e.robot_theta_rad), wrap(e.robot_theta_rad + kPi),
                                    wrap(to_goal), wrap(to_goal + kPi)};
   const std::vector<std::pair<double, double>> ranges{{-kPi, kPi}, {0.0, kMaxSpeedAtBall_mps}};
-  auto approach_rules = planning::exact_rules(planning::RuleSet::from_model_tree(s.approach), approach, {"1", "2"},
+  auto approach_rules = planning::exact_rules(planning::RuleSet::from_model_tree(s.models.go_to_pose), approach, {"1", "2"},
                                               ranges, {breaks, {}});
-  auto dribble_rules = planning::exact_rules(planning::RuleSet::from_model_tree(s.dribble), dribble, {"1", "2"},
+  auto dribble_rules = planning::exact_rules(planning::RuleSet::from_model_tree(s.models.dribble), dribble, {"1", "2"},
                                              ranges, {breaks, {}});
   if (!approach_rules || !dribble_rules)
     *not_exact = !approach_rules ? approach_rules.error().message() : dribble_rules.error().message();
-  const models::ModelTree *a = &s.approach, *d = &s.dribble;
+  const models::ModelTree *a = &s.models.go_to_pose, *d = &s.models.dribble;
   q.steps.push_back({"goToPose", {1, 2},
                      [a, approach](std::span<const double> p) -> std::optional<double> { return a->predict(approach(p)); },
                      approach_rules ? std::optional<planning::RuleSet>(std::move(*approach_rules)) : std::nullopt});
@@ -559,7 +535,7 @@ planning::Sequence first_waypoint(const Setup& s, const WaypointEpisode& e, std:
   };
   const double bearing = std::atan2(gy - e.robot_y_m, gx - e.robot_x_m);
   auto rules = planning::exact_rules(
-      planning::RuleSet::from_model_tree(s.approach), features, {"1", "2"}, {{-kPi, kPi}, {0.0, kMaxWaypointSpeed_mps}},
+      planning::RuleSet::from_model_tree(s.models.go_to_pose), features, {"1", "2"}, {{-kPi, kPi}, {0.0, kMaxWaypointSpeed_mps}},
       {{wrap(bearing + kPi), wrap(e.robot_theta_rad), wrap(e.robot_theta_rad + kPi)}, {}});
   if (rules) q.steps[0].rules = std::move(*rules);
   else *not_exact = rules.error().message();
@@ -624,7 +600,7 @@ Result<std::vector<OptimizerProblem>> compare_optimizers(const Ch5Options& o) {
            const Eigen::Vector2d at = approach_point(s, e.ball_x_m, e.ball_y_m, p[0]);
            return agents::go_to_pose_features(start, at.x(), at.y(), p[0], p[1]);
          };
-         const auto r = planning::exact_rules(planning::RuleSet::from_model_tree(s.approach), f, {"1", "2"},
+         const auto r = planning::exact_rules(planning::RuleSet::from_model_tree(s.models.go_to_pose), f, {"1", "2"},
                                               {{-kPi, kPi}, {0.0, kMaxSpeedAtBall_mps}}, {{}, {}});
          if (!r) *why = "goToPose: " + r.error().message();
          return q;

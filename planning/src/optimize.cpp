@@ -5,33 +5,12 @@
 #include <limits>
 #include <numbers>
 
+#include "detail/draws.hpp"
+
 namespace midsize::planning {
 namespace {
 
-/// splitmix64: a small generator whose draws are the same on every
-/// platform and standard library (std::*_distribution are not).
-class Draws {
- public:
-  explicit Draws(std::uint64_t seed) : state_(seed ^ 0x9e3779b97f4a7c15ULL) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  /// Uniform in [0, 1).
-  double unit() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  double between(double lo, double hi) { return lo + (hi - lo) * unit(); }
-  std::size_t below(std::size_t n) { return static_cast<std::size_t>(unit() * static_cast<double>(n)); }
-  /// Standard normal (Box–Muller; one of the pair used, so the count of draws is fixed).
-  double normal() {
-    const double u1 = 1.0 - unit(), u2 = unit();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-  }
-
- private:
-  std::uint64_t state_;
-};
+using detail::Draws;
 
 double into_range(double v, const Range& r) {
   if (r.hi <= r.lo) return r.lo;
@@ -90,6 +69,10 @@ Result<Optimum> genetic_minimize(const Objective& objective, const std::vector<R
       o.population_per_parameter < 2 || o.stall_generations < 1 || o.max_generations < 1 ||
       !(o.mutation_sigma_share > 0))
     return Result<Optimum>::failure("genetic algorithm: an option is out of its range");
+  for (const std::vector<double>& x : o.start)
+    if (x.size() != ranges.size() || !std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
+      return Result<Optimum>::failure("genetic algorithm: a start candidate needs " + std::to_string(ranges.size()) +
+                                      " finite values");
   const std::size_t genes = ranges.size();
   const std::size_t size = genes * static_cast<std::size_t>(o.population_per_parameter);
   const std::size_t elites =
@@ -110,9 +93,14 @@ Result<Optimum> genetic_minimize(const Objective& objective, const std::vector<R
     return false;
   };
   std::vector<Scored> population(size);
-  for (Scored& s : population) {
+  for (std::size_t i = 0; i < size; ++i) {
+    Scored& s = population[i];
     s.genes.resize(genes);
-    for (std::size_t k = 0; k < genes; ++k) s.genes[k] = draws.between(ranges[k].lo, ranges[k].hi);
+    if (i < o.start.size()) {  // a warm start: a known candidate, into the ranges
+      for (std::size_t k = 0; k < genes; ++k) s.genes[k] = into_range(o.start[i][k], ranges[k]);
+    } else {
+      for (std::size_t k = 0; k < genes; ++k) s.genes[k] = draws.between(ranges[k].lo, ranges[k].hi);
+    }
     evaluate(s);
   }
   int stalled = 0;

@@ -124,10 +124,32 @@ Result<Refinement> refine(const Sequence& s, int horizon, const RefineOptions& o
     finish(x);
     return out;
   }
+  // each action's arguments, gathered once: a bound value, or where in the
+  // candidate its free id lies — the optimisers call this thousands of times
+  struct Argument {
+    double bound = 0;
+    int from_candidate = -1;
+  };
+  std::vector<std::vector<Argument>> arguments(static_cast<std::size_t>(horizon));
+  for (int k = 0; k < horizon; ++k)
+    for (int id : s.steps[static_cast<std::size_t>(k)].parameters) {
+      Argument a;
+      if (const auto b = s.bound.find(id); b != s.bound.end()) a.bound = b->second;
+      else a.from_candidate = static_cast<int>(std::find(ids.begin(), ids.end(), id) - ids.begin());
+      arguments[static_cast<std::size_t>(k)].push_back(a);
+    }
+  std::vector<double> args;
   const Objective objective = [&](std::span<const double> x) -> std::optional<double> {
-    std::map<int, double> values;
-    for (std::size_t k = 0; k < ids.size(); ++k) values[ids[k]] = x[k];
-    return predicted_time(s, horizon, values);
+    double sum = 0;
+    for (int k = 0; k < horizon; ++k) {
+      args.clear();
+      for (const Argument& a : arguments[static_cast<std::size_t>(k)])
+        args.push_back(a.from_candidate < 0 ? a.bound : x[static_cast<std::size_t>(a.from_candidate)]);
+      const auto t = s.steps[static_cast<std::size_t>(k)].predict(args);
+      if (!t) return std::nullopt;
+      sum += *t;
+    }
+    return sum;
   };
   const Result<Optimum> best = o.optimizer == Optimizer::kSampling
                                    ? sample_minimize(objective, ranges, o.samples, o.sampling_seed)

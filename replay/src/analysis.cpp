@@ -356,7 +356,8 @@ ExportResult export_tables(wire::LogReader& log, const std::string& csv_dir, con
                                 "own_sigma_theta_rad", "ball_known", "ball_x_m", "ball_y_m", "ball_vx_mps",
                                 "ball_vy_mps", "ball_sigma_x_m", "ball_sigma_y_m", "ball_age_s", "intention",
                                 "interceptor", "own_time_to_ball_s", "teammates_believed",
-                                "opponents_believed"});
+                                "opponents_believed", "approach_heading_rad", "approach_speed_mps",
+                                "approach_predicted_s", "approach_fixed_predicted_s", "approach_refined"});
   Table events("events", {"cycle", "sim_time_s", "kind", "team", "number", "referee_command", "for_both_teams",
                           "x_m", "y_m", "text"});
   Table radio("radio", {"cycle", "sim_time_s", "team", "messages_sent", "bytes_sent", "deliveries", "lost"});
@@ -422,6 +423,8 @@ ExportResult export_tables(wire::LogReader& log, const std::string& csv_dir, con
           if (tt.number() == in.number()) own_time = tt.time_s();
         const bool known = report.ball_known();
         const v1::PointBelief& b = report.ball();
+        const bool refining = report.has_refinement();
+        const v1::ApproachRefinement& a = report.refinement();
         telemetry.row({cycle, t, whole(in.team()), whole(in.number()), report.own_pose().x(), report.own_pose().y(),
                        report.own_pose().theta(), report.own_velocity().x(), report.own_velocity().y(),
                        sigma(report.own_var_xx()), sigma(report.own_var_yy()), sigma(report.own_var_theta()),
@@ -432,7 +435,10 @@ ExportResult export_tables(wire::LogReader& log, const std::string& csv_dir, con
                        v1::Intention_Name(report.intention()),
                        report.interceptor() != 0 ? whole(report.interceptor()) : none, own_time,
                        whole(static_cast<std::uint64_t>(report.teammates_size())),
-                       whole(static_cast<std::uint64_t>(report.opponents_size()))});
+                       whole(static_cast<std::uint64_t>(report.opponents_size())),
+                       refining ? Cell(a.heading_rad()) : none, refining ? Cell(a.speed_mps()) : none,
+                       refining ? Cell(a.predicted_s()) : none, refining ? Cell(a.fixed_predicted_s()) : none,
+                       refining ? whole(a.refined() ? 1 : 0) : none});
       }
     } else if (r.has_event()) {
       const v1::MatchEvent& e = r.event();

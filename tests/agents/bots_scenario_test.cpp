@@ -260,6 +260,7 @@ TEST(BotScenario, ASeriesWithBadSeedsOrOptionSetsIsRefusedNamingTheProblem) {
       {{"--seeds", "1", "--compare", "--bogus 1", "--time-model distance"}, "--compare '--bogus 1'"},
       {{"--seeds", "1", "--compare", "--time-model nope", "--time-model distance"}, "--time-model must be"},
       {{"--seeds", "1", "--compare", "--time-model distance"}, "two option sets"},
+      {{"--seeds", "1", "--compare", "--refine maybe", "--refine on"}, "--compare '--refine maybe'"},
       {{"--seeds", "1", "--jobs", "0"}, "--jobs"},
   };
   int k = 0;
@@ -318,6 +319,46 @@ TEST(BotScenario, ABotPlaysWithTheLearnedTimeModelAndRefusesAnUnknownOne) {
   EXPECT_EQ(run_bot("midsize-sparrow", other, {"--time-model", "oracle"}, &err), 2);
   EXPECT_NE(err.find("--time-model must be learned, analytic, distance-over-speed or distance, not 'oracle'"),
             std::string::npos) << err;
+}
+
+// The refined approach (--refine on): the AGILO plans its heading and speed
+// at the ball, says so in its telemetry, still scores; a value that is
+// neither on nor off is bad usage.
+TEST(BotScenario, AnAgiloWithARefinedApproachPlansItInTheTelemetryAndScores) {
+  mt::ServerProcess server(lone_robot("agilo", "-1.0, 1.5, 90", 40));
+  ASSERT_TRUE(server.ready());
+  std::string err;
+  EXPECT_EQ(run_bot("midsize-agilo", server, {"--refine", "on"}, &err), 0) << err;
+  auto log = log_of(server);
+  ASSERT_TRUE(log);
+  bool scored = false;
+  std::uint32_t plans = 0, fallbacks = 0, refining_cycles = 0;
+  v1::LogRecord rec;
+  while (log->next(rec)) {
+    if (rec.has_world()) {
+      const v1::Vec2& b = rec.world().frame().ball().position();
+      scored = scored || (b.x() > 5.2 + 0.11 && std::abs(b.y()) < 1.0);
+    }
+    if (!rec.has_input() || !rec.input().has_command()) continue;
+    v1::Telemetry t;
+    if (!t.ParseFromString(rec.input().command().telemetry()) || !t.has_refinement()) continue;
+    ++refining_cycles;
+    plans = std::max(plans, t.refinement().plans());
+    fallbacks = std::max(fallbacks, t.refinement().fallbacks());
+    EXPECT_LE(t.refinement().predicted_s(), t.refinement().fixed_predicted_s() + 1e-9);
+    EXPECT_GE(t.refinement().speed_mps(), 0.0);
+    EXPECT_LE(t.refinement().speed_mps(), 0.6);
+  }
+  EXPECT_TRUE(scored) << "no goal with the refined approach";
+  EXPECT_GT(refining_cycles, 10u);
+  // planned at the start and then at most every 0.5 s, reused in between
+  EXPECT_GE(plans, 1u);
+  EXPECT_LT(plans, refining_cycles);
+  EXPECT_EQ(fallbacks, 0u);
+  mt::ServerProcess other(lone_robot("agilo", "0, 0, 0", 5));
+  ASSERT_TRUE(other.ready());
+  EXPECT_EQ(run_bot("midsize-agilo", other, {"--refine", "maybe"}, &err), 2);
+  EXPECT_NE(err.find("--refine"), std::string::npos) << err;
 }
 
 TEST(BotScenario, ARefusedBotExitsWithTheServersReason) {

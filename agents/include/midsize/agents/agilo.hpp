@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "midsize/agents/bot.hpp"
+#include "midsize/agents/refinement.hpp"
 
 namespace midsize::agents::agilo {
 
@@ -35,8 +36,26 @@ Eigen::Vector2d intermediate_point(const Eigen::Vector3d& pose, const PoseGoal& 
 Action dribble_ball(const MotionLimits& limits, const Eigen::Vector3d& pose, double speed_mps,
                     const Eigen::Vector2d& target);
 
+/// The approach's fixed subgoal: behind the ball, looking along the shot, at this speed.
+inline constexpr double kApproachSpeedAtBall_mps = 0.6;
+
+struct AgiloOptions {
+  /// The refined approach (`--refine on`, docs/bots.md): the heading and
+  /// speed at the ball chosen by subgoal refinement with these models
+  /// (ApproachPlanner, with the dribble to the shot as the next action);
+  /// null: the fixed subgoal (`--refine off`, the default).
+  std::shared_ptr<const ApproachModels> refine;
+  PlannerOptions planner;
+};
+
 /// The AGILO brain. With `fixed_goal`, it only drives to that pose and stays
 /// there (a calibration and test mode, `midsize-agilo --goto X,Y,DEG`).
 std::unique_ptr<Brain> make_brain(const Roster& roster, std::optional<PoseGoal> fixed_goal = {});
+std::unique_ptr<Brain> make_brain(const Roster& roster, const AgiloOptions& options);
+
+/// Where the refined approach's dribble ends: towards the kick target from
+/// the ball, until the ball is in shooting range of it (a metre at least,
+/// never past the target) — the shot's context for refinement.
+Eigen::Vector2d dribble_destination(const Eigen::Vector2d& ball, const Eigen::Vector2d& kick_target);
 
 }  // namespace midsize::agents::agilo

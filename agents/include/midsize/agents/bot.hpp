@@ -44,6 +44,9 @@ class Brain {
   /// enforced after it (a robot told to stand still stands still; no kick
   /// when the team may not touch the ball).
   virtual Action act(const Situation& situation) = 0;
+  /// What it adds to this cycle's telemetry about its own decision (the
+  /// refined approach's subgoal); nothing unless overridden.
+  virtual void fill(v1::Telemetry&) const {}
 };
 
 struct BotOptions {

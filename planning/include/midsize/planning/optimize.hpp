@@ -50,6 +50,10 @@ struct GaOptions {
   int max_generations = 500;
   double mutation_sigma_share = 0.1;
   std::uint64_t seed = 1;
+  /// A warm start (not the seed's): these candidates open the first
+  /// population (clamped into the ranges; at most its size), the rest drawn
+  /// — a bot replanning puts its last plan here.
+  std::vector<std::vector<double>> start;
 };
 
 /// Refused, naming it, for no free parameter, an empty or inverted range, a
