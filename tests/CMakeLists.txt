@@ -81,7 +81,7 @@ if(NOT MIDSIZE_FUZZ)
   endforeach()
 
   # the layering check reads docs/architecture.md's table and every library's includes
-  add_executable(midsize_planning_tests planning/planning_test.cpp)
+  add_executable(midsize_planning_tests planning/planning_test.cpp planning/assertion_test.cpp)
   target_link_libraries(midsize_planning_tests PRIVATE midsize::planning GTest::gtest_main)
   gtest_discover_tests(midsize_planning_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
@@ -118,7 +118,7 @@ if(NOT MIDSIZE_FUZZ)
   gtest_discover_tests(midsize_referee_tests DISCOVERY_TIMEOUT 60)
 
   add_executable(midsize_agents_tests agents/time_model_test.cpp agents/kalman_test.cpp agents/action_models_test.cpp
-    agents/team_test.cpp agents/time_model_check_test.cpp agents/failure_prediction_test.cpp)
+    agents/team_test.cpp agents/time_model_check_test.cpp agents/failure_prediction_test.cpp agents/refinement_test.cpp)
   target_link_libraries(midsize_agents_tests PRIVATE midsize::agents midsize::server midsize_test_support
     GTest::gtest_main)
   gtest_discover_tests(midsize_agents_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
