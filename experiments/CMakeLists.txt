@@ -2,7 +2,7 @@
 # jobs, samples at 10 Hz), the features of the seed's action models, and
 # the chapters' experiments; midsize-learn is its program.
 add_library(midsize_experiments src/episodes.cpp src/ch4.cpp src/ch7.cpp src/import.cpp src/rollout.cpp
-  src/oracle.cpp src/series.cpp src/shards.cpp src/ch5.cpp)
+  src/oracle.cpp src/series.cpp src/shards.cpp src/ch5.cpp src/ch6.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 add_library(midsize::experiments ALIAS midsize_experiments)
 target_include_directories(midsize_experiments

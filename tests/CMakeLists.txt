@@ -32,7 +32,7 @@ if(NOT MIDSIZE_FUZZ)
 
   # the episode runner, Chapters 4 and 7 in small (with the WEKA cross-check on gathered episodes)
   add_executable(midsize_experiments_tests experiments/episodes_test.cpp experiments/ch7_test.cpp
-    experiments/oracle_test.cpp experiments/series_test.cpp experiments/ch5_test.cpp)
+    experiments/oracle_test.cpp experiments/series_test.cpp experiments/ch5_test.cpp experiments/ch6_test.cpp)
   target_link_libraries(midsize_experiments_tests PRIVATE midsize::experiments midsize::models
     midsize::agents midsize::replay nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(midsize_experiments_tests PRIVATE

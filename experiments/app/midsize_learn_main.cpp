@@ -19,6 +19,7 @@
 #include "midsize/cli/progress.hpp"
 #include "midsize/experiments/ch4.hpp"
 #include "midsize/experiments/ch5.hpp"
+#include "midsize/experiments/ch6.hpp"
 #include "midsize/experiments/ch7.hpp"
 #include "midsize/experiments/episodes.hpp"
 #include "midsize/experiments/import.hpp"
@@ -115,7 +116,7 @@ int main(int argc, char** argv) {
   auto* reproduce = app.add_subcommand("reproduce", "reproduce a chapter of the dissertation");
   std::string chapter;
   bool no_plots = false, quiet = false;
-  reproduce->add_option("chapter", chapter, "ch4, ch5 or ch7")->required()->check(CLI::IsMember({"ch4", "ch5", "ch7"}));
+  reproduce->add_option("chapter", chapter, "ch4, ch5, ch6 or ch7")->required()->check(CLI::IsMember({"ch4", "ch5", "ch6", "ch7"}));
   reproduce->add_option("--seed", seed, "master seed");
   reproduce->add_option("--jobs", jobs, "threads (the results do not depend on it)")->check(CLI::PositiveNumber);
   reproduce->add_option("--out", out, "output directory (default results/CHAPTER)");
@@ -131,8 +132,14 @@ int main(int argc, char** argv) {
   merge->add_option("--out", out, "output directory (default results/CHAPTER, the shards' chapter)");
   merge->add_option("--jobs", jobs, "threads")->check(CLI::PositiveNumber);
   int reproduce_episodes = 0, collision_runs = 1000, curve_seeds = 5, repeat_pairs = 300;
-  reproduce->add_option("--episodes", reproduce_episodes, "ch4: n_e of every Table 4.3 row (default: 20000 goToPose, 2000 the others); ch5: Table 5.1's episodes (default 1000)")->check(CLI::PositiveNumber);
+  reproduce->add_option("--episodes", reproduce_episodes, "ch4: n_e of every Table 4.3 row (default: 20000 goToPose, 2000 the others); ch5: Table 5.1's episodes (default 1000); ch6: Table 6.1's approaches (default 1000)")->check(CLI::PositiveNumber);
   reproduce->add_option("--collision-runs", collision_runs, "Table 4.4 training (and test) runs")->check(CLI::PositiveNumber);
+  int collision_model_runs = 5000;
+  reproduce->add_option("--collision-model-runs", collision_model_runs,
+                        "ch4: training (and test) runs of the shipped collision model (at most --collision-runs: "
+                        "Table 4.4's tree)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   reproduce->add_option("--repeat-pairs", repeat_pairs,
                         "per Table 4.3 row, starts run twice under other noise (the error's floor; 0: none)")
       ->check(CLI::NonNegativeNumber);
@@ -150,14 +157,25 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   reproduce->add_flag("--full", ch5_full, "ch5: the 1000-episode version of Tables 5.2(b)/5.3");
   std::string ch5_optimizer = "genetic";
-  reproduce->add_option("--optimizer", ch5_optimizer,
-                        "ch5: the optimiser of Tables 5.1-5.6 and 5.3 (genetic, the seed's; sampling; analytic is "
-                        "refused there, not exact)")
-      ->check(CLI::IsMember({"genetic", "sampling", "analytic"}));
+  CLI::Option* optimizer_option =
+      reproduce->add_option("--optimizer", ch5_optimizer,
+                            "ch5: the optimiser of Tables 5.1-5.6 and 5.3 (genetic, the seed's; sampling); ch6: of "
+                            "the asserted subgoal (sampling, the seed's; genetic); analytic is refused, not exact")
+          ->check(CLI::IsMember({"genetic", "sampling", "analytic"}));
   int ch5_optimizer_problems = 0;
   reproduce->add_option("--optimizer-problems", ch5_optimizer_problems,
                         "ch5: problems of each kind the optimisers are compared on (default 200)")
       ->check(CLI::PositiveNumber);
+  std::vector<double> ch6_margin;
+  reproduce->add_option("--subgoal-margin", ch6_margin,
+                        "ch6: X Y PHI V — where the first leg may end round the subgoal (m, m, rad, m/s); the second "
+                        "leg must be predicted to succeed from every corner (default 0.1 0.1 0.25 0.1; 0 0 0 0: the "
+                        "seed's, the subgoal alone)")
+      ->expected(4)
+      ->check(CLI::NonNegativeNumber);
+  bool ch6_unclear_first_leg = false;
+  reproduce->add_flag("--any-first-leg", ch6_unclear_first_leg,
+                      "ch6: let the leg to the subgoal pass the ball (the seed's); by default it keeps clear of it");
   int ch7_configurations = 1000;
   double ch7_dynamic_s = 1800;
   std::vector<std::string> ch7_teams;
@@ -362,6 +380,22 @@ int main(int argc, char** argv) {
                                                 : planning::Optimizer::kGenetic;
     return print_summary(experiments::reproduce_ch5(o));
   }
+  if (*reproduce && chapter == "ch6") {
+    experiments::Ch6Options o;
+    chapter_options(o);
+    if (reproduce_episodes > 0) o.episodes = reproduce_episodes;
+    if (ch5_optimizer == "analytic") {
+      std::fprintf(stderr,
+                   "midsize-learn: --optimizer analytic: not exact for Table 6.1 (the subgoal's x and y are free: "
+                   "dist and the angles are not affine in them, App. C.3.4)\n");
+      return 2;
+    }
+    o.optimizer = optimizer_option->count() > 0 && ch5_optimizer == "genetic" ? planning::Optimizer::kGenetic
+                                                                      : planning::Optimizer::kSampling;
+    if (!ch6_margin.empty()) std::copy(ch6_margin.begin(), ch6_margin.end(), o.margin.begin());
+    o.clear_first_leg = !ch6_unclear_first_leg;
+    return print_summary(experiments::reproduce_ch6(o));
+  }
   if (*reproduce && chapter == "ch7") {
     experiments::Ch7Options o;
     chapter_options(o);
@@ -383,6 +417,7 @@ int main(int argc, char** argv) {
     chapter_options(o);
     o.episodes = reproduce_episodes;
     o.collision_runs = collision_runs;
+    o.collision_model_runs = collision_model_runs;
     o.repeat_pairs = repeat_pairs;
     o.curve_seeds = curve_seeds;
     if (!approach_min_examples.empty()) o.approach_ball_min_examples = approach_min_examples;

@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <optional>
 #include <atomic>
 #include <thread>
 #include <chrono>
@@ -128,6 +130,7 @@ json options_json(const Ch4Options& o) {
           {"approach_ball_min_examples", o.approach_ball_min_examples},
           {"dribble_gather_factor", o.dribble_gather_factor},
           {"collision_runs", o.collision_runs},
+          {"collision_model_runs", o.collision_model_runs},
           {"repeat_pairs", o.repeat_pairs},
           {"curve_seeds", o.curve_seeds},
           {"curve_episodes", o.curve_episodes},
@@ -144,6 +147,7 @@ Ch4Options options_of(const json& j) {
   o.approach_ball_min_examples = j.at("approach_ball_min_examples").get<std::vector<int>>();
   o.dribble_gather_factor = j.at("dribble_gather_factor");
   o.collision_runs = j.at("collision_runs");
+  o.collision_model_runs = j.value("collision_model_runs", o.collision_runs);
   o.repeat_pairs = j.at("repeat_pairs");
   o.curve_seeds = j.at("curve_seeds");
   o.curve_episodes = j.at("curve_episodes").get<std::vector<int>>();
@@ -677,48 +681,93 @@ class Chapter4 {
     return true;
   }
 
-  // Table 4.4 / Fig. 4.8: will the ball-unaware goToPose bump the ball at its goal?
-  Result<bool> collision() {
-    say("Table 4.4: collision runs");
-    auto train_runs = gather_set(Action::kGoToPose, o_.collision_runs, 30, true);
+  /// A collision tree learned on `runs` runs of set `train_set` and judged
+  /// on as many of `test_set`: the cost of a missed Fail chosen on a
+  /// validation quarter of the training runs, the smallest of {1, 2, 3, 5, 10}
+  /// that misses at most 1 % there.
+  struct CollisionTree {
+    models::DecisionTree tree;
+    double cost = 10;
+    json sweep = json::array();
+    std::size_t train_runs = 0, test_runs = 0;
+    std::array<std::array<std::size_t, 2>, 2> confusion{};  // [actual][predicted]; class 0 = Fail
+  };
+  Result<CollisionTree> learn_collision(int runs, std::uint64_t train_set, std::uint64_t test_set) {
+    auto train_runs = gather_set(Action::kGoToPose, runs, train_set, true);
     if (!train_runs) return train_runs.error();
-    auto test_runs = gather_set(Action::kGoToPose, o_.collision_runs, 31, true);
+    auto test_runs = gather_set(Action::kGoToPose, runs, test_set, true);
     if (!test_runs) return test_runs.error();
     const models::Dataset all_train = collision_examples(train_runs->episodes);
     const models::Dataset test = collision_examples(test_runs->episodes);
-    // the cost of a missed Fail, chosen on a validation quarter of the training runs
     std::vector<std::size_t> fit_rows, validation_rows;
     for (std::size_t i = 0; i < all_train.size(); ++i) (i % 4 == 3 ? validation_rows : fit_rows).push_back(i);
     const models::Dataset fit = all_train.subset(fit_rows), validation = all_train.subset(validation_rows);
-    double chosen = 10;
-    json sweep = json::array();
+    CollisionTree out;
+    bool chosen = false;
     for (double cost : {1.0, 2.0, 3.0, 5.0, 10.0}) {
       models::DecisionTreeOptions options;
       options.costs = {{0, cost}, {1, 0}};  // [actual][predicted]; class 0 = Fail
       const auto c = models::DecisionTree::train(fit, options).confusion(validation);
       const double missed = static_cast<double>(c[0][1]) / static_cast<double>(validation.size());
-      sweep.push_back({{"missed_fail_cost", cost}, {"validation_predicted_success_observed_fail", missed}});
-      if (missed <= 0.01 && chosen == 10) chosen = cost;
+      out.sweep.push_back({{"missed_fail_cost", cost}, {"validation_predicted_success_observed_fail", missed}});
+      if (missed <= 0.01 && !chosen) {
+        out.cost = cost;
+        chosen = true;
+      }
     }
     models::DecisionTreeOptions options;
-    options.costs = {{0, chosen}, {1, 0}};
-    const models::DecisionTree tree = models::DecisionTree::train(all_train, options);
-    if (auto ok = save("models/agilo_goToPose_collision.json", tree.to_json()); !ok) return ok.error();
-    const auto c = tree.confusion(test);
-    const double n = static_cast<double>(test.size());
+    options.costs = {{0, out.cost}, {1, 0}};
+    out.tree = models::DecisionTree::train(all_train, options);
+    const auto c = out.tree.confusion(test);
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b) out.confusion[a][b] = c[a][b];
+    out.train_runs = all_train.size();
+    out.test_runs = test.size();
+    return out;
+  }
+
+  static json confusion_json(const CollisionTree& t) {
+    const auto& c = t.confusion;
+    const double n = static_cast<double>(t.test_runs);
+    return {{"counts", {{"predicted_fail_observed_fail", c[0][0]}, {"predicted_fail_observed_success", c[1][0]},
+                        {"predicted_success_observed_fail", c[0][1]}, {"predicted_success_observed_success", c[1][1]}}},
+            {"shares", {{"predicted_fail_observed_fail", c[0][0] / n}, {"predicted_fail_observed_success", c[1][0] / n},
+                        {"predicted_success_observed_fail", c[0][1] / n},
+                        {"predicted_success_observed_success", c[1][1] / n}}}};
+  }
+
+  // Table 4.4 / Fig. 4.8: will the ball-unaware goToPose bump the ball at its goal?
+  Result<bool> collision() {
+    say("Table 4.4: collision runs");
+    auto learned = learn_collision(o_.collision_runs, 30, 31);
+    if (!learned) return learned.error();
+    const models::DecisionTree& tree = learned->tree;
+    const double chosen = learned->cost;
+    const json& sweep = learned->sweep;
+    const auto& c = learned->confusion;
+    // the shipped model (Chapter 6 asserts subgoals with it): the same
+    // protocol on more runs where asked — 1000 cannot draw the ragged
+    // boundary of fast arrivals (docs/learning.md)
+    std::optional<CollisionTree> shipped;
+    if (o_.collision_model_runs > o_.collision_runs) {
+      say("Table 4.4: collision runs for the shipped model");
+      auto more = learn_collision(o_.collision_model_runs, 32, 33);
+      if (!more) return more.error();
+      shipped = std::move(*more);
+    }
+    if (auto ok = save("models/agilo_goToPose_collision.json", (shipped ? shipped->tree : tree).to_json()); !ok)
+      return ok.error();
+    const double n = static_cast<double>(learned->test_runs);
     const double observed_fail = static_cast<double>(c[0][0] + c[0][1]) / n;
     const double accuracy = static_cast<double>(c[0][0] + c[1][1]) / n;
-    json confusion = {
-        {"counts", {{"predicted_fail_observed_fail", c[0][0]}, {"predicted_fail_observed_success", c[1][0]},
-                    {"predicted_success_observed_fail", c[0][1]}, {"predicted_success_observed_success", c[1][1]}}},
-        {"shares", {{"predicted_fail_observed_fail", c[0][0] / n}, {"predicted_fail_observed_success", c[1][0] / n},
-                    {"predicted_success_observed_fail", c[0][1] / n}, {"predicted_success_observed_success", c[1][1] / n}}}};
-    json table = {{"cost_matrix", {{"rows_actual_columns_predicted", {"Fail", "Success"}}, {"costs", options.costs}}},
+    const json confusion = confusion_json(*learned);
+    json table = {{"cost_matrix", {{"rows_actual_columns_predicted", {"Fail", "Success"}},
+                                   {"costs", {{0.0, chosen}, {1.0, 0.0}}}}},
                   {"cost_sweep", sweep},
-                  {"train_runs", all_train.size()},
+                  {"train_runs", learned->train_runs},
                   {"leaves", tree.leaves()},
                   {"test",
-                   {{"runs", test.size()},
+                   {{"runs", learned->test_runs},
                     {"accuracy", accuracy},
                     {"predicted_success_observed_fail", c[0][1] / n},
                     {"observed_fail_share", observed_fail},
@@ -727,9 +776,23 @@ class Chapter4 {
                   {"seed", {{"accuracy", 0.89}, {"predicted_success_observed_fail", 0.01}, {"observed_fail_share", 0.52},
                             {"predicted_fail_observed_fail", 0.51}, {"predicted_fail_observed_success", 0.10},
                             {"predicted_success_observed_success", 0.38}}}};
+    if (shipped) {
+      const auto& k = shipped->confusion;
+      const double m = static_cast<double>(shipped->test_runs);
+      table["shipped_model"] = {{"train_runs", shipped->train_runs},
+                                {"missed_fail_cost", shipped->cost},
+                                {"cost_sweep", shipped->sweep},
+                                {"leaves", shipped->tree.leaves()},
+                                {"test",
+                                 {{"runs", shipped->test_runs},
+                                  {"accuracy", static_cast<double>(k[0][0] + k[1][1]) / m},
+                                  {"predicted_success_observed_fail", k[0][1] / m},
+                                  {"observed_fail_share", static_cast<double>(k[0][0] + k[0][1]) / m},
+                                  {"confusion", confusion_json(*shipped)}}}};
+    }
     if (auto ok = save("table_4_4.json", table.dump(1) + "\n"); !ok) return ok.error();
     auto pct = [&](std::size_t k) { return fixed(100.0 * static_cast<double>(k) / n, 0) + " %"; };
-    summary_ += "Table 4.4 collision prediction (" + std::to_string(test.size()) + " test runs; missed-Fail cost " +
+    summary_ += "Table 4.4 collision prediction (" + std::to_string(learned->test_runs) + " test runs; missed-Fail cost " +
                 fixed(chosen, 0) + "; seed beside ours)\n";
     summary_ += "                      observed Fail     observed Success\n";
     summary_ += "  predicted Fail      seed 51 % ours " + pct(c[0][0]) + "   seed 10 % ours " + pct(c[1][0]) + "\n";
@@ -737,6 +800,14 @@ class Chapter4 {
     summary_ += "  accuracy seed 89 % ours " + fixed(100 * accuracy, 1) + " %; observed Fail seed 52 % ours " +
                 fixed(100 * observed_fail, 1) + " %; majority baseline " +
                 fixed(100 * std::max(observed_fail, 1 - observed_fail), 1) + " %\n";
+    if (shipped) {
+      const auto& k = shipped->confusion;
+      const double m = static_cast<double>(shipped->test_runs);
+      summary_ += "  the shipped model (" + std::to_string(shipped->train_runs) + " training runs, missed-Fail cost " +
+                  fixed(shipped->cost, 0) + "): accuracy " + fixed(100.0 * static_cast<double>(k[0][0] + k[1][1]) / m, 1) +
+                  " %, predicted Success but Fail " + fixed(100.0 * static_cast<double>(k[0][1]) / m, 1) + " % of " +
+                  std::to_string(shipped->test_runs) + " test runs\n";
+    }
     // Fig. 4.8: the decision regions round a goal pose at the origin facing +x
     std::string regions = "x_m,y_m,predicted_fail\n";
     for (int ix = -30; ix <= 30; ++ix)

@@ -27,6 +27,8 @@ Result<Assertion> assert_subgoal(const LegModels& models, const Pose& start, con
     return Result<Assertion>::failure(
         "subgoal assertion: the analytic minimiser is not exact with the subgoal's x and y free (dist and the "
         "angles are not affine in them, App. C.3.4); use sampling or the genetic algorithm");
+  if (!std::all_of(o.margin.begin(), o.margin.end(), [](double m) { return std::isfinite(m) && m >= 0; }))
+    return Result<Assertion>::failure("subgoal assertion: the margin must be finite and not negative");
   if (o.optimizer == Optimizer::kSampling && (o.samples < 1 || o.max_draws < o.samples))
     return Result<Assertion>::failure("subgoal assertion: sampling needs 1 <= samples <= max_draws");
 
@@ -40,9 +42,22 @@ Result<Assertion> assert_subgoal(const LegModels& models, const Pose& start, con
     out.predicted_s = out.direct_predicted_s;
     return out;
   }
-  // Alg. 6: a subgoal is valid only where the second leg is predicted to succeed
+  // Alg. 6: a subgoal is valid only where the second leg is predicted to
+  // succeed — from it, and from every corner of its margin
+  const bool margin = std::any_of(o.margin.begin(), o.margin.end(), [](double m) { return m != 0; });
+  auto succeeds = [&](const Pose& via) {
+    if (models.first_leg_clear && !models.first_leg_clear(start, via)) return false;
+    if (!models.succeeds(via, goal)) return false;
+    if (!margin) return true;
+    for (int corner = 0; corner < 16; ++corner) {
+      Pose at = via;
+      for (int k = 0; k < 4; ++k) at[k] += (corner >> k & 1 ? 1 : -1) * o.margin[k];
+      if (!models.succeeds(at, goal)) return false;
+    }
+    return true;
+  };
   auto legs = [&](const Pose& via) -> std::optional<double> {
-    if (!models.succeeds(via, goal)) return std::nullopt;
+    if (!succeeds(via)) return std::nullopt;
     const auto first = models.duration(start, via);
     const auto second = models.duration(via, goal);
     out.evaluations += 2;
@@ -62,7 +77,7 @@ Result<Assertion> assert_subgoal(const LegModels& models, const Pose& start, con
       Pose via;
       for (std::size_t k = 0; k < 4; ++k) via[k] = draws.between(o.ranges[k].lo, o.ranges[k].hi);
       ++out.draws;
-      if (!models.succeeds(via, goal)) continue;
+      if (!succeeds(via)) continue;
       ++out.valid;
       if (const auto t = legs(via)) take(via, *t);
     }

@@ -22,7 +22,7 @@ done
 MIDSIZE_LEARN=$learn "$src/scripts/chapter-parallel" ch7 2 2 "$work/merged" "${opts[@]}" > "$work/again.log" 2>&1
 if grep -q "units computed" "$work/again.log"; then echo "ch7_shards: a finished shard ran again"; exit 1; fi
 # Chapter 4 the same way (its units are seven: the rows, Fig. 4.6, Table 4.4)
-opts4=(--seed 5 --episodes 40 --collision-runs 40 --repeat-pairs 10 --curve-seeds 1 --curve-episodes 20 40
+opts4=(--seed 5 --episodes 40 --collision-runs 40 --collision-model-runs 40 --repeat-pairs 10 --curve-seeds 1 --curve-episodes 20 40
        --approach-min-examples 4 --no-plots)
 MIDSIZE_LEARN=$learn "$src/scripts/chapter-parallel" ch4 2 2 "$work/merged4" "${opts4[@]}" > "$work/parallel4.log" 2>&1 ||
   { cat "$work/parallel4.log"; exit 1; }

@@ -167,6 +167,7 @@ TEST(Chapter4, ASmallRunWritesEveryResult) {
   std::filesystem::remove_all(o.out_dir);
   o.episodes = 120;
   o.collision_runs = 120;
+  o.collision_model_runs = 200;  // the shipped model from more runs than Table 4.4's
   o.repeat_pairs = 30;
   o.curve_seeds = 1;
   o.curve_episodes = {40, 80};
@@ -205,6 +206,9 @@ TEST(Chapter4, ASmallRunWritesEveryResult) {
     EXPECT_GE(v, 0.0) << k;
     EXPECT_LE(v, 1.0) << k;
   }
+  ASSERT_TRUE(collision.contains("shipped_model"));
+  EXPECT_GT(collision["shipped_model"]["train_runs"].get<int>(), collision["train_runs"].get<int>());
+  EXPECT_GE(collision["shipped_model"]["test"]["accuracy"].get<double>(), 0.0);
   // the model the chapter wrote loads again
   std::ifstream model(std::filesystem::path(o.out_dir) / "models/agilo_goToPose.json");
   std::stringstream text;
@@ -221,6 +225,7 @@ Ch4Options tiny_ch4(const std::string& name, std::uint64_t seed = 5) {
   std::filesystem::remove_all(o.out_dir);
   o.episodes = 40;
   o.collision_runs = 40;
+  o.collision_model_runs = 40;  // Table 4.4's tree is the shipped one
   o.repeat_pairs = 10;
   o.curve_seeds = 1;
   o.curve_episodes = {20, 40};

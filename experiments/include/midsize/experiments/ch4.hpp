@@ -29,6 +29,9 @@ struct Ch4Options {
   // three in four dribbles lose the ball in the passive rail (dropped, counted)
   int dribble_gather_factor = 4;
   int collision_runs = 1000;      // training runs of Table 4.4 (and as many test runs)
+  // the shipped collision model's (Chapter 6 asserts subgoals with it): the
+  // same protocol on this many runs; at most collision_runs: Table 4.4's tree
+  int collision_model_runs = 5000;
   int repeat_pairs = 300;         // per row: starts run twice under other noise (the error's floor)
   int curve_seeds = 5;            // Fig. 4.6: seeds per point
   std::vector<int> curve_episodes = {50, 100, 200, 500, 1000, 2000};

@@ -29,6 +29,10 @@ struct LegModels {
   std::function<std::optional<double>(const Pose& from, const Pose& to)> duration;
   /// The failure model: true where the leg is predicted to succeed.
   std::function<bool(const Pose& from, const Pose& to)> succeeds;
+  /// The first leg's constraint (optional): true where the leg to the
+  /// subgoal keeps clear of what the second leg is for (the ball); empty:
+  /// any first leg.
+  std::function<bool(const Pose& from, const Pose& to)> first_leg_clear;
 };
 
 struct AssertionOptions {
@@ -41,6 +45,12 @@ struct AssertionOptions {
   int max_draws = 100000;   // sampling: draws at most, valid or not
   GaOptions ga;
   std::uint64_t seed = 1;   // sampling's draws; the GA's is ga.seed
+  /// How far from the subgoal the first leg may end (x, y, φ, v): it is
+  /// valid only where the second leg is predicted to succeed from the
+  /// subgoal and from every corner of that box round it. Zero: the subgoal
+  /// alone (the seed's) — where the optimum lies on the border of the
+  /// region predicted to succeed, which is where the failure model errs most.
+  std::array<double, 4> margin{0, 0, 0, 0};
   /// The subgoal's ranges: x, y (the field), φ ([−π, π), periodic), v.
   std::array<Range, 4> ranges{Range{-4, 4}, Range{-2.5, 2.5}, Range{-3.141592653589793, 3.141592653589793, true},
                               Range{0, 1}};
