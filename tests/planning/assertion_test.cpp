@@ -61,6 +61,26 @@ TEST(Assertion, ALegPredictedToFailGetsTheQuickestSubgoalFromWhichItSucceeds) {
   }
 }
 
+// The margin: the second leg must succeed from every corner of the box round
+// the subgoal, so the subgoal keeps that far inside the region; the first
+// leg's constraint keeps it where the first leg may go.
+TEST(Assertion, AMarginKeepsTheSubgoalInsideTheRegionAndTheFirstLegsConstraintHolds) {
+  const mp::Pose start{2, 0.5, 3.14, 0};
+  mp::AssertionOptions o;
+  o.optimizer = mp::Optimizer::kGenetic;
+  o.margin = {0.3, 0.3, 0.5, 0.2};
+  mp::LegModels m = from_the_left();
+  m.first_leg_clear = [](const mp::Pose&, const mp::Pose& to) { return to[1] >= 1.0; };
+  const auto a = mp::assert_subgoal(m, start, kGoal, o);
+  ASSERT_TRUE(a) << a.error().message();
+  ASSERT_TRUE(a->found);
+  EXPECT_LT(a->subgoal[0], -0.2 - 0.3) << "the box's left corners succeed too";
+  EXPECT_GE(a->subgoal[1], 1.0) << "the first leg's constraint";
+  // by hand: via (-0.5, 1) at best
+  EXPECT_GE(a->predicted_s, std::hypot(2.5, 0.5) + std::hypot(0.5, 1.0) - 1e-9);
+  EXPECT_LT(a->predicted_s, std::hypot(2.5, 0.5) + std::hypot(0.5, 1.0) + 0.05);
+}
+
 TEST(Assertion, NothingPredictedToSucceedIsReportedNotForced) {
   mp::LegModels never = from_the_left();
   never.succeeds = [](const mp::Pose&, const mp::Pose&) { return false; };
@@ -89,6 +109,9 @@ TEST(Assertion, BadInputIsRefusedWithTheReason) {
   inverted.ranges[3] = {1, 0};
   refused(mp::assert_subgoal(from_the_left(), {1, 0, 0, 0}, kGoal, inverted), "free parameter 3");
   refused(mp::assert_subgoal(mp::LegModels{}, {1, 0, 0, 0}, kGoal), "duration and failure models");
+  mp::AssertionOptions negative;
+  negative.margin[0] = -0.1;
+  refused(mp::assert_subgoal(from_the_left(), {1, 0, 0, 0}, kGoal, negative), "margin");
 }
 
 }  // namespace
