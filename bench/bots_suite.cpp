@@ -44,22 +44,25 @@ nlohmann::json run_bots_suite(const BotsSuiteSettings& s) {
   out["match"] = s.match_file;
   out["half_s"] = s.half_s;
   out["runs"] = s.runs;
-  std::vector<double> inproc, refined, refine_share, loopback;
+  std::vector<double> inproc, refined, refine_share, asserted, assert_share, loopback;
   nlohmann::json matches = nlohmann::json::array();
   // each run plays the match as shipped (the fixed approach), then with the
-  // AGILOs' refined approach: the share is taken within a run, back to back
-  plan_runs(2 * s.runs);
+  // AGILOs' refined approach, then with their asserted one: the shares are
+  // taken within a run, back to back
+  const std::pair<const char*, agents::BrainChoices> modes[] = {
+      {"as shipped", {}}, {"refine", {true, false}}, {"assert", {false, true}}};
+  plan_runs(3 * s.runs);
   for (int run = 0; run < s.runs; ++run) {
-    double rtf[2] = {0, 0};
-    for (const bool refine : {false, true}) {
+    double rtf[3] = {0, 0, 0};
+    for (int m = 0; m < 3; ++m) {
       const MeasuredRun measured;
       agents::InProcessOptions options;
-      options.refine = refine;
+      options.brains = modes[m].second;
       const auto t0 = std::chrono::steady_clock::now();
       const agents::InProcessResult r = agents::play_in_process(model, options);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      rtf[refine] = r.sim_time_s / wall;
-      matches.push_back({{"refine", refine},
+      rtf[m] = r.sim_time_s / wall;
+      matches.push_back({{"approach", modes[m].first},
                          {"score", {r.score[0], r.score[1]}},
                          {"sim_s", r.sim_time_s},
                          {"radio_bytes_per_s", {r.radio_bytes[0] / r.sim_time_s, r.radio_bytes[1] / r.sim_time_s}}});
@@ -67,10 +70,14 @@ nlohmann::json run_bots_suite(const BotsSuiteSettings& s) {
     inproc.push_back(rtf[0]);
     refined.push_back(rtf[1]);
     refine_share.push_back(rtf[1] / rtf[0]);
+    asserted.push_back(rtf[2]);
+    assert_share.push_back(rtf[2] / rtf[0]);
   }
   out["bots_inprocess_rtf"] = median(inproc);
   out["bots_inprocess_refine_rtf"] = median(refined);
   out["bots_refine_share_of_fixed"] = median(refine_share);
+  out["bots_inprocess_assert_rtf"] = median(asserted);
+  out["bots_assert_share_of_fixed"] = median(assert_share);
   out["inprocess_matches"] = matches;
   const auto dir =
       std::filesystem::temp_directory_path() / ("midsize_bench_bots_" + std::to_string(::getpid()));

@@ -35,20 +35,38 @@ class AgiloBrain final : public Brain {
     // each robot its own plan stream: the same match plans the same
     if (options.refine)
       planner_.emplace(options.refine, 0x5ef1ULL + 131ULL * roster.team + roster.number, options.planner);
+    if (options.assert_subgoals)
+      asserter_.emplace(options.assert_subgoals, 0xa55eULL + 131ULL * roster.team + roster.number, options.asserter);
   }
 
   Action act(const Situation& s) override {
-    approaching_ = false;
+    approaching_ = asserting_ = false;
+    to_subgoal_.reset();
     const Action a = decide(s);
     // the approach ended (the ball taken, another robot's, a set piece): the next one plans afresh
     if (planner_ && !approaching_) {
       planner_->forget();
       held_.reset();
     }
+    if (asserter_ && !asserting_) asserter_->forget();
     return a;
   }
 
   void fill(v1::Telemetry& t) const override {
+    if (asserter_ && asserting_) {
+      v1::ApproachAssertion* a = t.mutable_assertion();
+      a->set_predicted_fail(asserter_->predicted_fail());
+      a->set_to_subgoal(to_subgoal_.has_value());
+      if (to_subgoal_) {
+        a->set_subgoal_x_m((*to_subgoal_)[0]);
+        a->set_subgoal_y_m((*to_subgoal_)[1]);
+        a->set_subgoal_theta_rad((*to_subgoal_)[2]);
+        a->set_subgoal_v_mps((*to_subgoal_)[3]);
+      }
+      a->set_plans(asserter_->counters().plans);
+      a->set_asserted(asserter_->counters().asserted);
+      a->set_no_subgoal(asserter_->counters().no_subgoal);
+    }
     if (!planner_ || !approaching_) return;
     v1::ApproachRefinement* r = t.mutable_refinement();
     r->set_heading_rad(choice_.heading_rad);
@@ -174,6 +192,7 @@ class AgiloBrain final : public Brain {
       return {pass || gripping ? 0.5 : 1.0, std::clamp(2.0 * to_ball, -1.0, 1.0), kick, 0};
     // approachBall: the goal pose is behind the ball, looking along the subgoal's heading
     const PoseGoal goal{ball - (front - 0.05) * unit(heading), heading, speed};
+    if (asserter_) return asserted_approach(s, pose, ball, front, goal);
     // on the wrong side of the ball: round it, not through it
     std::vector<Eigen::Vector2d> around = obstacles(s.belief);
     if (std::abs(wrap_angle(bearing(p, ball) - heading)) > 0.6) around.push_back(ball);
@@ -202,6 +221,26 @@ class AgiloBrain final : public Brain {
     choice_ = planner_->choose(s.belief.now_s(), problem, fixed.first, fixed.second);
     held_ = {choice_.heading_rad, choice_.speed_mps};
     return *held_;
+  }
+
+  // approachBall by subgoal assertion (Ch. 6): the collision tree judges
+  // goToPose onto the pose a position tolerance short of the ball — where
+  // it learned to judge it — and where it predicts a bump, the approach
+  // drives through the asserted subgoal first; robots are still gone round
+  Action asserted_approach(const Situation& s, const Eigen::Vector3d& pose, const Eigen::Vector2d& ball,
+                           double front, const PoseGoal& goal) {
+    asserting_ = true;
+    const MotionLimits& limits = s.roster.me().limits;
+    const Eigen::Vector2d p = pose.head<2>();
+    const Eigen::Vector2d before = ball - (front + kLegTolerance[0]) * unit(goal.theta_rad);
+    const RobotMotion robot{p.x(), p.y(), pose.z(), s.belief.own_velocity().x(), s.belief.own_velocity().y()};
+    to_subgoal_ = asserter_->subgoal(robot, {before.x(), before.y(), goal.theta_rad, goal.speed_mps}, ball);
+    const PoseGoal target =
+        to_subgoal_ ? PoseGoal{{(*to_subgoal_)[0], (*to_subgoal_)[1]}, (*to_subgoal_)[2], (*to_subgoal_)[3]} : goal;
+    const Eigen::Vector2d aim = intermediate_point(pose, target);
+    const Eigen::Vector2d via = way_point(p, aim, obstacles(s.belief));
+    if (via != aim) return go_to_pose(limits, pose, {via, bearing(p, via), 0.8});
+    return go_to_pose(limits, pose, target);
   }
 
   // the goalie faces along its goal line and drives back and forth on it
@@ -243,6 +282,9 @@ class AgiloBrain final : public Brain {
   bool approaching_ = false;                // this cycle drove for an approach's subgoal
   std::optional<std::pair<double, double>> held_;  // the subgoal driven for (heading rad, speed m/s)
   ApproachChoice choice_;                   // the last plan's, for the telemetry
+  std::optional<ApproachAsserter> asserter_;  // the asserted approach's; none: the hand-written way-point
+  bool asserting_ = false;                  // this cycle approached by assertion
+  std::optional<planning::Pose> to_subgoal_;  // this cycle drove for an asserted subgoal
 };
 
 }  // namespace

@@ -19,13 +19,21 @@ BotKind bot_for_type(const std::string& name, bool guide_rail) {
   return guide_rail ? BotKind::kAgilo : BotKind::kSparrow;
 }
 
-Bot::BrainFactory brain_factory(BotKind kind, bool refine) {
-  if (kind == BotKind::kAgilo && refine)
-    return [](const Roster& r) {
+Bot::BrainFactory brain_factory(BotKind kind, BrainChoices choices) {
+  if (kind == BotKind::kAgilo && (choices.refine || choices.assert_subgoals))
+    return [choices](const Roster& r) {
       agilo::AgiloOptions options;
-      auto models = ApproachModels::shipped(r.me().type.name());
-      if (!models) throw std::invalid_argument("--refine on: " + models.error().message());
-      options.refine = std::move(*models);
+      const std::string& type = r.me().type.name();
+      if (choices.refine) {
+        auto models = ApproachModels::shipped(type);
+        if (!models) throw std::invalid_argument("--refine on: " + models.error().message());
+        options.refine = std::move(*models);
+      }
+      if (choices.assert_subgoals) {
+        auto models = CollisionModels::shipped(type);
+        if (!models) throw std::invalid_argument("--assert on: " + models.error().message());
+        options.assert_subgoals = std::move(*models);
+      }
       return agilo::make_brain(r, options);
     };
   if (kind == BotKind::kAgilo) return [](const Roster& r) { return agilo::make_brain(r); };
@@ -57,7 +65,7 @@ InProcessResult play_in_process(const sim::MatchModel& model, const InProcessOpt
   std::vector<std::unique_ptr<Bot>> bots;
   for (std::size_t i = 0; i < links.size(); ++i)
     bots.push_back(
-        std::make_unique<Bot>(links[i]->welcome(), brain_factory(kinds[i], options.refine), bot_options));
+        std::make_unique<Bot>(links[i]->welcome(), brain_factory(kinds[i], options.brains), bot_options));
   InProcessResult result;
   v1::Percept percept;
   for (bool open = true; open;) {

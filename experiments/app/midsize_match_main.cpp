@@ -68,6 +68,7 @@ struct BotSettings {
   bool no_radio = false;
   bool record_strategies = false;
   std::string refine = "off";  // the AGILOs' refined approach
+  std::string assert_subgoals = "off";  // the AGILOs' asserted approach
 };
 
 void add_bot_options(CLI::App& app, BotSettings& b) {
@@ -83,6 +84,11 @@ void add_bot_options(CLI::App& app, BotSettings& b) {
                "(telemetry would_go)");
   app.add_option("--refine", b.refine,
                  "on: the AGILOs choose their heading and speed at the ball by subgoal refinement (docs/bots.md)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  app.add_option("--assert", b.assert_subgoals,
+                 "on: the AGILOs assert a subgoal where their collision tree predicts the approach bumps the ball "
+                 "(docs/bots.md)")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
 }
@@ -111,7 +117,7 @@ std::optional<std::string> parse_settings(const std::string& text, BotSettings& 
     variant.parse(words);
   } catch (const CLI::ParseError& e) {
     return "--compare '" + text + "': " + e.what() +
-           " (an option set holds --time-model, --coordination, --no-radio, --record-strategies, --refine)";
+           " (an option set holds --time-model, --coordination, --no-radio, --record-strategies, --refine, --assert)";
   }
   return check(b);
 }
@@ -193,6 +199,7 @@ Played play_match(const Setup& setup, std::optional<std::uint64_t> seed, const B
   const std::string& time_model = bots_told.time_model;
   const std::string& coordination = bots_told.coordination;
   const std::string& refine = bots_told.refine;
+  const std::string& assert_subgoals = bots_told.assert_subgoals;
   int failures = 0;
   std::error_code ec;
   fs::create_directories(record_dir, ec);
@@ -281,7 +288,8 @@ Played play_match(const Setup& setup, std::optional<std::uint64_t> seed, const B
     if (no_radio) args.push_back("--no-radio");
     args.insert(args.end(), {"--time-model", time_model, "--coordination", coordination});
     if (record_strategies) args.push_back("--record-strategies");
-    if (kinds[r.id.value] == ag::BotKind::kAgilo) args.insert(args.end(), {"--refine", refine});
+    if (kinds[r.id.value] == ag::BotKind::kAgilo)
+      args.insert(args.end(), {"--refine", refine, "--assert", assert_subgoals});
     const fs::path log =
         logs / ("team" + std::to_string(t) + "_" + std::to_string(r.number) + ".log");
     bots.push_back({name, log,

@@ -18,6 +18,7 @@
 #include "detail/plot.hpp"
 #include "midsize/agents/action_models.hpp"
 #include "midsize/agents/agilo.hpp"
+#include "midsize/agents/assertion.hpp"
 #include "midsize/models/dataset.hpp"
 #include "midsize/models/decision_tree.hpp"
 #include "midsize/models/model_tree.hpp"
@@ -32,9 +33,7 @@ constexpr double kHeadingTolerance_rad = 0.25;
 constexpr double kBallMoved_m = 0.02;          // the ball disturbed: touched, or moved this far
 constexpr double kGoalInset_m = 0.5;           // goal poses this far inside the field lines, as Table 4.4's
 constexpr double kMaxGoalSpeed_mps = 1.0;      // the goToPose model's v_g range
-constexpr int kSuccess = 1;                    // the collision tree's classes: Fail, Success
-// where a leg ends round its goal: the pose tolerance, and 0.1 m/s of speed
-constexpr std::array<double, 4> kTolerance{kPositionTolerance_m, kPositionTolerance_m, kHeadingTolerance_rad, 0.1};
+constexpr std::array<double, 4> kTolerance = agents::kLegTolerance;  // where a leg ends round its goal
 
 // the seed's Table 6.1 (n = 100): shares of all episodes
 constexpr int kSeedN = 100;
@@ -46,14 +45,9 @@ constexpr double kSeedUnnecessaryShare = 0.10, kSeedUnnecessarySlowdown = 0.08;
 struct Setup {
   sim::MatchModel lab;
   agents::MotionLimits limits;
-  models::ModelTree duration;
-  models::DecisionTree collision;
-  planning::LegModels legs;
+  agents::CollisionModels models;
+  planning::LegModels legs;  // over `models`
 };
-
-agents::RobotMotion motion(const planning::Pose& p) {
-  return {p[0], p[1], p[2], p[3] * std::cos(p[2]), p[3] * std::sin(p[2])};
-}
 
 Result<Setup> set_up(const Ch6Options& o) {
   if (o.episodes < 1) return Result<Setup>::failure("ch6: --episodes must be at least 1");
@@ -66,37 +60,11 @@ Result<Setup> set_up(const Ch6Options& o) {
   if (!lab) return Result<Setup>::failure(lab.error().message());
   s.lab = std::move(*lab);
   s.limits = detail::limits_of(s.lab.type_of(sim::RobotId{0}), s.lab.ball.radius_m);
-  const std::string dir = (o.config_dir.empty() ? sim::default_config_dir() : o.config_dir) + "/models/";
-  auto duration_text = models::read_text_file(dir + "agilo_goToPose.json");
-  if (!duration_text) return Result<Setup>::failure(duration_text.error().message());
-  auto duration = models::ModelTree::from_json(*duration_text, dir + "agilo_goToPose.json");
-  if (!duration) return Result<Setup>::failure(duration.error().message());
-  auto collision_text = models::read_text_file(dir + "agilo_goToPose_collision.json");
-  if (!collision_text) return Result<Setup>::failure(collision_text.error().message());
-  auto collision = models::DecisionTree::from_json(*collision_text, dir + "agilo_goToPose_collision.json");
-  if (!collision) return Result<Setup>::failure(collision.error().message());
-  const std::vector<std::string> features = agents::go_to_pose_feature_names();
-  if (duration->features() != features || collision->features() != features)
-    return Result<Setup>::failure("ch6: the goToPose models must take goToPose's features (" +
-                                  dir + "agilo_goToPose.json, agilo_goToPose_collision.json)");
-  s.duration = std::move(*duration);
-  s.collision = std::move(*collision);
+  auto models =
+      agents::CollisionModels::load((o.config_dir.empty() ? sim::default_config_dir() : o.config_dir) + "/models", "agilo");
+  if (!models) return Result<Setup>::failure(models.error().message());
+  s.models = std::move(*models);
   return s;
-}
-
-/// The two models as the planner asks for them (`s` must stay where it is).
-planning::LegModels legs_of(const Setup& s) {
-  auto features = [](const planning::Pose& from, const planning::Pose& to) {
-    return agents::go_to_pose_features(motion(from), to[0], to[1], to[2], to[3]);
-  };
-  planning::LegModels m;
-  m.duration = [&s, features](const planning::Pose& from, const planning::Pose& to) -> std::optional<double> {
-    return s.duration.predict(features(from, to));
-  };
-  m.succeeds = [&s, features](const planning::Pose& from, const planning::Pose& to) {
-    return s.collision.predict(features(from, to)) == kSuccess;
-  };
-  return m;
 }
 
 /// Where the ball lies: as in Table 4.4's runs, one position tolerance
@@ -112,14 +80,7 @@ sim::Vec2 ball_at(const Setup& s, const planning::Pose& goal) {
 std::function<bool(const planning::Pose&, const planning::Pose&)> clear_of_ball(const Setup& s, const planning::Pose& goal) {
   const sim::Vec2 ball = ball_at(s, goal);
   const sim::RobotTypeDef& type = s.lab.type_of(sim::RobotId{0});
-  const double clearance = 0.5 * std::hypot(type.length_m, type.width_m) + s.lab.ball.radius_m + 0.05;
-  return [ball, clearance](const planning::Pose& from, const planning::Pose& to) {
-    const double dx = to[0] - from[0], dy = to[1] - from[1];
-    const double length2 = dx * dx + dy * dy;
-    double u = length2 > 0 ? ((ball.x - from[0]) * dx + (ball.y - from[1]) * dy) / length2 : 0.0;
-    u = std::clamp(u, 0.0, 1.0);
-    return std::hypot(from[0] + u * dx - ball.x, from[1] + u * dy - ball.y) >= clearance;
-  };
+  return agents::clear_of({ball.x, ball.y}, 0.5 * std::hypot(type.length_m, type.width_m) + s.lab.ball.radius_m + 0.05);
 }
 
 /// A random start at rest and goal pose of episode `index`, from the master seed alone.
@@ -236,7 +197,7 @@ Result<std::unique_ptr<Setup>> set_up_with_legs(const Ch6Options& o) {
   Result<Setup> setup = set_up(o);
   if (!setup) return setup.error();
   auto s = std::make_unique<Setup>(std::move(*setup));
-  s->legs = legs_of(*s);
+  s->legs = s->models.legs();
   return s;
 }
 

@@ -17,6 +17,8 @@ using nlohmann::json;
 
 constexpr double kShotSpeedUp_mps = 1.0;  // a kick, not a push: the ball this much faster in one cycle
 constexpr double kShotMouthMargin_m = 0.5;
+constexpr double kBriefTouch_s = 0.5;      // a possession this short that ends with the ball free ...
+constexpr double kKickSpeed_mps = 2.5;     // ... and the ball never this fast: pushed away, not kicked
 
 double round_to(double v, double step) { return std::round(v / step) * step; }
 
@@ -56,6 +58,8 @@ MatchFigures match_figures(wire::LogReader& log, const replay::MatchEvaluation& 
   double pending_from_s = 0;
   double last_speed = 0;
   std::uint64_t touched_before = 0;
+  int held_by = -1;          // the holder of the possession under way (a robot index), -1: none
+  double held_from_s = 0, held_top_speed = 0;
   v1::LogRecord r;
   log.rewind();
   while (log.next(r)) {
@@ -101,6 +105,20 @@ MatchFigures match_figures(wire::LogReader& log, const replay::MatchEvaluation& 
           pending_team = -1;
         }
       }
+    }
+    // the ball pushed away: a brief possession that leaves it free, not kicked
+    if (possessor >= 0 && possessor != held_by) {
+      held_by = possessor;
+      held_from_s = t;
+      held_top_speed = 0;
+    }
+    if (held_by >= 0) held_top_speed = std::max(held_top_speed, speed);
+    if (held_by >= 0 && possessor < 0) {
+      const int team = static_cast<int>(f.robots(held_by).team());
+      if (running && free_ball && t - held_from_s < kBriefTouch_s && held_top_speed < kKickSpeed_mps && team >= 0 &&
+          team < 2)
+        ++m.pushed_away[team];
+      held_by = -1;
     }
     last_speed = speed;
     touched_before = touching;
@@ -185,6 +203,7 @@ std::map<std::string, std::vector<double>> measures(const std::vector<MatchFigur
       s.insert(s.end(), f.to_shot_s[t].begin(), f.to_shot_s[t].end());
       m["balls_won_per_match"].push_back(static_cast<double>(f.to_possession_s[t].size()));
       m["shots_per_match"].push_back(static_cast<double>(f.to_shot_s[t].size()));
+      m["pushed_away_per_match"].push_back(f.pushed_away[t]);
     }
   return m;
 }
@@ -206,6 +225,7 @@ json series_json(const std::vector<std::string>& labels, const std::vector<std::
                          {"quickest_rate", f.quickest_rate[t] < 0 ? json(nullptr) : json(round_to(f.quickest_rate[t], 1e-4))},
                          {"balls_won", f.to_possession_s[t].size()},
                          {"shots", f.to_shot_s[t].size()},
+                         {"pushed_away", f.pushed_away[t]},
                          {"free_ball_to_possession_s", interval_json(interval95(f.to_possession_s[t]))},
                          {"free_ball_to_shot_s", interval_json(interval95(f.to_shot_s[t]))}});
       matches.push_back({{"seed", f.seed}, {"log", f.log_path}, {"duration_s", f.duration_s},
@@ -253,7 +273,8 @@ json series_json(const std::vector<std::string>& labels, const std::vector<std::
 std::string series_text(const json& report) {
   std::string out;
   char line[320];
-  const char* rows[] = {"goals_per_match", "balls_won_per_match", "shots_per_match", "free_ball_to_possession_s",
+  const char* rows[] = {"goals_per_match", "balls_won_per_match", "shots_per_match", "pushed_away_per_match",
+                        "free_ball_to_possession_s",
                         "free_ball_to_shot_s", "single_interceptor_rate", "agreement_rate",
                         "interceptor_switches_per_min", "quickest_rate"};
   for (const json& s : report["series"]) {

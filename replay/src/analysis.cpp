@@ -357,7 +357,8 @@ ExportResult export_tables(wire::LogReader& log, const std::string& csv_dir, con
                                 "ball_vy_mps", "ball_sigma_x_m", "ball_sigma_y_m", "ball_age_s", "intention",
                                 "interceptor", "own_time_to_ball_s", "teammates_believed",
                                 "opponents_believed", "approach_heading_rad", "approach_speed_mps",
-                                "approach_predicted_s", "approach_fixed_predicted_s", "approach_refined"});
+                                "approach_predicted_s", "approach_fixed_predicted_s", "approach_refined",
+                                "assert_predicted_fail", "assert_to_subgoal", "assert_subgoal_x_m", "assert_subgoal_y_m"});
   Table events("events", {"cycle", "sim_time_s", "kind", "team", "number", "referee_command", "for_both_teams",
                           "x_m", "y_m", "text"});
   Table radio("radio", {"cycle", "sim_time_s", "team", "messages_sent", "bytes_sent", "deliveries", "lost"});
@@ -425,6 +426,8 @@ ExportResult export_tables(wire::LogReader& log, const std::string& csv_dir, con
         const v1::PointBelief& b = report.ball();
         const bool refining = report.has_refinement();
         const v1::ApproachRefinement& a = report.refinement();
+        const bool asserting = report.has_assertion();
+        const v1::ApproachAssertion& g = report.assertion();
         telemetry.row({cycle, t, whole(in.team()), whole(in.number()), report.own_pose().x(), report.own_pose().y(),
                        report.own_pose().theta(), report.own_velocity().x(), report.own_velocity().y(),
                        sigma(report.own_var_xx()), sigma(report.own_var_yy()), sigma(report.own_var_theta()),
@@ -438,7 +441,11 @@ ExportResult export_tables(wire::LogReader& log, const std::string& csv_dir, con
                        whole(static_cast<std::uint64_t>(report.opponents_size())),
                        refining ? Cell(a.heading_rad()) : none, refining ? Cell(a.speed_mps()) : none,
                        refining ? Cell(a.predicted_s()) : none, refining ? Cell(a.fixed_predicted_s()) : none,
-                       refining ? whole(a.refined() ? 1 : 0) : none});
+                       refining ? whole(a.refined() ? 1 : 0) : none,
+                       asserting ? whole(g.predicted_fail() ? 1 : 0) : none,
+                       asserting ? whole(g.to_subgoal() ? 1 : 0) : none,
+                       asserting && g.to_subgoal() ? Cell(g.subgoal_x_m()) : none,
+                       asserting && g.to_subgoal() ? Cell(g.subgoal_y_m()) : none});
       }
     } else if (r.has_event()) {
       const v1::MatchEvent& e = r.event();

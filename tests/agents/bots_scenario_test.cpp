@@ -361,6 +361,41 @@ TEST(BotScenario, AnAgiloWithARefinedApproachPlansItInTheTelemetryAndScores) {
   EXPECT_NE(err.find("--refine"), std::string::npos) << err;
 }
 
+// The asserted approach (--assert on): the AGILO judges its approaches with
+// the collision tree, says so in its telemetry, still scores.
+TEST(BotScenario, AnAgiloWithAnAssertedApproachJudgesItInTheTelemetryAndScores) {
+  mt::ServerProcess server(lone_robot("agilo", "-1.0, 1.5, 90", 40));
+  ASSERT_TRUE(server.ready());
+  std::string err;
+  EXPECT_EQ(run_bot("midsize-agilo", server, {"--assert", "on"}, &err), 0) << err;
+  auto log = log_of(server);
+  ASSERT_TRUE(log);
+  bool scored = false;
+  std::uint32_t plans = 0, cycles = 0;
+  v1::LogRecord rec;
+  while (log->next(rec)) {
+    if (rec.has_world()) {
+      const v1::Vec2& b = rec.world().frame().ball().position();
+      scored = scored || (b.x() > 5.2 + 0.11 && std::abs(b.y()) < 1.0);
+    }
+    if (!rec.has_input() || !rec.input().has_command()) continue;
+    v1::Telemetry t;
+    if (!t.ParseFromString(rec.input().command().telemetry()) || !t.has_assertion()) continue;
+    ++cycles;
+    plans = std::max(plans, t.assertion().plans());
+    EXPECT_LE(t.assertion().asserted() + t.assertion().no_subgoal(), t.assertion().plans());
+    if (t.assertion().to_subgoal()) EXPECT_TRUE(t.assertion().predicted_fail());
+  }
+  EXPECT_TRUE(scored) << "no goal with the asserted approach";
+  EXPECT_GT(cycles, 10u);
+  EXPECT_GE(plans, 1u);
+  EXPECT_LT(plans, cycles) << "judged when an approach starts or its goal moves, not every cycle";
+  mt::ServerProcess other(lone_robot("agilo", "0, 0, 0", 5));
+  ASSERT_TRUE(other.ready());
+  EXPECT_EQ(run_bot("midsize-agilo", other, {"--assert", "yes"}, &err), 2);
+  EXPECT_NE(err.find("--assert"), std::string::npos) << err;
+}
+
 TEST(BotScenario, ARefusedBotExitsWithTheServersReason) {
   // no join timeout: refused bots claim nothing, so the server waits for the next
   mt::ServerProcess server(lone_robot("agilo", "0, 0, 0", 5));

@@ -1,4 +1,5 @@
-// The refined approach (agents/refinement.hpp): the shipped models load and
+// The refined and the asserted approach (agents/refinement.hpp,
+// assertion.hpp). Refined: the shipped models load and
 // are checked, the planner chooses no worse than the fixed subgoal by its
 // own prediction, reuses its plan until something changes, repeats itself,
 // and falls back on the fixed subgoal when nothing valid is found.
@@ -11,6 +12,7 @@
 #include <numbers>
 
 #include "midsize/agents/agilo.hpp"
+#include "midsize/agents/assertion.hpp"
 #include "midsize/agents/refinement.hpp"
 #include "midsize/sim/match_loader.hpp"
 
@@ -171,3 +173,60 @@ TEST(RefinedApproach, TheDribbleGoesTowardsTheShotUntilInRange) {
 }  // namespace
 }  // namespace midsize::agents
 
+
+// The asserted approach (agents/assertion.hpp): the shipped collision models
+// load; an approach from beyond the ball is predicted to bump it and gets a
+// subgoal, judged once and driven until the first leg has reached it.
+namespace midsize::agents {
+namespace {
+
+TEST(AssertedApproach, TheShippedCollisionModelsLoadAndAnotherTypesAreRefused) {
+  auto a = CollisionModels::shipped("agilo");
+  ASSERT_TRUE(a.ok()) << a.error().message();
+  auto again = CollisionModels::shipped("agilo");
+  EXPECT_EQ(a->get(), again->get());
+  auto sparrow = CollisionModels::shipped("sparrow");
+  ASSERT_FALSE(sparrow.ok());
+  EXPECT_NE(sparrow.error().message().find("sparrow_goToPose.json"), std::string::npos) << sparrow.error().message();
+}
+
+TEST(AssertedApproach, TheFirstLegsClearanceIsTheDistanceFromTheBallToTheLine) {
+  const auto clear = clear_of({1, 0}, 0.45);
+  EXPECT_FALSE(clear({0, 0, 0, 0}, {2, 0, 0, 0})) << "straight through the ball";
+  EXPECT_FALSE(clear({0, 0.4, 0, 0}, {2, 0.4, 0, 0})) << "0.4 m past it";
+  EXPECT_TRUE(clear({0, 0.5, 0, 0}, {2, 0.5, 0, 0})) << "0.5 m past it";
+  EXPECT_TRUE(clear({-2, 0, 0, 0}, {0.5, 0, 0, 0})) << "stopping 0.5 m short of it";
+}
+
+TEST(AssertedApproach, AnApproachFromBeyondTheBallGetsASubgoalJudgedOnceAndDrivenToItsEnd) {
+  auto models = CollisionModels::shipped("agilo");
+  ASSERT_TRUE(models.ok()) << models.error().message();
+  ApproachAsserter asserter(*models, 5);
+  const planning::Pose goal{0, 0, 0, 0};  // facing +x, the ball ahead of it
+  const Eigen::Vector2d ball{0.435, 0};
+  const RobotMotion beyond{2.0, 0.2, std::numbers::pi, 0, 0};
+  const auto via = asserter.subgoal(beyond, goal, ball);
+  ASSERT_TRUE(via) << "predicted to bump the ball: a subgoal";
+  EXPECT_TRUE(asserter.predicted_fail());
+  EXPECT_EQ(asserter.counters().plans, 1u);
+  EXPECT_EQ(asserter.counters().asserted, 1u);
+  // a cycle later, the goal where it was: the same subgoal, not a new plan
+  const auto next = asserter.subgoal({1.95, 0.2, std::numbers::pi, -0.5, 0}, goal, ball);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(*next, *via);
+  EXPECT_EQ(asserter.counters().plans, 1u);
+  // at the subgoal: the first leg is done, drive for the goal
+  const RobotMotion there{(*via)[0], (*via)[1], (*via)[2], 0, 0};
+  EXPECT_FALSE(asserter.subgoal(there, goal, ball));
+  // the goal moved: judged again
+  asserter.subgoal(beyond, {0, 1, 0, 0}, {0.435, 1});
+  EXPECT_EQ(asserter.counters().plans, 2u);
+  // from behind, slowly: no bump predicted, no subgoal
+  ApproachAsserter fresh(*models, 5);
+  EXPECT_FALSE(fresh.subgoal({-2.0, 0, 0, 0, 0}, {0, 0, 0, 0}, ball));
+  EXPECT_FALSE(fresh.predicted_fail());
+  EXPECT_EQ(fresh.counters().asserted, 0u);
+}
+
+}  // namespace
+}  // namespace midsize::agents

@@ -9,6 +9,7 @@
 #include "midsize/experiments/series.hpp"
 #include "midsize/replay/eval.hpp"
 #include "midsize/sim/match_loader.hpp"
+#include "midsize/wire/log.hpp"
 
 namespace midsize::experiments {
 namespace {
@@ -79,6 +80,52 @@ TEST(Series, ARecordedMatchsFiguresFollowFromItsLog) {
   for (int t = 0; t < 2; ++t)
     for (double s : f.to_possession_s[t]) stretched += s;
   EXPECT_LE(stretched, static_cast<double>(e.teams[0].free_ball_cycles) * model.rates.control_cycle_s + 0.05 * won);
+}
+
+// "Pushed away", on frames written by hand into a log with a real match's
+// header: a touch the ball leaves at walking pace counts; a long possession
+// and a kick do not.
+TEST(Series, ABriefTouchThatLeavesTheBallFreeIsPushedAwayAKickAndAPossessionAreNot) {
+  auto recorded = wire::LogReader::open(testing::recorded_match(40));
+  ASSERT_TRUE(recorded.ok());
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("midsize-pushed-" + std::to_string(::getpid()) + ".mslog")).string();
+  {
+    auto w = wire::LogWriter::create(path, recorded->header());
+    ASSERT_TRUE(w.ok()) << w.error().message();
+    double ball_speed = 0;
+    for (int cycle = 0; cycle < 100; ++cycle) {
+      const double t = 0.05 * cycle;
+      // robot 0 (team 0) bumps the ball at 0.55 s; robot 1 (team 1) holds it from
+      // 1.5 to 2.5 s; robot 0 kicks it at 3.5 s
+      const bool bump = cycle == 11 || cycle == 12, held = cycle >= 30 && cycle <= 50, kick = cycle == 70;
+      if (bump) ball_speed = 0.8;
+      if (kick) ball_speed = 6.0;
+      if (held) ball_speed = 0.5;
+      v1::LogRecord r;
+      v1::WorldFrame* f = r.mutable_world()->mutable_frame();
+      f->set_cycle(static_cast<std::uint64_t>(cycle));
+      f->set_sim_time_s(t);
+      f->set_state(v1::GAME_STATE_RUNNING);
+      f->mutable_referee()->set_play(v1::PLAY_STATE_RUNNING);
+      f->mutable_ball()->mutable_velocity()->set_y(ball_speed);
+      for (int k = 0; k < 2; ++k) {
+        v1::RobotStateMsg* robot = f->add_robots();
+        robot->set_team(static_cast<std::uint32_t>(k));
+        robot->set_number(1);
+        robot->set_touching_ball(k == 0 ? bump || kick : held);
+      }
+      ASSERT_TRUE((*w)->write(r));
+    }
+    (*w)->close();
+  }
+  auto log = wire::LogReader::open(path);
+  ASSERT_TRUE(log.ok()) << log.error().message();
+  const replay::MatchEvaluation e = replay::evaluate(*log);
+  const MatchFigures f = match_figures(*log, e, 1);
+  EXPECT_EQ(f.pushed_away[0], 1) << "the bump; the kick is faster than a push";
+  EXPECT_EQ(f.pushed_away[1], 0) << "a second's possession is a ball won, not pushed away";
+  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 
+#include "midsize/agents/assertion.hpp"
 #include "midsize/agents/bot.hpp"
 #include "midsize/agents/refinement.hpp"
 
@@ -46,6 +47,13 @@ struct AgiloOptions {
   /// null: the fixed subgoal (`--refine off`, the default).
   std::shared_ptr<const ApproachModels> refine;
   PlannerOptions planner;
+  /// The asserted approach (`--assert on`, docs/bots.md): where the
+  /// collision tree predicts that the approach bumps the ball, it drives
+  /// through an asserted subgoal (ApproachAsserter) instead of the
+  /// hand-written way-point round the ball; null: the hand-written one
+  /// (`--assert off`, the default).
+  std::shared_ptr<const CollisionModels> assert_subgoals;
+  AsserterOptions asserter;
 };
 
 /// The AGILO brain. With `fixed_goal`, it only drives to that pose and stays

@@ -19,9 +19,14 @@ const char* bot_program(BotKind kind);  // "midsize-agilo" or "midsize-sparrow"
 /// The bot for a robot type: by its name (agilo…, sparrow…), else by its
 /// ball handler (guide rail: AGILO, front pocket: Sparrow).
 BotKind bot_for_type(const std::string& name, bool guide_rail);
-/// `refine`: the AGILO's refined approach (--refine on), with its type's
-/// shipped models; a type without them throws std::invalid_argument, naming the file.
-Bot::BrainFactory brain_factory(BotKind kind, bool refine = false);
+/// What the brains are told beyond the bot's options (the AGILO's approach).
+struct BrainChoices {
+  bool refine = false;           // the refined approach (--refine on)
+  bool assert_subgoals = false;  // the asserted approach (--assert on)
+};
+/// The brain of `kind`, with its type's shipped models where `choices` need
+/// them; a type without them throws std::invalid_argument, naming the file.
+Bot::BrainFactory brain_factory(BotKind kind, BrainChoices choices = {});
 /// Every robot of the model's bot, in robot-id order.
 std::vector<BotKind> bots_of(const sim::MatchModel& model);
 
@@ -38,7 +43,7 @@ struct InProcessResult {
 struct InProcessOptions {
   std::string record_dir;  // "" records nothing
   BotOptions bot;
-  bool refine = false;  // the AGILOs' refined approach (--refine on)
+  BrainChoices brains;  // the AGILOs' approach (--refine, --assert)
 };
 
 /// Plays the model's match to its end with the bots of bots_of(); throws

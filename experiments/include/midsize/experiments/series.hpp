@@ -37,6 +37,10 @@ struct MatchFigures {
   /// A shot: the ball sped up by at least 1 m/s in a cycle at a touch of the
   /// team's robot, rolling toward the opponents' goal mouth (±0.5 m).
   std::vector<double> to_shot_s[2];
+  /// Balls the team's robots pushed away: a possession shorter than 0.5 s
+  /// that ended with the ball free in running play, the ball never faster
+  /// than 2.5 m/s meanwhile (a kick is faster) — an approach that bumped it.
+  int pushed_away[2] = {0, 0};
   int stretches_stopped = 0;
 };
 
