@@ -266,12 +266,7 @@ void drive_waypoints(const Setup& s, const Ch5Options& o, const WaypointEpisode&
         run.failure = "way-point " + std::to_string(w + 1) + " timed out";
         return;
       }
-      const agents::Action a = agents::agilo::go_to_pose(s.limits, {p.x, p.y, p.theta}, goal);
-      sim::Command c;
-      c.v_mps = a.v_mps;
-      c.omega_radps = a.omega_radps;
-      sim.submit(robot, c);
-      sim.advance_cycle();
+      detail::drive_to_pose(sim, robot, s.limits, goal);
       record(sim, path);
     }
     run.action_s[w] = sim.state().time_s - t0;

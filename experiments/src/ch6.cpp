@@ -143,12 +143,7 @@ void execute(const Setup& s, const Ch6Options& o, const Ch6Episode& e, const std
         run.timed_out = true;
         return;
       }
-      const agents::Action a = agents::agilo::go_to_pose(s.limits, {p.x, p.y, p.theta}, goal);
-      sim::Command c;
-      c.v_mps = a.v_mps;
-      c.omega_radps = a.omega_radps;
-      sim.submit(robot, c);
-      sim.advance_cycle();
+      detail::drive_to_pose(sim, robot, s.limits, goal);
     }
   }
   run.reached = true;

@@ -3,6 +3,8 @@
 // midsize-match, play without the radio, and refusals.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -321,6 +323,23 @@ TEST(BotScenario, ABotPlaysWithTheLearnedTimeModelAndRefusesAnUnknownOne) {
             std::string::npos) << err;
 }
 
+/// Reads a lone robot's recording to its end: whether the ball went into the
+/// +x goal, and every command's telemetry to `each`.
+bool scored_reading_telemetry(midsize::wire::LogReader& log, const std::function<void(const v1::Telemetry&)>& each) {
+  bool scored = false;
+  v1::LogRecord rec;
+  while (log.next(rec)) {
+    if (rec.has_world()) {
+      const v1::Vec2& b = rec.world().frame().ball().position();
+      scored = scored || (b.x() > 5.2 + 0.11 && std::abs(b.y()) < 1.0);
+    }
+    if (!rec.has_input() || !rec.input().has_command()) continue;
+    v1::Telemetry t;
+    if (t.ParseFromString(rec.input().command().telemetry())) each(t);
+  }
+  return scored;
+}
+
 // The refined approach (--refine on): the AGILO plans its heading and speed
 // at the ball, says so in its telemetry, still scores; a value that is
 // neither on nor off is bad usage.
@@ -331,24 +350,16 @@ TEST(BotScenario, AnAgiloWithARefinedApproachPlansItInTheTelemetryAndScores) {
   EXPECT_EQ(run_bot("midsize-agilo", server, {"--refine", "on"}, &err), 0) << err;
   auto log = log_of(server);
   ASSERT_TRUE(log);
-  bool scored = false;
   std::uint32_t plans = 0, fallbacks = 0, refining_cycles = 0;
-  v1::LogRecord rec;
-  while (log->next(rec)) {
-    if (rec.has_world()) {
-      const v1::Vec2& b = rec.world().frame().ball().position();
-      scored = scored || (b.x() > 5.2 + 0.11 && std::abs(b.y()) < 1.0);
-    }
-    if (!rec.has_input() || !rec.input().has_command()) continue;
-    v1::Telemetry t;
-    if (!t.ParseFromString(rec.input().command().telemetry()) || !t.has_refinement()) continue;
+  const bool scored = scored_reading_telemetry(*log, [&](const v1::Telemetry& t) {
+    if (!t.has_refinement()) return;
     ++refining_cycles;
     plans = std::max(plans, t.refinement().plans());
     fallbacks = std::max(fallbacks, t.refinement().fallbacks());
     EXPECT_LE(t.refinement().predicted_s(), t.refinement().fixed_predicted_s() + 1e-9);
     EXPECT_GE(t.refinement().speed_mps(), 0.0);
     EXPECT_LE(t.refinement().speed_mps(), 0.6);
-  }
+  });
   EXPECT_TRUE(scored) << "no goal with the refined approach";
   EXPECT_GT(refining_cycles, 10u);
   // planned at the start and then at most every 0.5 s, reused in between
@@ -370,22 +381,14 @@ TEST(BotScenario, AnAgiloWithAnAssertedApproachJudgesItInTheTelemetryAndScores) 
   EXPECT_EQ(run_bot("midsize-agilo", server, {"--assert", "on"}, &err), 0) << err;
   auto log = log_of(server);
   ASSERT_TRUE(log);
-  bool scored = false;
   std::uint32_t plans = 0, cycles = 0;
-  v1::LogRecord rec;
-  while (log->next(rec)) {
-    if (rec.has_world()) {
-      const v1::Vec2& b = rec.world().frame().ball().position();
-      scored = scored || (b.x() > 5.2 + 0.11 && std::abs(b.y()) < 1.0);
-    }
-    if (!rec.has_input() || !rec.input().has_command()) continue;
-    v1::Telemetry t;
-    if (!t.ParseFromString(rec.input().command().telemetry()) || !t.has_assertion()) continue;
+  const bool scored = scored_reading_telemetry(*log, [&](const v1::Telemetry& t) {
+    if (!t.has_assertion()) return;
     ++cycles;
     plans = std::max(plans, t.assertion().plans());
     EXPECT_LE(t.assertion().asserted() + t.assertion().no_subgoal(), t.assertion().plans());
     if (t.assertion().to_subgoal()) EXPECT_TRUE(t.assertion().predicted_fail());
-  }
+  });
   EXPECT_TRUE(scored) << "no goal with the asserted approach";
   EXPECT_GT(cycles, 10u);
   EXPECT_GE(plans, 1u);

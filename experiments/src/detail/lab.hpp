@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "midsize/agents/agilo.hpp"
 #include "midsize/agents/time_model.hpp"
 #include "midsize/sim/match_loader.hpp"
 #include "midsize/sim/simulation.hpp"
@@ -37,6 +38,18 @@ inline bool ball_at_handler(const sim::Simulation& sim, const sim::MatchModel& m
   const double side = -dx * std::sin(r.pose.theta) + dy * std::cos(r.pose.theta);
   return ahead > 0 && ahead <= 0.5 * t.length_m + model.ball.radius_m + 0.05 &&
          std::abs(side) <= 0.5 * t.handler_mouth_m;
+}
+
+/// One cycle of goToPose from the robot's true pose.
+inline void drive_to_pose(sim::Simulation& sim, sim::RobotId robot, const agents::MotionLimits& limits,
+                          const agents::agilo::PoseGoal& goal) {
+  const sim::Pose2& p = sim.state().robots[robot.value].pose;
+  const agents::Action a = agents::agilo::go_to_pose(limits, {p.x, p.y, p.theta}, goal);
+  sim::Command c;
+  c.v_mps = a.v_mps;
+  c.omega_radps = a.omega_radps;
+  sim.submit(robot, c);
+  sim.advance_cycle();
 }
 
 }  // namespace midsize::experiments::detail
