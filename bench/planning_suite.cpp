@@ -94,7 +94,9 @@ nlohmann::json run_planning_suite(const PlanningSuiteSettings& s) {
     ga2.push_back(ms([&] { best = *planning::genetic_minimize(approach_then_dribble, {heading, speed}, o); }));
     ga2_value.push_back(best.value);
     ga8.push_back(ms([&] {
-      planning::genetic_minimize(four_way_points, {heading, speed, heading, speed, heading, speed, heading, speed}, o);
+      const auto eight = planning::genetic_minimize(four_way_points,
+                                                    {heading, speed, heading, speed, heading, speed, heading, speed}, o);
+      if (!eight) throw std::runtime_error(eight.error().message());
     }));
     sampled.push_back(ms([&] {
       best = *planning::sample_minimize(approach_then_dribble, {heading, speed}, 1000, o.seed);

@@ -84,10 +84,20 @@ ApproachAsserter::ApproachAsserter(std::shared_ptr<const CollisionModels> models
 
 std::optional<planning::Pose> ApproachAsserter::subgoal(const RobotMotion& robot, const planning::Pose& goal,
                                                         const Eigen::Vector2d& ball) {
-  const bool moved = plan_ && (std::hypot(goal[0] - plan_->goal[0], goal[1] - plan_->goal[1]) > options_.goal_moved_m ||
+  bool moved = plan_ && (std::hypot(goal[0] - plan_->goal[0], goal[1] - plan_->goal[1]) > options_.goal_moved_m ||
                                std::abs(std::remainder(goal[2] - plan_->goal[2], 2 * kPi)) > options_.goal_turned_rad);
   const planning::Pose here{robot.x_m, robot.y_m, robot.theta_rad,
                             robot.vx_mps * std::cos(robot.theta_rad) + robot.vy_mps * std::sin(robot.theta_rad)};
+  if (moved && plan_->subgoal) {
+    // the subgoal still serves the moved goal: keep it, no new plan
+    planning::LegModels legs = legs_;
+    legs.first_leg_clear = clear_of(ball, options_.clearance_m);
+    if (planning::subgoal_valid(legs, here, *plan_->subgoal, goal, options_.margin)) {
+      plan_->goal = goal;
+      ++counters_.kept;
+      moved = false;
+    }
+  }
   if (!plan_ || moved) {
     ++counters_.plans;
     Plan p;

@@ -15,6 +15,19 @@ bool finite(const Pose& p) {
 
 }  // namespace
 
+bool subgoal_valid(const LegModels& models, const Pose& start, const Pose& via, const Pose& goal,
+                   const std::array<double, 4>& margin) {
+  if (models.first_leg_clear && !models.first_leg_clear(start, via)) return false;
+  if (!models.succeeds(via, goal)) return false;
+  if (std::all_of(margin.begin(), margin.end(), [](double m) { return m == 0; })) return true;
+  for (int corner = 0; corner < 16; ++corner) {
+    Pose at = via;
+    for (int k = 0; k < 4; ++k) at[k] += (corner >> k & 1 ? 1 : -1) * margin[k];
+    if (!models.succeeds(at, goal)) return false;
+  }
+  return true;
+}
+
 Result<Assertion> assert_subgoal(const LegModels& models, const Pose& start, const Pose& goal,
                                  const AssertionOptions& o) {
   if (!models.duration || !models.succeeds)
@@ -42,20 +55,8 @@ Result<Assertion> assert_subgoal(const LegModels& models, const Pose& start, con
     out.predicted_s = out.direct_predicted_s;
     return out;
   }
-  // Alg. 6: a subgoal is valid only where the second leg is predicted to
-  // succeed — from it, and from every corner of its margin
-  const bool margin = std::any_of(o.margin.begin(), o.margin.end(), [](double m) { return m != 0; });
-  auto succeeds = [&](const Pose& via) {
-    if (models.first_leg_clear && !models.first_leg_clear(start, via)) return false;
-    if (!models.succeeds(via, goal)) return false;
-    if (!margin) return true;
-    for (int corner = 0; corner < 16; ++corner) {
-      Pose at = via;
-      for (int k = 0; k < 4; ++k) at[k] += (corner >> k & 1 ? 1 : -1) * o.margin[k];
-      if (!models.succeeds(at, goal)) return false;
-    }
-    return true;
-  };
+  // Alg. 6: a subgoal is valid only where the second leg is predicted to succeed
+  auto succeeds = [&](const Pose& via) { return subgoal_valid(models, start, via, goal, o.margin); };
   auto legs = [&](const Pose& via) -> std::optional<double> {
     if (!succeeds(via)) return std::nullopt;
     const auto first = models.duration(start, via);

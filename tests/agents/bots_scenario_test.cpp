@@ -387,7 +387,9 @@ TEST(BotScenario, AnAgiloWithAnAssertedApproachJudgesItInTheTelemetryAndScores) 
     ++cycles;
     plans = std::max(plans, t.assertion().plans());
     EXPECT_LE(t.assertion().asserted() + t.assertion().no_subgoal(), t.assertion().plans());
-    if (t.assertion().to_subgoal()) EXPECT_TRUE(t.assertion().predicted_fail());
+    if (t.assertion().to_subgoal()) {
+      EXPECT_TRUE(t.assertion().predicted_fail());
+    }
   });
   EXPECT_TRUE(scored) << "no goal with the asserted approach";
   EXPECT_GT(cycles, 10u);

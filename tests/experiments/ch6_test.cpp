@@ -52,8 +52,12 @@ TEST(Chapter6, Table61IsTheSameForAnyJobsAndItsCountsAddUp) {
     EXPECT_EQ(a.with.duration_s, b.with.duration_s);
     EXPECT_EQ(a.direct.collided, b.direct.collided);
     // no assertion where success is predicted: the very same run
-    if (!a.predicted_fail) EXPECT_FALSE(a.with.asserted);
-    if (a.with.asserted) EXPECT_TRUE(a.predicted_fail);
+    if (!a.predicted_fail) {
+      EXPECT_FALSE(a.with.asserted);
+    }
+    if (a.with.asserted) {
+      EXPECT_TRUE(a.predicted_fail);
+    }
   }
   const mx::Table61& t = *one;
   auto sum = [](const mx::Confusion& c) { return c.fail_fail + c.fail_success + c.success_fail + c.success_success; };

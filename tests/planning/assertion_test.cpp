@@ -81,6 +81,14 @@ TEST(Assertion, AMarginKeepsTheSubgoalInsideTheRegionAndTheFirstLegsConstraintHo
   EXPECT_LT(a->predicted_s, std::hypot(2.5, 0.5) + std::hypot(0.5, 1.0) + 0.05);
 }
 
+TEST(Assertion, ASubgoalIsValidOnlyWithItsWholeMarginInsideTheRegion) {
+  const mp::LegModels m = from_the_left();
+  const std::array<double, 4> margin{0.3, 0.3, 0.5, 0.2};
+  EXPECT_TRUE(mp::subgoal_valid(m, {2, 0, 0, 0}, {-0.6, 1, 0, 0}, kGoal, margin)) << "0.1 m inside, margin and all";
+  EXPECT_FALSE(mp::subgoal_valid(m, {2, 0, 0, 0}, {-0.4, 1, 0, 0}, kGoal, margin)) << "its right corners cross";
+  EXPECT_TRUE(mp::subgoal_valid(m, {2, 0, 0, 0}, {-0.4, 1, 0, 0}, kGoal, {0, 0, 0, 0})) << "the point alone";
+}
+
 TEST(Assertion, NothingPredictedToSucceedIsReportedNotForced) {
   mp::LegModels never = from_the_left();
   never.succeeds = [](const mp::Pose&, const mp::Pose&) { return false; };

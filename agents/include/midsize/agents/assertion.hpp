@@ -62,12 +62,15 @@ struct AsserterCounters {
   std::uint32_t plans = 0;       // approaches judged by the tree (at their start, or their goal moved)
   std::uint32_t asserted = 0;    // of them, predicted to fail and given a subgoal
   std::uint32_t no_subgoal = 0;  // predicted to fail, no valid subgoal found: approached directly
+  std::uint32_t kept = 0;        // the goal moved, and the subgoal still served it: no new plan
 };
 
 /// Judges an approach when it starts or its goal moves, and drives it
 /// through the asserted subgoal until the first leg has reached it.
 class ApproachAsserter {
  public:
+  // A moved goal is judged afresh only when the subgoal no longer serves it
+  // (planning::subgoal_valid): a rolling ball moves the goal every cycle.
   ApproachAsserter(std::shared_ptr<const CollisionModels> models, std::uint64_t seed, AsserterOptions options = {});
   /// The pose to drive for now: the subgoal while the first leg is under
   /// way, else nothing (drive for the goal). `goal` is the approach's pose

@@ -68,6 +68,14 @@ struct Assertion {
   std::size_t valid = 0;        // of them, predicted to succeed
 };
 
+/// Whether `via` is a valid subgoal from `start` to `goal`: the first leg
+/// clear (where the models constrain it) and the second predicted to
+/// succeed from `via` and from every corner of `margin` round it — what
+/// assert_subgoal asks of every candidate, and a bot of its last subgoal
+/// once the goal has moved.
+bool subgoal_valid(const LegModels& models, const Pose& start, const Pose& via, const Pose& goal,
+                   const std::array<double, 4>& margin);
+
 /// Algorithm 5 for one approach: the direct leg when it is predicted to
 /// succeed, else the best subgoal. Refused, with the reason, for a
 /// non-finite pose, an empty or inverted range, models missing, or the
