@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 
+#include "detail/shipped.hpp"
 #include "detail/geometry.hpp"
 #include "midsize/models/dataset.hpp"
 #include "midsize/sim/match_loader.hpp"
@@ -159,19 +160,9 @@ const std::vector<std::string>& time_model_names() {
 
 namespace {
 
-// Every bot of a process (an experiment builds thousands) shares one parsed
-// copy of a shipped model: the files do not change while it runs.
 Result<std::shared_ptr<const TimeModel>> shipped_learned_model(const std::string& robot_type) {
-  static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<const TimeModel>> loaded;
   const std::string file = shipped_model_file(robot_type, "approachBall");
-  const std::lock_guard<std::mutex> lock(mutex);
-  if (auto it = loaded.find(file); it != loaded.end()) return it->second;
-  auto model = learned_time_model(file, robot_type);
-  if (!model) return model.error();
-  std::shared_ptr<const TimeModel> shared(std::move(*model));
-  loaded.emplace(file, shared);
-  return shared;
+  return detail::shipped_once<TimeModel>(file, [&] { return learned_time_model(file, robot_type); });
 }
 
 }  // namespace

@@ -2,10 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <mutex>
 #include <numbers>
 
+#include "detail/shipped.hpp"
 #include "midsize/agents/action_models.hpp"
 #include "midsize/models/dataset.hpp"
 #include "midsize/sim/match_loader.hpp"
@@ -44,17 +43,8 @@ Result<CollisionModels> CollisionModels::load(const std::string& models_dir, con
 }
 
 Result<std::shared_ptr<const CollisionModels>> CollisionModels::shipped(const std::string& robot_type) {
-  // every bot of a process shares one parsed copy: the files do not change while it runs
-  static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<const CollisionModels>> loaded;
   const std::string dir = sim::default_config_dir() + "/models";
-  const std::lock_guard<std::mutex> lock(mutex);
-  if (auto it = loaded.find(dir + "/" + robot_type); it != loaded.end()) return it->second;
-  auto models = load(dir, robot_type);
-  if (!models) return models.error();
-  auto shared = std::make_shared<const CollisionModels>(std::move(*models));
-  loaded.emplace(dir + "/" + robot_type, shared);
-  return shared;
+  return detail::shipped_once<CollisionModels>(dir + "/" + robot_type, [&] { return load(dir, robot_type); });
 }
 
 planning::LegModels CollisionModels::legs() const {

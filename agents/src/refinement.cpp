@@ -1,10 +1,9 @@
 #include "midsize/agents/refinement.hpp"
 
 #include <cmath>
-#include <map>
-#include <mutex>
 #include <numbers>
 
+#include "detail/shipped.hpp"
 #include "midsize/agents/action_models.hpp"
 #include "midsize/models/dataset.hpp"
 #include "midsize/sim/match_loader.hpp"
@@ -51,18 +50,8 @@ Result<ApproachModels> ApproachModels::load(const std::string& models_dir, const
 }
 
 Result<std::shared_ptr<const ApproachModels>> ApproachModels::shipped(const std::string& robot_type) {
-  // every bot of a process (an experiment builds thousands) shares one
-  // parsed copy: the files do not change while it runs
-  static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<const ApproachModels>> loaded;
   const std::string dir = sim::default_config_dir() + "/models";
-  const std::lock_guard<std::mutex> lock(mutex);
-  if (auto it = loaded.find(dir + "/" + robot_type); it != loaded.end()) return it->second;
-  auto models = load(dir, robot_type);
-  if (!models) return models.error();
-  auto shared = std::make_shared<const ApproachModels>(std::move(*models));
-  loaded.emplace(dir + "/" + robot_type, shared);
-  return shared;
+  return detail::shipped_once<ApproachModels>(dir + "/" + robot_type, [&] { return load(dir, robot_type); });
 }
 
 Eigen::Vector2d approach_point(const ApproachProblem& p, double heading_rad) {
